@@ -1,0 +1,27 @@
+//! `coreg-design`: every numerical step of the coreg design pipeline.
+//!
+//! This crate implements the design stage of the distributed robust path-tracking scheme
+//! of Gao, Li, Cai & Gu, "Distributed Path Tracking for Autonomous Underwater Vehicles
+//! Based on Pseudo Position Feedback", J. Mar. Sci. Eng. 2022, 10, 1477. Equation numbers
+//! in the docs are the paper's; `../shared/paper/SPEC.md` restates the mathematics.
+//!
+//! Module map (data flows top to bottom):
+//! - [`scenario`]: the TOML scenario file, parsed and validated (every problem reported
+//!   with its field path);
+//! - [`exosystem`]: the virtual leader ξ, π, Ξ, Π and its initial state (eqs. 5–7);
+//! - [`care`]: a general continuous-time algebraic Riccati solver (used for χ, eq. 10);
+//! - [`internal_model`]: G1, G2, 𝒢1, 𝒢2 and the augmented nominal plant (eqs. 24–26);
+//! - [`place`]: pole placement, per-axis single-input and robust MIMO (KNV);
+//! - [`design`]: the pipeline scenario → [`design::Design`], the result every later stage
+//!   (certification, codegen, simulation) consumes.
+//!
+//! Invariant: this crate does no file I/O. It parses scenario *text*, and returns data;
+//! reading and writing files is the CLI's job.
+
+pub mod care;
+pub mod design;
+pub mod exosystem;
+pub mod internal_model;
+pub mod linalg;
+pub mod place;
+pub mod scenario;

@@ -1,0 +1,126 @@
+//! Small dense linear-algebra helpers shared by the design modules, on top of faer.
+//!
+//! Everything here is a thin, documented wrapper: Kronecker products, identity blocks,
+//! eigenvalues with a typed error, the spectral abscissa, and conversion of matrices to
+//! arrays of rows for JSON output. Matrices are `faer::Mat<f64>` throughout the crate.
+
+use faer::{c64, Mat, MatRef};
+
+/// A complex number (re, im) as used for eigenvalues and poles.
+pub type Complex = c64;
+
+/// Failure of an eigenvalue computation (faer's QR iteration did not converge).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("eigenvalue iteration did not converge for a {dim}×{dim} matrix")]
+pub struct EigenError {
+    /// Dimension of the matrix whose eigenvalues were requested.
+    pub dim: usize,
+}
+
+/// Kronecker product `a ⊗ b`.
+pub fn kron(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let (ar, ac) = (a.nrows(), a.ncols());
+    let (br, bc) = (b.nrows(), b.ncols());
+    Mat::from_fn(ar * br, ac * bc, |i, j| {
+        a[(i / br, j / bc)] * b[(i % br, j % bc)]
+    })
+}
+
+/// `I_k ⊗ b`: `k` copies of `b` on the block diagonal.
+pub fn block_diag_repeat(k: usize, b: MatRef<'_, f64>) -> Mat<f64> {
+    kron(Mat::<f64>::identity(k, k).as_ref(), b)
+}
+
+/// Eigenvalues of a general real square matrix, sorted by (real part, imaginary part).
+///
+/// # Errors
+/// [`EigenError`] if faer's Schur iteration does not converge.
+pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex>, EigenError> {
+    let n = a.nrows();
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let mut ev = a
+        .to_owned()
+        .eigenvalues()
+        .map_err(|_| EigenError { dim: n })?;
+    sort_complex(&mut ev);
+    Ok(ev)
+}
+
+/// Sorts complex numbers by real part, then imaginary part (total order on finite values).
+pub fn sort_complex(v: &mut [Complex]) {
+    v.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+}
+
+/// Spectral abscissa `max Re λ(a)`; `-inf` for an empty matrix.
+///
+/// # Errors
+/// [`EigenError`] if the eigenvalue iteration does not converge.
+pub fn spectral_abscissa(a: MatRef<'_, f64>) -> Result<f64, EigenError> {
+    Ok(eigenvalues(a)?
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max))
+}
+
+/// Frobenius norm.
+pub fn norm_fro(a: MatRef<'_, f64>) -> f64 {
+    a.norm_l2()
+}
+
+/// The matrix as an array of rows (the JSON layout used by every coreg output).
+pub fn to_rows(a: MatRef<'_, f64>) -> Vec<Vec<f64>> {
+    (0..a.nrows())
+        .map(|i| (0..a.ncols()).map(|j| a[(i, j)]).collect())
+        .collect()
+}
+
+/// Builds a matrix from an array of rows. Returns `None` if the rows are ragged.
+pub fn from_rows(rows: &[Vec<f64>]) -> Option<Mat<f64>> {
+    let nr = rows.len();
+    let nc = rows.first().map_or(0, Vec::len);
+    if rows.iter().any(|r| r.len() != nc) {
+        return None;
+    }
+    Some(Mat::from_fn(nr, nc, |i, j| rows[i][j]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kron_matches_definition() {
+        let a = Mat::from_fn(2, 3, |i, j| (i * 3 + j) as f64 + 1.0);
+        let b = Mat::from_fn(3, 2, |i, j| (i as f64) - 2.0 * (j as f64));
+        let k = kron(a.as_ref(), b.as_ref());
+        assert_eq!((k.nrows(), k.ncols()), (6, 6));
+        for i in 0..6 {
+            for j in 0..6 {
+                assert_eq!(k[(i, j)], a[(i / 3, j / 2)] * b[(i % 3, j % 2)]);
+            }
+        }
+    }
+
+    #[test]
+    fn eigenvalues_of_rotation_are_conjugate_pair() {
+        let a = Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 1) => -2.0,
+            (1, 0) => 2.0,
+            _ => -1.0,
+        });
+        let ev = eigenvalues(a.as_ref()).unwrap();
+        assert!((ev[0].re + 1.0).abs() < 1e-14 && (ev[0].im + 2.0).abs() < 1e-14);
+        assert!((ev[1].re + 1.0).abs() < 1e-14 && (ev[1].im - 2.0).abs() < 1e-14);
+        assert!((spectral_abscissa(a.as_ref()).unwrap() + 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn rows_round_trip() {
+        let a = Mat::from_fn(3, 2, |i, j| (i as f64) * 0.1 - j as f64);
+        let b = from_rows(&to_rows(a.as_ref())).unwrap();
+        assert_eq!(a, b);
+        assert!(from_rows(&[vec![1.0], vec![1.0, 2.0]]).is_none());
+    }
+}
