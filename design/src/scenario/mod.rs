@@ -1,0 +1,346 @@
+//! Scenario files: the validated description of a swarm-tracking problem.
+//!
+//! A scenario (TOML, format documented in the repository README) names the agents and
+//! their uncertain second-order models (SPEC §1), the polynomial path (§2), the formation
+//! offsets, the switching network (§3), the observer and estimator gains μ, μ' (§4a–b),
+//! the requested closed-loop poles or an explicit gain (§4c), the controller sample time,
+//! and optionally simulation settings.
+//!
+//! [`Scenario::from_toml_str`] parses and validates in one go. Validation never stops at
+//! the first problem: [`ScenarioError::Invalid`] carries every [`Problem`] found, each
+//! with the dotted field path (`agents.nominal.g3`, `network.subgraphs[2].edges[0].to`)
+//! and the reason. No input makes it panic.
+
+mod raw;
+mod validate;
+
+use crate::internal_model::AgentParameters;
+use crate::linalg::Complex;
+use faer::Mat;
+use std::collections::BTreeMap;
+use std::fmt;
+
+pub use raw::RawScenario;
+
+/// One problem found in a scenario: where (dotted field path) and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Problem {
+    /// Dotted path of the offending field, e.g. `agents.nominal.g3`.
+    pub field: String,
+    /// What is wrong, in words.
+    pub reason: String,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.field, self.reason)
+    }
+}
+
+/// Why a scenario could not be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// The text is not TOML of the scenario format (syntax error, wrong type, unknown key).
+    #[error("scenario is not valid TOML of the coreg format: {message}")]
+    Parse {
+        /// The TOML parser's message, with line and column.
+        message: String,
+    },
+    /// The scenario parsed but some fields are wrong; every problem is listed.
+    #[error("scenario has {} problem(s):\n{}", problems.len(), list(problems))]
+    Invalid {
+        /// Every problem found, in file order.
+        problems: Vec<Problem>,
+    },
+}
+
+fn list(problems: &[Problem]) -> String {
+    problems
+        .iter()
+        .map(|p| format!("  - {p}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// A closed interval `[lo, hi]` with `lo ≤ hi`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interval {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+/// The uncertainty box W: one interval per parameter deviation `(Δγ1, Δγ2, Δγ3)`,
+/// each containing 0 (SPEC §1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UncertaintyBox {
+    /// Interval of Δγ1.
+    pub g1: Interval,
+    /// Interval of Δγ2.
+    pub g2: Interval,
+    /// Interval of Δγ3.
+    pub g3: Interval,
+}
+
+impl UncertaintyBox {
+    /// The intervals as an array `[Δγ1, Δγ2, Δγ3]`.
+    pub fn intervals(&self) -> [Interval; 3] {
+        [self.g1, self.g2, self.g3]
+    }
+
+    /// The box scaled about the nominal point (w = 0) by `s ≥ 0`.
+    pub fn scaled(&self, s: f64) -> Self {
+        let sc = |i: Interval| Interval {
+            lo: i.lo * s,
+            hi: i.hi * s,
+        };
+        Self {
+            g1: sc(self.g1),
+            g2: sc(self.g2),
+            g3: sc(self.g3),
+        }
+    }
+
+    /// The 2^3 vertices; vertex `k` takes `hi` in parameter `j` iff bit `j` of `k` is set.
+    pub fn vertices(&self) -> [[f64; 3]; 8] {
+        let iv = self.intervals();
+        std::array::from_fn(|k| {
+            std::array::from_fn(|j| if k >> j & 1 == 1 { iv[j].hi } else { iv[j].lo })
+        })
+    }
+
+    /// Whether `w` lies in the box (inclusive).
+    pub fn contains(&self, w: [f64; 3]) -> bool {
+        self.intervals()
+            .iter()
+            .zip(w)
+            .all(|(i, x)| i.lo <= x && x <= i.hi)
+    }
+}
+
+/// One agent's model: nominal parameters γ° and uncertainty box W.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentSpec {
+    /// Nominal `(γ°1, γ°2, γ°3)`, `γ°3 ≠ 0`.
+    pub nominal: AgentParameters,
+    /// Uncertainty box W of `(Δγ1, Δγ2, Δγ3)`.
+    pub uncertainty: UncertaintyBox,
+}
+
+/// A directed, weighted link: agent `to` receives from node `from` (`a_{to,from} = weight`).
+/// Node 0 is the leader; agents are 1..=N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Edge {
+    /// Sending node (0 = leader).
+    pub from: usize,
+    /// Receiving agent (never 0).
+    pub to: usize,
+    /// Link weight `a_ij > 0`.
+    pub weight: f64,
+}
+
+/// One communication graph over nodes 0..=N (undirected links stored as two edges).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Graph {
+    /// Number of agents N (the graph has N+1 nodes).
+    pub agents: usize,
+    /// Directed edges; an undirected agent–agent link appears in both directions.
+    pub edges: Vec<Edge>,
+}
+
+impl Graph {
+    /// The (N+1)×(N+1) weighted adjacency `a_ij` (row i receives from column j).
+    pub fn adjacency(&self) -> Mat<f64> {
+        let mut a = Mat::zeros(self.agents + 1, self.agents + 1);
+        for e in &self.edges {
+            a[(e.to, e.from)] += e.weight;
+        }
+        a
+    }
+
+    /// `L_σ` (Laplacian of the agents-only subgraph, N×N) and `H_σ = L_σ + diag(a_i0)`.
+    pub fn laplacian_and_leader_matrix(&self) -> (Mat<f64>, Mat<f64>) {
+        let adj = self.adjacency();
+        let n = self.agents;
+        let mut l = Mat::zeros(n, n);
+        for i in 0..n {
+            for j in 0..n {
+                if i != j {
+                    l[(i, j)] = -adj[(i + 1, j + 1)];
+                    l[(i, i)] += adj[(i + 1, j + 1)];
+                }
+            }
+        }
+        let mut h = l.clone();
+        for i in 0..n {
+            h[(i, i)] += adj[(i + 1, 0)];
+        }
+        (l, h)
+    }
+
+    /// The union of several graphs over the same nodes (weights of repeated links added).
+    pub fn union<'a>(agents: usize, graphs: impl IntoIterator<Item = &'a Graph>) -> Graph {
+        Graph {
+            agents,
+            edges: graphs
+                .into_iter()
+                .flat_map(|g| g.edges.iter().copied())
+                .collect(),
+        }
+    }
+}
+
+/// The communication network (SPEC §3).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Network {
+    /// One fixed graph.
+    Static(Graph),
+    /// Subgraphs active in turn for `dwell` seconds each, repeating periodically.
+    Switching {
+        /// The subgraphs in switching order.
+        subgraphs: Vec<Graph>,
+        /// Dwell time of each subgraph, seconds (> 0).
+        dwell: f64,
+    },
+}
+
+impl Network {
+    /// The subgraphs in order (one for a static network).
+    pub fn subgraphs(&self) -> &[Graph] {
+        match self {
+            Network::Static(g) => std::slice::from_ref(g),
+            Network::Switching { subgraphs, .. } => subgraphs,
+        }
+    }
+
+    /// The union of all subgraphs.
+    pub fn union(&self) -> Graph {
+        let agents = self.subgraphs().first().map_or(0, |g| g.agents);
+        Graph::union(agents, self.subgraphs())
+    }
+
+    /// Index of the subgraph active at time `t ≥ 0` (always 0 for a static network).
+    pub fn active_index(&self, t: f64) -> usize {
+        match self {
+            Network::Static(_) => 0,
+            Network::Switching { subgraphs, dwell } => {
+                let k = (t / dwell).floor().max(0.0) as usize;
+                k % subgraphs.len().max(1)
+            }
+        }
+    }
+}
+
+/// How the feedback gain K is obtained (SPEC §4c).
+#[derive(Debug, Clone, PartialEq)]
+pub enum GainDesign {
+    /// Robust MIMO eigenstructure assignment (Kautsky–Nichols–Van Dooren) of the poles.
+    Robust {
+        /// Requested closed-loop poles, closed under conjugation.
+        poles: Vec<Complex>,
+    },
+    /// Per-axis single-input placement: the poles are dealt to the n axes.
+    PerAxis {
+        /// Requested closed-loop poles, closed under conjugation.
+        poles: Vec<Complex>,
+    },
+    /// A gain designed elsewhere, to be checked and certified as given.
+    Given {
+        /// K, n × (2n + n(m+1)).
+        gain: Mat<f64>,
+    },
+}
+
+/// `[control]`: gain design and the controller's sample time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlSpec {
+    /// Where K comes from.
+    pub gain_design: GainDesign,
+    /// Controller sample time, seconds (> 0).
+    pub sample_time: f64,
+}
+
+/// `[simulation]`: settings of the closed-loop simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationSpec {
+    /// Simulated time, seconds.
+    pub horizon: f64,
+    /// Plant integration steps per controller sample (≥ 1).
+    pub plant_steps_per_sample: usize,
+    /// Seed of every random draw (controller initial states, noise).
+    pub seed: u64,
+    /// `p_i(0)`, N vectors of length n.
+    pub initial_positions: Vec<Vec<f64>>,
+    /// `v_i(0)`, N vectors of length n.
+    pub initial_velocities: Vec<Vec<f64>>,
+    /// Controller states η_i(0), ζ_i(0), z_i(0) are drawn uniformly from `[lo, hi]`.
+    pub controller_initial_range: (f64, f64),
+    /// The true `Δγ_i` of each simulated agent.
+    pub true_uncertainty: Vec<[f64; 3]>,
+    /// Velocity measurement noise amplitude n_V (entries uniform in [−n_V, n_V]).
+    pub velocity_noise: f64,
+    /// Relative-position noise amplitude n_P of the estimator (SPEC §5).
+    pub relative_position_noise: f64,
+}
+
+/// A validated scenario. Every invariant listed on the fields holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Scenario name (used for generated crate names and provenance).
+    pub name: String,
+    /// Free-text description.
+    pub description: String,
+    /// Position dimension n ≥ 1.
+    pub dimension: usize,
+    /// The N ≥ 1 agents.
+    pub agents: Vec<AgentSpec>,
+    /// Path coefficients `a_0, …, a_m`, each of length n (at least one).
+    pub path: Vec<Vec<f64>>,
+    /// Formation offsets `r_fi`, N vectors of length n.
+    pub offsets: Vec<Vec<f64>>,
+    /// The communication network.
+    pub network: Network,
+    /// Observer gain μ > 0 (eq. 12).
+    pub observer_mu: f64,
+    /// Pseudo-position estimator gain μ' > 0 (eq. 15).
+    pub estimator_mu: f64,
+    /// Gain design and sample time.
+    pub control: ControlSpec,
+    /// Simulation settings, if given.
+    pub simulation: Option<SimulationSpec>,
+    /// Named experiments (free-form, interpreted by the simulator).
+    pub experiments: BTreeMap<String, toml::Value>,
+}
+
+impl Scenario {
+    /// Parses and validates a scenario from TOML text.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Parse`] for malformed TOML, wrong value types or unknown keys;
+    /// [`ScenarioError::Invalid`] listing every semantic problem.
+    pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        let raw: RawScenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            message: e.to_string(),
+        })?;
+        validate::validate(raw)
+    }
+
+    /// Path order m.
+    pub fn order(&self) -> usize {
+        self.path.len() - 1
+    }
+
+    /// Number of agents N.
+    pub fn agent_count(&self) -> usize {
+        self.agents.len()
+    }
+
+    /// Size of the augmented plant, `2n + n(m+1) = n(m+3)`.
+    pub fn augmented_size(&self) -> usize {
+        self.dimension * (self.order() + 3)
+    }
+}
+
+#[cfg(test)]
+mod tests;
