@@ -1,1 +1,74 @@
-fn main() {}
+//! `coreg`: command-line front end of the coreg toolkit.
+//!
+//! Subcommands: `design` (matrices and gains of a scenario), `certify` (robustness and
+//! network verdicts). Each reads a scenario file,
+//! runs the library crates, and prints or writes the result. Exit status: 0 success,
+//! 1 a certification claim did not pass, 2 bad input (unreadable or invalid scenario, bad arguments), 3 a numerical stage
+//! failed (e.g. pole placement impossible).
+
+mod commands;
+mod output;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Distributed robust path-tracking controllers: design, certification, code generation.
+#[derive(Debug, Parser)]
+#[command(name = "coreg", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Solve the observer Riccati equation, build the internal model and augmented plant,
+    /// and place the closed-loop poles.
+    Design {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Print one JSON document instead of the readable summary.
+        #[arg(long)]
+        json: bool,
+        /// Also write the JSON document to this file.
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+    },
+    /// Certify robustness over the uncertainty box W (vertex eigenvalues and a
+    /// common-Lyapunov LMI) and the network assumptions. Exit status 0 only if every
+    /// claim passes, 1 if a claim fails or is not certified, 2 for bad input.
+    Certify {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Print one JSON document instead of the verdict table.
+        #[arg(long)]
+        json: bool,
+        /// Write a Markdown report to this file.
+        #[arg(long, value_name = "FILE.md")]
+        report: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Design {
+            scenario,
+            json,
+            out,
+        } => commands::design::run(&scenario, json, out.as_deref()),
+        Command::Certify {
+            scenario,
+            json,
+            report,
+        } => commands::certify::run(&scenario, json, report.as_deref()),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("coreg: {e}");
+            e.exit_code()
+        }
+    }
+}

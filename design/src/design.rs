@@ -1,1 +1,317 @@
-//! placeholder, being written
+//! The design pipeline: scenario → every matrix of the scheme ([`Design`]).
+//!
+//! For a validated [`Scenario`] it computes, in order:
+//!
+//! 1. the leader ξ, π, Ξ, Π and η_0(0) ([`Exosystem`], eqs. 5–7);
+//! 2. `χ ≻ 0` of the observer Riccati equation (10), `χ ξ^T + ξ χ − χ π^T π χ + I = 0`,
+//!    solved as the control CARE of the dual pair (A = ξ^T, B = π^T, Q = I, R = 1) by
+//!    [`crate::care::solve_care`], and the observer gain (11) `L = I_n ⊗ (χ π^T)`;
+//! 3. the internal model G1, G2, 𝒢1, 𝒢2 and, per agent, the augmented nominal plant
+//!    `(Ā°_i, B̄°_i)` (eqs. 24–26);
+//! 4. per agent the gain `K_i = [K_i1 K_i2]` making `Ā°_i + B̄°_i K_i` Hurwitz, by robust
+//!    MIMO placement ([`crate::place::place`]), per-axis single-input placement
+//!    ([`crate::place::place_per_axis`]), or taken as given from the scenario; and the
+//!    achieved nominal closed-loop spectrum.
+//!
+//! Agents with the same nominal parameters share one computation. A given gain that does
+//! not make the nominal loop Hurwitz is *not* an error here: the spectrum is reported
+//! ([`AgentDesign::nominal_spectral_abscissa`]) and certification judges it.
+
+use crate::care::{solve_care, CareError};
+use crate::exosystem::Exosystem;
+use crate::internal_model::{augmented_plant, axis_plant, AgentParameters, InternalModel};
+use crate::linalg::{block_diag_repeat, eigenvalues, to_rows, Complex, EigenError};
+use crate::place::{assemble_block_gain, place, place_per_axis, PlaceError};
+use crate::scenario::{GainDesign, Scenario, UncertaintyBox};
+use faer::Mat;
+use serde_json::{json, Value};
+
+/// How an agent's gain was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GainSource {
+    /// Robust MIMO eigenstructure assignment (KNV).
+    Robust,
+    /// Per-axis single-input placement, block-structured K.
+    PerAxis,
+    /// Given explicitly in the scenario.
+    Given,
+}
+
+impl GainSource {
+    /// The scenario keyword of this source.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            GainSource::Robust => "robust",
+            GainSource::PerAxis => "per-axis",
+            GainSource::Given => "given",
+        }
+    }
+}
+
+/// The design of one agent's control law (eq. 27).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentDesign {
+    /// Agent number, 1..=N.
+    pub agent: usize,
+    /// Nominal parameters γ°.
+    pub nominal: AgentParameters,
+    /// Uncertainty box W.
+    pub uncertainty: UncertaintyBox,
+    /// `Ā°_i` (eq. 26), size n(m+3).
+    pub augmented_a: Mat<f64>,
+    /// `B̄°_i` (eq. 26), n(m+3) × n.
+    pub augmented_b: Mat<f64>,
+    /// `K_i = [K_i1 K_i2]`, n × n(m+3).
+    pub gain: Mat<f64>,
+    /// How `gain` was obtained.
+    pub gain_source: GainSource,
+    /// The requested poles (`None` for a given gain).
+    pub requested_poles: Option<Vec<Complex>>,
+    /// Eigenvalues of `Ā°_i + B̄°_i K_i`, sorted.
+    pub achieved_poles: Vec<Complex>,
+    /// Largest relative distance of an achieved pole from its requested one.
+    pub max_relative_pole_error: Option<f64>,
+    /// Condition number of the closed-loop eigenvector matrix, when placement reports it.
+    pub eigenvector_condition: Option<f64>,
+}
+
+impl AgentDesign {
+    /// `K_i1`, the n × 2n state-feedback block acting on `x̂_i = col(ζ_i, v_i)`.
+    pub fn state_gain(&self) -> Mat<f64> {
+        let n = self.gain.nrows();
+        self.gain.as_ref().subcols(0, 2 * n).to_owned()
+    }
+
+    /// `K_i2`, the n × n(m+1) block acting on the compensator state `z_i`.
+    pub fn compensator_gain(&self) -> Mat<f64> {
+        let n = self.gain.nrows();
+        let cols = self.gain.ncols() - 2 * n;
+        self.gain.as_ref().subcols(2 * n, cols).to_owned()
+    }
+
+    /// `max Re λ(Ā°_i + B̄°_i K_i)`: negative iff the nominal loop is Hurwitz.
+    pub fn nominal_spectral_abscissa(&self) -> f64 {
+        self.achieved_poles
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Every matrix of the scheme for one scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    /// Name of the scenario.
+    pub scenario_name: String,
+    /// Position dimension n.
+    pub dimension: usize,
+    /// Path order m.
+    pub order: usize,
+    /// The virtual leader.
+    pub exosystem: Exosystem,
+    /// `χ` of eq. (10), (m+1)×(m+1), symmetric positive definite.
+    pub chi: Mat<f64>,
+    /// Relative residual of eq. (10) at `chi`.
+    pub riccati_residual: f64,
+    /// Observer gain `L = I_n ⊗ (χ π^T)` of eq. (11), n(m+1) × n.
+    pub observer_gain: Mat<f64>,
+    /// Observer coupling gain μ (eq. 12).
+    pub observer_mu: f64,
+    /// Estimator gain μ' (eq. 15).
+    pub estimator_mu: f64,
+    /// Controller sample time, seconds.
+    pub sample_time: f64,
+    /// The internal model (eq. 24).
+    pub internal_model: InternalModel,
+    /// Formation offsets `r_fi`.
+    pub offsets: Vec<Vec<f64>>,
+    /// Per-agent designs, agent 1 first.
+    pub agents: Vec<AgentDesign>,
+}
+
+/// Why a design could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DesignError {
+    /// The observer Riccati equation (10) has no usable solution.
+    #[error("observer Riccati equation (10): {0}")]
+    Riccati(#[from] CareError),
+    /// Pole placement failed for an agent.
+    #[error("pole placement for agent {agent}: {source}")]
+    Placement {
+        /// Agent number (1-based).
+        agent: usize,
+        /// Why placement failed.
+        source: PlaceError,
+    },
+    /// An eigenvalue computation did not converge.
+    #[error("closed-loop spectrum of agent {agent}: {source}")]
+    Spectrum {
+        /// Agent number (1-based).
+        agent: usize,
+        /// The eigenvalue failure.
+        source: EigenError,
+    },
+}
+
+/// `χ` of eq. (10) and its relative residual, for path order `m`.
+///
+/// # Errors
+/// [`CareError`] from the Riccati solver (cannot happen for the observable pair
+/// (π, ξ), but the solver's verdict is passed on rather than assumed).
+pub fn observer_riccati(exosystem: &Exosystem) -> Result<(Mat<f64>, f64), CareError> {
+    let k = exosystem.order + 1;
+    let a = exosystem.xi.transpose().to_owned();
+    let b = exosystem.pi.transpose().to_owned();
+    let q = Mat::<f64>::identity(k, k);
+    let r = Mat::<f64>::identity(1, 1);
+    let solution = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())?;
+    Ok((solution.x, solution.relative_residual))
+}
+
+/// Runs the whole design for a validated scenario.
+///
+/// # Errors
+/// [`DesignError`] if the Riccati solver or pole placement fails (e.g. poles that
+/// cannot be dealt to the axes for `per-axis`), naming the agent.
+pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
+    let (n, m) = (scenario.dimension, scenario.order());
+    let exosystem = Exosystem::from_coefficients(&scenario.path);
+    let (chi, riccati_residual) = observer_riccati(&exosystem)?;
+    let chi_pi_t = &chi * exosystem.pi.transpose();
+    let observer_gain = block_diag_repeat(n, chi_pi_t.as_ref());
+    let internal_model = InternalModel::new(n, m);
+
+    let mut agents: Vec<AgentDesign> = Vec::with_capacity(scenario.agent_count());
+    for (i, spec) in scenario.agents.iter().enumerate() {
+        let agent = i + 1;
+        if let Some(same) = agents
+            .iter()
+            .find(|d| d.nominal == spec.nominal && d.uncertainty == spec.uncertainty)
+        {
+            agents.push(AgentDesign {
+                agent,
+                ..same.clone()
+            });
+            continue;
+        }
+        let (a, b) = augmented_plant(n, m, spec.nominal, &internal_model);
+        let placement_error = |source| DesignError::Placement { agent, source };
+        let (gain, source, requested, rel_err, cond) = match &scenario.control.gain_design {
+            GainDesign::Robust { poles } => {
+                let p = place(a.as_ref(), b.as_ref(), poles).map_err(placement_error)?;
+                (
+                    p.gain,
+                    GainSource::Robust,
+                    Some(poles.clone()),
+                    Some(p.max_relative_pole_error),
+                    Some(p.eigenvector_condition),
+                )
+            }
+            GainDesign::PerAxis { poles } => {
+                let (axis_a, axis_b) = axis_plant(m, spec.nominal);
+                let p = place_per_axis(axis_a.as_ref(), axis_b.as_ref(), n, poles)
+                    .map_err(placement_error)?;
+                (
+                    assemble_block_gain(n, m, &p.axis_gains),
+                    GainSource::PerAxis,
+                    Some(poles.clone()),
+                    Some(p.max_relative_pole_error),
+                    p.eigenvector_condition,
+                )
+            }
+            GainDesign::Given { gain } => (gain.clone(), GainSource::Given, None, None, None),
+        };
+        let closed = &a + &b * &gain;
+        let achieved = eigenvalues(closed.as_ref())
+            .map_err(|source| DesignError::Spectrum { agent, source })?;
+        agents.push(AgentDesign {
+            agent,
+            nominal: spec.nominal,
+            uncertainty: spec.uncertainty,
+            augmented_a: a,
+            augmented_b: b,
+            gain,
+            gain_source: source,
+            requested_poles: requested,
+            achieved_poles: achieved,
+            max_relative_pole_error: rel_err,
+            eigenvector_condition: cond,
+        });
+    }
+
+    Ok(Design {
+        scenario_name: scenario.name.clone(),
+        dimension: n,
+        order: m,
+        exosystem,
+        chi,
+        riccati_residual,
+        observer_gain,
+        observer_mu: scenario.observer_mu,
+        estimator_mu: scenario.estimator_mu,
+        sample_time: scenario.control.sample_time,
+        internal_model,
+        offsets: scenario.offsets.clone(),
+        agents,
+    })
+}
+
+fn poles_json(poles: &[Complex]) -> Value {
+    Value::Array(poles.iter().map(|z| json!([z.re, z.im])).collect())
+}
+
+fn agent_json(d: &AgentDesign) -> Value {
+    json!({
+        "agent": d.agent,
+        "nominal": { "g1": d.nominal.g1, "g2": d.nominal.g2, "g3": d.nominal.g3 },
+        "augmented_plant": { "A": to_rows(d.augmented_a.as_ref()), "B": to_rows(d.augmented_b.as_ref()) },
+        "gain": {
+            "K": to_rows(d.gain.as_ref()),
+            "K1": to_rows(d.state_gain().as_ref()),
+            "K2": to_rows(d.compensator_gain().as_ref()),
+            "source": d.gain_source.as_str(),
+        },
+        "requested_poles": d.requested_poles.as_deref().map(poles_json),
+        "achieved_poles": poles_json(&d.achieved_poles),
+        "max_relative_pole_error": d.max_relative_pole_error,
+        "eigenvector_condition": d.eigenvector_condition,
+    })
+}
+
+impl Design {
+    /// The design as one JSON document.
+    ///
+    /// Matrices are arrays of rows; poles are `[re, im]` pairs. The top-level
+    /// `augmented_plant`, `gain`, `requested_poles` and `achieved_poles` are agent 1's;
+    /// `agents` lists every agent's (identical when the agents share a model).
+    pub fn to_json(&self) -> Value {
+        let first = self.agents.first().map(agent_json).unwrap_or(Value::Null);
+        json!({
+            "scenario": self.scenario_name,
+            "dimension": self.dimension,
+            "order": self.order,
+            "agent_count": self.agents.len(),
+            "exosystem": {
+                "xi": to_rows(self.exosystem.xi.as_ref()),
+                "pi": to_rows(self.exosystem.pi.as_ref()),
+                "leader_initial_state": self.exosystem.initial_state,
+            },
+            "chi": to_rows(self.chi.as_ref()),
+            "riccati_residual": self.riccati_residual,
+            "observer_gain": to_rows(self.observer_gain.as_ref()),
+            "observer_mu": self.observer_mu,
+            "estimator_mu": self.estimator_mu,
+            "sample_time": self.sample_time,
+            "internal_model": {
+                "G1": to_rows(self.internal_model.g1.as_ref()),
+                "G2": to_rows(self.internal_model.g2.as_ref()),
+            },
+            "augmented_plant": first["augmented_plant"],
+            "gain": first["gain"],
+            "requested_poles": first["requested_poles"],
+            "achieved_poles": first["achieved_poles"],
+            "offsets": self.offsets,
+            "agents": self.agents.iter().map(agent_json).collect::<Vec<_>>(),
+        })
+    }
+}

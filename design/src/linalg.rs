@@ -86,6 +86,22 @@ pub fn from_rows(rows: &[Vec<f64>]) -> Option<Mat<f64>> {
     Some(Mat::from_fn(nr, nc, |i, j| rows[i][j]))
 }
 
+/// Matrix exponential `e^a` (nalgebra's scaling-and-squaring Padé approximant, Higham 2005).
+pub fn expm(a: MatRef<'_, f64>) -> Mat<f64> {
+    let n = a.nrows();
+    let na = nalgebra::DMatrix::from_fn(n, n, |i, j| a[(i, j)]);
+    let e = na.exp();
+    Mat::from_fn(n, n, |i, j| e[(i, j)])
+}
+
+/// Spectral radius `max |λ(a)|`; 0 for an empty matrix.
+///
+/// # Errors
+/// [`EigenError`] if the eigenvalue iteration does not converge.
+pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64, EigenError> {
+    Ok(eigenvalues(a)?.iter().map(|z| z.norm()).fold(0.0, f64::max))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -114,6 +130,19 @@ mod tests {
         assert!((ev[0].re + 1.0).abs() < 1e-14 && (ev[0].im + 2.0).abs() < 1e-14);
         assert!((ev[1].re + 1.0).abs() < 1e-14 && (ev[1].im - 2.0).abs() < 1e-14);
         assert!((spectral_abscissa(a.as_ref()).unwrap() + 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn expm_of_nilpotent_shift_is_taylor_polynomial() {
+        let t = 0.7;
+        let a = Mat::from_fn(3, 3, |i, j| if j == i + 1 { t } else { 0.0 });
+        let e = expm(a.as_ref());
+        let want = [[1.0, t, t * t / 2.0], [0.0, 1.0, t], [0.0, 0.0, 1.0]];
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((e[(i, j)] - want[i][j]).abs() < 1e-15);
+            }
+        }
     }
 
     #[test]

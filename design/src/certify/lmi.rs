@@ -1,0 +1,371 @@
+//! Common quadratic Lyapunov certificate over the vertices, solved with Clarabel.
+//!
+//! For vertex closed-loop matrices `M_1, …, M_V` (size k) and a decay rate α ≥ 0 we
+//! look for `P = P^T` with
+//!
+//! ```text
+//! P ⪰ I,    M_v^T P + P M_v + 2αP ⪯ 0   (v = 1..V),
+//! ```
+//!
+//! minimising `trace P`. Because the LMIs are affine in w, one such P proves
+//! `V(x) = x^T P x` decreases at rate 2α along every `M(w)`, w in the convex hull of
+//! the vertices — the whole box (quadratic stability). The largest α is found by
+//! bisection (the problem is quasi-convex in α). Each P the solver returns is then
+//! **verified independently** in f64: `λ_min(P) > 0` and, for every vertex,
+//! `λ_max(M_v^T P + P M_v) < 0`, from faer's symmetric eigensolver. The rate reported is
+//! the one that P itself proves, `α_P = min_v −λ_max(P^{-1/2}(M_v^T P + P M_v)P^{-1/2})/2`,
+//! not the one requested of the solver. A solver status of `Solved` whose P fails the
+//! independent check is reported as not certified.
+//!
+//! **Clarabel encoding.** Variables `x` are the upper-triangle entries of P, column by
+//! column (`(0,0), (0,1), (1,1), (0,2), …`). A PSD constraint `S ⪰ 0` is written
+//! `s = b − A x ∈ PSDTriangleCone(k)` with `s` the *scaled* upper-triangle
+//! vectorisation (off-diagonal entries × √2), Clarabel's convention.
+
+use crate::linalg::EigenError;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use faer::{Mat, Side};
+
+// The BLAS/LAPACK routines Clarabel's SDP support links against.
+use coreg_lapack as _;
+
+/// How one Clarabel solve ended, mapped to a verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LmiOutcome {
+    /// A P was found and passed the independent check.
+    Certified(LyapunovCertificate),
+    /// The solver proved (or almost proved) the LMI infeasible at this α: no common
+    /// quadratic Lyapunov function with this decay rate exists.
+    Infeasible {
+        /// The solver's status, in words.
+        status: String,
+    },
+    /// The solver returned a P that failed the independent f64 check.
+    CheckFailed {
+        /// The solver's status, in words.
+        status: String,
+        /// `λ_min(P)` found.
+        min_eig_p: f64,
+        /// `max_v λ_max(M_v^T P + P M_v)` found (must be < 0).
+        max_vertex_eig: f64,
+    },
+    /// The solver stopped without an answer (iteration limit, numerical error, …).
+    SolverFailed {
+        /// The solver's status or setup error, in words.
+        status: String,
+    },
+}
+
+/// An independently verified common Lyapunov matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LyapunovCertificate {
+    /// The Lyapunov matrix P (k×k, symmetric positive definite).
+    pub p: Mat<f64>,
+    /// `λ_min(P)` from faer (> 0).
+    pub min_eig_p: f64,
+    /// `max_v λ_max(M_v^T P + P M_v)` from faer (< 0).
+    pub max_vertex_eig: f64,
+    /// The decay rate P proves, `α_P` (> 0), 1/s.
+    pub decay_rate: f64,
+    /// Clarabel's status for the solve that produced P.
+    pub solver_status: String,
+}
+
+fn status_name(s: SolverStatus) -> String {
+    format!("{s:?}")
+}
+
+/// Column-major upper-triangle index of entry (i, j), i ≤ j.
+fn tri_index(i: usize, j: usize) -> usize {
+    j * (j + 1) / 2 + i
+}
+
+/// Appends the svec-scaled entries of a symmetric matrix given as a closure over i ≤ j.
+fn push_svec(col: &mut Vec<(usize, f64)>, row_offset: usize, k: usize, entry: impl Fn(usize, usize) -> f64) {
+    let sqrt2 = std::f64::consts::SQRT_2;
+    for j in 0..k {
+        for i in 0..=j {
+            let v = entry(i, j);
+            if v != 0.0 {
+                let scale = if i == j { 1.0 } else { sqrt2 };
+                col.push((row_offset + tri_index(i, j), v * scale));
+            }
+        }
+    }
+}
+
+/// Builds and solves the SDP for one α. Returns Clarabel's status and x.
+fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64>), String> {
+    let k = vertices[0].nrows();
+    let d = k * (k + 1) / 2;
+    let blocks = vertices.len() + 1;
+    // Column (i, j) of A, for every block: block 0 is −svec(E_ij), block v is
+    // svec(M_v^T E + E M_v + 2α E) (so that s = b − A x = −svec(T_v(P))).
+    let mut colptr = Vec::with_capacity(d + 1);
+    let mut rowval = Vec::new();
+    let mut nzval = Vec::new();
+    colptr.push(0);
+    let mut col: Vec<(usize, f64)> = Vec::new();
+    for j in 0..k {
+        for i in 0..=j {
+            col.clear();
+            // Block 0: P ⪰ I  ⇔  s = svec(P) − svec(I), A = −svec(E).
+            push_svec(&mut col, 0, k, |r, c| {
+                if (r, c) == (i, j) {
+                    -1.0
+                } else {
+                    0.0
+                }
+            });
+            // E has ones at (i, j) and (j, i). X = M^T E: X[r][j] += M[i][r], X[r][i] += M[j][r] (i ≠ j).
+            for (v, m) in vertices.iter().enumerate() {
+                let x = |r: usize, c: usize| -> f64 {
+                    let mut s = 0.0;
+                    if c == j {
+                        s += m[(i, r)];
+                    }
+                    if c == i && i != j {
+                        s += m[(j, r)];
+                    }
+                    s
+                };
+                let e = |r: usize, c: usize| -> f64 {
+                    if (r == i && c == j) || (r == j && c == i) {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                };
+                // T(E)_{rc} = X_{rc} + X_{cr} + 2α E_{rc}; only rows/cols i, j are non-zero.
+                push_svec(&mut col, (v + 1) * d, k, |r, c| {
+                    if r != i && r != j && c != i && c != j {
+                        0.0
+                    } else {
+                        x(r, c) + x(c, r) + 2.0 * alpha * e(r, c)
+                    }
+                });
+            }
+            col.sort_by_key(|&(r, _)| r);
+            for &(r, v) in &col {
+                rowval.push(r);
+                nzval.push(v);
+            }
+            colptr.push(rowval.len());
+        }
+    }
+    let a = CscMatrix::new(blocks * d, d, colptr, rowval, nzval);
+    let mut b = vec![0.0; blocks * d];
+    for i in 0..k {
+        b[tri_index(i, i)] = -1.0;
+    }
+    let q: Vec<f64> = (0..d)
+        .map(|t| {
+            // trace(P): 1 on diagonal entries.
+            let j = ((((8 * t + 1) as f64).sqrt() - 1.0) / 2.0).floor() as usize;
+            let i = t - j * (j + 1) / 2;
+            if i == j {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let p = CscMatrix::<f64>::zeros((d, d));
+    let cones: Vec<SupportedConeT<f64>> = (0..blocks)
+        .map(|_| SupportedConeT::PSDTriangleConeT(k))
+        .collect();
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .build()
+        .map_err(|e| format!("settings: {e}"))?;
+    let mut solver =
+        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("setup: {e}"))?;
+    solver.solve();
+    Ok((solver.solution.status, solver.solution.x.clone()))
+}
+
+fn unpack(k: usize, x: &[f64]) -> Mat<f64> {
+    Mat::from_fn(k, k, |r, c| {
+        let (i, j) = if r <= c { (r, c) } else { (c, r) };
+        x[tri_index(i, j)]
+    })
+}
+
+fn sym_eigenvalues(a: &Mat<f64>) -> Result<Vec<f64>, EigenError> {
+    let sym = Mat::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
+    sym.self_adjoint_eigenvalues(Side::Lower)
+        .map_err(|_| EigenError { dim: a.nrows() })
+}
+
+/// Independent f64 check of a candidate P: `(λ_min(P), max_v λ_max(M_v^T P + P M_v), α_P)`.
+///
+/// `α_P` is the decay rate P proves (−∞ if P is not positive definite).
+///
+/// # Errors
+/// [`EigenError`] if faer's symmetric eigensolver fails.
+pub fn verify_certificate(vertices: &[Mat<f64>], p: &Mat<f64>) -> Result<(f64, f64, f64), EigenError> {
+    let k = p.nrows();
+    let sym_p = Mat::from_fn(k, k, |i, j| 0.5 * (p[(i, j)] + p[(j, i)]));
+    let evd = sym_p
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| EigenError { dim: k })?;
+    let d = evd.S().column_vector();
+    let min_eig_p = (0..k).map(|i| d[i]).fold(f64::INFINITY, f64::min);
+    let mut max_vertex_eig = f64::NEG_INFINITY;
+    let mut rate = f64::INFINITY;
+    // P^{-1/2} = U D^{-1/2} U^T (only meaningful when P ≻ 0).
+    let u = evd.U();
+    let p_inv_sqrt = Mat::from_fn(k, k, |i, j| {
+        (0..k)
+            .map(|t| u[(i, t)] * u[(j, t)] / d[t].max(f64::MIN_POSITIVE).sqrt())
+            .sum::<f64>()
+    });
+    for m in vertices {
+        let lyap = m.transpose() * &sym_p + &sym_p * m;
+        let top = sym_eigenvalues(&lyap)?
+            .into_iter()
+            .fold(f64::NEG_INFINITY, f64::max);
+        max_vertex_eig = max_vertex_eig.max(top);
+        let scaled = &p_inv_sqrt * &lyap * &p_inv_sqrt;
+        let top_scaled = sym_eigenvalues(&scaled)?
+            .into_iter()
+            .fold(f64::NEG_INFINITY, f64::max);
+        rate = rate.min(-top_scaled / 2.0);
+    }
+    if min_eig_p <= 0.0 {
+        rate = f64::NEG_INFINITY;
+    }
+    Ok((min_eig_p, max_vertex_eig, rate))
+}
+
+/// Looks for a common Lyapunov matrix with decay rate `alpha` over `vertices`.
+///
+/// All vertices must be square of one size k ≥ 1 (an empty list, or matrices of
+/// different sizes, give [`LmiOutcome::SolverFailed`] naming the problem).
+///
+/// # Errors
+/// [`EigenError`] if the independent eigenvalue check fails to converge.
+pub fn common_lyapunov(vertices: &[Mat<f64>], alpha: f64) -> Result<LmiOutcome, EigenError> {
+    let Some(first) = vertices.first() else {
+        return Ok(LmiOutcome::SolverFailed {
+            status: "no vertex matrices given".into(),
+        });
+    };
+    let k = first.nrows();
+    if k == 0 || vertices.iter().any(|m| m.nrows() != k || m.ncols() != k) {
+        return Ok(LmiOutcome::SolverFailed {
+            status: "vertex matrices must all be square of one non-zero size".into(),
+        });
+    }
+    if !alpha.is_finite() || vertices.iter().any(|m| !m.as_ref().is_all_finite()) {
+        return Ok(LmiOutcome::SolverFailed {
+            status: "non-finite data".into(),
+        });
+    }
+    let (status, x) = match solve_sdp(vertices, alpha) {
+        Ok(r) => r,
+        Err(status) => return Ok(LmiOutcome::SolverFailed { status }),
+    };
+    let name = status_name(status);
+    match status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let p = unpack(k, &x);
+            let (min_eig_p, max_vertex_eig, decay_rate) = verify_certificate(vertices, &p)?;
+            if min_eig_p > 0.0 && max_vertex_eig < 0.0 && decay_rate > 0.0 {
+                Ok(LmiOutcome::Certified(LyapunovCertificate {
+                    p,
+                    min_eig_p,
+                    max_vertex_eig,
+                    decay_rate,
+                    solver_status: name,
+                }))
+            } else {
+                Ok(LmiOutcome::CheckFailed {
+                    status: name,
+                    min_eig_p,
+                    max_vertex_eig,
+                })
+            }
+        }
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            Ok(LmiOutcome::Infeasible { status: name })
+        }
+        _ => Ok(LmiOutcome::SolverFailed { status: name }),
+    }
+}
+
+/// Result of the decay-rate search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecayRateSearch {
+    /// The best independently verified certificate found (largest `α_P`), if any.
+    pub best: Option<LyapunovCertificate>,
+    /// Upper bound on any common-P rate: `−max_v max Re λ(M_v)`.
+    pub upper_bound: f64,
+    /// Number of SDPs solved.
+    pub solves: usize,
+    /// The outcome at the smallest α tried when nothing was certified.
+    pub failure: Option<LmiOutcome>,
+}
+
+/// Maximises the certified decay rate α by bisection on `[α_floor, upper_bound]`.
+///
+/// `upper_bound` is `−max_v` (spectral abscissa of `M_v`) — no common P can prove a
+/// faster rate than the slowest vertex. Bisection stops when the bracket is below
+/// `relative_tolerance · upper_bound`. If even `α_floor` fails, `best` is `None` and
+/// `failure` says why.
+///
+/// # Errors
+/// [`EigenError`] if an eigenvalue computation fails.
+pub fn max_decay_rate(
+    vertices: &[Mat<f64>],
+    alpha_floor: f64,
+    relative_tolerance: f64,
+) -> Result<DecayRateSearch, EigenError> {
+    let mut abscissa = f64::NEG_INFINITY;
+    for m in vertices {
+        abscissa = abscissa.max(crate::linalg::spectral_abscissa(m.as_ref())?);
+    }
+    let upper_bound = -abscissa;
+    let mut search = DecayRateSearch {
+        best: None,
+        upper_bound,
+        solves: 0,
+        failure: None,
+    };
+    if upper_bound <= alpha_floor {
+        search.failure = Some(LmiOutcome::Infeasible {
+            status: format!(
+                "a vertex has spectral abscissa {abscissa:.6e} ≥ −α_floor; no certificate can exist"
+            ),
+        });
+        return Ok(search);
+    }
+    search.solves += 1;
+    match common_lyapunov(vertices, alpha_floor)? {
+        LmiOutcome::Certified(c) => search.best = Some(c),
+        other => {
+            search.failure = Some(other);
+            return Ok(search);
+        }
+    }
+    let mut lo = search.best.as_ref().map_or(alpha_floor, |c| c.decay_rate.min(upper_bound));
+    let mut hi = upper_bound;
+    while hi - lo > relative_tolerance * upper_bound {
+        let mid = 0.5 * (lo + hi);
+        search.solves += 1;
+        match common_lyapunov(vertices, mid)? {
+            LmiOutcome::Certified(c) => {
+                lo = c.decay_rate.max(mid).min(hi);
+                if search.best.as_ref().is_none_or(|b| c.decay_rate > b.decay_rate) {
+                    search.best = Some(c);
+                }
+            }
+            _ => hi = mid,
+        }
+    }
+    Ok(search)
+}

@@ -1,0 +1,410 @@
+//! Robustness and network certification of a design (issue "certification").
+//!
+//! Claims checked, each with a [`Verdict`]:
+//! 1. nominal closed loop Hurwitz (per distinct agent design);
+//! 2. every vertex of W Hurwitz ([`vertex`], necessary condition);
+//! 3. a common quadratic Lyapunov function over W ([`lmi`], sufficient condition),
+//!    found by Clarabel and verified independently in f64;
+//! 4. Assumption 1 (every agent reachable from the leader in the union);
+//! 5. Assumption 2 (agent links undirected, agents' union connected);
+//! 6. observer error monodromy radius < 1 ([`network`]);
+//! 7. estimator disagreement monodromy radius < 1 (consensus mode excluded).
+//!
+//! Plus the figures a reviewer asks for: the certified decay rate α*, the largest
+//! certified scale s* of W (common P with rate ≥ [`CertifyOptions::strictness`]), and
+//! the largest scale s_H for which every vertex stays Hurwitz; `s* ≤ s_H` always, and
+//! the gap is what quadratic stability costs.
+//!
+//! Verdicts: `Pass` (proved), `Fail` (refuted: an unstable vertex, a violated
+//! assumption, a diverging monodromy), `NotCertified` (neither: e.g. the LMI is
+//! infeasible although every vertex is Hurwitz, or the solver gave no verified answer).
+
+pub mod lmi;
+pub mod network;
+mod report;
+pub mod vertex;
+
+use crate::design::{AgentDesign, Design};
+use crate::linalg::EigenError;
+use crate::scenario::Network;
+use lmi::{max_decay_rate, LmiOutcome, LyapunovCertificate};
+use network::{certify_network, NetworkReport};
+use vertex::{agent_vertices, largest_hurwitz_scale, vertex_closed_loops, AgentVertices};
+
+/// Outcome of one claim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Proved.
+    Pass,
+    /// Refuted.
+    Fail,
+    /// Neither proved nor refuted.
+    NotCertified,
+}
+
+impl Verdict {
+    /// `PASS`, `FAIL` or `NOT CERTIFIED`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Pass => "PASS",
+            Verdict::Fail => "FAIL",
+            Verdict::NotCertified => "NOT CERTIFIED",
+        }
+    }
+}
+
+/// One checked claim.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Claim {
+    /// Short name of the claim.
+    pub name: String,
+    /// The test that decided it.
+    pub test: String,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Evidence in words (margins, offending vertex or agent, solver status).
+    pub evidence: String,
+}
+
+/// Tuning of the searches.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CertifyOptions {
+    /// A box counts as certified when a verified common P proves a decay rate of at
+    /// least this (1/s); keeps the certificate strict and numerically meaningful.
+    pub strictness: f64,
+    /// Relative tolerance of the α* bisection.
+    pub rate_tolerance: f64,
+    /// Relative tolerance of the s* and s_H searches.
+    pub scale_tolerance: f64,
+    /// Upper limit of the scale searches.
+    pub max_scale: f64,
+    /// Scan points of the s_H search before bisection.
+    pub scale_grid: usize,
+}
+
+impl Default for CertifyOptions {
+    fn default() -> Self {
+        Self {
+            strictness: 1e-4,
+            rate_tolerance: 1e-3,
+            scale_tolerance: 1e-3,
+            max_scale: 100.0,
+            scale_grid: 64,
+        }
+    }
+}
+
+/// Robustness figures of one distinct agent design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentRobustness {
+    /// Agents (1-based) sharing this design.
+    pub agents: Vec<usize>,
+    /// Vertex spectra over W.
+    pub vertices: AgentVertices,
+    /// The best verified common-Lyapunov certificate over W (max decay rate), if any.
+    pub certificate: Option<LyapunovCertificate>,
+    /// Why no certificate was found, when none was.
+    pub certificate_failure: Option<LmiOutcome>,
+    /// Upper bound on any common-P rate over W (`−` worst vertex abscissa).
+    pub rate_upper_bound: f64,
+    /// Largest s with `s·W` certified (common P, rate ≥ strictness).
+    pub certified_scale: f64,
+    /// Largest s with every vertex of `t·W` Hurwitz for all t ≤ s.
+    pub hurwitz_scale: f64,
+    /// Number of SDPs solved for this agent.
+    pub sdp_solves: usize,
+}
+
+/// The full certification report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Certification {
+    /// Scenario name.
+    pub scenario_name: String,
+    /// Per distinct agent design.
+    pub robustness: Vec<AgentRobustness>,
+    /// Network assumptions and Floquet radii.
+    pub network: NetworkReport,
+    /// Every claim with its verdict, in the order of the module docs.
+    pub claims: Vec<Claim>,
+}
+
+impl Certification {
+    /// Whether every claim passed.
+    pub fn all_pass(&self) -> bool {
+        self.claims.iter().all(|c| c.verdict == Verdict::Pass)
+    }
+}
+
+/// Why certification could not run to the end.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CertifyError {
+    /// An eigenvalue iteration did not converge.
+    #[error("certification: {0}")]
+    Eigen(#[from] EigenError),
+}
+
+/// The largest scale the scale at which γ3 could reach 0 (loss of control authority),
+/// capped by `cap`: beyond it no gain can be robust.
+fn scale_limit(agent: &AgentDesign, cap: f64) -> f64 {
+    let g3 = agent.nominal.g3;
+    let w = agent.uncertainty.g3;
+    let toward_zero = if g3 > 0.0 { -w.lo } else { w.hi };
+    if toward_zero > 0.0 {
+        (g3.abs() / toward_zero).min(cap)
+    } else {
+        cap
+    }
+}
+
+/// Whether `s·W` is certified with rate ≥ `strictness`; returns the SDP count used.
+fn certified_at(
+    design: &Design,
+    agent: &AgentDesign,
+    s: f64,
+    strictness: f64,
+) -> Result<(bool, usize), EigenError> {
+    let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(s));
+    match lmi::common_lyapunov(&vs, strictness)? {
+        LmiOutcome::Certified(_) => Ok((true, 1)),
+        _ => Ok((false, 1)),
+    }
+}
+
+fn robustness(
+    design: &Design,
+    agent: &AgentDesign,
+    agents: Vec<usize>,
+    opts: &CertifyOptions,
+) -> Result<AgentRobustness, EigenError> {
+    let vertices = agent_vertices(design, agent, 1.0)?;
+    let limit = scale_limit(agent, opts.max_scale);
+    let hurwitz_scale =
+        largest_hurwitz_scale(design, agent, limit, opts.scale_grid, opts.scale_tolerance)?;
+    let vs = vertex_closed_loops(design, agent, &agent.uncertainty);
+    let search = max_decay_rate(&vs, opts.strictness, opts.rate_tolerance)?;
+    let mut solves = search.solves;
+    // s*: bisection on [lo, hi] with lo certified, hi not (s* ≤ s_H).
+    let (mut lo, mut hi) = if search.best.is_some() {
+        (1.0, hurwitz_scale.max(1.0))
+    } else {
+        (0.0, 1.0f64.min(hurwitz_scale.max(0.0)))
+    };
+    if lo == 0.0 {
+        let (ok, n) = certified_at(design, agent, 0.0, opts.strictness)?;
+        solves += n;
+        if !ok {
+            hi = 0.0;
+        }
+    }
+    if hi > lo {
+        let (ok, n) = certified_at(design, agent, hi, opts.strictness)?;
+        solves += n;
+        if ok {
+            lo = hi;
+        }
+    }
+    while hi - lo > opts.scale_tolerance * hi.max(f64::MIN_POSITIVE) {
+        let mid = 0.5 * (lo + hi);
+        let (ok, n) = certified_at(design, agent, mid, opts.strictness)?;
+        solves += n;
+        if ok {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(AgentRobustness {
+        agents,
+        vertices,
+        certificate: search.best,
+        certificate_failure: search.failure,
+        rate_upper_bound: search.upper_bound,
+        certified_scale: lo,
+        hurwitz_scale,
+        sdp_solves: solves,
+    })
+}
+
+fn claim(name: &str, test: &str, verdict: Verdict, evidence: String) -> Claim {
+    Claim {
+        name: name.into(),
+        test: test.into(),
+        verdict,
+        evidence,
+    }
+}
+
+fn fmt_w(w: [f64; 3]) -> String {
+    format!("(Δγ1, Δγ2, Δγ3) = ({}, {}, {})", w[0], w[1], w[2])
+}
+
+/// Certifies a design over its scenario's uncertainty boxes and network.
+///
+/// # Errors
+/// [`CertifyError`] only when an eigenvalue iteration fails; every verdict, including
+/// solver trouble, is reported in the claims.
+pub fn certify(
+    design: &Design,
+    network: &Network,
+    opts: &CertifyOptions,
+) -> Result<Certification, CertifyError> {
+    // Distinct agent designs (same nominal, box and gain → same closed loops).
+    let mut groups: Vec<(&AgentDesign, Vec<usize>)> = Vec::new();
+    for a in &design.agents {
+        match groups.iter_mut().find(|(g, _)| {
+            g.nominal == a.nominal && g.uncertainty == a.uncertainty && g.gain == a.gain
+        }) {
+            Some((_, members)) => members.push(a.agent),
+            None => groups.push((a, vec![a.agent])),
+        }
+    }
+    let mut robust = Vec::with_capacity(groups.len());
+    for (a, members) in &groups {
+        robust.push(robustness(design, a, members.clone(), opts)?);
+    }
+    let net = certify_network(design, network)?;
+    let mut claims = Vec::new();
+    for ((a, _), r) in groups.iter().zip(&robust) {
+        let who = format!(
+            "agent{} {}",
+            if r.agents.len() > 1 { "s" } else { "" },
+            r.agents.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+        );
+        let alpha0 = a.nominal_spectral_abscissa();
+        claims.push(claim(
+            &format!("nominal closed loop Hurwitz ({who})"),
+            "eigenvalues of Ā° + B̄° K",
+            if alpha0 < 0.0 { Verdict::Pass } else { Verdict::Fail },
+            format!("spectral abscissa {alpha0:.6}"),
+        ));
+        let worst = r.vertices.worst_vertex();
+        claims.push(claim(
+            &format!("all vertices of W Hurwitz ({who})"),
+            "eigenvalues of Ā(w) + B̄(w) K at the 8 vertices",
+            if r.vertices.all_hurwitz() { Verdict::Pass } else { Verdict::Fail },
+            format!(
+                "worst vertex {} (#{}) with spectral abscissa {:.6}; all vertices Hurwitz up to s_H = {:.4}",
+                fmt_w(worst.w),
+                r.vertices.worst,
+                worst.spectral_abscissa,
+                r.hurwitz_scale
+            ),
+        ));
+        let (verdict, evidence) = match (&r.certificate, &r.certificate_failure) {
+            (Some(c), _) => (
+                Verdict::Pass,
+                format!(
+                    "common P verified in f64: λ_min(P) = {:.4e}, max_v λ_max(M_vᵀP + PM_v) = {:.4e}; \
+                     certified decay rate α* = {:.6} 1/s (vertex bound {:.6}); certified scale s* = {:.4}, \
+                     vertex-Hurwitz scale s_H = {:.4}; solver {}",
+                    c.min_eig_p,
+                    c.max_vertex_eig,
+                    c.decay_rate,
+                    r.rate_upper_bound,
+                    r.certified_scale,
+                    r.hurwitz_scale,
+                    c.solver_status
+                ),
+            ),
+            (None, failure) => {
+                let why = match failure {
+                    Some(LmiOutcome::Infeasible { status }) => {
+                        format!("no common quadratic Lyapunov function exists ({status})")
+                    }
+                    Some(LmiOutcome::CheckFailed {
+                        status,
+                        min_eig_p,
+                        max_vertex_eig,
+                    }) => format!(
+                        "solver said {status} but the independent check failed: λ_min(P) = {min_eig_p:.3e}, \
+                         max_v λ_max = {max_vertex_eig:.3e}"
+                    ),
+                    Some(LmiOutcome::SolverFailed { status }) => {
+                        format!("solver gave no answer: {status}")
+                    }
+                    _ => "no certificate".into(),
+                };
+                let verdict = if r.vertices.all_hurwitz() {
+                    Verdict::NotCertified
+                } else {
+                    Verdict::Fail
+                };
+                (
+                    verdict,
+                    format!("{why}; certified scale s* = {:.4}, s_H = {:.4}", r.certified_scale, r.hurwitz_scale),
+                )
+            }
+        };
+        claims.push(claim(
+            &format!("quadratic stability over W ({who})"),
+            "common-Lyapunov LMI (Clarabel) + independent f64 check",
+            verdict,
+            evidence,
+        ));
+    }
+    claims.push(claim(
+        "Assumption 1: leader reaches every agent",
+        "reachability from node 0 in the union of the subgraphs",
+        if net.assumption_1() { Verdict::Pass } else { Verdict::Fail },
+        if net.assumption_1() {
+            "every agent is reachable".into()
+        } else {
+            format!(
+                "not reachable from the leader: agent(s) {}",
+                net.unreachable_agents.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+            )
+        },
+    ));
+    let a2 = {
+        let mut why = Vec::new();
+        for l in &net.directed_links {
+            why.push(format!(
+                "subgraph {} has directed agent link {} → {} without its reverse",
+                l.subgraph + 1,
+                l.from,
+                l.to
+            ));
+        }
+        if net.agent_components.len() != 1 {
+            why.push(format!(
+                "agents' union is disconnected: components {}",
+                net.agent_components
+                    .iter()
+                    .map(|c| format!("{{{}}}", c.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ));
+        }
+        why
+    };
+    claims.push(claim(
+        "Assumption 2: agent links undirected, agents' union connected",
+        "symmetry of agent–agent weights per subgraph; connectivity of the union",
+        if a2.is_empty() { Verdict::Pass } else { Verdict::Fail },
+        if a2.is_empty() {
+            "holds".into()
+        } else {
+            a2.join("; ")
+        },
+    ));
+    for (name, f) in [
+        ("observer error converges", &net.observer),
+        ("pseudo-position disagreement converges", &net.estimator),
+    ] {
+        claims.push(claim(
+            name,
+            "spectral radius of the monodromy over one period",
+            if f.converges() { Verdict::Pass } else { Verdict::Fail },
+            format!(
+                "ρ = {:.6} per {:.4} s period, rate {:.4} 1/s",
+                f.spectral_radius, f.period, f.rate_per_second
+            ),
+        ));
+    }
+    Ok(Certification {
+        scenario_name: design.scenario_name.clone(),
+        robustness: robust,
+        network: net,
+        claims,
+    })
+}

@@ -1,0 +1,76 @@
+//! One module per subcommand, plus the error type they share.
+
+pub mod certify;
+pub mod design;
+
+use coreg_design::certify::CertifyError;
+use coreg_design::design::DesignError;
+use coreg_design::scenario::{Scenario, ScenarioError};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Exit status when a certification claim fails or is not certified.
+pub const EXIT_CLAIM_FAILED: u8 = 1;
+/// Exit status for bad input (unreadable file, invalid scenario, bad arguments).
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit status when a numerical stage fails.
+pub const EXIT_NUMERICAL: u8 = 3;
+
+/// Failure of a subcommand, mapped to an exit status.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The scenario is invalid.
+    #[error("{path}: {source}")]
+    Scenario {
+        /// The scenario file.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: ScenarioError,
+    },
+    /// The design could not be computed.
+    #[error("design failed: {0}")]
+    Design(#[from] DesignError),
+    /// Certification could not run to the end.
+    #[error("{0}")]
+    Certify(#[from] CertifyError),
+}
+
+impl CliError {
+    /// The process exit status for this error.
+    pub fn exit_code(&self) -> ExitCode {
+        ExitCode::from(match self {
+            CliError::Read { .. } | CliError::Scenario { .. } => EXIT_BAD_INPUT,
+            CliError::Write { .. } => EXIT_BAD_INPUT,
+            CliError::Design(_) | CliError::Certify(_) => EXIT_NUMERICAL,
+        })
+    }
+}
+
+/// Reads and validates a scenario file.
+pub fn load_scenario(path: &Path) -> Result<(Scenario, String), CliError> {
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
+        path: path.to_owned(),
+        source,
+    })?;
+    let scenario = Scenario::from_toml_str(&text).map_err(|source| CliError::Scenario {
+        path: path.to_owned(),
+        source,
+    })?;
+    Ok((scenario, text))
+}
