@@ -19,7 +19,9 @@
 //! reading and writing files is the CLI's job.
 
 pub mod care;
+pub mod certify;
 pub mod design;
+pub mod discrete;
 pub mod exosystem;
 pub mod internal_model;
 pub mod linalg;

@@ -23,14 +23,13 @@
 //! vectorisation (off-diagonal entries × √2), Clarabel's convention.
 
 use crate::linalg::EigenError;
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
+// Clarabel through coreg-lapack, which also links the BLAS/LAPACK symbols its SDP
+// support needs (implemented on faer; no system library).
+use coreg_lapack::clarabel::algebra::CscMatrix;
+use coreg_lapack::clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use faer::{Mat, Side};
-
-// The BLAS/LAPACK routines Clarabel's SDP support links against.
-use coreg_lapack as _;
 
 /// How one Clarabel solve ended, mapped to a verdict.
 #[derive(Debug, Clone, PartialEq)]
