@@ -64,13 +64,16 @@ pub struct CompensatorState {
 pub struct StepRejected(pub String);
 
 /// A per-agent controller the simulator can drive.
+///
+/// The hot-path methods write into caller-provided slices of length n so that a
+/// simulation loop allocates nothing per sample.
 pub trait AgentController {
-    /// The current broadcast `(r_i, ζ_i)`.
-    fn broadcast(&self) -> Broadcast;
-    /// The current compensator state.
+    /// Writes the current broadcast `(r_i, ζ_i)` into `path_estimate` and `pseudo_position`.
+    fn broadcast_into(&self, path_estimate: &mut [f64], pseudo_position: &mut [f64]);
+    /// The current compensator state (allocates; for inspection, not the hot path).
     fn state(&self) -> CompensatorState;
-    /// One sample: returns `u_i` (held by the plant until the next sample) and advances
-    /// the compensator by `dt`.
+    /// One sample: writes `u_i` (held by the plant until the next sample) into `control`
+    /// and advances the compensator by `dt`.
     ///
     /// # Errors
     /// [`StepRejected`] for non-finite inputs or `dt ≤ 0`; the state is unchanged.
@@ -79,7 +82,19 @@ pub trait AgentController {
         velocity: &[f64],
         neighbours: &[Neighbour<'_>],
         dt: f64,
-    ) -> Result<Vec<f64>, StepRejected>;
+        control: &mut [f64],
+    ) -> Result<(), StepRejected>;
+
+    /// The current broadcast as owned vectors.
+    fn broadcast(&self) -> Broadcast {
+        let n = self.state().zeta.len();
+        let mut b = Broadcast {
+            path_estimate: vec![0.0; n],
+            pseudo_position: vec![0.0; n],
+        };
+        self.broadcast_into(&mut b.path_estimate, &mut b.pseudo_position);
+        b
+    }
 }
 
 /// The discrete law on dense design matrices (see the module docs).
@@ -176,10 +191,15 @@ impl ReferenceController {
 }
 
 impl AgentController for ReferenceController {
-    fn broadcast(&self) -> Broadcast {
-        Broadcast {
-            path_estimate: to_vec(&(&self.big_pi * &self.eta)),
-            pseudo_position: to_vec(&self.zeta),
+    fn broadcast_into(&self, path_estimate: &mut [f64], pseudo_position: &mut [f64]) {
+        let r = &self.big_pi * &self.eta;
+        for (i, (p, z)) in path_estimate
+            .iter_mut()
+            .zip(pseudo_position.iter_mut())
+            .enumerate()
+        {
+            *p = r[(i, 0)];
+            *z = self.zeta[(i, 0)];
         }
     }
 
@@ -196,8 +216,12 @@ impl AgentController for ReferenceController {
         velocity: &[f64],
         neighbours: &[Neighbour<'_>],
         dt: f64,
-    ) -> Result<Vec<f64>, StepRejected> {
+        control: &mut [f64],
+    ) -> Result<(), StepRejected> {
         let n = self.n;
+        if control.len() != n {
+            return Err(StepRejected(format!("control buffer must have {n} entries")));
+        }
         if !(dt.is_finite() && dt > 0.0) {
             return Err(StepRejected(format!("sample time must be finite and > 0, got {dt}")));
         }
@@ -248,6 +272,9 @@ impl AgentController for ReferenceController {
         self.eta = &e_obs * &self.eta + &f_obs * (&self.observer_gain * &obs) * self.mu;
         self.zeta = &self.zeta + (&v + &est * self.mu_prime) * dt;
         self.z = &e_im * &self.z + &g_im * &e_hat;
-        Ok(to_vec(&u))
+        for (i, c) in control.iter_mut().enumerate() {
+            *c = u[(i, 0)];
+        }
+        Ok(())
     }
 }
