@@ -1,0 +1,770 @@
+//! Tests of the placement module. Every check is an identity recomputed independently
+//! (eigenvalues of the closed loop recomputed from `A + B K`), never a printed value.
+
+use faer::{Mat, MatRef};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+
+use super::*;
+use crate::linalg::{eigenvalues, kron, sort_complex, Complex};
+
+fn c(re: f64, im: f64) -> Complex {
+    Complex::new(re, im)
+}
+
+/// The per-axis block `A_axis`, `B_axis` of SPEC §4c.
+fn axis_plant(g: (f64, f64, f64), m: usize) -> (Mat<f64>, Mat<f64>) {
+    let k = m + 3;
+    let mut a = Mat::<f64>::zeros(k, k);
+    a[(0, 1)] = 1.0;
+    a[(1, 0)] = g.0;
+    a[(1, 1)] = g.1;
+    a[(2 + m, 0)] = 1.0; // z' gets e_{m+1} p
+    for j in 0..m {
+        a[(2 + j, 3 + j)] = 1.0; // ξ: ones on the superdiagonal
+    }
+    let mut b = Mat::<f64>::zeros(k, 1);
+    b[(1, 0)] = g.2;
+    (a, b)
+}
+
+/// The full augmented plant `Ā = [[A, 0], [𝒢₂ C, 𝒢₁]]`, `B̄ = [0; γ₃ I; 0]`, built from
+/// its definition with Kronecker products (independently of `axis_plant`).
+fn augmented_plant(g: (f64, f64, f64), n: usize, m: usize) -> (Mat<f64>, Mat<f64>) {
+    let q = m + 1;
+    let big = 2 * n + n * q;
+    let eye = Mat::<f64>::identity(n, n);
+    let xi = Mat::from_fn(q, q, |i, j| if j == i + 1 { 1.0 } else { 0.0 });
+    let e_last = Mat::from_fn(q, 1, |i, _| if i == m { 1.0 } else { 0.0 });
+    let g1 = kron(eye.as_ref(), xi.as_ref());
+    let g2 = kron(eye.as_ref(), e_last.as_ref());
+    let mut a = Mat::<f64>::zeros(big, big);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        a[(n + i, i)] = g.0;
+        a[(n + i, n + i)] = g.1;
+    }
+    // 𝒢₂ C: C = [I_n, 0] picks p.
+    for r in 0..n * q {
+        for cidx in 0..n {
+            a[(2 * n + r, cidx)] = g2[(r, cidx)];
+        }
+        for cc in 0..n * q {
+            a[(2 * n + r, 2 * n + cc)] = g1[(r, cc)];
+        }
+    }
+    let mut b = Mat::<f64>::zeros(big, n);
+    for i in 0..n {
+        b[(n + i, i)] = g.2;
+    }
+    (a, b)
+}
+
+/// Max relative error between requested and the eigenvalues of `A + B K`, recomputed
+/// here. Matching: both lists sorted, then each requested pole (in order) takes the
+/// nearest unmatched achieved pole.
+fn placement_error(a: MatRef<f64>, b: MatRef<f64>, k: MatRef<f64>, req: &[Complex]) -> f64 {
+    let cl = a.to_owned() + b * k;
+    let ach = eigenvalues(cl.as_ref()).expect("eigenvalues");
+    let mut req = req.to_vec();
+    sort_complex(&mut req);
+    assert_eq!(ach.len(), req.len());
+    let mut used = vec![false; ach.len()];
+    let mut worst: f64 = 0.0;
+    for r in &req {
+        let (j, d) = ach
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| !used[*j])
+            .map(|(j, z)| (j, (z - r).norm()))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .expect("unmatched pole");
+        used[j] = true;
+        worst = worst.max(d / r.norm().max(1e-300));
+    }
+    worst
+}
+
+fn paper_poles() -> Vec<Complex> {
+    (0..12).map(|i| c(-5.0 - 0.5 * i as f64, 0.0)).collect()
+}
+
+#[test]
+fn paper_plant_knv() {
+    let (a, b) = augmented_plant((5.0, -10.0, 8.0), 3, 1);
+    assert_eq!((a.nrows(), b.ncols()), (12, 3));
+    let poles = paper_poles();
+    let pl = place(a.as_ref(), b.as_ref(), &poles).expect("place");
+    assert_eq!((pl.gain.nrows(), pl.gain.ncols()), (3, 12));
+    let err = placement_error(a.as_ref(), b.as_ref(), pl.gain.as_ref(), &poles);
+    assert!(err < 1e-9, "relative error {err}");
+    assert!(pl.max_relative_pole_error < 1e-9);
+    assert!(pl.eigenvector_condition.is_finite() && pl.eigenvector_condition >= 1.0);
+    assert!(pl.iterations >= 1);
+}
+
+#[test]
+fn paper_plant_per_axis() {
+    let (n, m) = (3, 1);
+    let g = (5.0, -10.0, 8.0);
+    let (aa, ba) = axis_plant(g, m);
+    let poles = paper_poles();
+    let pa = place_per_axis(aa.as_ref(), ba.as_ref(), n, &poles).expect("per axis");
+    let k = assemble_block_gain(n, m, &pa.axis_gains).expect("assemble");
+    let (a, b) = augmented_plant(g, n, m);
+    assert_eq!((k.nrows(), k.ncols()), (3, 12));
+    let err = placement_error(a.as_ref(), b.as_ref(), k.as_ref(), &poles);
+    assert!(err < 1e-9, "relative error {err}");
+    assert!(pa.max_relative_pole_error < 1e-9);
+    // the documented dealing rule: sorted, round-robin
+    assert_eq!(
+        pa.axis_poles[0],
+        vec![c(-10.5, 0.), c(-9., 0.), c(-7.5, 0.), c(-6., 0.)]
+    );
+    assert!(pa.eigenvector_condition.is_some());
+}
+
+/// Random conjugation-closed stable pole set of size `total` with at least `min_real`
+/// real poles, distinct poles separated by at least `sep`; each distinct pole (or pair)
+/// is repeated up to `max_mult` times.
+fn random_poles(
+    rng: &mut StdRng,
+    total: usize,
+    min_real: usize,
+    max_mult: usize,
+    sep: f64,
+) -> Vec<Complex> {
+    let mut out: Vec<Complex> = Vec::with_capacity(total);
+    let mut distinct: Vec<Complex> = Vec::new();
+    let far = |z: Complex, d: &[Complex]| {
+        d.iter()
+            .all(|w| (z - w).norm() >= sep && (z - w.conj()).norm() >= sep)
+    };
+    let mut reals = 0;
+    let mut guard = 0;
+    while out.len() < total {
+        guard += 1;
+        assert!(guard < 100_000, "pole generator stuck");
+        let left = total - out.len();
+        let need_real = min_real.saturating_sub(reals);
+        let pair = left >= 2 + need_real && rng.random_bool(0.5);
+        let mult = rng.random_range(1..=max_mult);
+        let z = if pair {
+            c(rng.random_range(-3.0..-0.3), rng.random_range(0.2..2.5))
+        } else {
+            c(rng.random_range(-3.0..-0.3), 0.0)
+        };
+        if !far(z, &distinct) {
+            continue;
+        }
+        distinct.push(z);
+        for _ in 0..mult {
+            let size = if pair { 2 } else { 1 };
+            if out.len() + size > total || (pair && total - out.len() - size < need_real) {
+                break;
+            }
+            out.push(z);
+            if pair {
+                out.push(z.conj());
+            } else {
+                reals += 1;
+            }
+        }
+    }
+    out
+}
+
+fn random_gamma(rng: &mut StdRng) -> (f64, f64, f64) {
+    let mut g = || {
+        let v: f64 = rng.random_range(0.5..5.0);
+        if rng.random_bool(0.5) {
+            v
+        } else {
+            -v
+        }
+    };
+    (g(), g(), g())
+}
+
+/// Tolerance on the relative pole error: 1e-9 up to 12 states, 1e-7 beyond.
+///
+/// Why 1e-7 for the large systems: a backward-stable placement perturbs the closed-loop
+/// data by `‖E‖ ≈ ε (‖A‖ + ‖B‖ ‖K‖)`, and each pole then moves by up to about
+/// `κ(X) ‖E‖` (Bauer–Fike). The large augmented plants are long integrator chains (up to
+/// 9 states per input) whose closed-loop eigenvector matrices have κ between 1e5 and
+/// 1e8 whatever the method, so errors of 1e-9 to 1e-8 are the honest floor there (the
+/// worst seen over these seeds is 8e-9). 1e-7 leaves a safety factor of about ten.
+fn tolerance(states: usize) -> f64 {
+    if states <= 12 {
+        1e-9
+    } else {
+        1e-7
+    }
+}
+
+#[test]
+fn random_augmented_plants_both_strategies() {
+    let mut rng = StdRng::seed_from_u64(0x5eed_0001);
+    for trial in 0..40 {
+        let n = rng.random_range(1..=6usize);
+        let m = rng.random_range(0..=6usize);
+        let k = m + 3;
+        let total = n * k;
+        let g = random_gamma(&mut rng);
+        let (a, b) = augmented_plant(g, n, m);
+        let tol = tolerance(total);
+        let min_real = if k % 2 == 1 { n } else { 0 };
+
+        // KNV: real poles, pairs, and repeats up to rank B̄ = n.
+        let poles = random_poles(&mut rng, total, 0, n, 0.1);
+        let pl = place(a.as_ref(), b.as_ref(), &poles)
+            .unwrap_or_else(|e| panic!("trial {trial}: knv failed: {e}"));
+        let err = placement_error(a.as_ref(), b.as_ref(), pl.gain.as_ref(), &poles);
+        assert!(
+            err <= tol,
+            "trial {trial} (n={n}, m={m}) knv: err {err:e} > tol {tol:e}"
+        );
+        assert!(pl.max_relative_pole_error <= tol);
+
+        // Per axis: distinct poles (a repeated pole within one axis is defective).
+        let poles = random_poles(&mut rng, total, min_real, 1, 0.1);
+        let (aa, ba) = axis_plant(g, m);
+        let pa = place_per_axis(aa.as_ref(), ba.as_ref(), n, &poles)
+            .unwrap_or_else(|e| panic!("trial {trial}: per-axis failed: {e}"));
+        let kf = assemble_block_gain(n, m, &pa.axis_gains).expect("assemble");
+        let err = placement_error(a.as_ref(), b.as_ref(), kf.as_ref(), &poles);
+        assert!(pa.eigenvector_condition.is_some(), "distinct poles");
+        assert!(
+            err <= tol,
+            "trial {trial} (n={n}, m={m}) per-axis: err {err:e} > tol {tol:e}"
+        );
+        assert!(pa.max_relative_pole_error <= tol);
+        assert_eq!(pa.achieved_poles.len(), total);
+    }
+}
+
+#[test]
+fn random_general_pairs_knv() {
+    let mut rng = StdRng::seed_from_u64(0x5eed_0002);
+    let mut done = 0;
+    while done < 40 {
+        let n = rng.random_range(2..=20usize);
+        let m = rng.random_range(1..=5usize.min(n));
+        // Keep the instance well posed: with few inputs and many states the closed-loop
+        // eigenvectors are intrinsically ill conditioned (κ ~ 1e12 for n = 16, m = 1),
+        // whatever the method.
+        if n > 6 * m {
+            continue;
+        }
+        done += 1;
+        let s = 1.7 / (n as f64).sqrt();
+        let a = Mat::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0) * s);
+        let b = Mat::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
+        let poles = random_poles(&mut rng, n, 0, m, 0.1);
+        let pl =
+            place(a.as_ref(), b.as_ref(), &poles).unwrap_or_else(|e| panic!("n={n} m={m}: {e}"));
+        assert_eq!((pl.gain.nrows(), pl.gain.ncols()), (m, n));
+        let tol = tolerance(n);
+        let err = placement_error(a.as_ref(), b.as_ref(), pl.gain.as_ref(), &poles);
+        assert!(err <= tol, "n={n} m={m}: err {err:e} > tol {tol:e}");
+        assert!(pl.max_relative_pole_error <= tol);
+        let mut sorted = pl.achieved_poles.clone();
+        sort_complex(&mut sorted);
+        assert_eq!(sorted, pl.achieved_poles);
+    }
+}
+
+#[test]
+fn square_b_gives_orthonormal_eigenvectors() {
+    // rank B = n: every eigenvector is free, and KNV finds a unitary X.
+    let mut rng = StdRng::seed_from_u64(3);
+    let n = 6;
+    let a = Mat::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+    let b = Mat::from_fn(n, n, |i, j| if i == j { 2.0 } else { 0.1 * (i + j) as f64 });
+    let poles = vec![
+        c(-1., 0.),
+        c(-1., 0.),
+        c(-2., 1.),
+        c(-2., -1.),
+        c(-2., 1.),
+        c(-2., -1.),
+    ];
+    let pl = place(a.as_ref(), b.as_ref(), &poles).unwrap();
+    assert!(
+        (pl.eigenvector_condition - 1.0).abs() < 1e-10,
+        "{}",
+        pl.eigenvector_condition
+    );
+    assert!(placement_error(a.as_ref(), b.as_ref(), pl.gain.as_ref(), &poles) < 1e-12);
+}
+
+#[test]
+fn rank_one_b_uses_single_input_path() {
+    let mut rng = StdRng::seed_from_u64(4);
+    let n = 5;
+    let a = Mat::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+    let col: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let b = Mat::from_fn(n, 2, |i, j| col[i] * (j as f64 + 1.0)); // rank 1
+    let poles = vec![
+        c(-1., 0.),
+        c(-1.5, 0.5),
+        c(-1.5, -0.5),
+        c(-2., 0.),
+        c(-3., 0.),
+    ];
+    let pl = place(a.as_ref(), b.as_ref(), &poles).unwrap();
+    assert_eq!(pl.iterations, 0);
+    // B K = b (K₁ + 2 K₂) must be the unique single-input gain
+    let bs = Mat::from_fn(n, 1, |i, _| col[i]);
+    let single = place_single_input(a.as_ref(), bs.as_ref(), &poles).unwrap();
+    for j in 0..n {
+        let comb = pl.gain[(0, j)] + 2.0 * pl.gain[(1, j)];
+        assert!((comb - single.gain[(0, j)]).abs() <= 1e-12 * single.gain.norm_l2());
+    }
+    // κ ≈ 1.7e5 here, hence the tolerance (see `tolerance`)
+    assert!(placement_error(a.as_ref(), b.as_ref(), pl.gain.as_ref(), &poles) < 1e-7);
+    let bad = vec![c(-1., 0.), c(-1., 0.), c(-2., 0.), c(-3., 0.), c(-4., 0.)];
+    assert_eq!(
+        place(a.as_ref(), b.as_ref(), &bad),
+        Err(PlaceError::MultiplicityExceedsRank {
+            pole: c(-1., 0.),
+            multiplicity: 2,
+            rank: 1
+        })
+    );
+}
+
+/// `p(F) = Π (F − λ_j I)` in real arithmetic (pairs as `F² − 2 Re λ F + |λ|² I`).
+fn char_poly_at(f: MatRef<f64>, poles: &[Complex]) -> Mat<f64> {
+    let n = f.nrows();
+    let eye = Mat::<f64>::identity(n, n);
+    let mut acc = eye.clone();
+    for p in poles {
+        if p.im == 0.0 {
+            acc = &acc * (f.to_owned() - &eye * p.re);
+        } else if p.im > 0.0 {
+            let q = f * f - f * (2.0 * p.re) + &eye * p.norm_sqr();
+            acc = &acc * q;
+        }
+    }
+    acc
+}
+
+#[test]
+fn single_input_repeated_and_complex_poles() {
+    // A repeated pole makes the single-input closed loop defective, so its computed
+    // eigenvalues scatter like ε^{1/k}; the exact identity to check is Cayley–Hamilton:
+    // F = A + bK is non-derogatory, so p(F) = 0 iff det(sI − F) = p(s).
+    let mut rng = StdRng::seed_from_u64(5);
+    let n = 6;
+    let a = Mat::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+    let b = Mat::from_fn(n, 1, |_, _| rng.random_range(-1.0..1.0));
+    let poles = vec![
+        c(-1., 0.),
+        c(-1., 0.),
+        c(-1., 0.),
+        c(-2., 1.),
+        c(-2., -1.),
+        c(-0.5, 0.),
+    ];
+    let pl = place_single_input(a.as_ref(), b.as_ref(), &poles).unwrap();
+    assert!(pl.eigenvector_condition.is_infinite());
+    let f = a.to_owned() + &b * &pl.gain;
+    let p = char_poly_at(f.as_ref(), &poles);
+    let scale = (f.norm_l2() + 3.0).powi(n as i32);
+    assert!(p.norm_l2() / scale < 1e-13, "{}", p.norm_l2() / scale);
+    // the triple pole is within the ε^{1/3} scatter
+    assert!(pl.max_relative_pole_error < 1e-4);
+
+    // distinct poles: direct eigenvalue check
+    let poles = vec![
+        c(-1., 0.),
+        c(-1.2, 0.),
+        c(-1.4, 0.),
+        c(-2., 1.),
+        c(-2., -1.),
+        c(-0.5, 0.),
+    ];
+    let pl = place_single_input(a.as_ref(), b.as_ref(), &poles).unwrap();
+    assert!(placement_error(a.as_ref(), b.as_ref(), pl.gain.as_ref(), &poles) < 1e-9);
+    assert!(pl.eigenvector_condition.is_finite());
+}
+
+#[test]
+fn per_axis_repeated_pole_in_one_axis() {
+    // one axis of order 4 receiving a 4-fold pole: non-derogatory, condition None
+    let (aa, ba) = axis_plant((5.0, -10.0, 8.0), 1);
+    let poles = vec![c(-3., 0.); 4];
+    let pa = place_per_axis(aa.as_ref(), ba.as_ref(), 1, &poles).unwrap();
+    assert_eq!(pa.eigenvector_condition, None);
+    let f = aa.to_owned() + &ba * &pa.axis_gains[0];
+    let p = char_poly_at(f.as_ref(), &poles);
+    assert!(p.norm_l2() / (f.norm_l2() + 3.0).powi(4) < 1e-13);
+}
+
+#[test]
+fn axis_permutation_block_diagonalises_the_augmented_plant() {
+    for (n, m) in [(1, 0), (3, 1), (2, 4), (4, 2)] {
+        let g = (1.5, -2.0, 3.0);
+        let (a, b) = augmented_plant(g, n, m);
+        let (aa, ba) = axis_plant(g, m);
+        let k = m + 3;
+        let perm = axis_permutation(n, m);
+        let mut seen = perm.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..n * k).collect::<Vec<_>>());
+        for i in 0..n * k {
+            for j in 0..n * k {
+                let want = if i / k == j / k {
+                    aa[(i % k, j % k)]
+                } else {
+                    0.0
+                };
+                assert_eq!(a[(perm[i], perm[j])], want);
+            }
+            for ax in 0..n {
+                let want = if i / k == ax { ba[(i % k, 0)] } else { 0.0 };
+                assert_eq!(b[(perm[i], ax)], want);
+            }
+        }
+        // assemble_block_gain puts axis a's gain on row a at its own indices
+        let gains: Vec<Mat<f64>> = (0..n)
+            .map(|ax| Mat::from_fn(1, k, |_, i| (ax * 100 + i) as f64 + 1.0))
+            .collect();
+        let full = assemble_block_gain(n, m, &gains).unwrap();
+        for ax in 0..n {
+            for i in 0..k {
+                assert_eq!(full[(ax, perm[ax * k + i])], gains[ax][(0, i)]);
+            }
+            let nonzero = (0..n * k).filter(|&j| full[(ax, j)] != 0.0).count();
+            assert_eq!(nonzero, k);
+        }
+    }
+}
+
+#[test]
+fn split_rule_is_valid_and_separates_repeats() {
+    let mut rng = StdRng::seed_from_u64(6);
+    for _ in 0..200 {
+        let n_axes = rng.random_range(1..=6usize);
+        let k = rng.random_range(1..=9usize);
+        let min_real = if k % 2 == 1 { n_axes } else { 0 };
+        let poles = random_poles(&mut rng, n_axes * k, min_real, 3, 0.05);
+        let items = poles::classify(&poles).unwrap();
+        let groups = poles::split_axes(&items, n_axes, k).unwrap();
+        let mut all: Vec<Complex> = Vec::new();
+        for g in &groups {
+            let e = poles::expand(g);
+            assert_eq!(e.len(), k);
+            assert!(poles::classify(&e).is_ok());
+            all.extend(e);
+        }
+        let mut want = poles.clone();
+        sort_complex(&mut want);
+        sort_complex(&mut all);
+        assert_eq!(all, want);
+    }
+    // equal real poles go to different axes
+    let poles: Vec<Complex> = [-1., -1., -1., -2., -2., -2.]
+        .iter()
+        .map(|&x| c(x, 0.))
+        .collect();
+    let groups = poles::split_axes(&poles::classify(&poles).unwrap(), 3, 2).unwrap();
+    for g in groups {
+        assert_eq!(
+            g,
+            vec![poles::PoleItem::Real(-2.), poles::PoleItem::Real(-1.)]
+        );
+    }
+}
+
+#[test]
+fn conjugates_matched_within_tolerance() {
+    let a = Mat::from_fn(2, 2, |i, j| if j == i + 1 { 1.0 } else { 0.0 });
+    let b = Mat::from_fn(2, 1, |i, _| if i == 1 { 1.0 } else { 0.0 });
+    let poles = vec![c(-1., 2.), c(-(1.0 + 1e-15), -2.)];
+    let pl = place_single_input(a.as_ref(), b.as_ref(), &poles).unwrap();
+    // double integrator: K = [−|λ|², 2 Re λ] exactly
+    assert!((pl.gain[(0, 0)] + 5.0).abs() < 1e-13 && (pl.gain[(0, 1)] + 2.0).abs() < 1e-13);
+    let bad = vec![c(-1., 2.), c(-1.001, -2.)];
+    assert!(matches!(
+        place_single_input(a.as_ref(), b.as_ref(), &bad),
+        Err(PlaceError::NotConjugateClosed { .. })
+    ));
+}
+
+#[test]
+fn options_and_empty_system() {
+    let (a, b) = augmented_plant((5.0, -10.0, 8.0), 3, 1);
+    let o = PlaceOptions {
+        max_iterations: 0,
+        tolerance: 1e-6,
+    };
+    let pl = place_with(a.as_ref(), b.as_ref(), &paper_poles(), &o).unwrap();
+    assert_eq!(pl.iterations, 0);
+    assert!(placement_error(a.as_ref(), b.as_ref(), pl.gain.as_ref(), &paper_poles()) < 1e-8);
+    let e = Mat::<f64>::zeros(0, 0);
+    let b0 = Mat::<f64>::zeros(0, 2);
+    let pl = place(e.as_ref(), b0.as_ref(), &[]).unwrap();
+    assert_eq!((pl.gain.nrows(), pl.gain.ncols()), (2, 0));
+}
+
+#[test]
+fn error_uncontrollable() {
+    // multi-input: the last state is decoupled from both inputs
+    let mut a = Mat::<f64>::zeros(5, 5);
+    for i in 0..4 {
+        a[(i, (i + 1) % 4)] = 1.0;
+        a[(i, i)] = -0.5;
+    }
+    a[(4, 4)] = 3.0;
+    let b = Mat::from_fn(
+        5,
+        2,
+        |i, j| if i < 4 { (i + 2 * j) as f64 - 1.5 } else { 0.0 },
+    );
+    let poles: Vec<Complex> = (1..=5).map(|i| c(-(i as f64), 0.)).collect();
+    match place(a.as_ref(), b.as_ref(), &poles) {
+        Err(PlaceError::Uncontrollable {
+            controllable_dim,
+            state_dim,
+            modes,
+        }) => {
+            assert_eq!((controllable_dim, state_dim), (4, 5));
+            assert_eq!(modes.len(), 1);
+            assert!((modes[0] - c(3., 0.)).norm() < 1e-12);
+        }
+        other => panic!("expected Uncontrollable, got {other:?}"),
+    }
+    // single input: diag(1, 2, 3) with b = (1, 1, 0): mode 3 uncontrollable
+    let a = Mat::from_fn(3, 3, |i, j| if i == j { (i + 1) as f64 } else { 0.0 });
+    let b = Mat::from_fn(3, 1, |i, _| if i < 2 { 1.0 } else { 0.0 });
+    let p = [c(-1., 0.), c(-2., 0.), c(-3., 0.)];
+    for res in [
+        place(a.as_ref(), b.as_ref(), &p),
+        place_single_input(a.as_ref(), b.as_ref(), &p),
+    ] {
+        match res {
+            Err(e @ PlaceError::Uncontrollable { .. }) => {
+                let PlaceError::Uncontrollable {
+                    controllable_dim,
+                    ref modes,
+                    ..
+                } = e
+                else {
+                    unreachable!()
+                };
+                assert_eq!(controllable_dim, 2);
+                assert!((modes[0] - c(3., 0.)).norm() < 1e-12);
+                assert!(e.to_string().contains("uncontrollable modes [3]"), "{e}");
+            }
+            other => panic!("expected Uncontrollable, got {other:?}"),
+        }
+    }
+    // per-axis with γ3 = 0
+    let (aa, ba) = axis_plant((5.0, -10.0, 0.0), 1);
+    assert_eq!(
+        place_per_axis(aa.as_ref(), ba.as_ref(), 1, &paper_poles()[..4]),
+        Err(PlaceError::ZeroInputRank)
+    );
+    let (aa, _) = axis_plant((5.0, -10.0, 8.0), 1);
+    let bz = Mat::from_fn(4, 1, |i, _| if i == 2 { 1.0 } else { 0.0 });
+    assert!(matches!(
+        place_per_axis(aa.as_ref(), bz.as_ref(), 1, &paper_poles()[..4]),
+        Err(PlaceError::Uncontrollable { .. })
+    ));
+}
+
+#[test]
+fn error_multiplicity_exceeds_rank() {
+    let (a, b) = augmented_plant((5.0, -10.0, 8.0), 2, 0); // 6 states, rank B = 2
+    let poles = vec![
+        c(-1., 0.),
+        c(-1., 0.),
+        c(-1., 0.),
+        c(-2., 0.),
+        c(-3., 1.),
+        c(-3., -1.),
+    ];
+    let e = place(a.as_ref(), b.as_ref(), &poles).unwrap_err();
+    assert_eq!(
+        e,
+        PlaceError::MultiplicityExceedsRank {
+            pole: c(-1., 0.),
+            multiplicity: 3,
+            rank: 2
+        }
+    );
+    let msg = e.to_string();
+    assert!(
+        msg.contains("-1") && msg.contains('3') && msg.contains('2'),
+        "{msg}"
+    );
+    // a pair repeated three times
+    let poles = vec![
+        c(-3., 1.),
+        c(-3., -1.),
+        c(-3., 1.),
+        c(-3., -1.),
+        c(-3., 1.),
+        c(-3., -1.),
+    ];
+    assert_eq!(
+        place(a.as_ref(), b.as_ref(), &poles),
+        Err(PlaceError::MultiplicityExceedsRank {
+            pole: c(-3., 1.),
+            multiplicity: 3,
+            rank: 2
+        })
+    );
+}
+
+#[test]
+fn error_bad_poles_and_data() {
+    let (a, b) = augmented_plant((5.0, -10.0, 8.0), 1, 0); // 3 states
+    let good = [c(-1., 0.), c(-2., 0.), c(-3., 0.)];
+    // unpaired complex pole
+    let e = place(
+        a.as_ref(),
+        b.as_ref(),
+        &[c(-1., 1.), c(-2., 0.), c(-3., 0.)],
+    )
+    .unwrap_err();
+    assert_eq!(e, PlaceError::NotConjugateClosed { pole: c(-1., 1.) });
+    assert!(e.to_string().contains("-1+1i"));
+    // wrong count
+    assert_eq!(
+        place(a.as_ref(), b.as_ref(), &good[..2]),
+        Err(PlaceError::WrongPoleCount {
+            expected: 3,
+            got: 2
+        })
+    );
+    // NaN / inf
+    let mut an = a.clone();
+    an[(0, 0)] = f64::NAN;
+    assert_eq!(
+        place(an.as_ref(), b.as_ref(), &good),
+        Err(PlaceError::NonFinite { what: "A" })
+    );
+    assert_eq!(
+        place_single_input(an.as_ref(), b.as_ref(), &good),
+        Err(PlaceError::NonFinite { what: "A" })
+    );
+    let mut bn = b.clone();
+    bn[(1, 0)] = f64::INFINITY;
+    assert_eq!(
+        place(a.as_ref(), bn.as_ref(), &good),
+        Err(PlaceError::NonFinite { what: "B" })
+    );
+    let nanp = [c(-1., 0.), c(f64::NAN, 0.), c(-3., 0.)];
+    assert_eq!(
+        place(a.as_ref(), b.as_ref(), &nanp),
+        Err(PlaceError::NonFinite { what: "poles" })
+    );
+    // zero B
+    let bz = Mat::<f64>::zeros(3, 2);
+    assert_eq!(
+        place(a.as_ref(), bz.as_ref(), &good),
+        Err(PlaceError::ZeroInputRank)
+    );
+    let b0 = Mat::<f64>::zeros(3, 0);
+    assert_eq!(
+        place(a.as_ref(), b0.as_ref(), &good),
+        Err(PlaceError::ZeroInputRank)
+    );
+    // dimension mismatches
+    let rect = Mat::<f64>::zeros(3, 2);
+    assert!(matches!(
+        place(rect.as_ref(), b.as_ref(), &good),
+        Err(PlaceError::DimensionMismatch { .. })
+    ));
+    let b4 = Mat::<f64>::zeros(4, 1);
+    assert!(matches!(
+        place(a.as_ref(), b4.as_ref(), &good),
+        Err(PlaceError::DimensionMismatch { .. })
+    ));
+    let b2 = Mat::<f64>::zeros(3, 2);
+    assert!(matches!(
+        place_single_input(a.as_ref(), b2.as_ref(), &good),
+        Err(PlaceError::DimensionMismatch { .. })
+    ));
+    let (aa, ba) = axis_plant((5.0, -10.0, 8.0), 0); // k = 3
+    assert!(matches!(
+        place_per_axis(aa.as_ref(), ba.as_ref(), 0, &[]),
+        Err(PlaceError::DimensionMismatch { .. })
+    ));
+    assert_eq!(
+        place_per_axis(aa.as_ref(), ba.as_ref(), 2, &good),
+        Err(PlaceError::WrongPoleCount {
+            expected: 6,
+            got: 3
+        })
+    );
+    assert!(matches!(
+        assemble_block_gain(2, 0, &[Mat::zeros(1, 3)]),
+        Err(PlaceError::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        assemble_block_gain(1, 0, &[Mat::zeros(1, 4)]),
+        Err(PlaceError::DimensionMismatch { .. })
+    ));
+}
+
+#[test]
+fn error_cannot_split() {
+    // order-3 axes need a real pole each; three pairs for two axes have none
+    let (aa, ba) = axis_plant((5.0, -10.0, 8.0), 0);
+    let poles = vec![
+        c(-1., 1.),
+        c(-1., -1.),
+        c(-2., 1.),
+        c(-2., -1.),
+        c(-3., 1.),
+        c(-3., -1.),
+    ];
+    let e = place_per_axis(aa.as_ref(), ba.as_ref(), 2, &poles).unwrap_err();
+    assert!(matches!(e, PlaceError::CannotSplit { .. }));
+    assert!(e.to_string().contains("odd order 3"), "{e}");
+}
+
+#[test]
+fn fuzz_never_panics() {
+    // arbitrary (often degenerate) inputs: every call returns, Ok or Err
+    let mut rng = StdRng::seed_from_u64(8);
+    for _ in 0..1000 {
+        let n = rng.random_range(0..=6usize);
+        let m = rng.random_range(0..=3usize);
+        let pick = |rng: &mut StdRng| match rng.random_range(0..9) {
+            0 => 0.0,
+            1 => 1.0,
+            2 => -1.0,
+            3 => 1e-300,
+            4 => 1e150,
+            5 => -1e300,
+            6 => 1e300,
+            _ => rng.random_range(-2.0..2.0),
+        };
+        let a = Mat::from_fn(n, n, |_, _| pick(&mut rng));
+        let b = Mat::from_fn(n, m, |_, _| pick(&mut rng));
+        let np = if rng.random_bool(0.9) {
+            n
+        } else {
+            rng.random_range(0..=7)
+        };
+        let poles: Vec<Complex> = (0..np)
+            .map(|_| match rng.random_range(0..10) {
+                0 => c(-1.0, 1.0),
+                1 => c(-1.0, -1.0),
+                _ => c(pick(&mut rng), 0.0),
+            })
+            .collect();
+        let _ = place(a.as_ref(), b.as_ref(), &poles);
+        if m == 1 {
+            let _ = place_single_input(a.as_ref(), b.as_ref(), &poles);
+        }
+        if n > 0 && m == 1 {
+            let _ = place_per_axis(a.as_ref(), b.as_ref(), 1, &poles);
+        }
+    }
+}
