@@ -212,7 +212,7 @@ pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
                 let p = place_per_axis(axis_a.as_ref(), axis_b.as_ref(), n, poles)
                     .map_err(placement_error)?;
                 (
-                    assemble_block_gain(n, m, &p.axis_gains),
+                    assemble_block_gain(n, m, &p.axis_gains).map_err(placement_error)?,
                     GainSource::PerAxis,
                     Some(poles.clone()),
                     Some(p.max_relative_pole_error),
