@@ -97,13 +97,23 @@ fn push_svec(col: &mut Vec<(usize, f64)>, row_offset: usize, k: usize, entry: im
 }
 
 /// Builds and solves the SDP for one α. Returns Clarabel's status and x.
+///
+/// The problem is posed in *lifted* form: besides the d = k(k+1)/2 entries of P there is
+/// one slack vector `s_v = −svec(T_v(P))` per vertex (`T_v(P) = M_v^T P + P M_v + 2αP`),
+/// tied to P by equality constraints, and each PSD cone acts on its own slack only.
+/// The direct form (every cone acting on all of P) is equivalent but its KKT matrix
+/// fills in completely under QDLDL's minimum-degree ordering (about 20× slower here).
 fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64>), String> {
     let k = vertices[0].nrows();
     let d = k * (k + 1) / 2;
-    let blocks = vertices.len() + 1;
-    // Column (i, j) of A, for every block: block 0 is −svec(E_ij), block v is
-    // svec(M_v^T E + E M_v + 2α E) (so that s = b − A x = −svec(T_v(P))).
-    let mut colptr = Vec::with_capacity(d + 1);
+    let nv = vertices.len();
+    let nvars = d * (nv + 1);
+    // Rows: [0, d): PSD cone P − I; [d, d + nv·d): zero cone s_v + svec(T_v(P)) = 0;
+    // [d + nv·d, d + 2·nv·d): PSD cones on s_v.
+    let zero_base = d;
+    let psd_base = d + nv * d;
+    let nrows = d + 2 * nv * d;
+    let mut colptr = Vec::with_capacity(nvars + 1);
     let mut rowval = Vec::new();
     let mut nzval = Vec::new();
     colptr.push(0);
@@ -111,14 +121,8 @@ fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64
     for j in 0..k {
         for i in 0..=j {
             col.clear();
-            // Block 0: P ⪰ I  ⇔  s = svec(P) − svec(I), A = −svec(E).
-            push_svec(&mut col, 0, k, |r, c| {
-                if (r, c) == (i, j) {
-                    -1.0
-                } else {
-                    0.0
-                }
-            });
+            // P ⪰ I  ⇔  svec(P) − svec(I) ∈ PSD: A = −svec(E_ij), b = −svec(I).
+            push_svec(&mut col, 0, k, |r, c| if (r, c) == (i, j) { -1.0 } else { 0.0 });
             // E has ones at (i, j) and (j, i). X = M^T E: X[r][j] += M[i][r], X[r][i] += M[j][r] (i ≠ j).
             for (v, m) in vertices.iter().enumerate() {
                 let x = |r: usize, c: usize| -> f64 {
@@ -139,7 +143,7 @@ fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64
                     }
                 };
                 // T(E)_{rc} = X_{rc} + X_{cr} + 2α E_{rc}; only rows/cols i, j are non-zero.
-                push_svec(&mut col, (v + 1) * d, k, |r, c| {
+                push_svec(&mut col, zero_base + v * d, k, |r, c| {
                     if r != i && r != j && c != i && c != j {
                         0.0
                     } else {
@@ -155,36 +159,39 @@ fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64
             colptr.push(rowval.len());
         }
     }
-    let a = CscMatrix::new(blocks * d, d, colptr, rowval, nzval);
-    let mut b = vec![0.0; blocks * d];
+    // Slack columns: +1 in its zero-cone row, −1 in its PSD-cone row.
+    for v in 0..nv {
+        for t in 0..d {
+            rowval.push(zero_base + v * d + t);
+            nzval.push(1.0);
+            rowval.push(psd_base + v * d + t);
+            nzval.push(-1.0);
+            colptr.push(rowval.len());
+        }
+    }
+    let a = CscMatrix::new(nrows, nvars, colptr, rowval, nzval);
+    let mut b = vec![0.0; nrows];
     for i in 0..k {
         b[tri_index(i, i)] = -1.0;
     }
-    let q: Vec<f64> = (0..d)
-        .map(|t| {
-            // trace(P): 1 on diagonal entries.
-            let j = ((((8 * t + 1) as f64).sqrt() - 1.0) / 2.0).floor() as usize;
-            let i = t - j * (j + 1) / 2;
-            if i == j {
-                1.0
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    let p = CscMatrix::<f64>::zeros((d, d));
-    let cones: Vec<SupportedConeT<f64>> = (0..blocks)
-        .map(|_| SupportedConeT::PSDTriangleConeT(k))
-        .collect();
+    let mut q = vec![0.0; nvars];
+    for i in 0..k {
+        // trace(P): 1 on diagonal entries.
+        q[tri_index(i, i)] = 1.0;
+    }
+    let p = CscMatrix::<f64>::zeros((nvars, nvars));
+    let mut cones: Vec<SupportedConeT<f64>> = vec![SupportedConeT::PSDTriangleConeT(k)];
+    cones.push(SupportedConeT::ZeroConeT(nv * d));
+    cones.extend((0..nv).map(|_| SupportedConeT::PSDTriangleConeT(k)));
     let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
+        .verbose(std::env::var_os("COREG_SDP_VERBOSE").is_some())
         .max_iter(200)
         .build()
         .map_err(|e| format!("settings: {e}"))?;
     let mut solver =
         DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("setup: {e}"))?;
     solver.solve();
-    Ok((solver.solution.status, solver.solution.x.clone()))
+    Ok((solver.solution.status, solver.solution.x[..d].to_vec()))
 }
 
 fn unpack(k: usize, x: &[f64]) -> Mat<f64> {
@@ -310,7 +317,8 @@ pub struct DecayRateSearch {
     pub failure: Option<LmiOutcome>,
 }
 
-/// Maximises the certified decay rate α by bisection on `[α_floor, upper_bound]`.
+/// Maximises the certified decay rate α: first just below the vertex bound (often
+/// attained within tolerance, one solve), otherwise by bisection on `[α_floor, bound]`.
 ///
 /// `upper_bound` is `−max_v` (spectral abscissa of `M_v`) — no common P can prove a
 /// faster rate than the slowest vertex. Bisection stops when the bracket is below
@@ -343,6 +351,15 @@ pub fn max_decay_rate(
         });
         return Ok(search);
     }
+    // The vertex bound is often nearly attained: try just below it first.
+    let near_bound = upper_bound * (1.0 - relative_tolerance);
+    if near_bound > alpha_floor {
+        search.solves += 1;
+        if let LmiOutcome::Certified(c) = common_lyapunov(vertices, near_bound)? {
+            search.best = Some(c);
+            return Ok(search);
+        }
+    }
     search.solves += 1;
     match common_lyapunov(vertices, alpha_floor)? {
         LmiOutcome::Certified(c) => search.best = Some(c),
@@ -351,15 +368,22 @@ pub fn max_decay_rate(
             return Ok(search);
         }
     }
-    let mut lo = search.best.as_ref().map_or(alpha_floor, |c| c.decay_rate.min(upper_bound));
-    let mut hi = upper_bound;
+    let mut lo = search
+        .best
+        .as_ref()
+        .map_or(alpha_floor, |c| c.decay_rate.min(upper_bound));
+    let mut hi = near_bound.max(lo);
     while hi - lo > relative_tolerance * upper_bound {
         let mid = 0.5 * (lo + hi);
         search.solves += 1;
         match common_lyapunov(vertices, mid)? {
             LmiOutcome::Certified(c) => {
                 lo = c.decay_rate.max(mid).min(hi);
-                if search.best.as_ref().is_none_or(|b| c.decay_rate > b.decay_rate) {
+                if search
+                    .best
+                    .as_ref()
+                    .is_none_or(|b| c.decay_rate > b.decay_rate)
+                {
                     search.best = Some(c);
                 }
             }

@@ -74,8 +74,10 @@ pub struct CertifyOptions {
     pub strictness: f64,
     /// Relative tolerance of the α* bisection.
     pub rate_tolerance: f64,
-    /// Relative tolerance of the s* and s_H searches.
+    /// Relative tolerance of the s_H search and of the cheap fixed-P scale checks.
     pub scale_tolerance: f64,
+    /// Relative tolerance of the SDP bisection for s* (each step is one SDP solve).
+    pub certified_scale_tolerance: f64,
     /// Upper limit of the scale searches.
     pub max_scale: f64,
     /// Scan points of the s_H search before bisection.
@@ -88,6 +90,7 @@ impl Default for CertifyOptions {
             strictness: 1e-4,
             rate_tolerance: 1e-3,
             scale_tolerance: 1e-3,
+            certified_scale_tolerance: 1e-2,
             max_scale: 100.0,
             scale_grid: 64,
         }
@@ -156,18 +159,78 @@ fn scale_limit(agent: &AgentDesign, cap: f64) -> f64 {
     }
 }
 
-/// Whether `s·W` is certified with rate ≥ `strictness`; returns the SDP count used.
-fn certified_at(
+/// Whether the fixed matrix `p` certifies `s·W` with rate ≥ `strictness` (eigenvalues only).
+fn p_certifies(
     design: &Design,
     agent: &AgentDesign,
     s: f64,
+    p: &faer::Mat<f64>,
     strictness: f64,
-) -> Result<(bool, usize), EigenError> {
+) -> Result<bool, EigenError> {
     let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(s));
-    match lmi::common_lyapunov(&vs, strictness)? {
-        LmiOutcome::Certified(_) => Ok((true, 1)),
-        _ => Ok((false, 1)),
+    let (min_eig, max_vertex, rate) = lmi::verify_certificate(&vs, p)?;
+    Ok(min_eig > 0.0 && max_vertex < 0.0 && rate >= strictness)
+}
+
+/// The largest scale in `[lo, hi]` that the fixed `p` still certifies, given that it
+/// certifies `lo`. A P that certifies `s·W` certifies every smaller box (they are nested
+/// and the vertex LMIs extend to the convex hull), so bisection is valid.
+fn stretch(
+    design: &Design,
+    agent: &AgentDesign,
+    p: &faer::Mat<f64>,
+    mut lo: f64,
+    mut hi: f64,
+    opts: &CertifyOptions,
+) -> Result<f64, EigenError> {
+    if p_certifies(design, agent, hi, p, opts.strictness)? {
+        return Ok(hi);
     }
+    while hi - lo > opts.scale_tolerance * hi.max(f64::MIN_POSITIVE) {
+        let mid = 0.5 * (lo + hi);
+        if p_certifies(design, agent, mid, p, opts.strictness)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(lo)
+}
+
+/// s*: the largest s with `s·W` certified (common P, rate ≥ strictness), searched on
+/// `[0, hi]`. SDP feasibility is monotone in s for the same nesting reason as in
+/// [`stretch`], so bisection is valid; after every feasible solve the lower end jumps to
+/// the largest scale the returned P itself certifies (cheap eigenvalue checks).
+/// `known` is a certificate already found for scale `known_scale`. Returns (s*, SDPs).
+fn largest_certified_scale(
+    design: &Design,
+    agent: &AgentDesign,
+    mut hi: f64,
+    known: Option<(&faer::Mat<f64>, f64)>,
+    opts: &CertifyOptions,
+) -> Result<(f64, usize), EigenError> {
+    let mut solves = 0;
+    let mut lo = match known {
+        Some((p, s)) if s <= hi => stretch(design, agent, p, s, hi, opts)?,
+        _ => {
+            solves += 1;
+            let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(0.0));
+            match lmi::common_lyapunov(&vs, opts.strictness)? {
+                LmiOutcome::Certified(c) => stretch(design, agent, &c.p, 0.0, hi, opts)?,
+                _ => return Ok((0.0, solves)),
+            }
+        }
+    };
+    while hi - lo > opts.certified_scale_tolerance * hi.max(f64::MIN_POSITIVE) {
+        let mid = 0.5 * (lo + hi);
+        solves += 1;
+        let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(mid));
+        match lmi::common_lyapunov(&vs, opts.strictness)? {
+            LmiOutcome::Certified(c) => lo = stretch(design, agent, &c.p, mid, hi, opts)?,
+            _ => hi = mid,
+        }
+    }
+    Ok((lo, solves))
 }
 
 fn robustness(
@@ -182,46 +245,18 @@ fn robustness(
         largest_hurwitz_scale(design, agent, limit, opts.scale_grid, opts.scale_tolerance)?;
     let vs = vertex_closed_loops(design, agent, &agent.uncertainty);
     let search = max_decay_rate(&vs, opts.strictness, opts.rate_tolerance)?;
-    let mut solves = search.solves;
-    // s*: bisection on [lo, hi] with lo certified, hi not (s* ≤ s_H).
-    let (mut lo, mut hi) = if search.best.is_some() {
-        (1.0, hurwitz_scale.max(1.0))
-    } else {
-        (0.0, 1.0f64.min(hurwitz_scale.max(0.0)))
-    };
-    if lo == 0.0 {
-        let (ok, n) = certified_at(design, agent, 0.0, opts.strictness)?;
-        solves += n;
-        if !ok {
-            hi = 0.0;
-        }
-    }
-    if hi > lo {
-        let (ok, n) = certified_at(design, agent, hi, opts.strictness)?;
-        solves += n;
-        if ok {
-            lo = hi;
-        }
-    }
-    while hi - lo > opts.scale_tolerance * hi.max(f64::MIN_POSITIVE) {
-        let mid = 0.5 * (lo + hi);
-        let (ok, n) = certified_at(design, agent, mid, opts.strictness)?;
-        solves += n;
-        if ok {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    let known = search.best.as_ref().map(|c| (&c.p, 1.0));
+    let (certified_scale, scale_solves) =
+        largest_certified_scale(design, agent, hurwitz_scale, known, opts)?;
     Ok(AgentRobustness {
         agents,
         vertices,
         certificate: search.best,
         certificate_failure: search.failure,
         rate_upper_bound: search.upper_bound,
-        certified_scale: lo,
+        certified_scale,
         hurwitz_scale,
-        sdp_solves: solves,
+        sdp_solves: search.solves + scale_solves,
     })
 }
 
