@@ -52,7 +52,12 @@ pub fn render_complex(z: Complex) -> String {
     if z.im == 0.0 {
         format!("{:.6}", z.re)
     } else {
-        format!("{:.6} {} {:.6}i", z.re, if z.im < 0.0 { "-" } else { "+" }, z.im.abs())
+        format!(
+            "{:.6} {} {:.6}i",
+            z.re,
+            if z.im < 0.0 { "-" } else { "+" },
+            z.im.abs()
+        )
     }
 }
 
@@ -69,16 +74,34 @@ pub fn render_design(d: &Design) -> String {
         d.dimension * (d.order + 3)
     );
     s += &render_matrix("χ, observer Riccati solution (eq. 10)", d.chi.as_ref());
-    let _ = writeln!(s, "  relative Riccati residual: {:.3e}\n", d.riccati_residual);
-    s += &render_matrix("L = I_n ⊗ χπᵀ, observer gain (eq. 11)", d.observer_gain.as_ref());
-    let _ = writeln!(s, "  μ = {}, μ' = {}, sample time {} s\n", d.observer_mu, d.estimator_mu, d.sample_time);
+    let _ = writeln!(
+        s,
+        "  relative Riccati residual: {:.3e}\n",
+        d.riccati_residual
+    );
+    s += &render_matrix(
+        "L = I_n ⊗ χπᵀ, observer gain (eq. 11)",
+        d.observer_gain.as_ref(),
+    );
+    let _ = writeln!(
+        s,
+        "  μ = {}, μ' = {}, sample time {} s\n",
+        d.observer_mu, d.estimator_mu, d.sample_time
+    );
     s += &render_matrix("G1, internal model (eq. 24)", d.internal_model.g1.as_ref());
     s += &render_matrix("G2, internal model (eq. 24)", d.internal_model.g2.as_ref());
     s.push('\n');
     let mut shown: Vec<&coreg_design::design::AgentDesign> = Vec::new();
     for a in &d.agents {
-        if let Some(same) = shown.iter().find(|b| b.gain == a.gain && b.augmented_a == a.augmented_a) {
-            let _ = writeln!(s, "agent {}: same design as agent {}\n", a.agent, same.agent);
+        if let Some(same) = shown
+            .iter()
+            .find(|b| b.gain == a.gain && b.augmented_a == a.augmented_a)
+        {
+            let _ = writeln!(
+                s,
+                "agent {}: same design as agent {}\n",
+                a.agent, same.agent
+            );
             continue;
         }
         shown.push(a);
@@ -119,7 +142,11 @@ pub fn render_design(d: &Design) -> String {
             s,
             "  nominal spectral abscissa: {:.6} ({})\n",
             a.nominal_spectral_abscissa(),
-            if a.nominal_spectral_abscissa() < 0.0 { "Hurwitz" } else { "NOT Hurwitz" }
+            if a.nominal_spectral_abscissa() < 0.0 {
+                "Hurwitz"
+            } else {
+                "NOT Hurwitz"
+            }
         );
     }
     s

@@ -315,3 +315,7 @@ impl Design {
         })
     }
 }
+
+#[cfg(test)]
+#[path = "design_tests.rs"]
+mod tests;

@@ -124,7 +124,13 @@ pub fn transition_matrices(order: usize, h: f64) -> (Vec<Vec<f64>>, Vec<Vec<f64>
     let e = (0..k)
         .map(|r| {
             (0..k)
-                .map(|c| if c >= r { powers[c - r] * inv_fact[c - r] } else { 0.0 })
+                .map(|c| {
+                    if c >= r {
+                        powers[c - r] * inv_fact[c - r]
+                    } else {
+                        0.0
+                    }
+                })
                 .collect()
         })
         .collect();
@@ -161,7 +167,13 @@ mod tests {
             let xi = shift_matrix(m);
             let big = Mat::from_fn(2 * k, 2 * k, |i, j| match (i < k, j < k) {
                 (true, true) => xi[(i, j)] * h,
-                (true, false) => if i == j - k { h } else { 0.0 },
+                (true, false) => {
+                    if i == j - k {
+                        h
+                    } else {
+                        0.0
+                    }
+                }
                 _ => 0.0,
             });
             let ex = expm(big.as_ref());

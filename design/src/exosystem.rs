@@ -76,10 +76,9 @@ impl Exosystem {
         let n = coefficients.iter().map(Vec::len).max().unwrap_or(0);
         (0..n)
             .map(|axis| {
-                coefficients
-                    .iter()
-                    .rev()
-                    .fold(0.0, |acc, a_k| acc * t + a_k.get(axis).copied().unwrap_or(0.0))
+                coefficients.iter().rev().fold(0.0, |acc, a_k| {
+                    acc * t + a_k.get(axis).copied().unwrap_or(0.0)
+                })
             })
             .collect()
     }

@@ -220,10 +220,14 @@ impl AgentController for ReferenceController {
     ) -> Result<(), StepRejected> {
         let n = self.n;
         if control.len() != n {
-            return Err(StepRejected(format!("control buffer must have {n} entries")));
+            return Err(StepRejected(format!(
+                "control buffer must have {n} entries"
+            )));
         }
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(StepRejected(format!("sample time must be finite and > 0, got {dt}")));
+            return Err(StepRejected(format!(
+                "sample time must be finite and > 0, got {dt}"
+            )));
         }
         let finite = |v: &[f64]| v.len() == n && v.iter().all(|x| x.is_finite());
         if !finite(velocity) {
@@ -254,20 +258,22 @@ impl AgentController for ReferenceController {
                         return Err(StepRejected(format!("message {k}: non-finite")));
                     }
                     obs += (column(path_estimate) - &r_i) * weight;
-                    est += (column(pseudo_position) - &self.zeta - column(relative_position))
-                        * weight;
+                    est +=
+                        (column(pseudo_position) - &self.zeta - column(relative_position)) * weight;
                 }
             }
         }
         let v = column(velocity);
         let e_hat = &self.zeta - &r_i - &self.offset;
-        let u = &self.k1 * Mat::from_fn(2 * n, 1, |i, _| {
-            if i < n {
-                self.zeta[(i, 0)]
-            } else {
-                v[(i - n, 0)]
-            }
-        }) + &self.k2 * &self.z;
+        let u = &self.k1
+            * Mat::from_fn(2 * n, 1, |i, _| {
+                if i < n {
+                    self.zeta[(i, 0)]
+                } else {
+                    v[(i - n, 0)]
+                }
+            })
+            + &self.k2 * &self.z;
         let (e_obs, f_obs, e_im, g_im) = self.transitions(dt);
         self.eta = &e_obs * &self.eta + &f_obs * (&self.observer_gain * &obs) * self.mu;
         self.zeta = &self.zeta + (&v + &est * self.mu_prime) * dt;

@@ -29,7 +29,11 @@ pub fn run(scenario_path: &Path, json: bool, report: Option<&Path>) -> Result<Ex
             println!("{:<14} {}", claim.verdict.as_str(), claim.name);
             println!("{:<14} {}", "", claim.evidence);
         }
-        let failed = c.claims.iter().filter(|x| x.verdict != Verdict::Pass).count();
+        let failed = c
+            .claims
+            .iter()
+            .filter(|x| x.verdict != Verdict::Pass)
+            .count();
         println!(
             "\n{} of {} claims pass",
             c.claims.len() - failed,

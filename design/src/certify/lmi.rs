@@ -83,7 +83,12 @@ fn tri_index(i: usize, j: usize) -> usize {
 }
 
 /// Appends the svec-scaled entries of a symmetric matrix given as a closure over i ≤ j.
-fn push_svec(col: &mut Vec<(usize, f64)>, row_offset: usize, k: usize, entry: impl Fn(usize, usize) -> f64) {
+fn push_svec(
+    col: &mut Vec<(usize, f64)>,
+    row_offset: usize,
+    k: usize,
+    entry: impl Fn(usize, usize) -> f64,
+) {
     let sqrt2 = std::f64::consts::SQRT_2;
     for j in 0..k {
         for i in 0..=j {
@@ -122,7 +127,12 @@ fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64
         for i in 0..=j {
             col.clear();
             // P ⪰ I  ⇔  svec(P) − svec(I) ∈ PSD: A = −svec(E_ij), b = −svec(I).
-            push_svec(&mut col, 0, k, |r, c| if (r, c) == (i, j) { -1.0 } else { 0.0 });
+            push_svec(
+                &mut col,
+                0,
+                k,
+                |r, c| if (r, c) == (i, j) { -1.0 } else { 0.0 },
+            );
             // E has ones at (i, j) and (j, i). X = M^T E: X[r][j] += M[i][r], X[r][i] += M[j][r] (i ≠ j).
             for (v, m) in vertices.iter().enumerate() {
                 let x = |r: usize, c: usize| -> f64 {
@@ -213,7 +223,10 @@ fn sym_eigenvalues(a: &Mat<f64>) -> Result<Vec<f64>, EigenError> {
 ///
 /// # Errors
 /// [`EigenError`] if faer's symmetric eigensolver fails.
-pub fn verify_certificate(vertices: &[Mat<f64>], p: &Mat<f64>) -> Result<(f64, f64, f64), EigenError> {
+pub fn verify_certificate(
+    vertices: &[Mat<f64>],
+    p: &Mat<f64>,
+) -> Result<(f64, f64, f64), EigenError> {
     let k = p.nrows();
     let sym_p = Mat::from_fn(k, k, |i, j| 0.5 * (p[(i, j)] + p[(j, i)]));
     let evd = sym_p

@@ -303,13 +303,21 @@ pub fn certify(
         let who = format!(
             "agent{} {}",
             if r.agents.len() > 1 { "s" } else { "" },
-            r.agents.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+            r.agents
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         let alpha0 = a.nominal_spectral_abscissa();
         claims.push(claim(
             &format!("nominal closed loop Hurwitz ({who})"),
             "eigenvalues of Ā° + B̄° K",
-            if alpha0 < 0.0 { Verdict::Pass } else { Verdict::Fail },
+            if alpha0 < 0.0 {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            },
             format!("spectral abscissa {alpha0:.6}"),
         ));
         let worst = r.vertices.worst_vertex();
@@ -380,13 +388,21 @@ pub fn certify(
     claims.push(claim(
         "Assumption 1: leader reaches every agent",
         "reachability from node 0 in the union of the subgraphs",
-        if net.assumption_1() { Verdict::Pass } else { Verdict::Fail },
+        if net.assumption_1() {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        },
         if net.assumption_1() {
             "every agent is reachable".into()
         } else {
             format!(
                 "not reachable from the leader: agent(s) {}",
-                net.unreachable_agents.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+                net.unreachable_agents
+                    .iter()
+                    .map(usize::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )
         },
     ));
@@ -405,7 +421,13 @@ pub fn certify(
                 "agents' union is disconnected: components {}",
                 net.agent_components
                     .iter()
-                    .map(|c| format!("{{{}}}", c.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")))
+                    .map(|c| format!(
+                        "{{{}}}",
+                        c.iter()
+                            .map(usize::to_string)
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ))
                     .collect::<Vec<_>>()
                     .join(" ")
             ));
@@ -415,7 +437,11 @@ pub fn certify(
     claims.push(claim(
         "Assumption 2: agent links undirected, agents' union connected",
         "symmetry of agent–agent weights per subgraph; connectivity of the union",
-        if a2.is_empty() { Verdict::Pass } else { Verdict::Fail },
+        if a2.is_empty() {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        },
         if a2.is_empty() {
             "holds".into()
         } else {
@@ -429,7 +455,11 @@ pub fn certify(
         claims.push(claim(
             name,
             "spectral radius of the monodromy over one period",
-            if f.converges() { Verdict::Pass } else { Verdict::Fail },
+            if f.converges() {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            },
             format!(
                 "ρ = {:.6} per {:.4} s period, rate {:.4} 1/s",
                 f.spectral_radius, f.period, f.rate_per_second
@@ -443,3 +473,6 @@ pub fn certify(
         claims,
     })
 }
+
+#[cfg(test)]
+mod tests;

@@ -190,8 +190,10 @@ pub fn observer_floquet(design: &Design, network: &Network) -> Result<Floquet, E
         .iter()
         .map(|g| {
             let (_, h) = g.laplacian_and_leader_matrix();
-            kron(Mat::<f64>::identity(n_agents, n_agents).as_ref(), xi.as_ref())
-                - kron(h.as_ref(), coupling.as_ref()) * design.observer_mu
+            kron(
+                Mat::<f64>::identity(n_agents, n_agents).as_ref(),
+                xi.as_ref(),
+            ) - kron(h.as_ref(), coupling.as_ref()) * design.observer_mu
         })
         .collect();
     let phi = monodromy(&blocks, dwell);

@@ -114,7 +114,11 @@ impl Certification {
             let _ = writeln!(s, "- SDPs solved: {}\n", r.sdp_solves);
             s += "| vertex | Δγ1 | Δγ2 | Δγ3 | spectral abscissa |\n|---|---|---|---|---|\n";
             for (k, v) in r.vertices.vertices.iter().enumerate() {
-                let worst = if k == r.vertices.worst { " (worst)" } else { "" };
+                let worst = if k == r.vertices.worst {
+                    " (worst)"
+                } else {
+                    ""
+                };
                 let _ = writeln!(
                     s,
                     "| {k}{worst} | {} | {} | {} | {:.6} |",
@@ -141,7 +145,10 @@ impl Certification {
                 .iter()
                 .map(|c| format!(
                     "{{{}}}",
-                    c.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+                    c.iter()
+                        .map(usize::to_string)
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ))
                 .collect::<Vec<_>>()
                 .join(" ")

@@ -49,7 +49,10 @@ fn paper_scenario_encodes_section_5() {
     for i in 0..4 {
         assert_eq!(l[(i, i)], 2.0);
     }
-    assert_eq!((h[(0, 0)], h[(1, 1)], h[(2, 2)], h[(3, 3)]), (3.0, 2.0, 3.0, 2.0));
+    assert_eq!(
+        (h[(0, 0)], h[(1, 1)], h[(2, 2)], h[(3, 3)]),
+        (3.0, 2.0, 3.0, 2.0)
+    );
     let GainDesign::Robust { poles } = &s.control.gain_design else {
         panic!("paper places poles robustly")
     };
@@ -126,7 +129,11 @@ fn non_finite_numbers_are_rejected() {
         "formation.offsets[1][1]",
         "finite",
     );
-    assert_problem(&paper_with("mu = 10.0\n\n[estimator]", "mu = inf\n\n[estimator]"), "observer.mu", "finite");
+    assert_problem(
+        &paper_with("mu = 10.0\n\n[estimator]", "mu = inf\n\n[estimator]"),
+        "observer.mu",
+        "finite",
+    );
 }
 
 #[test]
@@ -169,7 +176,11 @@ fn poles_must_be_stable_and_paired() {
 
 #[test]
 fn network_problems_are_named() {
-    assert_problem(&paper_with("dwell = 0.1", "dwell = 0.0"), "network.dwell", "positive");
+    assert_problem(
+        &paper_with("dwell = 0.1", "dwell = 0.0"),
+        "network.dwell",
+        "positive",
+    );
     assert_problem(
         &paper_with("{ between = [3, 4] }", "{ between = [3, 7] }"),
         "network.subgraphs[3].edges[0].between[1]",
@@ -209,12 +220,10 @@ fn every_problem_is_reported_at_once() {
 #[test]
 fn given_gain_must_have_the_augmented_shape() {
     let k = "gain = [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]]";
-    let text = PAPER
-        .replace("placement = \"robust\"\n", "")
-        .replace(
-            "poles = [-5.0, -5.5, -6.0, -6.5, -7.0, -7.5, -8.0, -8.5, -9.0, -9.5, -10.0, -10.5]",
-            k,
-        );
+    let text = PAPER.replace("placement = \"robust\"\n", "").replace(
+        "poles = [-5.0, -5.5, -6.0, -6.5, -7.0, -7.5, -8.0, -8.5, -9.0, -9.5, -10.0, -10.5]",
+        k,
+    );
     assert_problem(&text, "control.gain[0]", "must have n = 12 entries");
 }
 
@@ -224,7 +233,8 @@ fn syntax_and_unknown_keys_are_parse_errors() {
         Scenario::from_toml_str("name = "),
         Err(ScenarioError::Parse { .. })
     ));
-    let e = Scenario::from_toml_str(&paper_with("[observer]", "[observer]\nmuu = 1.0")).unwrap_err();
+    let e =
+        Scenario::from_toml_str(&paper_with("[observer]", "[observer]\nmuu = 1.0")).unwrap_err();
     assert!(e.to_string().contains("muu"), "{e}");
 }
 
@@ -232,7 +242,15 @@ fn syntax_and_unknown_keys_are_parse_errors() {
 fn empty_document_lists_required_sections() {
     let ps = problems("");
     let fields: Vec<&str> = ps.iter().map(|p| p.field.as_str()).collect();
-    for f in ["name", "agents", "path", "formation", "network", "observer.mu", "control"] {
+    for f in [
+        "name",
+        "agents",
+        "path",
+        "formation",
+        "network",
+        "observer.mu",
+        "control",
+    ] {
         assert!(fields.contains(&f), "{f} missing from {fields:?}");
     }
 }

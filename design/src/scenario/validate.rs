@@ -77,7 +77,10 @@ impl Problems {
             if rows.len() != count {
                 self.push(
                     field,
-                    format!("must list {count} {what}, one per agent, got {}", rows.len()),
+                    format!(
+                        "must list {count} {what}, one per agent, got {}",
+                        rows.len()
+                    ),
                 );
                 ok = false;
             }
@@ -383,7 +386,14 @@ fn network(p: &mut Problems, raw: &Option<RawNetwork>, agents: Option<usize>) ->
             let graphs: Vec<Option<Graph>> = subgraphs
                 .iter()
                 .enumerate()
-                .map(|(k, s)| edges(p, &format!("network.subgraphs[{k}].edges"), &s.edges, agents))
+                .map(|(k, s)| {
+                    edges(
+                        p,
+                        &format!("network.subgraphs[{k}].edges"),
+                        &s.edges,
+                        agents,
+                    )
+                })
                 .collect();
             let graphs = graphs.into_iter().collect::<Option<Vec<_>>>()?;
             Some(Network::Switching {
