@@ -167,8 +167,10 @@ fn a_given_gain_is_used_as_is_and_its_spectrum_reported() {
     assert_eq!(a.gain_source, GainSource::Given);
     assert!(a.requested_poles.is_none());
     assert_eq!(&a.gain, k);
+    // Two different eigensolvers (placement's and faer's) on a matrix whose eigenvector
+    // condition is ~1e5: agreement to ~cond·ε.
     let err = spectrum_error(d.agents[0].achieved_poles.clone(), a.achieved_poles.clone());
-    assert!(err <= 1e-12);
+    assert!(err <= 1e-10, "{err}");
     // A destabilizing given gain is reported, not refused.
     let bad = text.replace(&format!("{:?}", k[(0, 0)]), "500.0");
     let bad = design(&Scenario::from_toml_str(&bad).unwrap()).unwrap();
