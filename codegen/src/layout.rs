@@ -1,0 +1,279 @@
+//! Number literals and array constants laid out exactly as rustfmt (default
+//! configuration, edition 2021) lays them out, so the generated code is `rustfmt --check`
+//! clean without running rustfmt at generation time (no hidden tool dependency).
+//!
+//! Only the shapes codegen emits are covered: `pub const NAME: TYPE = EXPR;` items at
+//! module level whose `EXPR` is a (possibly nested) array of literals. The rules
+//! reproduced are rustfmt's:
+//!
+//! - `max_width = 100`, `tab_spaces = 4`, `array_width = 60` (60 % of max width, the
+//!   "default" small heuristics), `short_array_element_width_threshold = 10`;
+//! - an array is written on one line when none of its items spans lines and the items
+//!   with their `", "` separators take at most `min(available − 2, 60)` columns;
+//! - otherwise every item goes on its own line (block indent + 4, trailing comma),
+//!   except when every item is a literal of at most 10 columns: then the items fill the
+//!   lines ("mixed" layout), each line at most `100 − indent − 1` columns wide with its
+//!   trailing comma (except that the last item's comma may reach column 100 while the
+//!   list has not wrapped yet);
+//! - an array with a single item that is itself an array is "overflowed": `[[…]]`;
+//! - a right-hand side that does not fit on the `=` line but would fit on one line by
+//!   itself moves to the next line, indented by 4.
+//!
+//! The unit tests check all of this against the real rustfmt over many random tables.
+
+/// rustfmt's `max_width`.
+const MAX_WIDTH: usize = 100;
+/// rustfmt's `array_width` under the default small heuristics.
+const ARRAY_WIDTH: usize = 60;
+/// rustfmt's `short_array_element_width_threshold`.
+const SHORT_ITEM: usize = 10;
+/// rustfmt's `tab_spaces`.
+const TAB: usize = 4;
+
+/// A value of an array constant: a literal (already formatted) or an array of values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Node {
+    /// A literal, e.g. `-1.5` or `3`.
+    Leaf(String),
+    /// An array literal `[…]`.
+    List(Vec<Node>),
+}
+
+impl Node {
+    /// A one-level array of literals.
+    pub fn row<I: IntoIterator<Item = String>>(items: I) -> Self {
+        Node::List(items.into_iter().map(Node::Leaf).collect())
+    }
+}
+
+/// The shortest literal that parses back to exactly `x`, always recognisable as an
+/// `f64` literal (it has a `.` or an exponent), with the sign of `-0.0` kept.
+///
+/// Returns `None` for NaN and infinities, which have no literal.
+pub fn f64_literal(x: f64) -> Option<String> {
+    if !x.is_finite() {
+        return None;
+    }
+    // `{:?}` is Rust's shortest round-trip representation; for finite values it always
+    // contains `.` (`1.0`, `-0.0`, `0.1`) or an exponent (`1e-7`, `1e16`).
+    let s = format!("{x:?}");
+    if s.contains(['.', 'e', 'E']) {
+        Some(s)
+    } else {
+        Some(format!("{s}.0"))
+    }
+}
+
+fn width(s: &str) -> usize {
+    s.chars().count()
+}
+
+fn newlines(s: &str) -> usize {
+    s.matches('\n').count()
+}
+
+/// Lays out `node` as an expression whose first character sits `width` columns before
+/// the end of the usable line, in a block indented by `indent` columns.
+fn rewrite(node: &Node, indent: usize, avail: usize) -> String {
+    match node {
+        Node::Leaf(s) => s.clone(),
+        Node::List(items) => rewrite_list(items, indent, avail),
+    }
+}
+
+fn rewrite_list(items: &[Node], indent: usize, avail: usize) -> String {
+    let pad = " ".repeat(indent);
+    let nested_indent = indent + TAB;
+    let nested_pad = " ".repeat(nested_indent);
+    // Items of a block-indented list: one tab deeper, one column kept for the comma.
+    let nested_avail = MAX_WIDTH.saturating_sub(nested_indent + 1);
+    let one_line = avail.saturating_sub(2);
+    if let [only] = items {
+        if let Node::List(_) = only {
+            // A single array item is combined with the brackets: `[[…]]`.
+            return format!("[{}]", rewrite(only, indent, one_line));
+        }
+    }
+    let rendered: Vec<String> = items
+        .iter()
+        .map(|item| rewrite(item, nested_indent, nested_avail))
+        .collect();
+    let single_line = rendered.iter().all(|s| !s.contains('\n'));
+    let total: usize =
+        rendered.iter().map(|s| width(s)).sum::<usize>() + 2 * rendered.len().saturating_sub(1);
+    let limit = if items.len() == 1 {
+        one_line
+    } else {
+        one_line.min(ARRAY_WIDTH)
+    };
+    if single_line && total <= limit {
+        return format!("[{}]", rendered.join(", "));
+    }
+    let all_short_literals = items
+        .iter()
+        .zip(&rendered)
+        .all(|(item, s)| matches!(item, Node::Leaf(_)) && width(s) <= SHORT_ITEM);
+    let mut out = String::from("[");
+    if all_short_literals && items.len() > 1 {
+        let mut line = 0;
+        let mut wrapped = false;
+        for (k, s) in rendered.iter().enumerate() {
+            // rustfmt counts the last item's trailing comma only once the list has
+            // wrapped.
+            let cost = width(s) + usize::from(k + 1 < rendered.len() || wrapped);
+            if k == 0 {
+                out.push('\n');
+                out.push_str(&nested_pad);
+            } else if line + 1 + cost > nested_avail {
+                out.push('\n');
+                out.push_str(&nested_pad);
+                line = 0;
+                wrapped = true;
+            } else {
+                out.push(' ');
+                line += 1;
+            }
+            out.push_str(s);
+            out.push(',');
+            line += cost;
+        }
+    } else {
+        for s in &rendered {
+            out.push('\n');
+            out.push_str(&nested_pad);
+            out.push_str(s);
+            out.push(',');
+        }
+    }
+    out.push('\n');
+    out.push_str(&pad);
+    out.push(']');
+    out
+}
+
+/// A module-level item `DECL = VALUE;`, e.g. `decl = "pub const X: [f64; 2]"`, laid out
+/// as rustfmt would (no trailing newline).
+pub fn const_item(decl: &str, value: &Node) -> String {
+    let lhs = format!("{decl} =");
+    // The item's shape minus the `;`, then minus `lhs ` on the first line.
+    let shape = MAX_WIDTH - 1;
+    let same_avail = shape.saturating_sub(width(&lhs) + 1);
+    let same = rewrite(value, 0, same_avail);
+    if !same.contains('\n') && width(&same) <= same_avail {
+        return format!("{lhs} {same};");
+    }
+    let next = rewrite(value, TAB, shape - TAB);
+    if !next.contains('\n') || newlines(&same) > newlines(&next) + 1 {
+        format!("{lhs}\n{}{next};", " ".repeat(TAB))
+    } else {
+        format!("{lhs} {same};")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write as _;
+    use std::process::{Command, Stdio};
+
+    /// SplitMix64, enough to vary the tables.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        fn below(&mut self, n: u64) -> usize {
+            (self.next() % n) as usize
+        }
+        /// A float literal of varied length: 0.0, short, long, exponent forms
+        /// (only short ones, of at most 10 columns, when `short`).
+        fn literal(&mut self, short: bool) -> String {
+            let mantissa = (self.next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let x = match if short { self.below(2) } else { self.below(6) } {
+                0 => 0.0,
+                1 => (mantissa * 40.0).round() / 2.0,
+                2 => mantissa * 1e3,
+                3 => mantissa * 1e-7,
+                4 => -0.0,
+                _ => mantissa * 1e18,
+            };
+            f64_literal(x).unwrap_or_default()
+        }
+        fn node(&mut self, depth: usize) -> Node {
+            let len = 1 + self.below(if depth == 0 { 40 } else { 6 });
+            if depth == 0 {
+                let short = self.below(2) == 0;
+                Node::row((0..len).map(|_| self.literal(short)))
+            } else {
+                Node::List((0..len).map(|_| self.node(depth - 1)).collect())
+            }
+        }
+    }
+
+    fn rustfmt(source: &str) -> String {
+        let mut child = Command::new("rustfmt")
+            .args(["--edition", "2021", "--emit", "stdout"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("rustfmt is part of the toolchain");
+        child
+            .stdin
+            .take()
+            .expect("piped")
+            .write_all(source.as_bytes())
+            .expect("write to rustfmt");
+        let out = child.wait_with_output().expect("rustfmt runs");
+        assert!(out.status.success(), "rustfmt failed on:\n{source}");
+        String::from_utf8(out.stdout).expect("utf-8")
+    }
+
+    #[test]
+    fn literals_round_trip_exactly() {
+        let mut rng = Rng(1477);
+        let specials = [0.0, -0.0, 1.0, -1.0, 1e16, 1e-7, f64::MAX, f64::MIN_POSITIVE, 5e-324];
+        for x in specials.into_iter().chain((0..10_000).map(|_| f64::from_bits(rng.next()))) {
+            let Some(s) = f64_literal(x) else {
+                assert!(!x.is_finite());
+                continue;
+            };
+            assert!(s.contains(['.', 'e']), "{s} is not a float literal");
+            assert_eq!(s.parse::<f64>().map(f64::to_bits), Ok(x.to_bits()), "{s}");
+        }
+        assert_eq!(f64_literal(f64::NAN), None);
+        assert_eq!(f64_literal(f64::INFINITY), None);
+        assert_eq!(f64_literal(-0.0).as_deref(), Some("-0.0"));
+    }
+
+    #[test]
+    fn layout_matches_rustfmt() {
+        let mut rng = Rng(1477);
+        let mut source = String::new();
+        for k in 0..3000 {
+            let depth = rng.below(3);
+            let name_len = 1 + rng.below(40);
+            let name: String = "X".repeat(name_len);
+            let decl = format!("pub const {name}{k}: [f64; {}]", rng.below(50));
+            source.push_str(&const_item(&decl, &rng.node(depth)));
+            source.push('\n');
+        }
+        let formatted = rustfmt(&source);
+        if formatted != source {
+            let first = source
+                .lines()
+                .zip(formatted.lines())
+                .position(|(a, b)| a != b)
+                .unwrap_or(0);
+            let context = |s: &str| s.lines().skip(first.saturating_sub(8)).take(16).collect::<Vec<_>>().join("\n");
+            panic!(
+                "layout differs from rustfmt at line {first}:\nours:\n{}\nrustfmt:\n{}",
+                context(&source),
+                context(&formatted)
+            );
+        }
+    }
+}
