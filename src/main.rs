@@ -1,7 +1,8 @@
 //! `coreg`: command-line front end of the coreg toolkit.
 //!
 //! Subcommands: `design` (matrices and gains of a scenario), `certify` (robustness and
-//! network verdicts). Each reads a scenario file,
+//! network verdicts), `codegen` (a dependency-free `no_std` controller crate). Each reads
+//! a scenario file,
 //! runs the library crates, and prints or writes the result. Exit status: 0 success,
 //! 1 a certification claim did not pass, 2 bad input (unreadable or invalid scenario, bad arguments), 3 a numerical stage
 //! failed (e.g. pole placement impossible).
@@ -48,6 +49,26 @@ enum Command {
         #[arg(long, value_name = "FILE.md")]
         report: Option<PathBuf>,
     },
+    /// Design the scenario and generate its controller as a dependency-free `no_std` Rust
+    /// crate in DIR. Files in DIR that coreg did not generate are never overwritten.
+    Codegen {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Output directory of the crate (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Cargo package name [default: coreg-controller-<scenario name>].
+        #[arg(long)]
+        name: Option<String>,
+        /// Make the crate its own workspace (an empty `[workspace]` table), to build it
+        /// on its own inside another workspace's directory.
+        #[arg(long)]
+        standalone: bool,
+        /// Certify the design first and record the verdict in the crate (exit status 1
+        /// if a claim does not pass; the crate is written all the same).
+        #[arg(long)]
+        certify: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -63,6 +84,13 @@ fn main() -> ExitCode {
             json,
             report,
         } => commands::certify::run(&scenario, json, report.as_deref()),
+        Command::Codegen {
+            scenario,
+            out,
+            name,
+            standalone,
+            certify,
+        } => commands::codegen::run(&scenario, &out, name.as_deref(), standalone, certify),
     };
     match result {
         Ok(code) => code,

@@ -235,8 +235,21 @@ mod tests {
     #[test]
     fn literals_round_trip_exactly() {
         let mut rng = Rng(1477);
-        let specials = [0.0, -0.0, 1.0, -1.0, 1e16, 1e-7, f64::MAX, f64::MIN_POSITIVE, 5e-324];
-        for x in specials.into_iter().chain((0..10_000).map(|_| f64::from_bits(rng.next()))) {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e16,
+            1e-7,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+        ];
+        for x in specials
+            .into_iter()
+            .chain((0..10_000).map(|_| f64::from_bits(rng.next())))
+        {
             let Some(s) = f64_literal(x) else {
                 assert!(!x.is_finite());
                 continue;
@@ -268,7 +281,13 @@ mod tests {
                 .zip(formatted.lines())
                 .position(|(a, b)| a != b)
                 .unwrap_or(0);
-            let context = |s: &str| s.lines().skip(first.saturating_sub(8)).take(16).collect::<Vec<_>>().join("\n");
+            let context = |s: &str| {
+                s.lines()
+                    .skip(first.saturating_sub(8))
+                    .take(16)
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            };
             panic!(
                 "layout differs from rustfmt at line {first}:\nours:\n{}\nrustfmt:\n{}",
                 context(&source),

@@ -19,6 +19,9 @@ pub mod hash;
 pub mod layout;
 pub mod write;
 
+use coreg_design::certify::{
+    certify as run_certification, Certification, CertifyError, CertifyOptions, Claim, Verdict,
+};
 use coreg_design::design::{design, DesignError};
 use coreg_design::discrete::ControllerTables;
 use coreg_design::scenario::{Scenario, ScenarioError};
@@ -132,19 +135,75 @@ pub enum CodegenError {
     /// The scenario text is invalid ([`generate_from_scenario`] only).
     #[error("{0}")]
     Scenario(#[from] ScenarioError),
-    /// The design failed ([`generate_from_scenario`] only).
+    /// The design failed ([`generate_for_scenario`] only).
     #[error("design failed: {0}")]
     Design(#[from] DesignError),
+    /// Certification could not run to the end ([`generate_for_scenario`] only).
+    #[error("{0}")]
+    Certify(#[from] CertifyError),
 }
 
 /// Names Cargo or rustc reserve, which cannot be package names.
 const RESERVED: [&str; 59] = [
-    "abstract", "alloc", "as", "async", "await", "become", "box", "break", "const", "continue",
-    "core", "crate", "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for",
-    "gen", "if", "impl", "in", "let", "loop", "macro", "match", "mod", "move", "mut",
-    "override", "priv", "proc_macro", "pub", "ref", "return", "self", "static", "std",
-    "struct", "super", "test", "trait", "true", "try", "type", "typeof", "union", "unsafe",
-    "unsized", "use", "virtual", "where", "while", "yield", "Self", "build",
+    "abstract",
+    "alloc",
+    "as",
+    "async",
+    "await",
+    "become",
+    "box",
+    "break",
+    "const",
+    "continue",
+    "core",
+    "crate",
+    "do",
+    "dyn",
+    "else",
+    "enum",
+    "extern",
+    "false",
+    "final",
+    "fn",
+    "for",
+    "gen",
+    "if",
+    "impl",
+    "in",
+    "let",
+    "loop",
+    "macro",
+    "match",
+    "mod",
+    "move",
+    "mut",
+    "override",
+    "priv",
+    "proc_macro",
+    "pub",
+    "ref",
+    "return",
+    "self",
+    "static",
+    "std",
+    "struct",
+    "super",
+    "test",
+    "trait",
+    "true",
+    "try",
+    "type",
+    "typeof",
+    "union",
+    "unsafe",
+    "unsized",
+    "use",
+    "virtual",
+    "where",
+    "while",
+    "yield",
+    "Self",
+    "build",
 ];
 
 /// Checks that `name` is a usable Cargo package name: 1 to 64 ASCII letters, digits,
@@ -224,6 +283,21 @@ fn string_item(indent: usize, decl: &str, literal: &str) -> String {
         format!("{pad}{decl} =\n{next}")
     } else {
         same
+    }
+}
+
+/// The items `examples/usage.rs` imports from the generated crate.
+const EXAMPLE_IMPORTS: &str = "Controller, Neighbour, Vector, AGENT_COUNT, DIMENSION, SAMPLE_TIME";
+
+/// `use krate::{items};` as rustfmt lays it out: on one line if it fits in 100 columns,
+/// else the items on one indented line of their own (they fit: crate names are at most
+/// 64 characters and the items are fixed).
+fn use_item(krate: &str, items: &str) -> String {
+    let one = format!("use {krate}::{{{items}}};");
+    if one.chars().count() <= 100 {
+        one
+    } else {
+        format!("use {krate}::{{\n    {items},\n}};")
     }
 }
 
@@ -339,7 +413,9 @@ pub fn generate(
     ctx.insert("marker", GENERATED_MARKER);
     ctx.insert("version", &one_line(&provenance.toolkit_version));
     ctx.insert("crate_name", &options.crate_name);
-    ctx.insert("lib_name", &options.crate_name.replace('-', "_"));
+    let lib_name = options.crate_name.replace('-', "_");
+    ctx.insert("example_use", &use_item(&lib_name, EXAMPLE_IMPORTS));
+    ctx.insert("lib_name", &lib_name);
     ctx.insert("standalone", &options.standalone);
     ctx.insert(
         "scenario_debug",
@@ -385,12 +461,17 @@ pub fn generate(
     ctx.insert("states", &(t.dimension * (t.order + 1)));
     ctx.insert("observer_mu", &literal(t.observer_mu, || "μ".into())?);
     ctx.insert("estimator_mu", &literal(t.estimator_mu, || "μ'".into())?);
-    ctx.insert("sample_time", &literal(t.sample_time, || "sample time".into())?);
+    ctx.insert(
+        "sample_time",
+        &literal(t.sample_time, || "sample time".into())?,
+    );
     ctx.insert(
         "observer_injection",
         &const_item(
             "pub const OBSERVER_INJECTION: [f64; AXIS_STATES]",
-            &row(&t.observer_injection, |k| format!("observer injection ℓ[{k}]"))?,
+            &row(&t.observer_injection, |k| {
+                format!("observer injection ℓ[{k}]")
+            })?,
         ),
     );
     ctx.insert(
@@ -404,7 +485,11 @@ pub fn generate(
         .gains
         .iter()
         .enumerate()
-        .map(|(s, g)| matrix(&g.state_gain, &|r, c| format!("K1[{r}][{c}] of gain set {s}")))
+        .map(|(s, g)| {
+            matrix(&g.state_gain, &|r, c| {
+                format!("K1[{r}][{c}] of gain set {s}")
+            })
+        })
         .collect::<Result<Vec<_>, _>>()?;
     ctx.insert(
         "state_gains",
@@ -441,14 +526,21 @@ pub fn generate(
         "offsets",
         &const_item(
             "pub const OFFSETS: [Vector; AGENT_COUNT]",
-            &matrix(&t.offsets, &|i, a| format!("offset of agent {} axis {a}", i + 1))?,
+            &matrix(&t.offsets, &|i, a| {
+                format!("offset of agent {} axis {a}", i + 1)
+            })?,
         ),
     );
     let mut agents = Vec::with_capacity(t.agent_count);
     for (i, (gain_set, offset)) in t.agent_gain.iter().zip(&t.offsets).enumerate() {
         let mut text = String::from("(");
         for (a, x) in offset.iter().enumerate() {
-            let _ = write!(text, "{}{}", if a > 0 { ", " } else { "" }, literal(*x, || "offset".into())?);
+            let _ = write!(
+                text,
+                "{}{}",
+                if a > 0 { ", " } else { "" },
+                literal(*x, || "offset".into())?
+            );
         }
         text.push(')');
         let mut entry = tera::Map::new();
@@ -496,27 +588,77 @@ fn template_error(template: &str, e: &tera::Error) -> CodegenError {
     }
 }
 
-/// Parses `scenario_text`, runs the design and renders its crate, named `crate_name` or
-/// [`default_crate_name`] of the scenario.
+/// A one-line summary of a certification, as recorded in the generated crate: `all 7
+/// claims PASS` or e.g. `6 of 7 claims PASS; NOT CERTIFIED: quadratic stability over W
+/// (agents 1, 2)`, the claims that did not pass listed in report order.
+pub fn certification_summary(certification: &Certification) -> String {
+    summary_of_claims(&certification.claims)
+}
+
+fn summary_of_claims(claims: &[Claim]) -> String {
+    let total = claims.len();
+    let passed = claims.iter().filter(|c| c.verdict == Verdict::Pass).count();
+    if passed == total {
+        return format!("all {total} claims PASS (coreg certify, default options)");
+    }
+    let mut text = format!("{passed} of {total} claims PASS");
+    for claim in claims.iter().filter(|c| c.verdict != Verdict::Pass) {
+        let _ = write!(text, "; {}: {}", claim.verdict.as_str(), claim.name);
+    }
+    text
+}
+
+/// The design, optional certification and rendering of one validated scenario: what
+/// `coreg codegen` does between reading the file and writing the crate.
+///
+/// `crate_name` defaults to [`default_crate_name`] of the scenario. With `certify`, the
+/// design is certified with the default [`CertifyOptions`] and the
+/// [`certification_summary`] recorded; the certification is returned too.
 ///
 /// # Errors
-/// [`CodegenError::Scenario`] for invalid text, [`CodegenError::Design`] if the design
-/// fails, and the errors of [`generate`].
-pub fn generate_from_scenario(
+/// [`CodegenError::Design`], [`CodegenError::Certify`], and the errors of [`generate`].
+pub fn generate_for_scenario(
+    scenario: &Scenario,
     scenario_text: &str,
     crate_name: Option<&str>,
     standalone: bool,
-    certification: Option<String>,
-) -> Result<GeneratedCrate, CodegenError> {
-    let scenario = Scenario::from_toml_str(scenario_text)?;
-    let result = design(&scenario)?;
+    certify: bool,
+) -> Result<(GeneratedCrate, Option<Certification>), CodegenError> {
+    let result = design(scenario)?;
+    let certification = if certify {
+        Some(run_certification(
+            &result,
+            &scenario.network,
+            &CertifyOptions::default(),
+        )?)
+    } else {
+        None
+    };
     let tables = ControllerTables::from_design(&result);
-    let provenance = Provenance::new(&scenario.name, scenario_text, certification);
+    let provenance = Provenance::new(
+        &scenario.name,
+        scenario_text,
+        certification.as_ref().map(certification_summary),
+    );
     let options = CodegenOptions {
         crate_name: crate_name.map_or_else(|| default_crate_name(&scenario.name), str::to_owned),
         standalone,
     };
-    generate(&tables, &provenance, &options)
+    Ok((generate(&tables, &provenance, &options)?, certification))
+}
+
+/// [`generate_for_scenario`] from the scenario's TOML text, without certification.
+///
+/// # Errors
+/// [`CodegenError::Scenario`] for invalid text, and the errors of
+/// [`generate_for_scenario`].
+pub fn generate_from_scenario(
+    scenario_text: &str,
+    crate_name: Option<&str>,
+    standalone: bool,
+) -> Result<GeneratedCrate, CodegenError> {
+    let scenario = Scenario::from_toml_str(scenario_text)?;
+    generate_for_scenario(&scenario, scenario_text, crate_name, standalone, false).map(|(c, _)| c)
 }
 
 #[cfg(test)]

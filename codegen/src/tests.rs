@@ -4,10 +4,18 @@ use super::*;
 use coreg_design::discrete::GainTable;
 
 /// Tables of the given sizes with varied, deterministic entries.
-pub(crate) fn synthetic_tables(n: usize, m: usize, agents: usize, sets: usize, seed: u64) -> ControllerTables {
+pub(crate) fn synthetic_tables(
+    n: usize,
+    m: usize,
+    agents: usize,
+    sets: usize,
+    seed: u64,
+) -> ControllerTables {
     let mut state = seed;
     let mut next = move || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let x = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
         match state % 5 {
             0 => 0.0,
@@ -28,18 +36,24 @@ pub(crate) fn synthetic_tables(n: usize, m: usize, agents: usize, sets: usize, s
         observer_mu: 10.0,
         estimator_mu: 10.0,
         sample_time: 0.001,
-        observer_injection: (0..=m).map(|k| 1.0 + k as f64 * 0.7320508075688772).collect(),
+        observer_injection: (0..=m)
+            .map(|k| 1.0 + k as f64 * 0.7320508075688772)
+            .collect(),
         inverse_factorials,
         gains: (0..sets)
             .map(|_| GainTable {
-                state_gain: (0..n).map(|_| (0..2 * n).map(|_| next()).collect()).collect(),
+                state_gain: (0..n)
+                    .map(|_| (0..2 * n).map(|_| next()).collect())
+                    .collect(),
                 compensator_gain: (0..n)
                     .map(|_| (0..n * (m + 1)).map(|_| next()).collect())
                     .collect(),
             })
             .collect(),
         agent_gain: (0..agents).map(|i| i % sets).collect(),
-        offsets: (0..agents).map(|_| (0..n).map(|_| next()).collect()).collect(),
+        offsets: (0..agents)
+            .map(|_| (0..n).map(|_| next()).collect())
+            .collect(),
     }
 }
 
@@ -50,30 +64,299 @@ pub(crate) fn options(name: &str) -> CodegenOptions {
     }
 }
 
+fn temp_dir(label: &str) -> std::path::PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static COUNT: AtomicUsize = AtomicUsize::new(0);
+    let k = COUNT.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!(
+        "coreg-codegen-unit-{label}-{}-{k}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn file<'a>(c: &'a GeneratedCrate, path: &str) -> &'a str {
+    &c.files
+        .iter()
+        .find(|f| f.path == path)
+        .unwrap_or_else(|| panic!("no {path}"))
+        .contents
+}
+
 #[test]
 fn renders_every_file_with_the_marker() {
     let t = synthetic_tables(3, 1, 4, 1, 1);
     let p = Provenance::new("paper", "text", None);
     let c = generate(&t, &p, &options("coreg-controller-x")).expect("renders");
     let paths: Vec<_> = c.files.iter().map(|f| f.path.as_str()).collect();
-    assert_eq!(paths, ["Cargo.toml", "README.md", "examples/usage.rs", "src/lib.rs"]);
+    assert_eq!(
+        paths,
+        ["Cargo.toml", "README.md", "examples/usage.rs", "src/lib.rs"]
+    );
     for f in &c.files {
         let first = f.contents.lines().next().unwrap_or_default();
         assert!(first.contains(GENERATED_MARKER), "{}: {first}", f.path);
+        assert!(
+            f.contents.ends_with('\n') && !f.contents.ends_with("\n\n"),
+            "{}",
+            f.path
+        );
     }
-    std::fs::write("/tmp/cg_lib.rs", &c.files[3].contents).ok();
-    std::fs::write("/tmp/cg_readme.md", &c.files[1].contents).ok();
-    std::fs::write("/tmp/cg_cargo.toml", &c.files[0].contents).ok();
+    let lib = file(&c, "src/lib.rs");
+    assert!(lib.contains("\n#![no_std]\n#![forbid(unsafe_code)]\n"));
+    assert!(lib.contains("pub const SCENARIO_HASH: u64 = 0x"));
+    assert!(!file(&c, "Cargo.toml").contains("[workspace]"));
 }
 
 #[test]
-fn dump_standalone_for_manual_check() {
-    let t = synthetic_tables(2, 3, 3, 2, 5);
-    let p = Provenance::new("n2m3 \"quoted\" name", "text", Some("PASS: all 7 claims".into()));
-    let mut o = options("coreg-controller-manual");
+fn output_is_a_pure_function_of_the_inputs() {
+    let t = synthetic_tables(2, 3, 3, 2, 9);
+    let p = Provenance::new("s", "scenario text", Some("all 7 claims PASS".into()));
+    let a = generate(&t, &p, &options("coreg-controller-s")).expect("renders");
+    let b = generate(&t.clone(), &p.clone(), &options("coreg-controller-s")).expect("renders");
+    assert_eq!(a, b);
+    let other = Provenance::new("s", "scenario text.", None);
+    let c = generate(&t, &other, &options("coreg-controller-s")).expect("renders");
+    assert_ne!(file(&a, "src/lib.rs"), file(&c, "src/lib.rs"));
+    assert!(file(&a, "src/lib.rs").contains("Some(VERDICT)"));
+    assert!(file(&c, "src/lib.rs").contains("CERTIFICATION: Option<&str> = None;"));
+}
+
+#[test]
+fn every_table_entry_is_written_bit_for_bit() {
+    let t = synthetic_tables(2, 2, 3, 2, 4);
+    let c = generate(
+        &t,
+        &Provenance::new("s", "", None),
+        &options("coreg-controller-s"),
+    )
+    .expect("renders");
+    let lib = file(&c, "src/lib.rs");
+    let values = t
+        .gains
+        .iter()
+        .flat_map(|g| g.state_gain.iter().chain(&g.compensator_gain).flatten())
+        .chain(t.offsets.iter().flatten())
+        .chain(&t.observer_injection)
+        .chain(&t.inverse_factorials);
+    for &x in values {
+        let lit = f64_literal(x).expect("finite");
+        assert!(lib.contains(&lit), "{lit} missing");
+    }
+}
+
+#[test]
+fn standalone_crates_declare_an_empty_workspace() {
+    let t = synthetic_tables(1, 0, 1, 1, 2);
+    let mut o = options("coreg-controller-one");
     o.standalone = true;
-    let c = generate(&t, &p, &o).expect("renders");
-    let dir = std::path::Path::new("/tmp/cg_manual");
-    let _ = std::fs::remove_dir_all(dir);
-    write::write_crate(dir, &c).expect("writes");
+    let c = generate(&t, &Provenance::new("one", "", None), &o).expect("renders");
+    assert!(file(&c, "Cargo.toml").ends_with("\n[workspace]\n"));
+}
+
+#[test]
+fn generated_code_is_rustfmt_clean_for_many_shapes() {
+    let dir = temp_dir("rustfmt");
+    let mut files = Vec::new();
+    let long_name = "a-scenario-with-a-rather-long-name-that-pushes-every-line-far";
+    let long_verdict = "6 of 7 claims PASS; NOT CERTIFIED: quadratic stability over W \
+                        (agents 1, 2, 3, 4) \"quoted\" and non-ASCII: γ ≥ 0";
+    let mut k = 0;
+    for n in 1..=5 {
+        for m in 0..=5 {
+            k += 1;
+            let agents = 1 + k % 5;
+            let sets = 1 + k % 3;
+            let t = synthetic_tables(n, m, agents, sets, k as u64);
+            let (scenario, verdict) = if k % 2 == 0 {
+                (long_name, Some(long_verdict.to_owned()))
+            } else {
+                ("s", None)
+            };
+            let name = if k % 3 == 0 {
+                format!("{}-{k}", &long_name[..50])
+            } else {
+                default_crate_name(&format!("n{n}m{m}"))
+            };
+            let c = generate(&t, &Provenance::new(scenario, "", verdict), &options(&name))
+                .expect("renders");
+            for f in c.files.iter().filter(|f| f.path.ends_with(".rs")) {
+                let path = dir.join(format!("{k}-{}", f.path.replace('/', "-")));
+                std::fs::create_dir_all(&dir).expect("temp dir");
+                std::fs::write(&path, &f.contents).expect("write");
+                files.push(path);
+            }
+        }
+    }
+    let out = std::process::Command::new("rustfmt")
+        .args(["--check", "--edition", "2021"])
+        .args(&files)
+        .output()
+        .expect("rustfmt is part of the toolchain");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn inconsistent_or_non_finite_tables_are_typed_errors() {
+    let p = Provenance::new("s", "", None);
+    let o = options("coreg-controller-s");
+    let good = synthetic_tables(2, 1, 2, 1, 3);
+    let mut t = good.clone();
+    t.agent_gain[1] = 5;
+    assert!(matches!(
+        generate(&t, &p, &o),
+        Err(CodegenError::InconsistentTables(_))
+    ));
+    let mut t = good.clone();
+    t.gains[0].compensator_gain[1].pop();
+    assert!(matches!(
+        generate(&t, &p, &o),
+        Err(CodegenError::InconsistentTables(_))
+    ));
+    let mut t = good.clone();
+    t.inverse_factorials.push(0.0);
+    assert!(matches!(
+        generate(&t, &p, &o),
+        Err(CodegenError::InconsistentTables(_))
+    ));
+    let mut t = good.clone();
+    t.offsets.pop();
+    assert!(matches!(
+        generate(&t, &p, &o),
+        Err(CodegenError::InconsistentTables(_))
+    ));
+    let mut t = good.clone();
+    t.sample_time = 0.0;
+    assert!(matches!(
+        generate(&t, &p, &o),
+        Err(CodegenError::InconsistentTables(_))
+    ));
+    let mut t = good.clone();
+    t.gains[0].state_gain[1][2] = f64::NAN;
+    match generate(&t, &p, &o) {
+        Err(CodegenError::NonFinite { what }) => assert_eq!(what, "K1[1][2] of gain set 0"),
+        other => panic!("{other:?}"),
+    }
+    let mut t = good;
+    t.offsets[1][0] = f64::INFINITY;
+    assert!(matches!(
+        generate(&t, &p, &o),
+        Err(CodegenError::NonFinite { .. })
+    ));
+}
+
+#[test]
+fn crate_names_are_checked_and_defaulted() {
+    for bad in [
+        "",
+        "9lives",
+        "a b",
+        "crate",
+        "std",
+        "x\u{e9}",
+        &"a".repeat(65),
+    ] {
+        assert!(validate_crate_name(bad).is_err(), "{bad:?}");
+    }
+    for good in ["coreg-controller-paper", "a", "A_b-9"] {
+        assert!(validate_crate_name(good).is_ok(), "{good:?}");
+    }
+    assert_eq!(default_crate_name("paper"), "coreg-controller-paper");
+    assert_eq!(
+        default_crate_name("Fresh n2 / m3!"),
+        "coreg-controller-fresh-n2-m3"
+    );
+    assert_eq!(default_crate_name("γγ"), "coreg-controller");
+    assert!(default_crate_name(&"x".repeat(100)).len() <= 64);
+    let t = synthetic_tables(1, 0, 1, 1, 1);
+    assert!(matches!(
+        generate(&t, &Provenance::new("s", "", None), &options("bad name")),
+        Err(CodegenError::InvalidCrateName { .. })
+    ));
+}
+
+#[test]
+fn write_crate_protects_foreign_files_and_removes_stale_generated_ones() {
+    let t = synthetic_tables(2, 1, 2, 1, 8);
+    let c = generate(
+        &t,
+        &Provenance::new("s", "", None),
+        &options("coreg-controller-s"),
+    )
+    .expect("renders");
+    let root = temp_dir("write");
+    let dir = root.join("nested/crate");
+    // A new directory (and missing parents) is created whole.
+    let s = write::write_crate(&dir, &c).expect("writes");
+    assert_eq!(s.written.len(), 4);
+    assert!(std::fs::read_dir(dir.parent().expect("parent"))
+        .expect("list")
+        .all(|e| !e
+            .expect("entry")
+            .file_name()
+            .to_string_lossy()
+            .contains("coreg-tmp")));
+    // Unchanged files are left alone; Cargo's target/ and Cargo.lock are ignored.
+    std::fs::create_dir_all(dir.join("target/debug")).expect("target");
+    std::fs::write(dir.join("target/debug/x"), "build output").expect("write");
+    std::fs::write(dir.join("Cargo.lock"), "# lock").expect("write");
+    let s = write::write_crate(&dir, &c).expect("writes");
+    assert_eq!((s.written.len(), s.unchanged.len()), (0, 4));
+    // A stale generated file is removed.
+    let stale = dir.join("src/old.rs");
+    std::fs::write(&stale, format!("// {GENERATED_MARKER} 0.0.1\n")).expect("write");
+    let s = write::write_crate(&dir, &c).expect("writes");
+    assert_eq!(s.removed, ["src/old.rs"]);
+    assert!(!stale.exists());
+    // A foreign file anywhere stops everything, before any write.
+    let lib = dir.join("src/lib.rs");
+    std::fs::write(&lib, format!("// {GENERATED_MARKER}\nedited")).expect("write");
+    std::fs::write(dir.join("src/mine.rs"), "fn main() {}").expect("write");
+    match write::write_crate(&dir, &c) {
+        Err(write::WriteError::ForeignFile { file, .. }) => assert!(file.ends_with("src/mine.rs")),
+        other => panic!("{other:?}"),
+    }
+    assert!(std::fs::read_to_string(&lib)
+        .expect("lib")
+        .ends_with("edited"));
+    // A path that is a file is not a directory.
+    let not_dir = root.join("file");
+    std::fs::write(&not_dir, "x").expect("write");
+    assert!(matches!(
+        write::write_crate(&not_dir, &c),
+        Err(write::WriteError::NotADirectory(_))
+    ));
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn certification_summaries_name_what_did_not_pass() {
+    use coreg_design::certify::{Claim, Verdict};
+    let claim = |name: &str, verdict| Claim {
+        name: name.into(),
+        test: String::new(),
+        verdict,
+        evidence: String::new(),
+    };
+    let claims = vec![
+        claim("nominal", Verdict::Pass),
+        claim("lmi", Verdict::NotCertified),
+        claim("network", Verdict::Fail),
+    ];
+    let text = summary_of_claims(&claims);
+    assert_eq!(
+        text,
+        "1 of 3 claims PASS; NOT CERTIFIED: lmi; FAIL: network"
+    );
+    assert_eq!(
+        summary_of_claims(&claims[..1]),
+        "all 1 claims PASS (coreg certify, default options)"
+    );
 }

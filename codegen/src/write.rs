@@ -79,7 +79,6 @@ fn is_generated(path: &Path) -> bool {
         .is_ok_and(|_| first.contains(GENERATED_MARKER))
 }
 
-
 /// Every file under `dir` (relative `/`-separated paths), refusing foreign entries.
 fn existing_files(dir: &Path) -> Result<BTreeSet<String>, WriteError> {
     let mut found = BTreeSet::new();
@@ -146,7 +145,11 @@ fn checked_relative(path: &str) -> Result<PathBuf, WriteError> {
     }
 }
 
-fn write_files(root: &Path, krate: &GeneratedCrate, summary: &mut WriteSummary) -> Result<(), WriteError> {
+fn write_files(
+    root: &Path,
+    krate: &GeneratedCrate,
+    summary: &mut WriteSummary,
+) -> Result<(), WriteError> {
     for file in &krate.files {
         let path = root.join(checked_relative(&file.path)?);
         if let Some(parent) = path.parent() {

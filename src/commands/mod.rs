@@ -1,8 +1,11 @@
 //! One module per subcommand, plus the error type they share.
 
 pub mod certify;
+pub mod codegen;
 pub mod design;
 
+use coreg_codegen::write::WriteError;
+use coreg_codegen::CodegenError;
 use coreg_design::certify::CertifyError;
 use coreg_design::design::DesignError;
 use coreg_design::scenario::{Scenario, ScenarioError};
@@ -49,6 +52,12 @@ pub enum CliError {
     /// Certification could not run to the end.
     #[error("{0}")]
     Certify(#[from] CertifyError),
+    /// Code generation failed.
+    #[error("codegen: {0}")]
+    Codegen(#[from] CodegenError),
+    /// The generated crate could not be written.
+    #[error("codegen: {0}")]
+    CodegenWrite(#[from] WriteError),
 }
 
 impl CliError {
@@ -58,6 +67,11 @@ impl CliError {
             CliError::Read { .. } | CliError::Scenario { .. } => EXIT_BAD_INPUT,
             CliError::Write { .. } => EXIT_BAD_INPUT,
             CliError::Design(_) | CliError::Certify(_) => EXIT_NUMERICAL,
+            CliError::Codegen(e) => match e {
+                CodegenError::InvalidCrateName { .. } | CodegenError::Scenario(_) => EXIT_BAD_INPUT,
+                _ => EXIT_NUMERICAL,
+            },
+            CliError::CodegenWrite(_) => EXIT_BAD_INPUT,
         })
     }
 }

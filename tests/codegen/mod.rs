@@ -1,0 +1,18 @@
+//! Tests of the code-generation stage (`coreg codegen`, `coreg-codegen`, `generated/`).
+//!
+//! - [`staleness`]: regenerating every checked-in example reproduces `generated/` byte
+//!   for byte, and every example is `rustfmt --check` clean;
+//! - [`equivalence`]: the compiled example crates step exactly like
+//!   `coreg_sim::controller::ReferenceController` (to 1e-12 relative);
+//! - [`fresh`]: a random new (n, m) setting generates a crate whose own tests pass, and a
+//!   crate builds for a bare-metal target when one is installed;
+//! - [`cli`]: `coreg codegen` end to end, including its refusal to overwrite files it did
+//!   not generate;
+//! - [`readme`]: the usage snippet of `codegen/README.md` is the compiled example.
+
+mod cli;
+mod equivalence;
+mod fresh;
+mod readme;
+mod staleness;
+mod support;

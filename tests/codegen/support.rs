@@ -1,0 +1,157 @@
+//! Helpers shared by the codegen tests: repository paths, temporary directories, a small
+//! seeded random number generator and the checked-in examples.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The repository root (the root package's manifest directory).
+pub fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// One checked-in example crate.
+pub struct Example {
+    /// Scenario file, relative to the repository root.
+    pub scenario: &'static str,
+    /// Output directory, relative to the repository root.
+    pub dir: &'static str,
+    /// Cargo package name.
+    pub name: &'static str,
+}
+
+/// Every checked-in example under `generated/`.
+pub const EXAMPLES: [Example; 3] = [
+    Example {
+        scenario: "specs/paper.toml",
+        dir: "generated/paper",
+        name: "coreg-controller-paper",
+    },
+    Example {
+        scenario: "specs/comparative.toml",
+        dir: "generated/comparative",
+        name: "coreg-controller-comparative",
+    },
+    Example {
+        scenario: "codegen/scenarios/n2m3.toml",
+        dir: "generated/n2m3",
+        name: "coreg-controller-n2m3",
+    },
+];
+
+impl Example {
+    /// The command that regenerates this example.
+    pub fn refresh_command(&self) -> String {
+        format!(
+            "cargo run --release -- codegen {} --out {} --name {}",
+            self.scenario, self.dir, self.name
+        )
+    }
+
+    /// The scenario text.
+    pub fn scenario_text(&self) -> String {
+        std::fs::read_to_string(repo().join(self.scenario))
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", self.scenario))
+    }
+}
+
+/// A fresh temporary directory (not created), removed again when dropped.
+pub struct TempDir(pub PathBuf);
+
+impl TempDir {
+    /// A unique path under the system temporary directory.
+    pub fn new(label: &str) -> Self {
+        static COUNT: AtomicUsize = AtomicUsize::new(0);
+        let k = COUNT.fetch_add(1, Ordering::Relaxed);
+        let path =
+            std::env::temp_dir().join(format!("coreg-test-{label}-{}-{k}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        Self(path)
+    }
+
+    /// The path.
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Every file under `dir`, as sorted relative `/`-separated paths.
+pub fn files_under(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut pending = vec![(dir.to_owned(), String::new())];
+    while let Some((path, rel)) = pending.pop() {
+        let entries = std::fs::read_dir(&path)
+            .unwrap_or_else(|e| panic!("cannot list {}: {e}", path.display()));
+        for entry in entries {
+            let entry = entry.expect("directory entry");
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let child = if rel.is_empty() {
+                name
+            } else {
+                format!("{rel}/{name}")
+            };
+            if entry.file_type().expect("file type").is_dir() {
+                pending.push((entry.path(), child));
+            } else {
+                out.push(child);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// SplitMix64: a small seeded generator, enough for test inputs.
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator with this seed.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * unit
+    }
+
+    /// Uniform in `lo..hi` (integers).
+    pub fn range(&mut self, lo: usize, hi: usize) -> usize {
+        lo + (self.next_u64() % (hi - lo) as u64) as usize
+    }
+
+    /// A vector of `n` entries uniform in `[lo, hi)`.
+    pub fn vector(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
+        (0..n).map(|_| self.uniform(lo, hi)).collect()
+    }
+}
+
+/// `rustfmt --check --edition 2021` on `files`; panics with its diff if not clean.
+pub fn assert_rustfmt_clean(files: &[PathBuf]) {
+    let out = std::process::Command::new("rustfmt")
+        .args(["--check", "--edition", "2021"])
+        .args(files)
+        .output()
+        .expect("rustfmt is part of the toolchain");
+    assert!(
+        out.status.success(),
+        "generated code is not rustfmt-clean:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
