@@ -1,7 +1,7 @@
 //! `coreg`: command-line front end of the coreg toolkit.
 //!
 //! Subcommands: `design` (matrices and gains of a scenario), `certify` (robustness and
-//! network verdicts). Each reads a scenario file,
+//! network verdicts), `simulate` (closed-loop runs and figures). Each reads a scenario file,
 //! runs the library crates, and prints or writes the result. Exit status: 0 success,
 //! 1 a certification claim did not pass, 2 bad input (unreadable or invalid scenario, bad arguments), 3 a numerical stage
 //! failed (e.g. pole placement impossible).
@@ -48,6 +48,19 @@ enum Command {
         #[arg(long, value_name = "FILE.md")]
         report: Option<PathBuf>,
     },
+    /// Simulate the closed loop: the scenario's [simulation] run, or its named
+    /// [experiments] (`--experiment NAME` or `all`); writes one CSV per run, SVG figures
+    /// and summary.md into the output directory.
+    Simulate {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Experiment to run (a name from [experiments], or `all`).
+        #[arg(long, value_name = "NAME|all")]
+        experiment: Option<String>,
+        /// Output directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -63,6 +76,11 @@ fn main() -> ExitCode {
             json,
             report,
         } => commands::certify::run(&scenario, json, report.as_deref()),
+        Command::Simulate {
+            scenario,
+            experiment,
+            out,
+        } => commands::simulate::run(&scenario, experiment.as_deref(), &out),
     };
     match result {
         Ok(code) => code,

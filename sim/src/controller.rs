@@ -10,8 +10,14 @@
 //! `E(h) = e^{Ξ h}` and `F(h) = ∫_0^h e^{Ξ s} ds` come from one matrix exponential of the
 //! Van Loan block `[[Ξ, I], [0, 0]] h` (nalgebra's Padé scaling-and-squaring), not from
 //! the closed-form polynomials the generated code uses — so agreement between the two
-//! is a real check of the generated arithmetic.
+//! is a real check of the generated arithmetic. The matrices are computed once (for the
+//! design's sample time, again only if a step asks for another `dt`) and stored as flat
+//! row-major arrays with preallocated scratch, so a step allocates nothing.
+//!
+//! `Box<dyn AgentController>` is itself an [`AgentController`], so controllers of
+//! different types can be driven side by side.
 
+use crate::dense::Dense;
 use coreg_design::design::Design;
 use coreg_design::linalg::expm;
 use faer::Mat;
@@ -97,32 +103,68 @@ pub trait AgentController {
     }
 }
 
+impl<T: AgentController + ?Sized> AgentController for Box<T> {
+    fn broadcast_into(&self, path_estimate: &mut [f64], pseudo_position: &mut [f64]) {
+        (**self).broadcast_into(path_estimate, pseudo_position);
+    }
+
+    fn state(&self) -> CompensatorState {
+        (**self).state()
+    }
+
+    fn step(
+        &mut self,
+        velocity: &[f64],
+        neighbours: &[Neighbour<'_>],
+        dt: f64,
+        control: &mut [f64],
+    ) -> Result<(), StepRejected> {
+        (**self).step(velocity, neighbours, dt, control)
+    }
+}
+
+/// The sample-time-dependent transition matrices, with the step they were built for.
+#[derive(Debug, Clone, PartialEq)]
+struct Transitions {
+    dt: f64,
+    /// `e^{Ξ h}`.
+    e_obs: Dense,
+    /// `μ F(h) L` with `F(h) = ∫_0^h e^{Ξ s} ds`.
+    f_obs_gain: Dense,
+    /// `e^{𝒢1 h}`.
+    e_im: Dense,
+    /// `(∫_0^h e^{𝒢1 s} ds) 𝒢2`.
+    g_im: Dense,
+}
+
 /// The discrete law on dense design matrices (see the module docs).
+///
+/// After construction a step allocates nothing unless `dt` differs from the previous
+/// step's (then the transition matrices are recomputed from matrix exponentials).
 #[derive(Debug, Clone)]
 pub struct ReferenceController {
     n: usize,
     big_xi: Mat<f64>,
-    big_pi: Mat<f64>,
     observer_gain: Mat<f64>,
     stacked_g1: Mat<f64>,
     stacked_g2: Mat<f64>,
-    k1: Mat<f64>,
-    k2: Mat<f64>,
+    big_pi: Dense,
+    k1: Dense,
+    k2: Dense,
     mu: f64,
     mu_prime: f64,
-    offset: Mat<f64>,
-    eta: Mat<f64>,
-    zeta: Mat<f64>,
-    z: Mat<f64>,
-    cache: Option<(f64, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>)>,
-}
-
-fn column(v: &[f64]) -> Mat<f64> {
-    Mat::from_fn(v.len(), 1, |i, _| v[i])
-}
-
-fn to_vec(m: &Mat<f64>) -> Vec<f64> {
-    (0..m.nrows()).map(|i| m[(i, 0)]).collect()
+    offset: Vec<f64>,
+    eta: Vec<f64>,
+    zeta: Vec<f64>,
+    z: Vec<f64>,
+    transitions: Transitions,
+    /// Scratch: `r_i`, observer sum, estimator sum, `x̂_i`, `ê_i`, and a state copy.
+    r: Vec<f64>,
+    obs: Vec<f64>,
+    est: Vec<f64>,
+    x_hat: Vec<f64>,
+    e_hat: Vec<f64>,
+    tmp: Vec<f64>,
 }
 
 /// `(e^{A h}, ∫_0^h e^{A s} ds)` from the Van Loan block exponential.
@@ -146,6 +188,25 @@ fn zoh_pair(a: &Mat<f64>, h: f64) -> (Mat<f64>, Mat<f64>) {
     )
 }
 
+fn transitions(
+    big_xi: &Mat<f64>,
+    observer_gain: &Mat<f64>,
+    mu: f64,
+    stacked_g1: &Mat<f64>,
+    stacked_g2: &Mat<f64>,
+    h: f64,
+) -> Transitions {
+    let (e_obs, f_obs) = zoh_pair(big_xi, h);
+    let (e_im, f_im) = zoh_pair(stacked_g1, h);
+    Transitions {
+        dt: h,
+        e_obs: Dense::from_mat(&e_obs),
+        f_obs_gain: Dense::from_mat(&(&f_obs * observer_gain * mu)),
+        e_im: Dense::from_mat(&e_im),
+        g_im: Dense::from_mat(&(&f_im * stacked_g2)),
+    }
+}
+
 impl ReferenceController {
     /// The controller of agent `agent` (1-based) with initial compensator state.
     ///
@@ -157,57 +218,62 @@ impl ReferenceController {
         if initial.eta.len() != nz || initial.zeta.len() != n || initial.z.len() != nz {
             return None;
         }
+        let offset = design.offsets.get(agent - 1)?.clone();
+        if offset.len() != n {
+            return None;
+        }
+        let h = if design.sample_time.is_finite() && design.sample_time > 0.0 {
+            design.sample_time
+        } else {
+            1e-3
+        };
+        let transitions = transitions(
+            &design.exosystem.big_xi,
+            &design.observer_gain,
+            design.observer_mu,
+            &design.internal_model.stacked_g1,
+            &design.internal_model.stacked_g2,
+            h,
+        );
         Some(Self {
             n,
             big_xi: design.exosystem.big_xi.clone(),
-            big_pi: design.exosystem.big_pi.clone(),
             observer_gain: design.observer_gain.clone(),
             stacked_g1: design.internal_model.stacked_g1.clone(),
             stacked_g2: design.internal_model.stacked_g2.clone(),
-            k1: d.state_gain(),
-            k2: d.compensator_gain(),
+            big_pi: Dense::from_mat(&design.exosystem.big_pi),
+            k1: Dense::from_mat(&d.state_gain()),
+            k2: Dense::from_mat(&d.compensator_gain()),
             mu: design.observer_mu,
             mu_prime: design.estimator_mu,
-            offset: column(design.offsets.get(agent - 1)?),
-            eta: column(&initial.eta),
-            zeta: column(&initial.zeta),
-            z: column(&initial.z),
-            cache: None,
+            offset,
+            eta: initial.eta.clone(),
+            zeta: initial.zeta.clone(),
+            z: initial.z.clone(),
+            transitions,
+            r: vec![0.0; n],
+            obs: vec![0.0; n],
+            est: vec![0.0; n],
+            x_hat: vec![0.0; 2 * n],
+            e_hat: vec![0.0; n],
+            tmp: vec![0.0; nz],
         })
-    }
-
-    fn transitions(&mut self, h: f64) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
-        match &self.cache {
-            Some((dt, a, b, c, e)) if *dt == h => (a.clone(), b.clone(), c.clone(), e.clone()),
-            _ => {
-                let (e_obs, f_obs) = zoh_pair(&self.big_xi, h);
-                let (e_im, f_im) = zoh_pair(&self.stacked_g1, h);
-                let g_im = &f_im * &self.stacked_g2;
-                self.cache = Some((h, e_obs.clone(), f_obs.clone(), e_im.clone(), g_im.clone()));
-                (e_obs, f_obs, e_im, g_im)
-            }
-        }
     }
 }
 
 impl AgentController for ReferenceController {
     fn broadcast_into(&self, path_estimate: &mut [f64], pseudo_position: &mut [f64]) {
-        let r = &self.big_pi * &self.eta;
-        for (i, (p, z)) in path_estimate
-            .iter_mut()
-            .zip(pseudo_position.iter_mut())
-            .enumerate()
-        {
-            *p = r[(i, 0)];
-            *z = self.zeta[(i, 0)];
+        self.big_pi.apply(&self.eta, path_estimate, true);
+        for (p, z) in pseudo_position.iter_mut().zip(&self.zeta) {
+            *p = *z;
         }
     }
 
     fn state(&self) -> CompensatorState {
         CompensatorState {
-            eta: to_vec(&self.eta),
-            zeta: to_vec(&self.zeta),
-            z: to_vec(&self.z),
+            eta: self.eta.clone(),
+            zeta: self.zeta.clone(),
+            z: self.z.clone(),
         }
     }
 
@@ -220,25 +286,58 @@ impl AgentController for ReferenceController {
     ) -> Result<(), StepRejected> {
         let n = self.n;
         if control.len() != n {
-            return Err(StepRejected(format!("control buffer must have {n} entries")));
+            return Err(StepRejected(format!(
+                "control buffer must have {n} entries"
+            )));
         }
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(StepRejected(format!("sample time must be finite and > 0, got {dt}")));
+            return Err(StepRejected(format!(
+                "sample time must be finite and > 0, got {dt}"
+            )));
         }
         let finite = |v: &[f64]| v.len() == n && v.iter().all(|x| x.is_finite());
         if !finite(velocity) {
             return Err(StepRejected("velocity: wrong length or non-finite".into()));
         }
-        let r_i = &self.big_pi * &self.eta;
-        let mut obs = Mat::<f64>::zeros(n, 1);
-        let mut est = Mat::<f64>::zeros(n, 1);
+        // Validate every message before touching any state.
         for (k, msg) in neighbours.iter().enumerate() {
+            let ok = match *msg {
+                Neighbour::Leader { weight, path } => weight.is_finite() && finite(path),
+                Neighbour::Agent {
+                    weight,
+                    path_estimate,
+                    pseudo_position,
+                    relative_position,
+                } => {
+                    weight.is_finite()
+                        && finite(path_estimate)
+                        && finite(pseudo_position)
+                        && finite(relative_position)
+                }
+            };
+            if !ok {
+                return Err(StepRejected(format!("message {k}: non-finite")));
+            }
+        }
+        if self.transitions.dt != dt {
+            self.transitions = transitions(
+                &self.big_xi,
+                &self.observer_gain,
+                self.mu,
+                &self.stacked_g1,
+                &self.stacked_g2,
+                dt,
+            );
+        }
+        self.big_pi.apply(&self.eta, &mut self.r, true);
+        self.obs.iter_mut().for_each(|x| *x = 0.0);
+        self.est.iter_mut().for_each(|x| *x = 0.0);
+        for msg in neighbours {
             match *msg {
                 Neighbour::Leader { weight, path } => {
-                    if !(weight.is_finite() && finite(path)) {
-                        return Err(StepRejected(format!("message {k}: non-finite")));
+                    for a in 0..n {
+                        self.obs[a] += weight * (path[a] - self.r[a]);
                     }
-                    obs += (column(path) - &r_i) * weight;
                 }
                 Neighbour::Agent {
                     weight,
@@ -246,35 +345,35 @@ impl AgentController for ReferenceController {
                     pseudo_position,
                     relative_position,
                 } => {
-                    if !(weight.is_finite()
-                        && finite(path_estimate)
-                        && finite(pseudo_position)
-                        && finite(relative_position))
-                    {
-                        return Err(StepRejected(format!("message {k}: non-finite")));
+                    for a in 0..n {
+                        self.obs[a] += weight * (path_estimate[a] - self.r[a]);
+                        self.est[a] +=
+                            weight * (pseudo_position[a] - self.zeta[a] - relative_position[a]);
                     }
-                    obs += (column(path_estimate) - &r_i) * weight;
-                    est += (column(pseudo_position) - &self.zeta - column(relative_position))
-                        * weight;
                 }
             }
         }
-        let v = column(velocity);
-        let e_hat = &self.zeta - &r_i - &self.offset;
-        let u = &self.k1 * Mat::from_fn(2 * n, 1, |i, _| {
-            if i < n {
-                self.zeta[(i, 0)]
-            } else {
-                v[(i - n, 0)]
-            }
-        }) + &self.k2 * &self.z;
-        let (e_obs, f_obs, e_im, g_im) = self.transitions(dt);
-        self.eta = &e_obs * &self.eta + &f_obs * (&self.observer_gain * &obs) * self.mu;
-        self.zeta = &self.zeta + (&v + &est * self.mu_prime) * dt;
-        self.z = &e_im * &self.z + &g_im * &e_hat;
-        for (i, c) in control.iter_mut().enumerate() {
-            *c = u[(i, 0)];
+        for a in 0..n {
+            self.e_hat[a] = self.zeta[a] - self.r[a] - self.offset[a];
+            self.x_hat[a] = self.zeta[a];
+            self.x_hat[n + a] = velocity[a];
         }
+        // u = K1 col(ζ, v) + K2 z, from the state at t_k.
+        self.k1.apply(&self.x_hat, control, true);
+        self.k2.apply(&self.z, control, false);
+        let t = &self.transitions;
+        // η ← E η + μ F L Σ a_ij (r_j − r_i)
+        self.tmp.copy_from_slice(&self.eta);
+        t.e_obs.apply(&self.tmp, &mut self.eta, true);
+        t.f_obs_gain.apply(&self.obs, &mut self.eta, false);
+        // ζ ← ζ + h (v + μ' Σ a_ij (ζ_j − ζ_i − p_ji))
+        for a in 0..n {
+            self.zeta[a] += dt * (velocity[a] + self.mu_prime * self.est[a]);
+        }
+        // z ← E z + g ê
+        self.tmp.copy_from_slice(&self.z);
+        t.e_im.apply(&self.tmp, &mut self.z, true);
+        t.g_im.apply(&self.e_hat, &mut self.z, false);
         Ok(())
     }
 }

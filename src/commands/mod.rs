@@ -2,10 +2,12 @@
 
 pub mod certify;
 pub mod design;
+pub mod simulate;
 
 use coreg_design::certify::CertifyError;
 use coreg_design::design::DesignError;
 use coreg_design::scenario::{Scenario, ScenarioError};
+use coreg_sim::SimError;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -49,6 +51,12 @@ pub enum CliError {
     /// Certification could not run to the end.
     #[error("{0}")]
     Certify(#[from] CertifyError),
+    /// A simulation could not be set up or run to the end.
+    #[error("simulation: {0}")]
+    Simulation(#[from] SimError),
+    /// The command line asks for something that does not exist.
+    #[error("{0}")]
+    Usage(String),
 }
 
 impl CliError {
@@ -58,6 +66,11 @@ impl CliError {
             CliError::Read { .. } | CliError::Scenario { .. } => EXIT_BAD_INPUT,
             CliError::Write { .. } => EXIT_BAD_INPUT,
             CliError::Design(_) | CliError::Certify(_) => EXIT_NUMERICAL,
+            CliError::Usage(_) => EXIT_BAD_INPUT,
+            CliError::Simulation(e) => match e {
+                SimError::MissingSimulation { .. } | SimError::Config { .. } => EXIT_BAD_INPUT,
+                _ => EXIT_NUMERICAL,
+            },
         })
     }
 }

@@ -1,0 +1,269 @@
+//! The proposed scheme's sensors and network around per-agent controllers
+//! ([`Distributed`]), and the seeded initial compensator states.
+//!
+//! **Sensors.** Agent i measures its own velocity and, for every agent j it hears in the
+//! *current* subgraph, the relative position `p_j − p_i`. With noise enabled:
+//! - velocity: the controller gets `v_i + n_vi`, entries of `n_vi` uniform in
+//!   `[−n_V, n_V]`, drawn afresh each sample; it enters both the estimator (15) and the
+//!   control law (27), as in the paper;
+//! - relative position: SPEC §5 writes the paper's model as an extra lumped term `μ' n_i`
+//!   in the estimator. The controller interface takes one relative measurement per
+//!   message, so the noise is put on each measurement instead: link (i, j) measures
+//!   `p_j − p_i + n_ij`, entries uniform in `[−n_P, n_P]`, independent per link and
+//!   sample. The estimator then sees `−μ' Σ_j a_ij n_ij`; with the single-edge
+//!   subgraphs of the paper (in-degree ≤ 1) this is exactly the paper's `μ' n_i` with a
+//!   uniform `n_i` (sign is immaterial for a symmetric distribution) while the agent has
+//!   an agent neighbour, and zero while it has none. This is a modelling choice.
+//!
+//! **Network.** Each sample every agent first broadcasts `(r_j, ζ_j)` from its state at
+//! `t_k`; then each agent steps on the messages of the active subgraph only: from agent
+//! j its broadcast and the measured relative position, from the leader `r_0(t_k)`.
+//!
+//! **No allocation per sample.** Broadcasts and measurements live in preallocated
+//! buffers; the message list reuses one allocation across samples ([`recycle`]).
+
+use crate::config::SimConfig;
+use crate::controller::{AgentController, CompensatorState, Neighbour, ReferenceController};
+use crate::error::SimError;
+use crate::law::{SampleContext, SampledLaw};
+use crate::rng::{streams, Rng};
+use crate::schedule::Schedule;
+use coreg_design::design::Design;
+
+/// Empties a message list and gives back its allocation with a new borrow lifetime.
+///
+/// `Vec<Neighbour<'a>>` and `Vec<Neighbour<'b>>` have the same layout, so the standard
+/// library's in-place `collect` reuses the buffer: no allocation (checked by the
+/// `no_alloc` test of this crate).
+pub fn recycle<'a, 'b>(mut messages: Vec<Neighbour<'a>>) -> Vec<Neighbour<'b>> {
+    messages.clear();
+    messages
+        .into_iter()
+        .map(|_| unreachable!("the list was cleared"))
+        .collect()
+}
+
+/// The seeded initial compensator states η_i(0), ζ_i(0), z_i(0) of every agent, entries
+/// uniform in `config.controller_initial_range`; drawn agent by agent, η then ζ then z,
+/// from the `INITIAL_STATES` stream of `config.seed` (so every controller
+/// implementation starts from the same state).
+pub fn initial_compensator_states(config: &SimConfig) -> Vec<CompensatorState> {
+    let (n, m) = (config.dimension, config.order());
+    let (lo, hi) = config.controller_initial_range;
+    let mut rng = Rng::stream(config.seed, streams::INITIAL_STATES);
+    (0..config.agents())
+        .map(|_| {
+            let mut draw = |len: usize| (0..len).map(|_| rng.uniform(lo, hi)).collect::<Vec<_>>();
+            let eta = draw(n * (m + 1));
+            let zeta = draw(n);
+            let z = draw(n * (m + 1));
+            CompensatorState { eta, zeta, z }
+        })
+        .collect()
+}
+
+/// One [`ReferenceController`] per agent, from the seeded initial states.
+///
+/// # Errors
+/// [`SimError::Config`] if the design does not match the config (agent count, n, m).
+pub fn reference_controllers(
+    design: &Design,
+    config: &SimConfig,
+) -> Result<Vec<ReferenceController>, SimError> {
+    check_design(design, config)?;
+    initial_compensator_states(config)
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            ReferenceController::new(design, i + 1, s).ok_or_else(|| {
+                SimError::config("design", format!("no controller for agent {}", i + 1))
+            })
+        })
+        .collect()
+}
+
+/// Checks that `design` fits `config` (same N, n, m).
+///
+/// # Errors
+/// [`SimError::Config`] naming the mismatch.
+pub fn check_design(design: &Design, config: &SimConfig) -> Result<(), SimError> {
+    if design.agents.len() != config.agents()
+        || design.dimension != config.dimension
+        || design.order != config.order()
+    {
+        return Err(SimError::config(
+            "design",
+            format!(
+                "design has N = {}, n = {}, m = {} but the simulation has N = {}, n = {}, m = {}",
+                design.agents.len(),
+                design.dimension,
+                design.order,
+                config.agents(),
+                config.dimension,
+                config.order()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Per-agent controllers behind the proposed scheme's sensors and network.
+#[derive(Debug)]
+pub struct Distributed<C> {
+    n: usize,
+    controllers: Vec<C>,
+    /// Broadcast of agent j at `[2n j, 2n j + n)` (r_j) and `[2n j + n, 2n (j+1))` (ζ_j).
+    broadcasts: Vec<f64>,
+    /// Measured relative positions of the current agent's links, n per link.
+    relative: Vec<f64>,
+    velocity: Vec<f64>,
+    storage: Vec<Neighbour<'static>>,
+    velocity_noise: f64,
+    relative_noise: f64,
+    velocity_rng: Rng,
+    relative_rng: Rng,
+}
+
+impl<C: AgentController> Distributed<C> {
+    /// Wraps one controller per agent (agent 1 first) for runs of `config` on
+    /// `schedule` (used to size the buffers).
+    ///
+    /// # Errors
+    /// [`SimError::Config`] if the number of controllers is not N.
+    pub fn new(
+        controllers: Vec<C>,
+        config: &SimConfig,
+        schedule: &Schedule,
+    ) -> Result<Self, SimError> {
+        if controllers.len() != config.agents() {
+            return Err(SimError::config(
+                "controllers",
+                format!(
+                    "need one controller per agent ({}), got {}",
+                    config.agents(),
+                    controllers.len()
+                ),
+            ));
+        }
+        let n = config.dimension;
+        let degree = schedule.max_in_degree();
+        Ok(Self {
+            n,
+            broadcasts: vec![0.0; 2 * n * controllers.len()],
+            relative: vec![0.0; n * degree.max(1)],
+            velocity: vec![0.0; n],
+            storage: Vec::with_capacity(degree.max(1)),
+            controllers,
+            velocity_noise: config.velocity_noise,
+            relative_noise: config.relative_position_noise,
+            velocity_rng: Rng::stream(config.seed, streams::VELOCITY_NOISE),
+            relative_rng: Rng::stream(config.seed, streams::RELATIVE_POSITION_NOISE),
+        })
+    }
+
+    /// The controllers (agent 1 first).
+    pub fn controllers(&self) -> &[C] {
+        &self.controllers
+    }
+
+    fn refresh_broadcasts(&mut self) {
+        let n = self.n;
+        for (c, chunk) in self
+            .controllers
+            .iter()
+            .zip(self.broadcasts.chunks_exact_mut(2 * n))
+        {
+            let (r, zeta) = chunk.split_at_mut(n);
+            c.broadcast_into(r, zeta);
+        }
+    }
+}
+
+impl<C: AgentController> SampledLaw for Distributed<C> {
+    fn has_estimates(&self) -> bool {
+        true
+    }
+
+    fn estimates_into(&self, path_estimates: &mut [f64], pseudo_positions: &mut [f64]) {
+        let n = self.n;
+        for (j, c) in self.controllers.iter().enumerate() {
+            c.broadcast_into(
+                &mut path_estimates[j * n..(j + 1) * n],
+                &mut pseudo_positions[j * n..(j + 1) * n],
+            );
+        }
+    }
+
+    fn sample(&mut self, ctx: &SampleContext<'_>, controls: &mut [f64]) -> Result<(), SimError> {
+        self.refresh_broadcasts();
+        let n = self.n;
+        let Self {
+            controllers,
+            broadcasts,
+            relative,
+            velocity,
+            storage,
+            velocity_noise,
+            relative_noise,
+            velocity_rng,
+            relative_rng,
+            ..
+        } = self;
+        for (i, controller) in controllers.iter_mut().enumerate() {
+            let (sources, weights) = ctx.graph.incoming(i + 1);
+            let p_i = &ctx.positions[i * n..(i + 1) * n];
+            for (k, &j) in sources.iter().enumerate() {
+                if j == 0 {
+                    continue;
+                }
+                let p_j = &ctx.positions[(j - 1) * n..j * n];
+                for a in 0..n {
+                    let noise = if *relative_noise > 0.0 {
+                        relative_rng.uniform(-*relative_noise, *relative_noise)
+                    } else {
+                        0.0
+                    };
+                    relative[k * n + a] = p_j[a] - p_i[a] + noise;
+                }
+            }
+            for a in 0..n {
+                let noise = if *velocity_noise > 0.0 {
+                    velocity_rng.uniform(-*velocity_noise, *velocity_noise)
+                } else {
+                    0.0
+                };
+                velocity[a] = ctx.velocities[i * n + a] + noise;
+            }
+            let mut messages: Vec<Neighbour<'_>> = recycle(std::mem::take(storage));
+            for (k, (&j, &weight)) in sources.iter().zip(weights).enumerate() {
+                messages.push(if j == 0 {
+                    Neighbour::Leader {
+                        weight,
+                        path: ctx.path,
+                    }
+                } else {
+                    let b = &broadcasts[2 * n * (j - 1)..2 * n * j];
+                    Neighbour::Agent {
+                        weight,
+                        path_estimate: &b[..n],
+                        pseudo_position: &b[n..],
+                        relative_position: &relative[k * n..(k + 1) * n],
+                    }
+                });
+            }
+            let result = controller.step(
+                velocity,
+                &messages,
+                ctx.sample_time,
+                &mut controls[i * n..(i + 1) * n],
+            );
+            *storage = recycle(messages);
+            result.map_err(|e| SimError::Controller {
+                agent: i + 1,
+                time: ctx.time,
+                reason: e.0,
+            })?;
+        }
+        Ok(())
+    }
+}

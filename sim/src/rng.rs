@@ -1,0 +1,147 @@
+//! A small, seeded, reproducible pseudo-random generator (no dependency).
+//!
+//! [`Rng`] is xoshiro256** (Blackman & Vigna, 2018): 256 bits of state, period
+//! 2^256 − 1, excellent statistical quality for simulation noise. Its state is filled
+//! from a 64-bit seed by SplitMix64 (the seeding procedure the authors recommend), so any
+//! seed — including 0 — gives a valid, well-mixed state.
+//!
+//! Independent streams for independent purposes (initial states, velocity noise,
+//! relative-position noise, …) are derived with [`Rng::stream`]: the seed is mixed with
+//! a stream number through SplitMix64, so adding draws to one stream never shifts the
+//! numbers another stream produces. The output is identical on every platform.
+
+/// One step of SplitMix64: advances `state` and returns the next output.
+pub fn splitmix64(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// xoshiro256** generator (see the module docs).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Rng {
+    s: [u64; 4],
+}
+
+/// Stream numbers used by the simulator, so every purpose has its own sequence.
+pub mod streams {
+    /// Controller initial states η_i(0), ζ_i(0), z_i(0).
+    pub const INITIAL_STATES: u64 = 1;
+    /// Velocity measurement noise.
+    pub const VELOCITY_NOISE: u64 = 2;
+    /// Relative-position measurement noise.
+    pub const RELATIVE_POSITION_NOISE: u64 = 3;
+}
+
+impl Rng {
+    /// A generator seeded from `seed` through SplitMix64.
+    pub fn new(seed: u64) -> Self {
+        let mut sm = seed;
+        let s = [
+            splitmix64(&mut sm),
+            splitmix64(&mut sm),
+            splitmix64(&mut sm),
+            splitmix64(&mut sm),
+        ];
+        Self { s }
+    }
+
+    /// The generator of stream `stream` under `seed` (independent of other streams).
+    pub fn stream(seed: u64, stream: u64) -> Self {
+        let mut sm = seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03);
+        Self::new(splitmix64(&mut sm))
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        let result = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
+        let t = self.s[1] << 17;
+        self.s[2] ^= self.s[0];
+        self.s[3] ^= self.s[1];
+        self.s[1] ^= self.s[2];
+        self.s[0] ^= self.s[3];
+        self.s[2] ^= t;
+        self.s[3] = self.s[3].rotate_left(45);
+        result
+    }
+
+    /// A uniform number in `[0, 1)` with 53 random bits.
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// A uniform number in `[lo, hi)` (`lo` when `lo == hi`).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+
+    /// A uniform integer in `0..n` (`n ≥ 1`; returns 0 for `n = 0`).
+    pub fn below(&mut self, n: usize) -> usize {
+        if n == 0 {
+            return 0;
+        }
+        // Lemire's multiply-shift; the bias for n ≪ 2^64 is negligible here.
+        ((u128::from(self.next_u64()) * n as u128) >> 64) as usize
+    }
+
+    /// `true` with probability `p` (clamped to [0, 1]).
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.next_f64() < p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splitmix_reference_values() {
+        // Reference outputs of SplitMix64 from seed 1234567 (Vigna's splitmix64.c).
+        let mut s = 1234567u64;
+        assert_eq!(splitmix64(&mut s), 6457827717110365317);
+        assert_eq!(splitmix64(&mut s), 3203168211198807973);
+    }
+
+    #[test]
+    fn xoshiro_reference_values() {
+        // Reference outputs of xoshiro256** from state [1, 2, 3, 4] (Vigna's xoshiro256starstar.c).
+        let mut r = Rng { s: [1, 2, 3, 4] };
+        let out: Vec<u64> = (0..4).map(|_| r.next_u64()).collect();
+        assert_eq!(out, vec![11520, 0, 1509978240, 1215971899390074240]);
+    }
+
+    #[test]
+    fn reproducible_and_streams_differ() {
+        let a: Vec<u64> = (0..5)
+            .map({
+                let mut r = Rng::new(7);
+                move |_| r.next_u64()
+            })
+            .collect();
+        let b: Vec<u64> = (0..5)
+            .map({
+                let mut r = Rng::new(7);
+                move |_| r.next_u64()
+            })
+            .collect();
+        assert_eq!(a, b);
+        let mut s1 = Rng::stream(7, 1);
+        let mut s2 = Rng::stream(7, 2);
+        assert_ne!(s1.next_u64(), s2.next_u64());
+    }
+
+    #[test]
+    fn uniform_stays_in_range_and_has_the_right_mean() {
+        let mut r = Rng::new(42);
+        let mut sum = 0.0;
+        for _ in 0..100_000 {
+            let x = r.uniform(-2.0, 3.0);
+            assert!((-2.0..3.0).contains(&x));
+            sum += x;
+        }
+        assert!((sum / 100_000.0 - 0.5).abs() < 0.02);
+        assert!((0..1000).all(|_| r.below(6) < 6));
+    }
+}

@@ -1,0 +1,177 @@
+//! `coreg simulate`: run a scenario's simulation or its named experiments, write one CSV
+//! per run, the SVG figures and `summary.md` into the output directory, and print the
+//! summary table.
+//!
+//! Every file is written atomically (temporary file + rename), so an error never leaves a
+//! half-written file. A progress bar is drawn on stderr for runs that take longer than a
+//! second, only when stderr is a terminal.
+
+use super::{load_scenario, CliError};
+use crate::output::write_atomically;
+use coreg_design::design::{design, Design};
+use coreg_design::scenario::{Network, Scenario};
+use coreg_sim::experiment::{Experiment, NetworkChoice};
+use coreg_sim::output::{csv, figures, summary};
+use coreg_sim::Run;
+use std::collections::BTreeMap;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+/// Progress bar on stderr: silent unless stderr is a terminal and the run has taken
+/// more than a second.
+struct Progress {
+    label: String,
+    enabled: bool,
+    started: Instant,
+    drawn: bool,
+}
+
+impl Progress {
+    fn new(label: &str) -> Self {
+        Self {
+            label: label.to_string(),
+            enabled: std::io::stderr().is_terminal(),
+            started: Instant::now(),
+            drawn: false,
+        }
+    }
+
+    fn update(&mut self, fraction: f64) {
+        if !self.enabled || (!self.drawn && self.started.elapsed() < Duration::from_secs(1)) {
+            return;
+        }
+        self.drawn = true;
+        let width = 40;
+        let filled = ((fraction.clamp(0.0, 1.0)) * width as f64) as usize;
+        let mut err = std::io::stderr().lock();
+        let _ = write!(
+            err,
+            "\r{:<24} [{}{}] {:>3.0}%",
+            self.label,
+            "#".repeat(filled),
+            ".".repeat(width - filled),
+            fraction * 100.0
+        );
+        let _ = err.flush();
+    }
+
+    fn finish(&self) {
+        if self.drawn {
+            eprintln!();
+        }
+    }
+}
+
+fn network_name(e: &Experiment, scenario: &Scenario) -> String {
+    match (e.network, &scenario.network) {
+        (NetworkChoice::Union, _) | (_, Network::Static(_)) => "static union".into(),
+        (NetworkChoice::Scenario, Network::Switching { dwell, .. }) => {
+            format!("switching, Tc = {} s", e.dwell.unwrap_or(*dwell))
+        }
+    }
+}
+
+/// Runs `coreg simulate <scenario> [--experiment NAME|all] --out DIR`.
+///
+/// Without `--experiment` the scenario's `[simulation]` section is run as is.
+pub fn run(
+    scenario_path: &Path,
+    experiment: Option<&str>,
+    out: &Path,
+) -> Result<ExitCode, CliError> {
+    let (scenario, _) = load_scenario(scenario_path)?;
+    let experiments = match experiment {
+        None => vec![Experiment::plain(&scenario)],
+        Some(name) => {
+            let all = Experiment::parse_all(&scenario.experiments)?;
+            if name == "all" {
+                if all.is_empty() {
+                    return Err(CliError::Usage(format!(
+                        "{} defines no [experiments]; run without --experiment",
+                        scenario_path.display()
+                    )));
+                }
+                all
+            } else {
+                let names: Vec<String> = all.iter().map(|e| e.name.clone()).collect();
+                let found: Vec<Experiment> = all.into_iter().filter(|e| e.name == name).collect();
+                if found.is_empty() {
+                    return Err(CliError::Usage(format!(
+                        "no experiment `{name}` in {}; available: {}",
+                        scenario_path.display(),
+                        if names.is_empty() {
+                            "none".into()
+                        } else {
+                            names.join(", ")
+                        }
+                    )));
+                }
+                found
+            }
+        }
+    };
+    let base_dir = scenario_path.parent().unwrap_or(Path::new("."));
+    let mut cache: BTreeMap<PathBuf, (Scenario, Design)> = BTreeMap::new();
+    let mut runs: Vec<(Experiment, String, Run, Vec<Vec<f64>>)> = Vec::new();
+    std::fs::create_dir_all(out).map_err(|source| CliError::Write {
+        path: out.to_owned(),
+        source,
+    })?;
+    for e in experiments {
+        let key = match &e.scenario {
+            None => scenario_path.to_owned(),
+            Some(rel) => base_dir.join(rel),
+        };
+        if !cache.contains_key(&key) {
+            let s = if key == scenario_path {
+                scenario.clone()
+            } else {
+                load_scenario(&key)?.0
+            };
+            let d = design(&s)?;
+            cache.insert(key.clone(), (s, d));
+        }
+        let Some((s, d)) = cache.get(&key) else {
+            continue;
+        };
+        let mut progress = Progress::new(&e.name);
+        let result = e.run(s, d, &mut |f| progress.update(f));
+        progress.finish();
+        let run = result?;
+        let label = if e.figures.is_empty() {
+            e.name.clone()
+        } else {
+            format!("{} ({})", e.name, e.figures)
+        };
+        write_atomically(
+            &out.join(format!("{}.csv", e.name)),
+            csv::to_csv(&run.trace).as_bytes(),
+        )?;
+        for (fig, svg) in figures::figures(&run, &label, &s.offsets) {
+            write_atomically(&out.join(format!("{}-{fig}.svg", e.name)), svg.as_bytes())?;
+        }
+        let network = network_name(&e, s);
+        runs.push((e, network, run, s.offsets.clone()));
+    }
+    let entries: Vec<summary::Entry<'_>> = runs
+        .iter()
+        .map(|(e, network, run, _)| summary::Entry {
+            name: &e.name,
+            law: e.law.name(),
+            network,
+            figures: &e.figures,
+            run,
+        })
+        .collect();
+    let md = format!(
+        "# Simulation summary: {}\n\n{}",
+        scenario_path.display(),
+        summary::markdown(&entries)
+    );
+    write_atomically(&out.join("summary.md"), md.as_bytes())?;
+    print!("{}", summary::plain(&entries));
+    println!("wrote {} run(s) to {}", entries.len(), out.display());
+    Ok(ExitCode::SUCCESS)
+}
