@@ -1,0 +1,114 @@
+//! The reference controllers in closed loop on the shipped scenarios: every metric
+//! converges below 1e-6 at no less than 80 % of the certified rate, nominally and for
+//! random true parameters anywhere in the certified box W.
+
+use super::common::{assert_converges, comparative, paper, period, predicted_rate, run_reference, CONVERGED};
+use coreg_design::scenario::Scenario;
+use coreg_sim::continuous::simulate_continuous;
+use coreg_sim::engine::no_progress;
+use coreg_sim::rng::Rng;
+use coreg_sim::trace::Layout;
+use coreg_sim::SimConfig;
+
+/// Horizon of the paper case: the observer (certified 0.54 1/s) needs about 35 s to
+/// bring an initial error of ~10 below 1e-6.
+const PAPER_HORIZON: f64 = 40.0;
+/// Horizon of the m = 2 case (observer certified 0.37 1/s).
+const COMPARATIVE_HORIZON: f64 = 60.0;
+/// Length of the final stretch over which decay rates are measured.
+const STRETCH: f64 = 10.0;
+
+#[test]
+fn paper_case_reference_controller_converges_at_the_certified_rate() {
+    let case = paper();
+    let rate = predicted_rate(&case.certification);
+    let run = run_reference(&case.design, &case.config(PAPER_HORIZON));
+    assert_converges(&run, rate, STRETCH, period(&case.scenario.network), "paper, reference");
+}
+
+/// The m = 2 case runs at h/8: at the design's h = 1 ms the sampled-data estimator's
+/// O(h²) floor (∝ |r_0'|, which grows linearly on this path) is about 1e-5 at 60 s,
+/// above the 1e-6 level (see `sampling_floor_scales_with_h_squared` and
+/// `sim/RESULTS.md`); at h/8 it is 64 times lower. The law is the same (dt is a
+/// run-time argument of every controller).
+const COMPARATIVE_SAMPLE_DIVISOR: f64 = 8.0;
+
+#[test]
+fn comparative_case_reference_controller_converges_at_the_certified_rate() {
+    let case = comparative();
+    let rate = predicted_rate(&case.certification);
+    let mut config = case.config(COMPARATIVE_HORIZON);
+    config.sample_time /= COMPARATIVE_SAMPLE_DIVISOR;
+    let run = run_reference(&case.design, &config);
+    assert_converges(&run, rate, STRETCH, period(&case.scenario.network), "comparative (m = 2), reference");
+}
+
+/// A uniformly random point of each agent's box W.
+fn random_truth(scenario: &Scenario, rng: &mut Rng) -> Vec<coreg_design::internal_model::AgentParameters> {
+    scenario
+        .agents
+        .iter()
+        .map(|a| {
+            let w = a.uncertainty.intervals().map(|i| rng.uniform(i.lo, i.hi));
+            assert!(a.uncertainty.contains(w));
+            a.nominal.perturbed(w)
+        })
+        .collect()
+}
+
+#[test]
+fn random_true_parameters_in_the_certified_box_converge_at_the_certified_rate() {
+    let case = paper();
+    let rate = predicted_rate(&case.certification);
+    for seed in 1..=4u64 {
+        let mut rng = Rng::new(seed);
+        let mut config: SimConfig = case.config(PAPER_HORIZON);
+        config.true_parameters = random_truth(&case.scenario, &mut rng);
+        config.seed = seed;
+        let run = run_reference(&case.design, &config);
+        assert_converges(&run, rate, STRETCH, period(&case.scenario.network), &format!("paper, random Δγ, seed {seed}"));
+    }
+}
+
+#[test]
+fn continuous_reference_converges_and_agrees_with_the_sampled_one() {
+    let case = paper();
+    let rate = predicted_rate(&case.certification);
+    let config = case.config(PAPER_HORIZON);
+    let sampled = run_reference(&case.design, &config);
+    let continuous = simulate_continuous(&config, &case.design, &mut no_progress).expect("runs");
+    assert_converges(&continuous, rate, STRETCH, period(&case.scenario.network), "paper, continuous");
+    // Sampling changes the trajectories by O(h) (the observer update is first order in
+    // its coupling): positions agree to within 10 h times the peak tracking error.
+    let l = *sampled.trace.layout();
+    let peak = sampled.summary.metrics.iter().map(|m| m.peak).fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    for r in 0..sampled.trace.rows().min(continuous.trace.rows()) {
+        for i in 0..l.agents {
+            for a in 0..l.n {
+                let c = l.position(i, a);
+                worst = worst.max((sampled.trace.row(r)[c] - continuous.trace.row(r)[c]).abs());
+            }
+        }
+    }
+    let bound = 10.0 * config.sample_time * peak;
+    assert!(worst < bound, "sampled and continuous positions differ by {worst} (bound {bound})");
+    assert!(sampled.trace.last().is_some_and(|r| r[Layout::ERROR_SPREAD] < CONVERGED));
+}
+
+#[test]
+fn sampling_floor_scales_with_h_squared() {
+    // The sampled estimator integrates v(t_k) while the plant moves by
+    // ∫v = h v_k − γ_i1 v h³/12 + … per sample (intersample acceleration ripple under
+    // the held input); the γ_i1 differences leave a disagreement floor ∝ h².
+    let case = paper();
+    let floor = |h: f64| {
+        let mut config = case.config(PAPER_HORIZON);
+        config.sample_time = h;
+        let run = run_reference(&case.design, &config);
+        run.summary.metric("spread of ζ − p").expect("metric").worst_last_second
+    };
+    let (coarse, fine) = (floor(1e-3), floor(5e-4));
+    let ratio = coarse / fine;
+    assert!((3.0..5.3).contains(&ratio), "floor {coarse:.3e} at h = 1 ms, {fine:.3e} at 0.5 ms: ratio {ratio:.2}, expected ≈ 4");
+}

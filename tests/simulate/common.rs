@@ -1,0 +1,163 @@
+//! Shared fixtures: the shipped scenarios, their designs and certificates (computed
+//! once per test binary), runs of the reference controller, and the convergence check.
+
+use coreg_design::certify::{certify, CertifyOptions, Certification};
+use coreg_design::design::{design, Design};
+use coreg_design::scenario::{Network, Scenario};
+use coreg_sim::distributed::{reference_controllers, Distributed};
+use coreg_sim::engine::{no_progress, simulate};
+use coreg_sim::metrics::{envelope_decay_rate, METRICS};
+use coreg_sim::schedule::Schedule;
+use coreg_sim::{Run, SimConfig};
+use std::sync::OnceLock;
+
+/// The convergence level every metric must end below.
+pub const CONVERGED: f64 = 1e-6;
+/// Fraction of the predicted rate the measured decay must reach.
+pub const RATE_MARGIN: f64 = 0.8;
+/// A metric whose envelope over the final window is below this is at (or near)
+/// round-off level — positions reach 10²–10⁴, so f64 differences bottom out around
+/// 1e-12 — and its decay rate is no longer measurable.
+pub const ROUND_OFF: f64 = 1e-10;
+
+/// A scenario with its design and certificate.
+pub struct Case {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Its design.
+    pub design: Design,
+    /// Its certificate (coarse search tolerances: only the rates are used here).
+    pub certification: Certification,
+}
+
+impl Case {
+    fn load(text: &str) -> Self {
+        let scenario = Scenario::from_toml_str(text).expect("shipped scenario is valid");
+        let design = design(&scenario).expect("shipped scenario designs");
+        let certification = certify_rates(&design, &scenario.network);
+        Self {
+            scenario,
+            design,
+            certification,
+        }
+    }
+
+    /// The config of the scenario's `[simulation]` run with another horizon.
+    pub fn config(&self, horizon: f64) -> SimConfig {
+        let mut c = SimConfig::from_scenario(&self.scenario).expect("scenario has [simulation]");
+        c.horizon = horizon;
+        c
+    }
+}
+
+/// Certification with tolerances loose enough for a test: α*, s* and s_H are found to
+/// a few per cent instead of 0.1 %, which changes the predicted rate by at most that.
+pub fn certify_rates(design: &Design, network: &Network) -> Certification {
+    let opts = CertifyOptions {
+        rate_tolerance: 0.02,
+        scale_tolerance: 0.5,
+        max_scale: 2.0,
+        scale_grid: 4,
+        ..CertifyOptions::default()
+    };
+    certify(design, network, &opts).expect("certification runs")
+}
+
+/// The paper's standard case (m = 1).
+pub fn paper() -> &'static Case {
+    static CASE: OnceLock<Case> = OnceLock::new();
+    CASE.get_or_init(|| Case::load(include_str!("../../specs/paper.toml")))
+}
+
+/// The comparative case (m = 2).
+pub fn comparative() -> &'static Case {
+    static CASE: OnceLock<Case> = OnceLock::new();
+    CASE.get_or_init(|| Case::load(include_str!("../../specs/comparative.toml")))
+}
+
+/// The rate the certificate predicts for every metric: the slowest of the observer
+/// and estimator Floquet rates and the certified decay rate α* of every agent design.
+pub fn predicted_rate(c: &Certification) -> f64 {
+    let alpha = c
+        .robustness
+        .iter()
+        .map(|r| r.certificate.as_ref().map_or(f64::NAN, |p| p.decay_rate))
+        .fold(f64::INFINITY, f64::min);
+    c.network
+        .observer
+        .rate_per_second
+        .min(c.network.estimator.rate_per_second)
+        .min(alpha)
+}
+
+/// Runs the reference sampled-data controllers of `design` on `config`.
+pub fn run_reference(design: &Design, config: &SimConfig) -> Run {
+    let schedule = Schedule::new(&config.network, config.sample_time);
+    let controllers = reference_controllers(design, config).expect("design fits the config");
+    let mut law = Distributed::new(controllers, config, &schedule).expect("one controller per agent");
+    simulate(config, &mut law, &mut no_progress).expect("simulation runs")
+}
+
+/// The envelope (maximum over the window `[t − window, t]`) of column `column`.
+fn envelope(run: &Run, column: usize, t: f64, window: f64) -> f64 {
+    run.trace
+        .times()
+        .iter()
+        .zip(run.trace.column(column))
+        .filter(|(s, _)| **s >= t - window - 1e-9 && **s <= t + 1e-9)
+        .map(|(_, v)| v)
+        .fold(0.0, f64::max)
+}
+
+/// Asserts that every metric of `run` ends below [`CONVERGED`] and that its final
+/// stretch of decay, `stretch` seconds long, runs at no less than [`RATE_MARGIN`] ×
+/// `predicted` (envelopes over windows of `period` seconds).
+///
+/// "Final stretch of decay": the sampled-data law converges to an O(h²) neighbourhood
+/// of zero, not to zero (the estimator integrates the *sampled* velocity, while the
+/// plant's intersample motion depends on each agent's true γ; see `sim/RESULTS.md`),
+/// and f64 round-off has a floor too. So the stretch ends where the envelope first comes
+/// within [`FLOOR_FACTOR`] of its final level (the floor, if the metric has settled on
+/// one; about ln(20)/rate seconds before the end, if it is still decaying), and a metric
+/// whose final level is at round-off is exempt.
+pub fn assert_converges(run: &Run, predicted: f64, stretch: f64, period: f64, what: &str) {
+    assert!(predicted > 0.0, "{what}: certificate predicts no convergence ({predicted})");
+    let t_end = run.summary.horizon;
+    let times = run.trace.times();
+    for (m, &(name, column)) in run.summary.metrics.iter().zip(METRICS.iter()) {
+        assert!(
+            m.final_value < CONVERGED && m.worst_last_second < CONVERGED,
+            "{what}: {name} ends at {:.3e} (worst over the last second {:.3e}), not below {CONVERGED:e}",
+            m.final_value,
+            m.worst_last_second
+        );
+        let final_level = envelope(run, column, t_end, period);
+        if final_level < ROUND_OFF {
+            continue;
+        }
+        let t2 = times
+            .iter()
+            .copied()
+            .filter(|&t| t >= period)
+            .find(|&t| envelope(run, column, t, period) <= FLOOR_FACTOR * final_level)
+            .unwrap_or(t_end);
+        let t1 = t2 - stretch;
+        assert!(t1 >= period, "{what}: {name} reaches its final level after {t2:.1} s: no stretch of {stretch} s to measure");
+        let rate = envelope_decay_rate(&run.trace, column, t1, t2, period);
+        assert!(
+            rate >= RATE_MARGIN * predicted,
+            "{what}: {name} decays at {rate:.4} 1/s over [{t1:.1}, {t2:.1}] s, below {RATE_MARGIN} × the certified {predicted:.4} 1/s"
+        );
+    }
+}
+
+/// The stretch of decay ends where the envelope is this many times its final level.
+pub const FLOOR_FACTOR: f64 = 20.0;
+
+/// The schedule period of a network (1 s for a static one).
+pub fn period(network: &Network) -> f64 {
+    match network {
+        Network::Static(_) => 1.0,
+        Network::Switching { subgraphs, dwell } => dwell * subgraphs.len() as f64,
+    }
+}

@@ -1,0 +1,21 @@
+//! Closed-loop verification by simulation: the certified rates are checked against
+//! what the simulated closed loop actually does.
+//!
+//! Every threshold comes from a certificate computed in the test by
+//! `coreg_design::certify::certify` — the predicted rate is
+//! `min(observer Floquet rate, estimator Floquet rate, certified decay rate α*)` — or,
+//! for the comparison law, from its exact error monodromy; the only fixed numbers are the
+//! convergence level 1e-6 and the 80 % rate margin of the brief.
+//!
+//! - [`common`]: scenarios, cached designs and certificates, the convergence check;
+//! - [`closed_loop`]: the reference controllers (sampled-data and continuous) on the
+//!   paper and comparative cases, nominal and with random true parameters in W;
+//! - [`network`]: a random jointly connected schedule, and one breaking Assumption 1;
+//! - [`baseline`]: the comparison law on the static and the switching graph;
+//! - [`noise`]: bounded errors under measurement noise; reproducibility.
+
+mod baseline;
+mod closed_loop;
+mod common;
+mod network;
+mod noise;
