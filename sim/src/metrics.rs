@@ -8,7 +8,9 @@
 //!   `e_i → −c`);
 //! - formation error: `max_{i,j} |(p_i − p_j) − (r_fi − r_fj)|`. It equals the spread of
 //!   `e_i` in exact arithmetic (`e_i − e_j` is the same vector); it is computed
-//!   independently, from the positions and offsets alone, as a cross-check.
+//!   independently, from the positions and offsets alone, as a cross-check;
+//! - tracking error `max_i |e_i|`: the comparison law's objective (→ 0); the proposed
+//!   scheme only promises `e_i → −c`, so for it this tends to |c|.
 //!
 //! [`Summary`] holds, per metric, the final value, the worst value over the last second
 //! and the peak; [`envelope_decay_rate`] measures an exponential decay rate from the
@@ -34,7 +36,9 @@ pub fn fill_metrics(layout: &Layout, offsets: &[f64], row: &mut [f64]) {
         |row: &[f64], i: usize, a: usize| row[layout.position(i, a)] - offsets[i * n + a];
     let mut e_spread: f64 = 0.0;
     let mut f_err: f64 = 0.0;
+    let mut e_max: f64 = 0.0;
     for i in 0..agents {
+        e_max = e_max.max((0..n).map(|a| error(row, i, a).powi(2)).sum::<f64>().sqrt());
         for j in i + 1..agents {
             e_spread = e_spread.max(dist(row, &error, i, j));
             f_err = f_err.max(dist(row, &formation, i, j));
@@ -46,6 +50,7 @@ pub fn fill_metrics(layout: &Layout, offsets: &[f64], row: &mut [f64]) {
     }
     row[Layout::ERROR_SPREAD] = e_spread;
     row[Layout::FORMATION_ERROR] = f_err;
+    row[Layout::TRACKING_ERROR] = e_max;
     if layout.estimates {
         let tilde = |row: &[f64], i: usize, a: usize| {
             row[layout.pseudo_position(i, a).unwrap_or(0)] - row[layout.position(i, a)]
@@ -106,6 +111,9 @@ pub struct MetricSummary {
 pub struct Summary {
     /// Per metric, in the order of [`METRICS`].
     pub metrics: Vec<MetricSummary>,
+    /// The absolute tracking error `max_i |e_i|` (not a convergence metric of the
+    /// proposed scheme, see the module docs).
+    pub tracking_error: MetricSummary,
     /// Final common offset `c` (NaN without estimates).
     pub common_offset: Vec<f64>,
     /// Final common tracking error `e_c`.
@@ -120,9 +128,7 @@ impl Summary {
         let layout = *trace.layout();
         let times = trace.times();
         let end = times.last().copied().unwrap_or(0.0);
-        let metrics = METRICS
-            .iter()
-            .map(|&(name, c)| {
+        let summarise = |name: &'static str, c: usize| {
                 let values = trace.column_vec(c);
                 let max = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::NAN, f64::max);
                 MetricSummary {
@@ -135,8 +141,9 @@ impl Summary {
                         .map(|(_, v)| *v)),
                     peak: max(&mut values.iter().copied()),
                 }
-            })
-            .collect();
+        };
+        let metrics = METRICS.iter().map(|&(name, c)| summarise(name, c)).collect();
+        let tracking_error = summarise("tracking error", Layout::TRACKING_ERROR);
         let last = trace.last();
         let pick = |f: &dyn Fn(usize) -> usize| -> Vec<f64> {
             (0..layout.n)
@@ -145,6 +152,7 @@ impl Summary {
         };
         Self {
             metrics,
+            tracking_error,
             common_offset: pick(&|a| layout.common_offset(a)),
             common_error: pick(&|a| layout.common_error(a)),
             horizon: end,

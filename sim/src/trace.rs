@@ -36,7 +36,10 @@ impl Layout {
     pub const ERROR_SPREAD: usize = 3;
     /// Column of the formation error.
     pub const FORMATION_ERROR: usize = 4;
-    const FIXED: usize = 5;
+    /// Column of the absolute tracking error `max_i |e_i|` (→ |c| for the proposed
+    /// scheme, → 0 for the comparison law).
+    pub const TRACKING_ERROR: usize = 5;
+    const FIXED: usize = 6;
 
     /// Column of axis `a` of the common offset `c = mean(ζ_i − p_i)`.
     pub fn common_offset(&self, a: usize) -> usize {
@@ -104,6 +107,7 @@ impl Layout {
             "zeta_spread".into(),
             "error_spread".into(),
             "formation_error".into(),
+            "tracking_error".into(),
         ];
         for prefix in ["c", "e_c", "r0"] {
             h.extend((0..n).map(|a| format!("{prefix}_{}", axis_name(n, a))));

@@ -96,7 +96,10 @@ fn trajectories(trace: &Trace, title: &str, offsets: &[Vec<f64>]) -> Figure {
                 let (s0, s1) = (ends(0), ends(rows.saturating_sub(1)));
                 let off = offsets
                     .get(i)
-                    .map(|o| format!(" (r_f = {:?})", o))
+                    .map(|o| {
+                        let v: Vec<String> = o.iter().map(|x| format!("{x}")).collect();
+                        format!(", r_f = ({})", v.join(", "))
+                    })
                     .unwrap_or_default();
                 series.push(Series {
                     label: format!("agent {}{off}", i + 1),

@@ -75,7 +75,11 @@ pub const PALETTE: [&str; 8] = [
 ];
 
 const MARGIN_LEFT: f64 = 70.0;
-const MARGIN_RIGHT: f64 = 130.0;
+/// Right margin (legend) for the longest legend label of a panel.
+fn margin_right(panel: &Panel) -> f64 {
+    let longest = panel.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0);
+    (40.0 + 6.3 * longest as f64).max(30.0)
+}
 const MARGIN_TOP: f64 = 30.0;
 const MARGIN_BOTTOM: f64 = 45.0;
 const TITLE_HEIGHT: f64 = 34.0;
@@ -234,7 +238,7 @@ fn draw_panel(svg: &mut String, panel: &Panel, cell_x: f64, cell_y: f64, cell_w:
     let (mut xlo, mut xhi, mut ylo, mut yhi) = data_range(panel);
     let (x0, y0) = (cell_x + MARGIN_LEFT, cell_y + MARGIN_TOP);
     let (w, h) = (
-        cell_w - MARGIN_LEFT - MARGIN_RIGHT,
+        cell_w - MARGIN_LEFT - margin_right(panel),
         cell_h - MARGIN_TOP - MARGIN_BOTTOM,
     );
     if panel.equal_aspect && !panel.log_y {

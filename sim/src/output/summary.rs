@@ -44,26 +44,22 @@ fn vector(v: &[f64]) -> String {
 /// value over the last second, the common vectors c and e_c, and the wall time.
 pub fn markdown(entries: &[Entry<'_>]) -> String {
     let mut s = String::from(
-        "| experiment | figures | law | network | horizon (s) | observer error | spread of ζ − p | spread of e | formation error | c (final) | e_c (final) | wall (ms) |\n\
-         | --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: |\n",
+        "| experiment | figures | law | network | horizon (s) | observer error | spread of ζ − p | spread of e | formation error | max |e_i| | c (final) | e_c (final) | wall (ms) |\n\
+         | --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: |\n",
     );
     for e in entries {
         let m = &e.run.summary;
-        let cell = |k: usize| {
-            m.metrics
-                .get(k)
-                .map(|x| {
-                    if x.final_value.is_nan() {
-                        "—".to_string()
-                    } else {
-                        format!("{} (≤ {})", num(x.final_value), num(x.worst_last_second))
-                    }
-                })
-                .unwrap_or_default()
+        let show = |x: &crate::metrics::MetricSummary| {
+            if x.final_value.is_nan() {
+                "—".to_string()
+            } else {
+                format!("{} (≤ {})", num(x.final_value), num(x.worst_last_second))
+            }
         };
+        let cell = |k: usize| m.metrics.get(k).map(show).unwrap_or_default();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {:.1} |",
+            "| {} | {} | {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {:.1} |",
             e.name,
             e.figures,
             e.law,
@@ -73,6 +69,7 @@ pub fn markdown(entries: &[Entry<'_>]) -> String {
             cell(1),
             cell(2),
             cell(3),
+            show(&m.tracking_error),
             vector(&m.common_offset),
             vector(&m.common_error),
             e.run.wall_time.as_secs_f64() * 1e3
@@ -88,21 +85,22 @@ pub fn markdown(entries: &[Entry<'_>]) -> String {
 /// A compact plain-text table for the terminal.
 pub fn plain(entries: &[Entry<'_>]) -> String {
     let mut s = format!(
-        "{:<26} {:<10} {:>12} {:>12} {:>12} {:>12} {:>9}\n",
-        "experiment", "law", "observer", "ζ−p spread", "e spread", "formation", "wall ms"
+        "{:<26} {:<16} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8}\n",
+        "experiment", "law", "observer", "ζ−p sprd", "e spread", "formation", "max|e_i|", "wall ms"
     );
     for e in entries {
         let m = &e.run.summary;
         let f = |k: usize| m.metrics.get(k).map_or("—".into(), |x| num(x.final_value));
         let _ = writeln!(
             s,
-            "{:<26} {:<10} {:>12} {:>12} {:>12} {:>12} {:>9.1}",
+            "{:<26} {:<16} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8.1}",
             e.name,
             e.law,
             f(0),
             f(1),
             f(2),
             f(3),
+            num(m.tracking_error.final_value),
             e.run.wall_time.as_secs_f64() * 1e3
         );
     }
