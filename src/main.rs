@@ -1,11 +1,11 @@
 //! `coreg`: command-line front end of the coreg toolkit.
 //!
 //! Subcommands: `design` (matrices and gains of a scenario), `certify` (robustness and
-//! network verdicts), `codegen` (a dependency-free `no_std` controller crate). Each reads
-//! a scenario file,
+//! network verdicts), `codegen` (a dependency-free `no_std` controller crate), `simulate`
+//! (closed-loop runs, the paper's experiments and figures). Each reads a scenario file,
 //! runs the library crates, and prints or writes the result. Exit status: 0 success,
-//! 1 a certification claim did not pass, 2 bad input (unreadable or invalid scenario, bad arguments), 3 a numerical stage
-//! failed (e.g. pole placement impossible).
+//! 1 a certification claim did not pass, 2 bad input (unreadable or invalid scenario, bad
+//! arguments), 3 a numerical stage failed (e.g. pole placement impossible).
 
 mod commands;
 mod output;
@@ -69,6 +69,19 @@ enum Command {
         #[arg(long)]
         certify: bool,
     },
+    /// Simulate the closed loop: the scenario's [simulation] run, or its named
+    /// [experiments] (`--experiment NAME` or `all`); writes one CSV per run, SVG figures
+    /// and summary.md into the output directory.
+    Simulate {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Experiment to run (a name from [experiments], or `all`).
+        #[arg(long, value_name = "NAME|all")]
+        experiment: Option<String>,
+        /// Output directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -91,6 +104,11 @@ fn main() -> ExitCode {
             standalone,
             certify,
         } => commands::codegen::run(&scenario, &out, name.as_deref(), standalone, certify),
+        Command::Simulate {
+            scenario,
+            experiment,
+            out,
+        } => commands::simulate::run(&scenario, experiment.as_deref(), &out),
     };
     match result {
         Ok(code) => code,

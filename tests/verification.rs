@@ -1,7 +1,9 @@
-//! The root package's integration tests, in one binary; each stage of the toolkit adds a
-//! module.
+//! The root package's integration tests, in one binary (one module per stage):
 //!
 //! - [`codegen`]: the generated controller crates (staleness of the checked-in examples,
-//!   equivalence with the reference controller, fresh settings, the CLI).
+//!   equivalence with the reference controller, fresh settings, the CLI);
+//! - [`simulate`]: closed-loop simulations of the generated controllers checked against
+//!   the certificates, network robustness, the comparison law and noise.
 
 mod codegen;
+mod simulate;

@@ -3,12 +3,14 @@
 pub mod certify;
 pub mod codegen;
 pub mod design;
+pub mod simulate;
 
 use coreg_codegen::write::WriteError;
 use coreg_codegen::CodegenError;
 use coreg_design::certify::CertifyError;
 use coreg_design::design::DesignError;
 use coreg_design::scenario::{Scenario, ScenarioError};
+use coreg_sim::SimError;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -58,6 +60,12 @@ pub enum CliError {
     /// The generated crate could not be written.
     #[error("codegen: {0}")]
     CodegenWrite(#[from] WriteError),
+    /// A simulation could not be set up or run to the end.
+    #[error("simulation: {0}")]
+    Simulation(#[from] SimError),
+    /// The command line asks for something that does not exist.
+    #[error("{0}")]
+    Usage(String),
 }
 
 impl CliError {
@@ -72,6 +80,11 @@ impl CliError {
                 _ => EXIT_NUMERICAL,
             },
             CliError::CodegenWrite(_) => EXIT_BAD_INPUT,
+            CliError::Usage(_) => EXIT_BAD_INPUT,
+            CliError::Simulation(e) => match e {
+                SimError::MissingSimulation { .. } | SimError::Config { .. } => EXIT_BAD_INPUT,
+                _ => EXIT_NUMERICAL,
+            },
         })
     }
 }

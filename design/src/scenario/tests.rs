@@ -177,7 +177,7 @@ fn poles_must_be_stable_and_paired() {
 #[test]
 fn network_problems_are_named() {
     assert_problem(
-        &paper_with("dwell = 0.1", "dwell = 0.0"),
+        &paper_with("1 — 4.\ndwell = 0.1", "1 — 4.\ndwell = 0.0"),
         "network.dwell",
         "positive",
     );
