@@ -14,7 +14,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
 fn standard(c: &mut Criterion) {
-    let scenario = Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("valid scenario");
+    let scenario =
+        Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("valid scenario");
     let design = design(&scenario).expect("design");
     let experiment = scenario
         .experiments

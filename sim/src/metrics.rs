@@ -129,20 +129,23 @@ impl Summary {
         let times = trace.times();
         let end = times.last().copied().unwrap_or(0.0);
         let summarise = |name: &'static str, c: usize| {
-                let values = trace.column_vec(c);
-                let max = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::NAN, f64::max);
-                MetricSummary {
-                    name,
-                    final_value: values.last().copied().unwrap_or(f64::NAN),
-                    worst_last_second: max(&mut times
-                        .iter()
-                        .zip(&values)
-                        .filter(|(t, _)| **t >= end - 1.0 - 1e-9)
-                        .map(|(_, v)| *v)),
-                    peak: max(&mut values.iter().copied()),
-                }
+            let values = trace.column_vec(c);
+            let max = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::NAN, f64::max);
+            MetricSummary {
+                name,
+                final_value: values.last().copied().unwrap_or(f64::NAN),
+                worst_last_second: max(&mut times
+                    .iter()
+                    .zip(&values)
+                    .filter(|(t, _)| **t >= end - 1.0 - 1e-9)
+                    .map(|(_, v)| *v)),
+                peak: max(&mut values.iter().copied()),
+            }
         };
-        let metrics = METRICS.iter().map(|&(name, c)| summarise(name, c)).collect();
+        let metrics = METRICS
+            .iter()
+            .map(|&(name, c)| summarise(name, c))
+            .collect();
         let tracking_error = summarise("tracking error", Layout::TRACKING_ERROR);
         let last = trace.last();
         let pick = |f: &dyn Fn(usize) -> usize| -> Vec<f64> {

@@ -3,16 +3,21 @@
 //! its error monodromy (the numbers are written to `sim/RESULTS.md`).
 
 use super::common::{comparative, period, CONVERGED, RATE_MARGIN};
+use coreg_design::scenario::Network;
 use coreg_sim::baseline::{error_monodromy_radius, Baseline, BaselineGains};
 use coreg_sim::engine::{no_progress, simulate};
 use coreg_sim::metrics::envelope_decay_rate;
 use coreg_sim::trace::Layout;
 use coreg_sim::{Run, SimConfig};
-use coreg_design::scenario::Network;
 
 fn run_baseline(config: &SimConfig) -> Run {
-    let mut law = Baseline::new(config.dimension, config.true_parameters.clone(), &config.offsets, BaselineGains::default())
-        .expect("valid gains");
+    let mut law = Baseline::new(
+        config.dimension,
+        config.true_parameters.clone(),
+        &config.offsets,
+        BaselineGains::default(),
+    )
+    .expect("valid gains");
     simulate(config, &mut law, &mut no_progress).expect("runs")
 }
 
@@ -21,15 +26,22 @@ fn comparison_law_converges_on_the_static_union_graph() {
     let case = comparative();
     let mut config = case.config(45.0);
     config.network = Network::Static(case.scenario.network.union());
-    let (rho, t) = error_monodromy_radius(&config.network, BaselineGains::default()).expect("eigenvalues");
+    let (rho, t) =
+        error_monodromy_radius(&config.network, BaselineGains::default()).expect("eigenvalues");
     let predicted = -rho.ln() / t;
     assert!(predicted > 0.0);
     let run = run_baseline(&config);
     for c in [Layout::ERROR_SPREAD, Layout::FORMATION_ERROR] {
         let last = run.trace.last().expect("rows")[c];
-        assert!(last < CONVERGED, "static graph: column {c} ends at {last:.3e}");
+        assert!(
+            last < CONVERGED,
+            "static graph: column {c} ends at {last:.3e}"
+        );
         let rate = envelope_decay_rate(&run.trace, c, 30.0, 45.0, 1.0);
-        assert!(rate >= RATE_MARGIN * predicted, "static graph: decays at {rate:.4}, predicted {predicted:.4}");
+        assert!(
+            rate >= RATE_MARGIN * predicted,
+            "static graph: decays at {rate:.4}, predicted {predicted:.4}"
+        );
     }
 }
 
@@ -41,7 +53,8 @@ fn comparison_law_on_the_switching_graph_is_measured() {
         if let Network::Switching { dwell: d, .. } = &mut config.network {
             *d = dwell;
         }
-        let (rho, t) = error_monodromy_radius(&config.network, BaselineGains::default()).expect("eigenvalues");
+        let (rho, t) =
+            error_monodromy_radius(&config.network, BaselineGains::default()).expect("eigenvalues");
         let predicted = -rho.ln() / t;
         let run = run_baseline(&config);
         let spread = run.summary.metrics[2].final_value;
@@ -52,7 +65,10 @@ fn comparison_law_on_the_switching_graph_is_measured() {
              monodromy ρ = {rho:.4} per {t:.1} s (rate {predicted:.4} 1/s)"
         );
         // Within the paper's 30 s the formation is far from kept …
-        assert!(spread > 1e-2, "Tc = {dwell}: the comparison law unexpectedly converged ({spread:.3e})");
+        assert!(
+            spread > 1e-2,
+            "Tc = {dwell}: the comparison law unexpectedly converged ({spread:.3e})"
+        );
         // … and the simulator agrees with the exact error monodromy.
         assert!(
             (rate - predicted).abs() <= 0.5 * predicted.abs() + 0.02,

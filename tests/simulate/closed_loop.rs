@@ -1,8 +1,13 @@
-//! The reference controllers in closed loop on the shipped scenarios: every metric
-//! converges below 1e-6 at no less than 80 % of the certified rate, nominally and for
-//! random true parameters anywhere in the certified box W.
+//! The checked-in generated controller crates in closed loop on their scenarios: every
+//! metric converges below 1e-6 at no less than 80 % of the certified rate, nominally and
+//! for random true parameters anywhere in the certified box W. The reference controller
+//! (dense design matrices) is checked against the continuous-time law.
 
-use super::common::{assert_converges, comparative, paper, period, predicted_rate, run_reference, CONVERGED};
+use super::common::{
+    assert_converges, comparative, n2m3, paper, period, predicted_rate, run_controllers,
+    run_reference, Case, CONVERGED,
+};
+use super::generated;
 use coreg_design::scenario::Scenario;
 use coreg_sim::continuous::simulate_continuous;
 use coreg_sim::engine::no_progress;
@@ -19,11 +24,53 @@ const COMPARATIVE_HORIZON: f64 = 60.0;
 const STRETCH: f64 = 10.0;
 
 #[test]
-fn paper_case_reference_controller_converges_at_the_certified_rate() {
+fn paper_crate_converges_at_the_certified_rate() {
     let case = paper();
     let rate = predicted_rate(&case.certification);
-    let run = run_reference(&case.design, &case.config(PAPER_HORIZON));
-    assert_converges(&run, rate, STRETCH, period(&case.scenario.network), "paper, reference");
+    let config = case.config(PAPER_HORIZON);
+    let run = run_controllers(generated::Paper::for_config(&config), &config);
+    assert_converges(
+        &run,
+        rate,
+        STRETCH,
+        period(&case.scenario.network),
+        "generated/paper",
+    );
+}
+
+/// Horizon of the n = 2, m = 3 case: long enough for the certified rate to bring the
+/// initial errors (≲ 10²) below 1e-6 with a measurable stretch before the end.
+fn horizon_for(case: &Case) -> f64 {
+    let rate = predicted_rate(&case.certification);
+    ((1e8f64).ln() / rate + STRETCH).ceil()
+}
+
+/// The n = 2, m = 3 case runs at h/4 for the same reason as the m = 2 case: at
+/// h = 1 ms the estimator's O(h²) sampling floor on the cubic path is about 1e-6 at the
+/// end of the run (measured 0.9–1.0e-6), right at the convergence level; at h/4 it is
+/// 16 times lower.
+const N2M3_SAMPLE_DIVISOR: f64 = 4.0;
+
+/// The config of the n2m3 case's run (horizon from its certificate, h/4).
+fn n2m3_config(case: &Case) -> SimConfig {
+    let mut config = case.config(horizon_for(case));
+    config.sample_time /= N2M3_SAMPLE_DIVISOR;
+    config
+}
+
+#[test]
+fn n2m3_crate_converges_at_the_certified_rate() {
+    let case = n2m3();
+    let rate = predicted_rate(&case.certification);
+    let config = n2m3_config(case);
+    let run = run_controllers(generated::N2m3::for_config(&config), &config);
+    assert_converges(
+        &run,
+        rate,
+        STRETCH,
+        period(&case.scenario.network),
+        "generated/n2m3",
+    );
 }
 
 /// The m = 2 case runs at h/8: at the design's h = 1 ms the sampled-data estimator's
@@ -34,17 +81,26 @@ fn paper_case_reference_controller_converges_at_the_certified_rate() {
 const COMPARATIVE_SAMPLE_DIVISOR: f64 = 8.0;
 
 #[test]
-fn comparative_case_reference_controller_converges_at_the_certified_rate() {
+fn comparative_crate_converges_at_the_certified_rate() {
     let case = comparative();
     let rate = predicted_rate(&case.certification);
     let mut config = case.config(COMPARATIVE_HORIZON);
     config.sample_time /= COMPARATIVE_SAMPLE_DIVISOR;
-    let run = run_reference(&case.design, &config);
-    assert_converges(&run, rate, STRETCH, period(&case.scenario.network), "comparative (m = 2), reference");
+    let run = run_controllers(generated::Comparative::for_config(&config), &config);
+    assert_converges(
+        &run,
+        rate,
+        STRETCH,
+        period(&case.scenario.network),
+        "generated/comparative (m = 2)",
+    );
 }
 
 /// A uniformly random point of each agent's box W.
-fn random_truth(scenario: &Scenario, rng: &mut Rng) -> Vec<coreg_design::internal_model::AgentParameters> {
+fn random_truth(
+    scenario: &Scenario,
+    rng: &mut Rng,
+) -> Vec<coreg_design::internal_model::AgentParameters> {
     scenario
         .agents
         .iter()
@@ -65,8 +121,30 @@ fn random_true_parameters_in_the_certified_box_converge_at_the_certified_rate() 
         let mut config: SimConfig = case.config(PAPER_HORIZON);
         config.true_parameters = random_truth(&case.scenario, &mut rng);
         config.seed = seed;
-        let run = run_reference(&case.design, &config);
-        assert_converges(&run, rate, STRETCH, period(&case.scenario.network), &format!("paper, random Δγ, seed {seed}"));
+        let run = run_controllers(generated::Paper::for_config(&config), &config);
+        assert_converges(
+            &run,
+            rate,
+            STRETCH,
+            period(&case.scenario.network),
+            &format!("generated/paper, random Δγ, seed {seed}"),
+        );
+    }
+    let case = n2m3();
+    let rate = predicted_rate(&case.certification);
+    for seed in 5..=6u64 {
+        let mut rng = Rng::new(seed);
+        let mut config = n2m3_config(case);
+        config.true_parameters = random_truth(&case.scenario, &mut rng);
+        config.seed = seed;
+        let run = run_controllers(generated::N2m3::for_config(&config), &config);
+        assert_converges(
+            &run,
+            rate,
+            STRETCH,
+            period(&case.scenario.network),
+            &format!("generated/n2m3, random Δγ, seed {seed}"),
+        );
     }
 }
 
@@ -77,11 +155,22 @@ fn continuous_reference_converges_and_agrees_with_the_sampled_one() {
     let config = case.config(PAPER_HORIZON);
     let sampled = run_reference(&case.design, &config);
     let continuous = simulate_continuous(&config, &case.design, &mut no_progress).expect("runs");
-    assert_converges(&continuous, rate, STRETCH, period(&case.scenario.network), "paper, continuous");
+    assert_converges(
+        &continuous,
+        rate,
+        STRETCH,
+        period(&case.scenario.network),
+        "paper, continuous",
+    );
     // Sampling changes the trajectories by O(h) (the observer update is first order in
     // its coupling): positions agree to within 10 h times the peak tracking error.
     let l = *sampled.trace.layout();
-    let peak = sampled.summary.metrics.iter().map(|m| m.peak).fold(0.0, f64::max);
+    let peak = sampled
+        .summary
+        .metrics
+        .iter()
+        .map(|m| m.peak)
+        .fold(0.0, f64::max);
     let mut worst: f64 = 0.0;
     for r in 0..sampled.trace.rows().min(continuous.trace.rows()) {
         for i in 0..l.agents {
@@ -92,8 +181,14 @@ fn continuous_reference_converges_and_agrees_with_the_sampled_one() {
         }
     }
     let bound = 10.0 * config.sample_time * peak;
-    assert!(worst < bound, "sampled and continuous positions differ by {worst} (bound {bound})");
-    assert!(sampled.trace.last().is_some_and(|r| r[Layout::ERROR_SPREAD] < CONVERGED));
+    assert!(
+        worst < bound,
+        "sampled and continuous positions differ by {worst} (bound {bound})"
+    );
+    assert!(sampled
+        .trace
+        .last()
+        .is_some_and(|r| r[Layout::ERROR_SPREAD] < CONVERGED));
 }
 
 #[test]
@@ -106,9 +201,15 @@ fn sampling_floor_scales_with_h_squared() {
         let mut config = case.config(PAPER_HORIZON);
         config.sample_time = h;
         let run = run_reference(&case.design, &config);
-        run.summary.metric("spread of ζ − p").expect("metric").worst_last_second
+        run.summary
+            .metric("spread of ζ − p")
+            .expect("metric")
+            .worst_last_second
     };
     let (coarse, fine) = (floor(1e-3), floor(5e-4));
     let ratio = coarse / fine;
-    assert!((3.0..5.3).contains(&ratio), "floor {coarse:.3e} at h = 1 ms, {fine:.3e} at 0.5 ms: ratio {ratio:.2}, expected ≈ 4");
+    assert!(
+        (3.0..5.3).contains(&ratio),
+        "floor {coarse:.3e} at h = 1 ms, {fine:.3e} at 0.5 ms: ratio {ratio:.2}, expected ≈ 4"
+    );
 }

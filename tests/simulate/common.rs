@@ -1,9 +1,10 @@
 //! Shared fixtures: the shipped scenarios, their designs and certificates (computed
 //! once per test binary), runs of the reference controller, and the convergence check.
 
-use coreg_design::certify::{certify, CertifyOptions, Certification};
+use coreg_design::certify::{certify, Certification, CertifyOptions};
 use coreg_design::design::{design, Design};
 use coreg_design::scenario::{Network, Scenario};
+use coreg_sim::controller::AgentController;
 use coreg_sim::distributed::{reference_controllers, Distributed};
 use coreg_sim::engine::{no_progress, simulate};
 use coreg_sim::metrics::{envelope_decay_rate, METRICS};
@@ -75,6 +76,13 @@ pub fn comparative() -> &'static Case {
     CASE.get_or_init(|| Case::load(include_str!("../../specs/comparative.toml")))
 }
 
+/// The setting the paper never used (n = 2, m = 3, two nominal models), whose
+/// generated crate is `generated/n2m3`.
+pub fn n2m3() -> &'static Case {
+    static CASE: OnceLock<Case> = OnceLock::new();
+    CASE.get_or_init(|| Case::load(include_str!("../../codegen/scenarios/n2m3.toml")))
+}
+
 /// The rate the certificate predicts for every metric: the slowest of the observer
 /// and estimator Floquet rates and the certified decay rate α* of every agent design.
 pub fn predicted_rate(c: &Certification) -> f64 {
@@ -92,9 +100,15 @@ pub fn predicted_rate(c: &Certification) -> f64 {
 
 /// Runs the reference sampled-data controllers of `design` on `config`.
 pub fn run_reference(design: &Design, config: &SimConfig) -> Run {
-    let schedule = Schedule::new(&config.network, config.sample_time);
     let controllers = reference_controllers(design, config).expect("design fits the config");
-    let mut law = Distributed::new(controllers, config, &schedule).expect("one controller per agent");
+    run_controllers(controllers, config)
+}
+
+/// Runs `controllers` (one per agent, agent 1 first) on `config`.
+pub fn run_controllers<C: AgentController>(controllers: Vec<C>, config: &SimConfig) -> Run {
+    let schedule = Schedule::new(&config.network, config.sample_time);
+    let mut law =
+        Distributed::new(controllers, config, &schedule).expect("one controller per agent");
     simulate(config, &mut law, &mut no_progress).expect("simulation runs")
 }
 
@@ -121,7 +135,10 @@ fn envelope(run: &Run, column: usize, t: f64, window: f64) -> f64 {
 /// one; about ln(20)/rate seconds before the end, if it is still decaying), and a metric
 /// whose final level is at round-off is exempt.
 pub fn assert_converges(run: &Run, predicted: f64, stretch: f64, period: f64, what: &str) {
-    assert!(predicted > 0.0, "{what}: certificate predicts no convergence ({predicted})");
+    assert!(
+        predicted > 0.0,
+        "{what}: certificate predicts no convergence ({predicted})"
+    );
     let t_end = run.summary.horizon;
     let times = run.trace.times();
     for (m, &(name, column)) in run.summary.metrics.iter().zip(METRICS.iter()) {

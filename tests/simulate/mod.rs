@@ -8,8 +8,11 @@
 //! convergence level 1e-6 and the 80 % rate margin of the brief.
 //!
 //! - [`common`]: scenarios, cached designs and certificates, the convergence check;
-//! - [`closed_loop`]: the reference controllers (sampled-data and continuous) on the
-//!   paper and comparative cases, nominal and with random true parameters in W;
+//! - [`generated`]: the checked-in generated crates behind the simulator's controller
+//!   interface;
+//! - [`closed_loop`]: the generated crates on their scenarios (paper, comparative,
+//!   n2m3), nominal and with random true parameters in W; the reference controller
+//!   against the continuous-time law;
 //! - [`network`]: a random jointly connected schedule, and one breaking Assumption 1;
 //! - [`baseline`]: the comparison law on the static and the switching graph;
 //! - [`noise`]: bounded errors under measurement noise; reproducibility.
@@ -17,5 +20,6 @@
 mod baseline;
 mod closed_loop;
 mod common;
+mod generated;
 mod network;
 mod noise;

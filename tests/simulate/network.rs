@@ -30,15 +30,25 @@ fn random_jointly_connected_schedule_converges_at_its_certified_rate() {
         rounds: 2,
     };
     for seed in [11u64, 12, 13] {
-        let network = random_periodic_network(case.scenario.network.subgraphs(), &options, &mut Rng::new(seed));
+        let network = random_periodic_network(
+            case.scenario.network.subgraphs(),
+            &options,
+            &mut Rng::new(seed),
+        );
         let report = certify_network(&case.design, &network).expect("eigenvalues converge");
-        assert!(report.assumption_1() && report.assumption_2(), "seed {seed}: random schedule lost joint connectivity");
+        assert!(
+            report.assumption_1() && report.assumption_2(),
+            "seed {seed}: random schedule lost joint connectivity"
+        );
         let rate = report
             .observer
             .rate_per_second
             .min(report.estimator.rate_per_second)
             .min(alpha_star());
-        assert!(rate > 0.0, "seed {seed}: certificate predicts no convergence");
+        assert!(
+            rate > 0.0,
+            "seed {seed}: certificate predicts no convergence"
+        );
         let p = period(&network);
         // Long enough for the certified rate to bring errors of ~30 to ~1e-8.
         let horizon = (24.0 / rate).clamp(30.0, 200.0) + 2.0 * p;
@@ -46,7 +56,13 @@ fn random_jointly_connected_schedule_converges_at_its_certified_rate() {
         config.network = network;
         let run = run_reference(&case.design, &config);
         let stretch = (3.0 * p).max(10.0);
-        assert_converges(&run, rate, stretch, p, &format!("random schedule, seed {seed} (period {p:.2} s, certified {rate:.3} 1/s)"));
+        assert_converges(
+            &run,
+            rate,
+            stretch,
+            p,
+            &format!("random schedule, seed {seed} (period {p:.2} s, certified {rate:.3} 1/s)"),
+        );
     }
 }
 
@@ -61,13 +77,28 @@ fn an_agent_that_is_never_connected_does_not_converge() {
         .iter()
         .map(|g| Graph {
             agents: g.agents,
-            edges: g.edges.iter().copied().filter(|e| e.from != isolated && e.to != isolated).collect(),
+            edges: g
+                .edges
+                .iter()
+                .copied()
+                .filter(|e| e.from != isolated && e.to != isolated)
+                .collect(),
         })
         .collect();
-    let network = Network::Switching { subgraphs, dwell: 0.1 };
+    let network = Network::Switching {
+        subgraphs,
+        dwell: 0.1,
+    };
     let report = certify_network(&case.design, &network).expect("eigenvalues converge");
-    assert_eq!(report.unreachable_agents, vec![isolated], "Assumption 1 must be reported broken");
-    assert!(!report.observer.converges(), "the observer monodromy cannot contract");
+    assert_eq!(
+        report.unreachable_agents,
+        vec![isolated],
+        "Assumption 1 must be reported broken"
+    );
+    assert!(
+        !report.observer.converges(),
+        "the observer monodromy cannot contract"
+    );
     let mut config = case.config(40.0);
     config.network = network;
     let run = run_reference(&case.design, &config);
@@ -80,11 +111,25 @@ fn an_agent_that_is_never_connected_does_not_converge() {
             .sqrt()
     };
     for i in 0..3 {
-        assert!(observer_error(last, i) < CONVERGED, "connected agent {} should still converge", i + 1);
+        assert!(
+            observer_error(last, i) < CONVERGED,
+            "connected agent {} should still converge",
+            i + 1
+        );
     }
     // The isolated agent's observer runs open loop: its error grows linearly (m = 1).
     let mid = run.trace.row(run.trace.rows() / 2);
-    let (e_mid, e_end) = (observer_error(mid, isolated - 1), observer_error(last, isolated - 1));
-    assert!(e_end > 1.0 && e_end > e_mid, "isolated agent's observer error: {e_mid} at mid-run, {e_end} at the end");
-    assert!(last[Layout::ERROR_SPREAD] > 1.0, "the formation cannot be kept: spread of e = {}", last[Layout::ERROR_SPREAD]);
+    let (e_mid, e_end) = (
+        observer_error(mid, isolated - 1),
+        observer_error(last, isolated - 1),
+    );
+    assert!(
+        e_end > 1.0 && e_end > e_mid,
+        "isolated agent's observer error: {e_mid} at mid-run, {e_end} at the end"
+    );
+    assert!(
+        last[Layout::ERROR_SPREAD] > 1.0,
+        "the formation cannot be kept: spread of e = {}",
+        last[Layout::ERROR_SPREAD]
+    );
 }

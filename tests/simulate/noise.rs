@@ -17,12 +17,19 @@ fn noise_keeps_the_errors_bounded_and_the_common_offset_drifts() {
         // The spread of e settles to a noise floor well below the formation's size (5)
         // and the 10 ms noise-free error level, …
         let worst = run.summary.metrics[2].worst_last_second;
-        assert!(worst.is_finite() && worst < 0.5, "n_V = {nv}, n_P = {np}: spread of e {worst}");
+        assert!(
+            worst.is_finite() && worst < 0.5,
+            "n_V = {nv}, n_P = {np}: spread of e {worst}"
+        );
         // … while the common offset c is no longer constant (it wanders with the noise).
         let c: Vec<f64> = run.trace.column_vec(l.common_offset(0));
         let late: Vec<f64> = c[c.len() / 2..].to_vec();
-        let range = late.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - late.iter().cloned().fold(f64::INFINITY, f64::min);
-        assert!(range > 1e-4, "n_V = {nv}, n_P = {np}: c should drift, range {range:e}");
+        let range = late.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            - late.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!(
+            range > 1e-4,
+            "n_V = {nv}, n_P = {np}: c should drift, range {range:e}"
+        );
     }
 }
 
@@ -37,5 +44,8 @@ fn runs_are_reproducible_from_the_seed() {
     assert_eq!(a.trace, b.trace);
     config.seed += 1;
     let c = run_reference(&case.design, &config);
-    assert_ne!(a.trace.last().map(|r| r[Layout::ERROR_SPREAD]), c.trace.last().map(|r| r[Layout::ERROR_SPREAD]));
+    assert_ne!(
+        a.trace.last().map(|r| r[Layout::ERROR_SPREAD]),
+        c.trace.last().map(|r| r[Layout::ERROR_SPREAD])
+    );
 }

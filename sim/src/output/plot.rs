@@ -77,7 +77,12 @@ pub const PALETTE: [&str; 8] = [
 const MARGIN_LEFT: f64 = 70.0;
 /// Right margin (legend) for the longest legend label of a panel.
 fn margin_right(panel: &Panel) -> f64 {
-    let longest = panel.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0);
+    let longest = panel
+        .series
+        .iter()
+        .map(|s| s.label.chars().count())
+        .max()
+        .unwrap_or(0);
     (40.0 + 6.3 * longest as f64).max(30.0)
 }
 const MARGIN_TOP: f64 = 30.0;

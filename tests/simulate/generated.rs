@@ -1,0 +1,111 @@
+//! The checked-in generated controller crates behind the simulator's
+//! [`AgentController`] interface, so the verification runs drive the code a vehicle
+//! would run, not a model of it.
+//!
+//! [`generated_adapter!`] wraps one crate's `Controller`: it converts the simulator's
+//! borrowed messages into the crate's fixed-size ones (into a buffer reused across
+//! samples) and maps a rejected step to [`StepRejected`].
+
+use coreg_sim::controller::{AgentController, CompensatorState, Neighbour, StepRejected};
+use coreg_sim::distributed::initial_compensator_states;
+use coreg_sim::SimConfig;
+
+/// Defines `$adapter`, an [`AgentController`] over `$krate::Controller`.
+macro_rules! generated_adapter {
+    ($adapter:ident, $krate:ident) => {
+        /// One agent's generated controller behind the simulator interface.
+        pub struct $adapter {
+            inner: $krate::Controller,
+            messages: Vec<$krate::Neighbour>,
+        }
+
+        impl $adapter {
+            /// One controller per agent of `config`, from the same seeded initial
+            /// compensator states the reference controllers get.
+            pub fn for_config(config: &SimConfig) -> Vec<Self> {
+                assert_eq!(
+                    (config.agents(), config.dimension, config.order()),
+                    ($krate::AGENT_COUNT, $krate::DIMENSION, $krate::ORDER),
+                    "the simulation does not match crate {}",
+                    stringify!($krate)
+                );
+                initial_compensator_states(config)
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, s)| Self {
+                        inner: $krate::Controller::with_state(
+                            i + 1,
+                            to_array(&s.eta),
+                            to_array(&s.zeta),
+                            to_array(&s.z),
+                        )
+                        .expect("finite initial state of a known agent"),
+                        messages: Vec::new(),
+                    })
+                    .collect()
+            }
+        }
+
+        impl AgentController for $adapter {
+            fn broadcast_into(&self, path_estimate: &mut [f64], pseudo_position: &mut [f64]) {
+                let b = self.inner.broadcast();
+                path_estimate.copy_from_slice(&b.path_estimate);
+                pseudo_position.copy_from_slice(&b.pseudo_position);
+            }
+
+            fn state(&self) -> CompensatorState {
+                let (eta, zeta, z) = self.inner.state();
+                CompensatorState {
+                    eta: eta.to_vec(),
+                    zeta: zeta.to_vec(),
+                    z: z.to_vec(),
+                }
+            }
+
+            fn step(
+                &mut self,
+                velocity: &[f64],
+                neighbours: &[Neighbour<'_>],
+                dt: f64,
+                control: &mut [f64],
+            ) -> Result<(), StepRejected> {
+                self.messages.clear();
+                for m in neighbours {
+                    self.messages.push(match *m {
+                        Neighbour::Leader { weight, path } => $krate::Neighbour::Leader {
+                            weight,
+                            path: to_array(path),
+                        },
+                        Neighbour::Agent {
+                            weight,
+                            path_estimate,
+                            pseudo_position,
+                            relative_position,
+                        } => $krate::Neighbour::Agent {
+                            weight,
+                            path_estimate: to_array(path_estimate),
+                            pseudo_position: to_array(pseudo_position),
+                            relative_position: to_array(relative_position),
+                        },
+                    });
+                }
+                let out = self
+                    .inner
+                    .step(&to_array(velocity), &self.messages, dt)
+                    .map_err(|e| StepRejected(format!("{e:?}")))?;
+                control.copy_from_slice(&out.control);
+                Ok(())
+            }
+        }
+    };
+}
+
+/// A fixed-size copy of a slice the simulator sized from the same design.
+fn to_array<const K: usize>(v: &[f64]) -> [f64; K] {
+    v.try_into()
+        .unwrap_or_else(|_| panic!("expected {K} entries, got {}", v.len()))
+}
+
+generated_adapter!(Paper, coreg_controller_paper);
+generated_adapter!(Comparative, coreg_controller_comparative);
+generated_adapter!(N2m3, coreg_controller_n2m3);
