@@ -57,7 +57,7 @@ enum Command {
         /// Output directory of the crate (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Cargo package name [default: coreg-controller-<scenario name>].
+        /// Cargo package name (default: `coreg-controller-<scenario name>`).
         #[arg(long)]
         name: Option<String>,
         /// Make the crate its own workspace (an empty `[workspace]` table), to build it
@@ -69,13 +69,13 @@ enum Command {
         #[arg(long)]
         certify: bool,
     },
-    /// Simulate the closed loop: the scenario's [simulation] run, or its named
-    /// [experiments] (`--experiment NAME` or `all`); writes one CSV per run, SVG figures
+    /// Simulate the closed loop: the scenario's `[simulation]` run, or its named
+    /// `[experiments]` (`--experiment NAME` or `all`); writes one CSV per run, SVG figures
     /// and summary.md into the output directory.
     Simulate {
         /// Scenario file (TOML).
         scenario: PathBuf,
-        /// Experiment to run (a name from [experiments], or `all`).
+        /// Experiment to run (a name from `[experiments]`, or `all`).
         #[arg(long, value_name = "NAME|all")]
         experiment: Option<String>,
         /// Output directory (created if missing).

@@ -29,9 +29,9 @@ fn paper_chi_and_observer_gain() {
     let d = design(&Scenario::from_toml_str(PAPER).unwrap()).unwrap();
     let r3 = 3f64.sqrt();
     let want = [[r3, 1.0], [1.0, r3]];
-    for i in 0..2 {
-        for j in 0..2 {
-            assert!((d.chi[(i, j)] - want[i][j]).abs() <= 1e-12);
+    for (i, row) in want.iter().enumerate() {
+        for (j, &w) in row.iter().enumerate() {
+            assert!((d.chi[(i, j)] - w).abs() <= 1e-12);
         }
     }
     assert!(d.riccati_residual <= 1e-12);

@@ -167,13 +167,7 @@ mod tests {
             let xi = shift_matrix(m);
             let big = Mat::from_fn(2 * k, 2 * k, |i, j| match (i < k, j < k) {
                 (true, true) => xi[(i, j)] * h,
-                (true, false) => {
-                    if i == j - k {
-                        h
-                    } else {
-                        0.0
-                    }
-                }
+                (true, false) if i == j - k => h,
                 _ => 0.0,
             });
             let ex = expm(big.as_ref());

@@ -122,11 +122,11 @@ mod tests {
         for &t in &[0.0, 0.3, 1.7, 4.0] {
             let eta = leader_state_at(&exo, t);
             let r = Exosystem::path_at(&coefficients, t);
-            for axis in 0..3 {
+            for (axis, &r_axis) in r.iter().enumerate() {
                 let r_from_eta: f64 = (0..exo.big_pi.ncols())
                     .map(|j| exo.big_pi[(axis, j)] * eta[j])
                     .sum();
-                assert!((r_from_eta - r[axis]).abs() <= 1e-12 * (1.0 + r[axis].abs()));
+                assert!((r_from_eta - r_axis).abs() <= 1e-12 * (1.0 + r_axis.abs()));
             }
         }
     }

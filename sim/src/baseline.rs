@@ -1,7 +1,7 @@
-//! The comparison law ("[29]" in the paper, section 5.3.2): leader-following consensus
+//! The comparison law (reference \[29\] of the paper, section 5.3.2): leader-following consensus
 //! formation control with absolute positions, velocities and *exact* model parameters.
 //!
-//! The paper does not print [29]'s law; this is the standard second-order
+//! The paper does not print \[29\]'s law; this is the standard second-order
 //! leader-following consensus formation law it describes. Agent i, with its true
 //! parameters `γ_i = γ°_i + Δγ_i` (known exactly to this law, unlike to the proposed
 //! scheme), applies at each sample, from the state at `t_k` (held over the sample):

@@ -1,6 +1,6 @@
 //! The comparison law: it converges on the static union graph at the rate of its exact
 //! error dynamics; on the switching graph its behaviour is measured and compared with
-//! its error monodromy (the numbers are written to `sim/RESULTS.md`).
+//! its error monodromy (the numbers are written to the README's results section).
 
 use super::common::{comparative, period, CONVERGED, RATE_MARGIN};
 use coreg_design::scenario::Network;

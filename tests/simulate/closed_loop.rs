@@ -76,7 +76,7 @@ fn n2m3_crate_converges_at_the_certified_rate() {
 /// The m = 2 case runs at h/8: at the design's h = 1 ms the sampled-data estimator's
 /// O(h²) floor (∝ |r_0'|, which grows linearly on this path) is about 1e-5 at 60 s,
 /// above the 1e-6 level (see `sampling_floor_scales_with_h_squared` and
-/// `sim/RESULTS.md`); at h/8 it is 64 times lower. The law is the same (dt is a
+/// the README's results section); at h/8 it is 64 times lower. The law is the same (dt is a
 /// run-time argument of every controller).
 const COMPARATIVE_SAMPLE_DIVISOR: f64 = 8.0;
 

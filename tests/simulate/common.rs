@@ -129,7 +129,7 @@ fn envelope(run: &Run, column: usize, t: f64, window: f64) -> f64 {
 ///
 /// "Final stretch of decay": the sampled-data law converges to an O(h²) neighbourhood
 /// of zero, not to zero (the estimator integrates the *sampled* velocity, while the
-/// plant's intersample motion depends on each agent's true γ; see `sim/RESULTS.md`),
+/// plant's intersample motion depends on each agent's true γ; see the README's results section),
 /// and f64 round-off has a floor too. So the stretch ends where the envelope first comes
 /// within [`FLOOR_FACTOR`] of its final level (the floor, if the metric has settled on
 /// one; about ln(20)/rate seconds before the end, if it is still decaying), and a metric
