@@ -1,0 +1,243 @@
+//! Criterion benchmark of one controller step (one agent, one sample) of the generated
+//! paper crate (`coreg_controller_paper`) against the reference controller
+//! (`coreg_sim::controller::ReferenceController`, the same discrete law on dense,
+//! dynamically sized matrices), on the same realistic inputs:
+//!
+//! - `d1`: one agent message — the paper's switching graph has one edge per subgraph,
+//!   so an agent hears at most one neighbour per sample;
+//! - `d3`: three messages (the leader and two agents), a denser graph.
+//!
+//! The generated crate is timed both directly (`paper`) and behind the simulator's
+//! [`AgentController`] adapter of the verification tests (`paper-adapter`, what the
+//! closed-loop runs drive: it copies the borrowed messages into fixed-size ones).
+//!
+//! Before timing, the bench prints (stderr) the arithmetic lower bound of a step:
+//! the floating-point operation count of the generated `step` ([`step_flops`]) and the
+//! time it takes at one scalar fused multiply-add per cycle at the clock read from
+//! `/proc/cpuinfo`.
+//!
+//! Run with `cargo bench --bench controller_step`. Targets: within 3× of the bound,
+//! ≥ 10× faster than the reference controller.
+
+use coreg_controller_paper as paper;
+use coreg_design::design::design;
+use coreg_design::scenario::Scenario;
+use coreg_sim::controller::{AgentController, Neighbour, ReferenceController};
+use coreg_sim::distributed::initial_compensator_states;
+use coreg_sim::experiment::Experiment;
+use coreg_sim::SimConfig;
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+#[allow(dead_code)] // the bench drives only the paper adapter
+#[path = "../tests/simulate/generated.rs"]
+mod generated;
+
+/// Floating-point operations of one `Controller::step` of a generated crate with
+/// position dimension `n`, path order `m` (`s = m + 1` states per axis), `leaders`
+/// leader messages and `agents` agent messages (`d = leaders + agents`), counted from
+/// the generated code (`generated/paper/src/lib.rs`), a multiply feeding an add counted
+/// once (one fused multiply-add), every other add, subtract or multiply once:
+///
+/// ```text
+/// messages     2n·d_L + 5n·d_A       leader: (r_0 − r_i)·w + Σ: sub + FMA per axis;
+///                                    agent: the same for r_j, plus (ζ_j − ζ_i − p_ji)·w
+///                                    + Σ: 2 sub + FMA per axis
+/// control      n²(s + 2)             u = K1 col(ζ, v) + K2 z: n rows of 2n + ns FMAs
+/// coefficients 2(s + 1)              c_j = h^j/j!: one multiply for c_j, one for h^{j+1}
+/// injection    s(s + 1)/2 + s        μ F(h) ℓ: triangular FMAs, then × μ per row
+/// per axis     n(s² + 3s + 4)        ê: 2 sub; E η and E z: s(s+1) FMAs; + F ℓ Σ and
+///                                    + g ê: 2s FMAs; ζ ← ζ + (v + μ' Σ) h: 2 FMAs
+/// ```
+///
+/// total `2n·d_L + 5n·d_A + n²(s+2) + n(s² + 3s + 4) + s(s+1)/2 + 3s + 2`.
+/// Finiteness checks (comparisons, no arithmetic) are not counted, so this is a lower
+/// bound on the work, not a model of the instruction count. For the paper (n = 3,
+/// m = 1) with one agent message it is 104.
+fn step_flops(n: usize, m: usize, leaders: usize, agents: usize) -> usize {
+    let s = m + 1;
+    let messages = 2 * n * leaders + 5 * n * agents;
+    let control = n * n * (s + 2);
+    let coefficients = 2 * (s + 1);
+    let injection = s * (s + 1) / 2 + s;
+    let axes = n * (s * s + 3 * s + 4);
+    messages + control + coefficients + injection + axes
+}
+
+/// The clock in MHz from the first "cpu MHz" line of `/proc/cpuinfo`, if any.
+fn clock_mhz() -> Option<f64> {
+    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    info.lines()
+        .find(|l| l.starts_with("cpu MHz"))
+        .and_then(|l| l.split(':').nth(1))
+        .and_then(|v| v.trim().parse().ok())
+}
+
+/// Prints the operation count of `label` and its time at one FMA per cycle.
+fn print_bound(label: &str, leaders: usize, agents: usize, mhz: Option<f64>) {
+    let flops = step_flops(paper::DIMENSION, paper::ORDER, leaders, agents);
+    let bound = match mhz {
+        Some(f) => format!("{:.1} ns at {f:.0} MHz", flops as f64 / f * 1e3),
+        None => "unknown (no cpu MHz in /proc/cpuinfo)".to_string(),
+    };
+    eprintln!(
+        "controller_step/{label}: n = {}, m = {}, d = {} ({leaders} leader, {agents} agent): \
+         {flops} flops (FMA = 1); bound at 1 FMA/cycle: {bound}",
+        paper::DIMENSION,
+        paper::ORDER,
+        leaders + agents
+    );
+}
+
+/// Owned inputs of one sample: velocity, dt and the message fields (leader first).
+struct Inputs {
+    velocity: Vec<f64>,
+    dt: f64,
+    leader_path: Option<Vec<f64>>,
+    /// `(weight, r_j, ζ_j, p_j − p_i)` per agent message.
+    agents: Vec<(f64, Vec<f64>, Vec<f64>, Vec<f64>)>,
+}
+
+impl Inputs {
+    /// Agent 1's sample at t = 0 of `config`, hearing the leader (if `leader`) and
+    /// agents 2, 3, … (`agents` of them) with their seeded initial broadcasts.
+    fn new(config: &SimConfig, leader: bool, agents: usize) -> Self {
+        let states = initial_compensator_states(config);
+        let n = config.dimension;
+        let p = &config.initial_positions;
+        let r = |j: usize| -> Vec<f64> {
+            (0..n)
+                .map(|a| states[j].eta[a * (config.order() + 1)])
+                .collect()
+        };
+        Self {
+            velocity: config.initial_velocities[0].clone(),
+            dt: config.sample_time,
+            leader_path: leader.then(|| config.path[0].clone()),
+            agents: (1..=agents)
+                .map(|j| {
+                    let rel = (0..n).map(|a| p[j][a] - p[0][a]).collect();
+                    (1.0, r(j), states[j].zeta.clone(), rel)
+                })
+                .collect(),
+        }
+    }
+
+    fn sim_messages(&self) -> Vec<Neighbour<'_>> {
+        let leader = self.leader_path.iter().map(|path| Neighbour::Leader {
+            weight: 1.0,
+            path,
+        });
+        let agents = self.agents.iter().map(|(w, r, z, rel)| Neighbour::Agent {
+            weight: *w,
+            path_estimate: r,
+            pseudo_position: z,
+            relative_position: rel,
+        });
+        leader.chain(agents).collect()
+    }
+
+    fn paper_messages(&self) -> Vec<paper::Neighbour> {
+        let arr = |v: &[f64]| -> paper::Vector { v.try_into().expect("n entries") };
+        let leader = self
+            .leader_path
+            .iter()
+            .map(|path| paper::Neighbour::Leader {
+                weight: 1.0,
+                path: arr(path),
+            });
+        let agents = self
+            .agents
+            .iter()
+            .map(|(w, r, z, rel)| paper::Neighbour::Agent {
+                weight: *w,
+                path_estimate: arr(r),
+                pseudo_position: arr(z),
+                relative_position: arr(rel),
+            });
+        leader.chain(agents).collect()
+    }
+}
+
+fn controller_step(c: &mut Criterion) {
+    let scenario =
+        Scenario::from_toml_str(include_str!("../specs/paper.toml")).expect("valid scenario");
+    let design = design(&scenario).expect("design");
+    let experiment = scenario
+        .experiments
+        .get("standard")
+        .map(|v| Experiment::parse("standard", v).expect("valid experiment"))
+        .expect("paper.toml defines the standard experiment");
+    let config = experiment.configure(&scenario).expect("valid config");
+    let initial = initial_compensator_states(&config).remove(0);
+
+    let mhz = clock_mhz();
+    let cases = [("d1", false, 1), ("d3", true, 2)];
+    for (label, leader, agents) in cases {
+        print_bound(label, usize::from(leader), agents, mhz);
+    }
+
+    let mut group = c.benchmark_group("controller_step");
+    for (label, leader, agents) in cases {
+        let inputs = Inputs::new(&config, leader, agents);
+        let velocity: paper::Vector = inputs.velocity.as_slice().try_into().expect("n");
+        let messages = inputs.paper_messages();
+        let sim_messages = inputs.sim_messages();
+        let dt = inputs.dt;
+        let arr = |v: &[f64]| -> paper::StateVector { v.try_into().expect("n(m+1)") };
+
+        // The state drifts while the same inputs are replayed (the plant is not in the
+        // loop) but stays finite over any bench run; the arithmetic is data-independent.
+        let mut generated = paper::Controller::with_state(
+            1,
+            arr(&initial.eta),
+            initial.zeta.as_slice().try_into().expect("n"),
+            arr(&initial.z),
+        )
+        .expect("agent 1");
+        group.bench_function(format!("paper/{label}"), |b| {
+            b.iter(|| {
+                black_box(
+                    generated
+                        .step(black_box(&velocity), black_box(&messages), black_box(dt))
+                        .expect("valid step"),
+                )
+            })
+        });
+
+        let mut adapter = generated::Paper::for_config(&config).remove(0);
+        let mut control = vec![0.0; config.dimension];
+        group.bench_function(format!("paper-adapter/{label}"), |b| {
+            b.iter(|| {
+                adapter
+                    .step(
+                        black_box(&inputs.velocity),
+                        black_box(&sim_messages),
+                        black_box(dt),
+                        &mut control,
+                    )
+                    .expect("valid step");
+                black_box(&control);
+            })
+        });
+
+        let mut reference = ReferenceController::new(&design, 1, &initial).expect("agent 1");
+        group.bench_function(format!("reference/{label}"), |b| {
+            b.iter(|| {
+                reference
+                    .step(
+                        black_box(&inputs.velocity),
+                        black_box(&sim_messages),
+                        black_box(dt),
+                        &mut control,
+                    )
+                    .expect("valid step");
+                black_box(&control);
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, controller_step);
+criterion_main!(benches);
