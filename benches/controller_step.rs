@@ -94,8 +94,19 @@ struct Inputs {
     velocity: Vec<f64>,
     dt: f64,
     leader_path: Option<Vec<f64>>,
-    /// `(weight, r_j, ζ_j, p_j − p_i)` per agent message.
-    agents: Vec<(f64, Vec<f64>, Vec<f64>, Vec<f64>)>,
+    /// One per agent message.
+    agents: Vec<AgentMessage>,
+}
+
+/// The owned fields of one agent message.
+struct AgentMessage {
+    weight: f64,
+    /// `r_j`.
+    path_estimate: Vec<f64>,
+    /// `ζ_j`.
+    pseudo_position: Vec<f64>,
+    /// `p_j − p_i`.
+    relative_position: Vec<f64>,
 }
 
 impl Inputs {
@@ -117,22 +128,27 @@ impl Inputs {
             agents: (1..=agents)
                 .map(|j| {
                     let rel = (0..n).map(|a| p[j][a] - p[0][a]).collect();
-                    (1.0, r(j), states[j].zeta.clone(), rel)
+                    AgentMessage {
+                        weight: 1.0,
+                        path_estimate: r(j),
+                        pseudo_position: states[j].zeta.clone(),
+                        relative_position: rel,
+                    }
                 })
                 .collect(),
         }
     }
 
     fn sim_messages(&self) -> Vec<Neighbour<'_>> {
-        let leader = self.leader_path.iter().map(|path| Neighbour::Leader {
-            weight: 1.0,
-            path,
-        });
-        let agents = self.agents.iter().map(|(w, r, z, rel)| Neighbour::Agent {
-            weight: *w,
-            path_estimate: r,
-            pseudo_position: z,
-            relative_position: rel,
+        let leader = self
+            .leader_path
+            .iter()
+            .map(|path| Neighbour::Leader { weight: 1.0, path });
+        let agents = self.agents.iter().map(|m| Neighbour::Agent {
+            weight: m.weight,
+            path_estimate: &m.path_estimate,
+            pseudo_position: &m.pseudo_position,
+            relative_position: &m.relative_position,
         });
         leader.chain(agents).collect()
     }
@@ -146,15 +162,12 @@ impl Inputs {
                 weight: 1.0,
                 path: arr(path),
             });
-        let agents = self
-            .agents
-            .iter()
-            .map(|(w, r, z, rel)| paper::Neighbour::Agent {
-                weight: *w,
-                path_estimate: arr(r),
-                pseudo_position: arr(z),
-                relative_position: arr(rel),
-            });
+        let agents = self.agents.iter().map(|m| paper::Neighbour::Agent {
+            weight: m.weight,
+            path_estimate: arr(&m.path_estimate),
+            pseudo_position: arr(&m.pseudo_position),
+            relative_position: arr(&m.relative_position),
+        });
         leader.chain(agents).collect()
     }
 }
