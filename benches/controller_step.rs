@@ -54,6 +54,10 @@ mod generated;
 /// Finiteness checks (comparisons, no arithmetic) are not counted, so this is a lower
 /// bound on the work, not a model of the instruction count. For the paper (n = 3,
 /// m = 1) with one agent message it is 104.
+///
+/// The time bound printed from it assumes one scalar FMA per cycle at the nominal
+/// clock; a superscalar core (two FP ports, SSE2 pairs, turbo above the `cpu MHz` a VM
+/// reports) can beat it, so a step measured below it is not an error.
 fn step_flops(n: usize, m: usize, leaders: usize, agents: usize) -> usize {
     let s = m + 1;
     let messages = 2 * n * leaders + 5 * n * agents;
