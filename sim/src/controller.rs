@@ -172,13 +172,7 @@ fn zoh_pair(a: &Mat<f64>, h: f64) -> (Mat<f64>, Mat<f64>) {
     let k = a.nrows();
     let big = Mat::from_fn(2 * k, 2 * k, |i, j| match (i < k, j < k) {
         (true, true) => a[(i, j)] * h,
-        (true, false) => {
-            if i + k == j {
-                h
-            } else {
-                0.0
-            }
-        }
+        (true, false) if i + k == j => h,
         _ => 0.0,
     });
     let e = expm(big.as_ref());

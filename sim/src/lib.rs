@@ -16,6 +16,10 @@
 //!   the caller's job);
 //! - [`rng`]: the seeded PRNG behind every random draw.
 
+// The per-axis loops index several arrays with the same axis index, as the equations
+// they implement do; iterator chains over zipped slices would hide that.
+#![allow(clippy::needless_range_loop)]
+
 pub mod baseline;
 pub mod config;
 pub mod continuous;
