@@ -149,3 +149,56 @@ fn a_generated_crate_builds_for_a_bare_metal_target() {
     );
     assert_success(&format!("`cargo build --target {BARE_METAL}`"), &out);
 }
+
+/// The host-target half of the `no_std` guarantee, run whether or not a bare-metal
+/// target is installed: a `#![no_std]` static library with its own panic handler and
+/// `panic = "abort"` depends on the generated paper crate and calls
+/// `Controller::step`. It builds and links only if nothing in the dependency graph
+/// needs `std` (a `std` dependency would clash with the probe's `#[panic_handler]`).
+#[test]
+fn a_generated_crate_links_into_a_no_std_static_library() {
+    let example = &EXAMPLES[0];
+    let krate = generate_from_scenario(&example.scenario_text(), Some(example.name), false)
+        .expect("paper crate");
+    let tmp = TempDir::new("no-std-probe");
+    write_crate(&tmp.path().join("controller"), &krate).expect("writes the crate");
+    let probe = tmp.path().join("probe");
+    std::fs::create_dir_all(&probe).expect("probe directory");
+    std::fs::write(
+        probe.join("Cargo.toml"),
+        format!(
+            "[package]\nname = \"no-std-probe\"\nversion = \"0.0.0\"\nedition = \"2021\"\n\n\
+             [lib]\npath = \"lib.rs\"\ncrate-type = [\"staticlib\"]\n\n\
+             [dependencies]\n{} = {{ path = \"../controller\" }}\n\n\
+             [profile.dev]\npanic = \"abort\"\n\n[profile.release]\npanic = \"abort\"\n\n\
+             [workspace]\n",
+            example.name
+        ),
+    )
+    .expect("probe manifest");
+    std::fs::write(
+        probe.join("lib.rs"),
+        format!(
+            "#![no_std]\n\
+             use {}::{{Controller, Neighbour}};\n\
+             #[panic_handler]\n\
+             fn panic(_: &core::panic::PanicInfo) -> ! {{ loop {{}} }}\n\
+             #[no_mangle]\n\
+             pub extern \"C\" fn probe_step(x: f64) -> f64 {{\n\
+             \x20   let Ok(mut c) = Controller::new(1) else {{ return f64::NAN }};\n\
+             \x20   let heard = [Neighbour::Leader {{ weight: 1.0, path: [x; 3] }}];\n\
+             \x20   match c.step(&[0.0; 3], &heard, 0.001) {{\n\
+             \x20       Ok(out) => out.control[0],\n\
+             \x20       Err(_) => f64::NAN,\n\
+             \x20   }}\n\
+             }}\n",
+            example.name.replace('-', "_")
+        ),
+    )
+    .expect("probe source");
+    let out = cargo(&probe, &tmp.path().join("target"), &["build", "--release"]);
+    assert_success(
+        "`cargo build` of a no_std static library using the crate",
+        &out,
+    );
+}
