@@ -3,7 +3,8 @@
 //! schedule that never connects one agent (Assumption 1 broken) leaves that agent's
 //! observer and tracking errors growing while the others converge.
 
-use super::common::{assert_converges, paper, period, run_reference, CONVERGED};
+use super::common::{assert_converges, paper, period, run_controllers, CONVERGED};
+use super::generated;
 use coreg_design::certify::network::certify_network;
 use coreg_design::scenario::{Graph, Network};
 use coreg_sim::rng::Rng;
@@ -54,7 +55,7 @@ fn random_jointly_connected_schedule_converges_at_its_certified_rate() {
         let horizon = (24.0 / rate).clamp(30.0, 200.0) + 2.0 * p;
         let mut config = case.config(horizon);
         config.network = network;
-        let run = run_reference(&case.design, &config);
+        let run = run_controllers(generated::Paper::for_config(&config), &config);
         let stretch = (3.0 * p).max(10.0);
         assert_converges(
             &run,
@@ -101,7 +102,7 @@ fn an_agent_that_is_never_connected_does_not_converge() {
     );
     let mut config = case.config(40.0);
     config.network = network;
-    let run = run_reference(&case.design, &config);
+    let run = run_controllers(generated::Paper::for_config(&config), &config);
     let l = *run.trace.layout();
     let last = run.trace.last().expect("rows");
     let observer_error = |row: &[f64], i: usize| {

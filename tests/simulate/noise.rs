@@ -2,7 +2,8 @@
 //! bounded and the common vectors drift (Figures 14–17); runs are bit-for-bit
 //! reproducible from the seed and change with it.
 
-use super::common::{paper, run_reference};
+use super::common::{paper, run_controllers};
+use super::generated;
 use coreg_sim::trace::Layout;
 
 #[test]
@@ -12,7 +13,7 @@ fn noise_keeps_the_errors_bounded_and_the_common_offset_drifts() {
         let mut config = case.config(30.0);
         config.velocity_noise = nv;
         config.relative_position_noise = np;
-        let run = run_reference(&case.design, &config);
+        let run = run_controllers(generated::Paper::for_config(&config), &config);
         let l = *run.trace.layout();
         // The spread of e settles to a noise floor well below the formation's size (5)
         // and the 10 ms noise-free error level, …
@@ -39,11 +40,11 @@ fn runs_are_reproducible_from_the_seed() {
     let mut config = case.config(2.0);
     config.velocity_noise = 1.0;
     config.relative_position_noise = 0.1;
-    let a = run_reference(&case.design, &config);
-    let b = run_reference(&case.design, &config);
+    let a = run_controllers(generated::Paper::for_config(&config), &config);
+    let b = run_controllers(generated::Paper::for_config(&config), &config);
     assert_eq!(a.trace, b.trace);
     config.seed += 1;
-    let c = run_reference(&case.design, &config);
+    let c = run_controllers(generated::Paper::for_config(&config), &config);
     assert_ne!(
         a.trace.last().map(|r| r[Layout::ERROR_SPREAD]),
         c.trace.last().map(|r| r[Layout::ERROR_SPREAD])
