@@ -22,6 +22,7 @@
 //! `s = b − A x ∈ PSDTriangleCone(k)` with `s` the *scaled* upper-triangle
 //! vectorisation (off-diagonal entries × √2), Clarabel's convention.
 
+use super::barrier::BarrierOutcome;
 use crate::linalg::EigenError;
 // Clarabel through coreg-lapack, which also links the BLAS/LAPACK symbols its SDP
 // support needs (implemented on faer; no system library).
@@ -196,6 +197,7 @@ fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64
     let settings = DefaultSettingsBuilder::default()
         .verbose(std::env::var_os("COREG_SDP_VERBOSE").is_some())
         .max_iter(200)
+        .direct_solve_method(std::env::var("COREG_SDP_METHOD").unwrap_or_else(|_| "faer".into()))
         .build()
         .map_err(|e| format!("settings: {e}"))?;
     let mut solver =
@@ -261,7 +263,146 @@ pub fn verify_certificate(
     Ok((min_eig_p, max_vertex_eig, rate))
 }
 
+/// A similarity `x = T x̃` that makes the LMI well conditioned: `T = U D^{-1/2}` from the
+/// eigendecomposition `P_ref = U D Uᵀ` of a reference Lyapunov matrix. In the new
+/// coordinates `M̃ = T⁻¹ M T = D^{1/2} Uᵀ M U D^{-1/2}`, and a matrix `P̃` for the `M̃_v`
+/// maps back to `P = T^{-T} P̃ T⁻¹ = U D^{1/2} P̃ D^{1/2} Uᵀ` with
+/// `M_vᵀP + P M_v + 2αP = T^{-T}(M̃_vᵀP̃ + P̃M̃_v + 2αP̃)T⁻¹` — a congruence, so the LMIs
+/// hold in one set of coordinates iff they hold in the other (and infeasibility too).
+/// `P_ref` itself becomes `P̃ = I`, so a reference that (nearly) certifies the vertices
+/// puts the SDP's solution near the centre of its cone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Balancing {
+    /// `T`, with `x = T x̃`.
+    pub t: Mat<f64>,
+    /// `T⁻¹`.
+    pub t_inv: Mat<f64>,
+}
+
+impl Balancing {
+    /// The identity transform (no balancing).
+    pub fn identity(k: usize) -> Self {
+        Self {
+            t: Mat::identity(k, k),
+            t_inv: Mat::identity(k, k),
+        }
+    }
+
+    /// The balancing built from a symmetric positive definite `p_ref` (`None` if `p_ref`
+    /// is not positive definite to working precision or not finite).
+    pub fn from_reference(p_ref: &Mat<f64>) -> Option<Self> {
+        let k = p_ref.nrows();
+        if !p_ref.as_ref().is_all_finite() {
+            return None;
+        }
+        let sym = Mat::from_fn(k, k, |i, j| 0.5 * (p_ref[(i, j)] + p_ref[(j, i)]));
+        let evd = sym.self_adjoint_eigen(Side::Lower).ok()?;
+        let d = evd.S().column_vector();
+        let top = (0..k).map(|i| d[i]).fold(0.0, f64::max);
+        if (0..k).any(|i| d[i] <= top * 1e3 * f64::EPSILON) {
+            return None;
+        }
+        let u = evd.U();
+        let t = Mat::from_fn(k, k, |i, j| u[(i, j)] / d[j].sqrt());
+        let t_inv = Mat::from_fn(k, k, |i, j| d[i].sqrt() * u[(j, i)]);
+        Some(Self { t, t_inv })
+    }
+
+    /// The balancing from the Lyapunov matrix of the vertex mean `M̄`
+    /// (`M̄ᵀP + P M̄ = −I`), or the identity when `M̄` is not Hurwitz or the solve fails.
+    pub fn from_vertex_mean(vertices: &[Mat<f64>]) -> Self {
+        let k = vertices.first().map_or(0, Mat::nrows);
+        let mut mean = Mat::<f64>::zeros(k, k);
+        for m in vertices {
+            mean += m;
+        }
+        mean *= 1.0 / vertices.len().max(1) as f64;
+        crate::care::solve_lyapunov(mean.as_ref(), Mat::<f64>::identity(k, k).as_ref())
+            .ok()
+            .and_then(|p| Self::from_reference(&p))
+            .unwrap_or_else(|| Self::identity(k))
+    }
+
+    /// `T⁻¹ M T`.
+    pub fn to_balanced(&self, m: &Mat<f64>) -> Mat<f64> {
+        &self.t_inv * m * &self.t
+    }
+
+    /// `P = T^{-T} P̃ T⁻¹` (symmetrised).
+    pub fn to_original(&self, p_tilde: &Mat<f64>) -> Mat<f64> {
+        let p = self.t_inv.transpose() * p_tilde * &self.t_inv;
+        let k = p.nrows();
+        Mat::from_fn(k, k, |i, j| 0.5 * (p[(i, j)] + p[(j, i)]))
+    }
+}
+
+/// The decay rate a fixed `P ≻ 0` proves over `vertices`, exactly:
+/// `α(P) = min_v λ_min(−(M_vᵀP + P M_v), 2P)` (smallest eigenvalue of the pencil), i.e.
+/// `min_v −λ_max(L⁻¹(M_vᵀP + P M_v)L^{-T})/2` with `P = L Lᵀ`. Every α ≤ α(P) satisfies
+/// `M_vᵀP + P M_v + 2αP ⪯ 0` at every vertex and no larger α does. `−∞` if P is not
+/// positive definite.
+///
+/// # Errors
+/// [`EigenError`] if the symmetric eigensolver fails.
+pub fn fixed_p_rate(vertices: &[Mat<f64>], p: &Mat<f64>) -> Result<f64, EigenError> {
+    Ok(verify_certificate(vertices, p)?.2)
+}
+
+/// The largest `s ≥ 0` for which a fixed `P ≻ 0` proves rate `alpha` along the ray
+/// `M_v(s) = M_0 + s Δ_v` (`Δ_v = M_v − M_0`, exact for the affine family `M(w)` with
+/// box vertices `s·w_v`): with `N = −(M_0ᵀP + P M_0 + 2αP) ≻ 0` and
+/// `G_v = Δ_vᵀP + PΔ_v`, the LMI `−N + s G_v ⪯ 0` holds iff
+/// `s ≤ 1/λ_max(N^{-1/2} G_v N^{-1/2})` (no limit if that λ_max ≤ 0). Returns 0 if
+/// `N` is not positive definite, `f64::INFINITY` if no vertex limits s. Callers must
+/// still check the result on the actual vertex matrices (it is a prediction, exact only
+/// up to rounding and the affinity of the family).
+///
+/// # Errors
+/// [`EigenError`] if the symmetric eigensolver fails.
+pub fn fixed_p_scale(
+    nominal: &Mat<f64>,
+    vertices: &[Mat<f64>],
+    p: &Mat<f64>,
+    alpha: f64,
+) -> Result<f64, EigenError> {
+    let k = p.nrows();
+    let lyap = |m: &Mat<f64>| -> Mat<f64> {
+        let x = m.transpose() * p;
+        Mat::from_fn(k, k, |i, j| x[(i, j)] + x[(j, i)])
+    };
+    let l0 = lyap(nominal);
+    let n = Mat::from_fn(k, k, |i, j| -(l0[(i, j)] + 2.0 * alpha * 0.5 * (p[(i, j)] + p[(j, i)])));
+    let evd = n
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| EigenError { dim: k })?;
+    let d = evd.S().column_vector();
+    if (0..k).any(|i| d[i] <= 0.0 || !d[i].is_finite()) {
+        return Ok(0.0);
+    }
+    let u = evd.U();
+    let n_inv_sqrt = Mat::from_fn(k, k, |i, j| {
+        (0..k)
+            .map(|t| u[(i, t)] * u[(j, t)] / d[t].sqrt())
+            .sum::<f64>()
+    });
+    let mut s = f64::INFINITY;
+    for m in vertices {
+        let g = lyap(&(m - nominal));
+        let scaled = &n_inv_sqrt * &g * &n_inv_sqrt;
+        let top = sym_eigenvalues(&scaled)?
+            .into_iter()
+            .fold(f64::NEG_INFINITY, f64::max);
+        if top > 0.0 {
+            s = s.min(1.0 / top);
+        }
+    }
+    Ok(s)
+}
+
 /// Looks for a common Lyapunov matrix with decay rate `alpha` over `vertices`.
+///
+/// The SDP is solved in the coordinates of [`Balancing::from_vertex_mean`]; the P
+/// returned is mapped back and verified in the original coordinates.
 ///
 /// All vertices must be square of one size k ≥ 1 (an empty list, or matrices of
 /// different sizes, give [`LmiOutcome::SolverFailed`] naming the problem).
@@ -269,6 +410,78 @@ pub fn verify_certificate(
 /// # Errors
 /// [`EigenError`] if the independent eigenvalue check fails to converge.
 pub fn common_lyapunov(vertices: &[Mat<f64>], alpha: f64) -> Result<LmiOutcome, EigenError> {
+    common_lyapunov_with(vertices, alpha, None)
+}
+
+/// [`common_lyapunov`] balanced with the reference `hint` (typically a certificate of
+/// a nearby problem) instead of the vertex-mean Lyapunov matrix; an unusable hint
+/// (not positive definite, wrong size) falls back to the default balancing.
+///
+/// # Errors
+/// [`EigenError`] if the independent eigenvalue check fails to converge.
+pub fn common_lyapunov_with(
+    vertices: &[Mat<f64>],
+    alpha: f64,
+    hint: Option<&Mat<f64>>,
+) -> Result<LmiOutcome, EigenError> {
+    solve_lmi(vertices, alpha, hint, false)
+}
+
+/// [`common_lyapunov_with`] for steering a bisection: the barrier fast path's duality
+/// bound is accepted as "infeasible" without asking Clarabel (status
+/// `"BarrierInfeasible"`). A certificate is verified exactly as in [`common_lyapunov`];
+/// only a negative answer is less authoritative, which can make a searched bound
+/// conservative but never certifies anything false.
+///
+/// # Errors
+/// [`EigenError`] if the independent eigenvalue check fails to converge.
+pub fn common_lyapunov_quick(
+    vertices: &[Mat<f64>],
+    alpha: f64,
+    hint: Option<&Mat<f64>>,
+) -> Result<LmiOutcome, EigenError> {
+    solve_lmi(vertices, alpha, hint, true)
+}
+
+/// Maps a balanced-coordinate P̃ back, normalises it to `λ_min(P) = 1` and verifies it
+/// on the original vertices.
+fn verified(
+    vertices: &[Mat<f64>],
+    balancing: &Balancing,
+    p_tilde: &Mat<f64>,
+    status: String,
+) -> Result<LmiOutcome, EigenError> {
+    let p = balancing.to_original(p_tilde);
+    let (min_eig_p, _, _) = verify_certificate(&[], &p)?;
+    let p = if min_eig_p > 0.0 && min_eig_p.is_finite() {
+        p * (1.0 / min_eig_p)
+    } else {
+        p
+    };
+    let (min_eig_p, max_vertex_eig, decay_rate) = verify_certificate(vertices, &p)?;
+    if min_eig_p > 0.0 && max_vertex_eig < 0.0 && decay_rate > 0.0 {
+        Ok(LmiOutcome::Certified(LyapunovCertificate {
+            p,
+            min_eig_p,
+            max_vertex_eig,
+            decay_rate,
+            solver_status: status,
+        }))
+    } else {
+        Ok(LmiOutcome::CheckFailed {
+            status,
+            min_eig_p,
+            max_vertex_eig,
+        })
+    }
+}
+
+fn solve_lmi(
+    vertices: &[Mat<f64>],
+    alpha: f64,
+    hint: Option<&Mat<f64>>,
+    quick: bool,
+) -> Result<LmiOutcome, EigenError> {
     let Some(first) = vertices.first() else {
         return Ok(LmiOutcome::SolverFailed {
             status: "no vertex matrices given".into(),
@@ -285,30 +498,35 @@ pub fn common_lyapunov(vertices: &[Mat<f64>], alpha: f64) -> Result<LmiOutcome, 
             status: "non-finite data".into(),
         });
     }
-    let (status, x) = match solve_sdp(vertices, alpha) {
+    let balancing = hint
+        .filter(|h| h.nrows() == k && h.ncols() == k)
+        .and_then(Balancing::from_reference)
+        .unwrap_or_else(|| Balancing::from_vertex_mean(vertices));
+    let balanced: Vec<Mat<f64>> = vertices.iter().map(|m| balancing.to_balanced(m)).collect();
+    if std::env::var_os("COREG_SDP_CLARABEL_ONLY").is_none() {
+        match super::barrier::solve(&balanced, alpha) {
+            BarrierOutcome::Feasible(p_tilde) => {
+                let out = verified(vertices, &balancing, &p_tilde, "BarrierFeasible".into())?;
+                if matches!(out, LmiOutcome::Certified(_)) {
+                    return Ok(out);
+                }
+            }
+            BarrierOutcome::Infeasible if quick => {
+                return Ok(LmiOutcome::Infeasible {
+                    status: "BarrierInfeasible".into(),
+                })
+            }
+            _ => {}
+        }
+    }
+    let (status, x) = match solve_sdp(&balanced, alpha) {
         Ok(r) => r,
         Err(status) => return Ok(LmiOutcome::SolverFailed { status }),
     };
     let name = status_name(status);
     match status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let p = unpack(k, &x);
-            let (min_eig_p, max_vertex_eig, decay_rate) = verify_certificate(vertices, &p)?;
-            if min_eig_p > 0.0 && max_vertex_eig < 0.0 && decay_rate > 0.0 {
-                Ok(LmiOutcome::Certified(LyapunovCertificate {
-                    p,
-                    min_eig_p,
-                    max_vertex_eig,
-                    decay_rate,
-                    solver_status: name,
-                }))
-            } else {
-                Ok(LmiOutcome::CheckFailed {
-                    status: name,
-                    min_eig_p,
-                    max_vertex_eig,
-                })
-            }
+            verified(vertices, &balancing, &unpack(k, &x), name)
         }
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             Ok(LmiOutcome::Infeasible { status: name })
@@ -368,7 +586,7 @@ pub fn max_decay_rate(
     let near_bound = upper_bound * (1.0 - relative_tolerance);
     if near_bound > alpha_floor {
         search.solves += 1;
-        if let LmiOutcome::Certified(c) = common_lyapunov(vertices, near_bound)? {
+        if let LmiOutcome::Certified(c) = common_lyapunov_quick(vertices, near_bound, None)? {
             search.best = Some(c);
             return Ok(search);
         }
@@ -389,7 +607,8 @@ pub fn max_decay_rate(
     while hi - lo > relative_tolerance * upper_bound {
         let mid = 0.5 * (lo + hi);
         search.solves += 1;
-        match common_lyapunov(vertices, mid)? {
+        let hint = search.best.as_ref().map(|b| b.p.clone());
+        match common_lyapunov_quick(vertices, mid, hint.as_ref())? {
             LmiOutcome::Certified(c) => {
                 lo = c.decay_rate.max(mid).min(hi);
                 if search

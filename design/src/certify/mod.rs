@@ -19,6 +19,7 @@
 //! assumption, a diverging monodromy), `NotCertified` (neither: e.g. the LMI is
 //! infeasible although every vertex is Hurwitz, or the solver gave no verified answer).
 
+pub mod barrier;
 pub mod lmi;
 pub mod network;
 mod report;
@@ -174,7 +175,10 @@ fn p_certifies(
 
 /// The largest scale in `[lo, hi]` that the fixed `p` still certifies, given that it
 /// certifies `lo`. A P that certifies `s·W` certifies every smaller box (they are nested
-/// and the vertex LMIs extend to the convex hull), so bisection is valid.
+/// and the vertex LMIs extend to the convex hull). The limit is first predicted exactly
+/// by [`lmi::fixed_p_scale`] (a generalized eigenvalue per vertex) and the prediction,
+/// shrunk by half the scale tolerance, is checked on the actual vertex matrices; only if
+/// that check fails does a bisection on the fixed `p` decide.
 fn stretch(
     design: &Design,
     agent: &AgentDesign,
@@ -183,6 +187,13 @@ fn stretch(
     mut hi: f64,
     opts: &CertifyOptions,
 ) -> Result<f64, EigenError> {
+    let nominal = vertex::closed_loop_at(design, agent, [0.0; 3]);
+    let unit = vertex_closed_loops(design, agent, &agent.uncertainty);
+    let predicted = lmi::fixed_p_scale(&nominal, &unit, p, opts.strictness)?;
+    let candidate = (predicted * (1.0 - 0.5 * opts.scale_tolerance)).min(hi);
+    if candidate >= lo && p_certifies(design, agent, candidate, p, opts.strictness)? {
+        return Ok(candidate);
+    }
     if p_certifies(design, agent, hi, p, opts.strictness)? {
         return Ok(hi);
     }
@@ -210,13 +221,21 @@ fn largest_certified_scale(
     opts: &CertifyOptions,
 ) -> Result<(f64, usize), EigenError> {
     let mut solves = 0;
+    let mut hint: Option<faer::Mat<f64>> = None;
     let mut lo = match known {
-        Some((p, s)) if s <= hi => stretch(design, agent, p, s, hi, opts)?,
+        Some((p, s)) if s <= hi => {
+            hint = Some(p.clone());
+            stretch(design, agent, p, s, hi, opts)?
+        }
         _ => {
             solves += 1;
             let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(0.0));
             match lmi::common_lyapunov(&vs, opts.strictness)? {
-                LmiOutcome::Certified(c) => stretch(design, agent, &c.p, 0.0, hi, opts)?,
+                LmiOutcome::Certified(c) => {
+                    let s = stretch(design, agent, &c.p, 0.0, hi, opts)?;
+                    hint = Some(c.p);
+                    s
+                }
                 _ => return Ok((0.0, solves)),
             }
         }
@@ -225,8 +244,11 @@ fn largest_certified_scale(
         let mid = 0.5 * (lo + hi);
         solves += 1;
         let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(mid));
-        match lmi::common_lyapunov(&vs, opts.strictness)? {
-            LmiOutcome::Certified(c) => lo = stretch(design, agent, &c.p, mid, hi, opts)?,
+        match lmi::common_lyapunov_quick(&vs, opts.strictness, hint.as_ref())? {
+            LmiOutcome::Certified(c) => {
+                lo = stretch(design, agent, &c.p, mid, hi, opts)?;
+                hint = Some(c.p);
+            }
             _ => hi = mid,
         }
     }

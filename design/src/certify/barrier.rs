@@ -1,0 +1,333 @@
+//! Fast path for the common-Lyapunov LMI: a dense primal barrier method on the
+//! maximum-margin problem.
+//!
+//! For vertices `M_v` (size k) and a rate α, with `N_v = M_v + αI`,
+//!
+//! ```text
+//! maximise t  over P = Pᵀ, t
+//! subject to  G_v(P, t) = −(N_vᵀP + P N_v) − tI ⪰ 0   (v = 1..V)
+//!             G_0(P, t) = P − tI ⪰ 0,   G_u(P) = c·I − P ⪰ 0.
+//! ```
+//!
+//! The LMIs are homogeneous in P, so the optimal margin t* is positive iff a P with
+//! `P ≻ 0, N_vᵀP + P N_v ≺ 0` exists (scale it so `λ_max(P) < c`); the upper bound c only
+//! normalises. A strictly feasible start always exists: P = I (the balancing reference,
+//! see [`super::lmi::Balancing`]) and t below every `λ_min`. The method follows the
+//! central path of `F_τ = −τ t − Σ_c log det G_c` by damped Newton steps (τ ×8 after
+//! each centring) and stops
+//! - with P as soon as an iterate has t > 0 (P strictly feasible);
+//! - with "infeasible" when the duality bound `t* ≤ t + 2m/τ` (m = Σ cone sizes; the
+//!   factor 2 covers the inexact centring) is negative — used only to steer bisections;
+//!   a claim that no certificate exists is always confirmed by Clarabel;
+//! - undecided after an iteration cap.
+//!
+//! Newton system: in the basis `E_ii`, `E_ij = e_ieⱼᵀ + eⱼeᵢᵀ` (coordinates `P_ij`,
+//! i ≤ j) and t, the Hessian of `−log det G` is `tr(W D_aG W D_bG)` with `W = G⁻¹`. For a
+//! vertex cone `D_X G = −(NᵀX + XN)`, and with `A = WNᵀ`, `B = NWNᵀ`
+//! `tr(W(NᵀX+XN)W(NᵀY+YN)) = Σ X_bc Y_da (A_ab A_cd + B_ab W_cd + W_ab B_cd + A_ba A_dc)`
+//! (from `tr(C X D Y) = Σ C_ab X_bc D_cd Y_da`), so each entry costs O(1) and the
+//! Hessian O(k⁴) per cone, instead of the O(k⁶) of a generic SDP Schur complement. The
+//! dense (d+1)-system (d = k(k+1)/2) is solved by Cholesky.
+
+use faer::linalg::solvers::DenseSolveCore;
+use faer::{Mat, Side};
+
+/// How a barrier solve ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BarrierOutcome {
+    /// A strictly feasible P (margin t > 0, in the coordinates of the input).
+    Feasible(Mat<f64>),
+    /// The duality bound proves a negative maximal margin.
+    Infeasible,
+    /// Neither within the iteration cap (or the Newton system broke down).
+    Undecided,
+}
+
+/// The normalising bound c of `P ⪯ cI`.
+const UPPER: f64 = 1e3;
+/// Newton steps over all centrings.
+const MAX_NEWTON: usize = 400;
+
+struct Cone {
+    /// `G⁻¹`.
+    w: Mat<f64>,
+    /// `log det G`.
+    logdet: f64,
+}
+
+fn cone(g: &Mat<f64>) -> Option<Cone> {
+    let llt = g.llt(Side::Lower).ok()?;
+    let l = llt.L();
+    let k = g.nrows();
+    let mut logdet = 0.0;
+    for i in 0..k {
+        let d = l[(i, i)];
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        logdet += 2.0 * d.ln();
+    }
+    let w = llt.inverse();
+    Some(Cone { w, logdet })
+}
+
+fn sym(a: &Mat<f64>) -> Mat<f64> {
+    let k = a.nrows();
+    Mat::from_fn(k, k, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
+}
+
+/// The cone matrices at (P, t): vertex cones first, then `P − tI`, then `cI − P`.
+fn cone_matrices(ns: &[Mat<f64>], p: &Mat<f64>, t: f64) -> Vec<Mat<f64>> {
+    let k = p.nrows();
+    let mut out = Vec::with_capacity(ns.len() + 2);
+    for n in ns {
+        let x = n.transpose() * p;
+        out.push(Mat::from_fn(k, k, |i, j| {
+            -(x[(i, j)] + x[(j, i)]) - if i == j { t } else { 0.0 }
+        }));
+    }
+    out.push(Mat::from_fn(k, k, |i, j| {
+        p[(i, j)] - if i == j { t } else { 0.0 }
+    }));
+    out.push(Mat::from_fn(k, k, |i, j| {
+        if i == j {
+            UPPER - p[(i, j)]
+        } else {
+            -p[(i, j)]
+        }
+    }));
+    out
+}
+
+/// Barrier value (−Σ log det), `None` outside the domain.
+fn barrier(ns: &[Mat<f64>], p: &Mat<f64>, t: f64) -> Option<(f64, Vec<Cone>)> {
+    let mut total = 0.0;
+    let mut cones = Vec::with_capacity(ns.len() + 2);
+    for g in cone_matrices(ns, p, t) {
+        let c = cone(&g)?;
+        total -= c.logdet;
+        cones.push(c);
+    }
+    Some((total, cones))
+}
+
+/// Solves the maximum-margin problem for `vertices` and rate `alpha` (see the module
+/// docs). Vertices must be square of one size (checked by the caller).
+pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
+    let Some(first) = vertices.first() else {
+        return BarrierOutcome::Undecided;
+    };
+    let k = first.nrows();
+    let ns: Vec<Mat<f64>> = vertices
+        .iter()
+        .map(|m| m + Mat::<f64>::identity(k, k) * alpha)
+        .collect();
+    // Basis index → (i, j), i ≤ j.
+    let pairs: Vec<(usize, usize)> = (0..k).flat_map(|j| (0..=j).map(move |i| (i, j))).collect();
+    let d = pairs.len();
+    let nvar = d + 1;
+    let m_total = (k * (ns.len() + 2)) as f64;
+    let mut p = Mat::<f64>::identity(k, k);
+    // Start t one below the smallest eigenvalue of every t-free cone matrix.
+    let mut t = {
+        let mut lo = f64::INFINITY;
+        for (c, g) in cone_matrices(&ns, &p, 0.0).iter().enumerate() {
+            if c == ns.len() + 1 {
+                continue;
+            }
+            match sym(g).self_adjoint_eigenvalues(Side::Lower) {
+                Ok(ev) => lo = ev.into_iter().fold(lo, f64::min),
+                Err(_) => return BarrierOutcome::Undecided,
+            }
+        }
+        lo - 1.0_f64.max(lo.abs())
+    };
+    let mut tau = 1.0 / t.abs().max(1e-3);
+    let Some((mut phi, mut cones)) = barrier(&ns, &p, t) else {
+        return BarrierOutcome::Undecided;
+    };
+    let mut newton = 0;
+    let verbose = std::env::var_os("COREG_SDP_VERBOSE").is_some();
+    loop {
+        // Centre for this τ.
+        loop {
+            newton += 1;
+            if newton > MAX_NEWTON {
+                return BarrierOutcome::Undecided;
+            }
+            let (g, h) = gradient_hessian(&ns, &cones, &pairs, tau);
+            let Ok(llt) = h.llt(Side::Lower) else {
+                return BarrierOutcome::Undecided;
+            };
+            let rhs = Mat::from_fn(nvar, 1, |i, _| -g[i]);
+            let mut step = rhs.clone();
+            faer::linalg::solvers::Solve::solve_in_place(&llt, step.as_mut());
+            let decrement: f64 = (0..nvar).map(|i| -g[i] * step[(i, 0)]).sum();
+            if !decrement.is_finite() {
+                return BarrierOutcome::Undecided;
+            }
+            if decrement < 1e-2 {
+                break;
+            }
+            let f0 = -tau * t + phi;
+            let mut s = 1.0;
+            let mut accepted = false;
+            for _ in 0..60 {
+                let mut p_new = p.clone();
+                for (a, &(i, j)) in pairs.iter().enumerate() {
+                    p_new[(i, j)] += s * step[(a, 0)];
+                    if i != j {
+                        p_new[(j, i)] += s * step[(a, 0)];
+                    }
+                }
+                let t_new = t + s * step[(d, 0)];
+                if let Some((phi_new, cones_new)) = barrier(&ns, &p_new, t_new) {
+                    if -tau * t_new + phi_new <= f0 - 0.25 * s * decrement {
+                        p = p_new;
+                        t = t_new;
+                        phi = phi_new;
+                        cones = cones_new;
+                        accepted = true;
+                        break;
+                    }
+                }
+                s *= 0.5;
+            }
+            if !accepted {
+                break;
+            }
+            if t > 0.0 {
+                if verbose {
+                    eprintln!("barrier: feasible after {newton} Newton steps, τ {tau:.3e}, t {t:.3e}");
+                }
+                return BarrierOutcome::Feasible(p);
+            }
+        }
+        if verbose {
+            eprintln!("barrier: newton {newton}, tau {tau:.3e}, t {t:.6e}");
+        }
+        if t > 0.0 {
+            return BarrierOutcome::Feasible(p);
+        }
+        if t + 2.0 * m_total / tau < 0.0 {
+            return BarrierOutcome::Infeasible;
+        }
+        tau *= 8.0;
+        if !tau.is_finite() {
+            return BarrierOutcome::Undecided;
+        }
+    }
+}
+
+/// Column-major copy of a k×k matrix.
+fn flat(m: &Mat<f64>) -> Vec<f64> {
+    let k = m.nrows();
+    let mut v = Vec::with_capacity(k * k);
+    for j in 0..k {
+        for i in 0..k {
+            v.push(m[(i, j)]);
+        }
+    }
+    v
+}
+
+/// Gradient and Hessian of `F_τ = −τ t − Σ log det G_c` in the coordinates (P_ij, t).
+fn gradient_hessian(
+    ns: &[Mat<f64>],
+    cones: &[Cone],
+    pairs: &[(usize, usize)],
+    tau: f64,
+) -> (Vec<f64>, Mat<f64>) {
+    let d = pairs.len();
+    let nvar = d + 1;
+    let k = ns.first().map_or(0, Mat::nrows);
+    let mut g = vec![0.0; nvar];
+    let mut h = Mat::<f64>::zeros(nvar, nvar);
+    g[d] = -tau;
+    let inner = |s: &Mat<f64>, (i, j): (usize, usize)| -> f64 {
+        if i == j {
+            s[(i, i)]
+        } else {
+            s[(i, j)] + s[(j, i)]
+        }
+    };
+    let trace = |s: &Mat<f64>| -> f64 { (0..s.nrows()).map(|i| s[(i, i)]).sum() };
+    let nv = ns.len();
+    // Per vertex cone: flat A = WNᵀ, B = NWNᵀ, W. Box cones: flat W only.
+    let mut vertex_terms: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::with_capacity(nv);
+    for (c, cone) in cones.iter().enumerate() {
+        let w = &cone.w;
+        let w2 = w * w;
+        if c < nv {
+            let n = &ns[c];
+            // ∂(−log det G)/∂X = <N W + W Nᵀ, X>; ∂/∂t = tr W.
+            let grad = n * w + w * n.transpose();
+            for (a, &ij) in pairs.iter().enumerate() {
+                g[a] += inner(&grad, ij);
+            }
+            g[d] += trace(w);
+            // H[X, t] = <N W² + W² Nᵀ, X>; H[t, t] = tr W².
+            let cross = n * &w2 + &w2 * n.transpose();
+            for (x, &ij) in pairs.iter().enumerate() {
+                h[(x, d)] += inner(&cross, ij);
+            }
+            h[(d, d)] += trace(&w2);
+            vertex_terms.push((flat(&(w * n.transpose())), flat(&(n * w * n.transpose())), flat(w)));
+        } else {
+            // G = P − tI (with t) or G = cI − P (no t); Hessian kernel W_ab W_cd.
+            let lower = c == nv;
+            let sign = if lower { -1.0 } else { 1.0 };
+            for (a, &ij) in pairs.iter().enumerate() {
+                g[a] += sign * inner(w, ij);
+            }
+            if lower {
+                g[d] += trace(w);
+                for (x, &ij) in pairs.iter().enumerate() {
+                    h[(x, d)] -= inner(&w2, ij);
+                }
+                h[(d, d)] += trace(&w2);
+            }
+            // Kernel W_ab W_cd; stored with empty A, B (see the loop below).
+            vertex_terms.push((Vec::new(), Vec::new(), flat(w)));
+        }
+    }
+    // Coordinates (b, c) of the basis matrix E_ij: both orders off the diagonal.
+    let support = |(i, j): (usize, usize)| -> ([(usize, usize); 2], usize) {
+        if i == j {
+            ([(i, i), (i, i)], 1)
+        } else {
+            ([(i, j), (j, i)], 2)
+        }
+    };
+    let at = |m: &[f64], r: usize, c: usize| -> f64 { m[r + c * k] };
+    for (x, &ij) in pairs.iter().enumerate() {
+        let (sx, lx) = support(ij);
+        for (y, &pq) in pairs.iter().enumerate().skip(x) {
+            let (sy, ly) = support(pq);
+            let mut v = 0.0;
+            for (c, (am, bm, w)) in vertex_terms.iter().enumerate() {
+                let is_box = c >= nv;
+                for &(b, cc) in &sx[..lx] {
+                    for &(dd, a) in &sy[..ly] {
+                        if is_box {
+                            // tr(W X W Y) = Σ X_bc Y_da W_ab W_cd.
+                            v += at(w, a, b) * at(w, cc, dd);
+                        } else {
+                            v += at(am, a, b) * at(am, cc, dd)
+                                + at(bm, a, b) * at(w, cc, dd)
+                                + at(w, a, b) * at(bm, cc, dd)
+                                + at(am, b, a) * at(am, dd, cc);
+                        }
+                    }
+                }
+            }
+            h[(x, y)] += v;
+        }
+    }
+    for x in 0..nvar {
+        for y in 0..x {
+            h[(x, y)] = h[(y, x)];
+        }
+    }
+    (g, h)
+}
