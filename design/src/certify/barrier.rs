@@ -6,13 +6,14 @@
 //! ```text
 //! maximise t  over P = Pᵀ, t
 //! subject to  G_v(P, t) = −(N_vᵀP + P N_v) − tI ⪰ 0   (v = 1..V)
-//!             G_0(P, t) = P − tI ⪰ 0,   G_u(P) = c·I − P ⪰ 0.
+//!             G_0(P) = P − I ⪰ 0,   G_u(P) = c·I − P ⪰ 0.
 //! ```
 //!
-//! The LMIs are homogeneous in P, so the optimal margin t* is positive iff a P with
-//! `P ≻ 0, N_vᵀP + P N_v ≺ 0` exists (scale it so `λ_max(P) < c`); the upper bound c only
-//! normalises. A strictly feasible start always exists: P = I (the balancing reference,
-//! see [`super::lmi::Balancing`]) and t below every `λ_min`. The method follows the
+//! The vertex LMIs are homogeneous in P, so t* > 0 iff a P with `P ≻ 0, N_vᵀP + P N_v ≺ 0`
+//! and condition number below c exists (scale it into `I ⪯ P ⪯ cI`); `P ⪰ I` excludes
+//! the trivial P = 0 (t* < 0 then proves infeasibility within the bound c). A strictly
+//! feasible start always exists: P = 2I (twice the balancing reference, see
+//! [`super::lmi::Balancing`]) and t below every `λ_min`. The method follows the
 //! central path of `F_τ = −τ t − Σ_c log det G_c` by damped Newton steps (τ ×8 after
 //! each centring) and stops
 //! - with P as soon as an iterate has t > 0 (P strictly feasible);
@@ -44,7 +45,7 @@ pub enum BarrierOutcome {
 }
 
 /// The normalising bound c of `P ⪯ cI`.
-const UPPER: f64 = 1e3;
+const UPPER: f64 = 1e4;
 /// Newton steps over all centrings.
 const MAX_NEWTON: usize = 400;
 
@@ -76,7 +77,7 @@ fn sym(a: &Mat<f64>) -> Mat<f64> {
     Mat::from_fn(k, k, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
 }
 
-/// The cone matrices at (P, t): vertex cones first, then `P − tI`, then `cI − P`.
+/// The cone matrices at (P, t): vertex cones first, then `P − I`, then `cI − P`.
 fn cone_matrices(ns: &[Mat<f64>], p: &Mat<f64>, t: f64) -> Vec<Mat<f64>> {
     let k = p.nrows();
     let mut out = Vec::with_capacity(ns.len() + 2);
@@ -87,7 +88,7 @@ fn cone_matrices(ns: &[Mat<f64>], p: &Mat<f64>, t: f64) -> Vec<Mat<f64>> {
         }));
     }
     out.push(Mat::from_fn(k, k, |i, j| {
-        p[(i, j)] - if i == j { t } else { 0.0 }
+        p[(i, j)] - if i == j { 1.0 } else { 0.0 }
     }));
     out.push(Mat::from_fn(k, k, |i, j| {
         if i == j {
@@ -127,12 +128,12 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
     let d = pairs.len();
     let nvar = d + 1;
     let m_total = (k * (ns.len() + 2)) as f64;
-    let mut p = Mat::<f64>::identity(k, k);
+    let mut p = Mat::<f64>::identity(k, k) * 2.0;
     // Start t one below the smallest eigenvalue of every t-free cone matrix.
     let mut t = {
         let mut lo = f64::INFINITY;
         for (c, g) in cone_matrices(&ns, &p, 0.0).iter().enumerate() {
-            if c == ns.len() + 1 {
+            if c >= ns.len() {
                 continue;
             }
             match sym(g).self_adjoint_eigenvalues(Side::Lower) {
@@ -274,18 +275,10 @@ fn gradient_hessian(
             h[(d, d)] += trace(&w2);
             vertex_terms.push((flat(&(w * n.transpose())), flat(&(n * w * n.transpose())), flat(w)));
         } else {
-            // G = P − tI (with t) or G = cI − P (no t); Hessian kernel W_ab W_cd.
-            let lower = c == nv;
-            let sign = if lower { -1.0 } else { 1.0 };
+            // G = P − I or G = cI − P (no t); Hessian kernel W_ab W_cd.
+            let sign = if c == nv { -1.0 } else { 1.0 };
             for (a, &ij) in pairs.iter().enumerate() {
                 g[a] += sign * inner(w, ij);
-            }
-            if lower {
-                g[d] += trace(w);
-                for (x, &ij) in pairs.iter().enumerate() {
-                    h[(x, d)] -= inner(&w2, ij);
-                }
-                h[(d, d)] += trace(&w2);
             }
             // Kernel W_ab W_cd; stored with empty A, B (see the loop below).
             vertex_terms.push((Vec::new(), Vec::new(), flat(w)));
