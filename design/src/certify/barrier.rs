@@ -211,6 +211,9 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
             return BarrierOutcome::Feasible(p);
         }
         if t + 2.0 * m_total / tau < 0.0 {
+            if verbose {
+                eprintln!("barrier: infeasible after {newton} Newton steps, t ≤ {:.3e}", t + 2.0 * m_total / tau);
+            }
             return BarrierOutcome::Infeasible;
         }
         tau *= 8.0;

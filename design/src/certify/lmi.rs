@@ -427,9 +427,10 @@ pub fn common_lyapunov_with(
     solve_lmi(vertices, alpha, hint, false)
 }
 
-/// [`common_lyapunov_with`] for steering a bisection: the barrier fast path's duality
-/// bound is accepted as "infeasible" without asking Clarabel (status
-/// `"BarrierInfeasible"`). A certificate is verified exactly as in [`common_lyapunov`];
+/// [`common_lyapunov_with`] for steering a bisection: Clarabel is never called; the
+/// barrier fast path's duality bound is accepted as "infeasible" (status
+/// `"BarrierInfeasible"`) and its failure to decide as [`LmiOutcome::SolverFailed`]
+/// (`"BarrierUndecided"`). A certificate is verified exactly as in [`common_lyapunov`];
 /// only a negative answer is less authoritative, which can make a searched bound
 /// conservative but never certifies anything false.
 ///
@@ -514,6 +515,11 @@ fn solve_lmi(
             BarrierOutcome::Infeasible if quick => {
                 return Ok(LmiOutcome::Infeasible {
                     status: "BarrierInfeasible".into(),
+                })
+            }
+            _ if quick => {
+                return Ok(LmiOutcome::SolverFailed {
+                    status: "BarrierUndecided".into(),
                 })
             }
             _ => {}
