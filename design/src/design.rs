@@ -198,39 +198,39 @@ pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
         let placement_error = |source| DesignError::Placement { agent, source };
         // Placement already reports the closed-loop spectrum it achieved (recomputed from
         // Ā° + B̄°K by the placement routine itself); a given gain needs it computed here.
-        let (gain, source, requested, rel_err, cond, achieved) =
-            match &scenario.control.gain_design {
-                GainDesign::Robust { poles } => {
-                    let p = place(a.as_ref(), b.as_ref(), poles).map_err(placement_error)?;
-                    (
-                        p.gain,
-                        GainSource::Robust,
-                        Some(poles.clone()),
-                        Some(p.max_relative_pole_error),
-                        Some(p.eigenvector_condition),
-                        p.achieved_poles,
-                    )
-                }
-                GainDesign::PerAxis { poles } => {
-                    let (axis_a, axis_b) = axis_plant(m, spec.nominal);
-                    let p = place_per_axis(axis_a.as_ref(), axis_b.as_ref(), n, poles)
-                        .map_err(placement_error)?;
-                    (
-                        assemble_block_gain(n, m, &p.axis_gains).map_err(placement_error)?,
-                        GainSource::PerAxis,
-                        Some(poles.clone()),
-                        Some(p.max_relative_pole_error),
-                        p.eigenvector_condition,
-                        p.achieved_poles,
-                    )
-                }
-                GainDesign::Given { gain } => {
-                    let closed = &a + &b * gain;
-                    let achieved = eigenvalues(closed.as_ref())
-                        .map_err(|source| DesignError::Spectrum { agent, source })?;
-                    (gain.clone(), GainSource::Given, None, None, None, achieved)
-                }
-            };
+        let (gain, source, requested, rel_err, cond, achieved) = match &scenario.control.gain_design
+        {
+            GainDesign::Robust { poles } => {
+                let p = place(a.as_ref(), b.as_ref(), poles).map_err(placement_error)?;
+                (
+                    p.gain,
+                    GainSource::Robust,
+                    Some(poles.clone()),
+                    Some(p.max_relative_pole_error),
+                    Some(p.eigenvector_condition),
+                    p.achieved_poles,
+                )
+            }
+            GainDesign::PerAxis { poles } => {
+                let (axis_a, axis_b) = axis_plant(m, spec.nominal);
+                let p = place_per_axis(axis_a.as_ref(), axis_b.as_ref(), n, poles)
+                    .map_err(placement_error)?;
+                (
+                    assemble_block_gain(n, m, &p.axis_gains).map_err(placement_error)?,
+                    GainSource::PerAxis,
+                    Some(poles.clone()),
+                    Some(p.max_relative_pole_error),
+                    p.eigenvector_condition,
+                    p.achieved_poles,
+                )
+            }
+            GainDesign::Given { gain } => {
+                let closed = &a + &b * gain;
+                let achieved = eigenvalues(closed.as_ref())
+                    .map_err(|source| DesignError::Spectrum { agent, source })?;
+                (gain.clone(), GainSource::Given, None, None, None, achieved)
+            }
+        };
         agents.push(AgentDesign {
             agent,
             nominal: spec.nominal,

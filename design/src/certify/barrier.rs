@@ -199,7 +199,9 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
             }
             if t > 0.0 {
                 if verbose {
-                    eprintln!("barrier: feasible after {newton} Newton steps, τ {tau:.3e}, t {t:.3e}");
+                    eprintln!(
+                        "barrier: feasible after {newton} Newton steps, τ {tau:.3e}, t {t:.3e}"
+                    );
                 }
                 return BarrierOutcome::Feasible(p);
             }
@@ -212,7 +214,10 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
         }
         if t + 2.0 * m_total / tau < 0.0 {
             if verbose {
-                eprintln!("barrier: infeasible after {newton} Newton steps, t ≤ {:.3e}", t + 2.0 * m_total / tau);
+                eprintln!(
+                    "barrier: infeasible after {newton} Newton steps, t ≤ {:.3e}",
+                    t + 2.0 * m_total / tau
+                );
             }
             return BarrierOutcome::Infeasible;
         }
@@ -276,7 +281,11 @@ fn gradient_hessian(
                 h[(x, d)] += inner(&cross, ij);
             }
             h[(d, d)] += trace(&w2);
-            vertex_terms.push((flat(&(w * n.transpose())), flat(&(n * w * n.transpose())), flat(w)));
+            vertex_terms.push((
+                flat(&(w * n.transpose())),
+                flat(&(n * w * n.transpose())),
+                flat(w),
+            ));
         } else {
             // G = P − I or G = cI − P (no t); Hessian kernel W_ab W_cd.
             let sign = if c == nv { -1.0 } else { 1.0 };

@@ -17,6 +17,20 @@
 //! not the one requested of the solver. A solver status of `Solved` whose P fails the
 //! independent check is reported as not certified.
 //!
+//! **Solving.** Every LMI is posed in balanced coordinates ([`Balancing`]: `x = T x̃`
+//! with `T = U D^{-1/2}` from a reference Lyapunov matrix `P_ref = U D Uᵀ`, by default the
+//! solution of `M̄ᵀP + PM̄ = −I` for the vertex mean `M̄`, or a certificate of a nearby
+//! problem), where `P_ref` becomes `I`; this cures the false infeasibility that the raw
+//! coordinates gave for larger designs (n = 3, m = 6). The balanced problem goes first to
+//! the dense barrier method of [`super::barrier`] (Hessian in O(k⁴) per vertex); a P it
+//! finds is mapped back and verified in the original coordinates like any other. Only
+//! when it finds none does Clarabel decide ([`common_lyapunov`]): so a reported
+//! infeasibility is always Clarabel's. [`common_lyapunov_quick`], for the steps of a
+//! bisection, skips Clarabel and accepts the barrier's duality bound. Environment:
+//! `COREG_SDP_VERBOSE` prints solver progress, `COREG_SDP_CLARABEL_ONLY` disables the
+//! barrier path, `COREG_SDP_METHOD` picks Clarabel's KKT solver (`faer`, the default,
+//! or `qdldl`).
+//!
 //! **Clarabel encoding.** Variables `x` are the upper-triangle entries of P, column by
 //! column (`(0,0), (0,1), (1,1), (0,2), …`). A PSD constraint `S ⪰ 0` is written
 //! `s = b − A x ∈ PSDTriangleCone(k)` with `s` the *scaled* upper-triangle
@@ -371,7 +385,9 @@ pub fn fixed_p_scale(
         Mat::from_fn(k, k, |i, j| x[(i, j)] + x[(j, i)])
     };
     let l0 = lyap(nominal);
-    let n = Mat::from_fn(k, k, |i, j| -(l0[(i, j)] + 2.0 * alpha * 0.5 * (p[(i, j)] + p[(j, i)])));
+    let n = Mat::from_fn(k, k, |i, j| {
+        -(l0[(i, j)] + 2.0 * alpha * 0.5 * (p[(i, j)] + p[(j, i)]))
+    });
     let evd = n
         .self_adjoint_eigen(Side::Lower)
         .map_err(|_| EigenError { dim: k })?;

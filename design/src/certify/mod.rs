@@ -221,21 +221,13 @@ fn largest_certified_scale(
     opts: &CertifyOptions,
 ) -> Result<(f64, usize), EigenError> {
     let mut solves = 0;
-    let mut hint: Option<faer::Mat<f64>> = None;
-    let mut lo = match known {
-        Some((p, s)) if s <= hi => {
-            hint = Some(p.clone());
-            stretch(design, agent, p, s, hi, opts)?
-        }
+    let (mut lo, mut hint) = match known {
+        Some((p, s)) if s <= hi => (stretch(design, agent, p, s, hi, opts)?, p.clone()),
         _ => {
             solves += 1;
             let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(0.0));
             match lmi::common_lyapunov(&vs, opts.strictness)? {
-                LmiOutcome::Certified(c) => {
-                    let s = stretch(design, agent, &c.p, 0.0, hi, opts)?;
-                    hint = Some(c.p);
-                    s
-                }
+                LmiOutcome::Certified(c) => (stretch(design, agent, &c.p, 0.0, hi, opts)?, c.p),
                 _ => return Ok((0.0, solves)),
             }
         }
@@ -244,10 +236,10 @@ fn largest_certified_scale(
         let mid = 0.5 * (lo + hi);
         solves += 1;
         let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(mid));
-        match lmi::common_lyapunov_quick(&vs, opts.strictness, hint.as_ref())? {
+        match lmi::common_lyapunov_quick(&vs, opts.strictness, Some(&hint))? {
             LmiOutcome::Certified(c) => {
                 lo = stretch(design, agent, &c.p, mid, hi, opts)?;
-                hint = Some(c.p);
+                hint = c.p;
             }
             _ => hi = mid,
         }

@@ -223,3 +223,106 @@ fn lmi_statuses_on_small_known_cases() {
     let best = search.best.unwrap();
     assert!((best.decay_rate - 1.0).abs() < 2e-3, "{}", best.decay_rate);
 }
+
+const N3M6: &str = include_str!("../../../specs/n3m6.toml");
+
+#[test]
+fn n3m6_certifies_at_scale_one_with_a_verified_p() {
+    // Used to report a false PrimalInfeasible at scale 0 (conditioning) before balancing.
+    let s = Scenario::from_toml_str(N3M6).unwrap();
+    let d = design(&s).unwrap();
+    let c = certify(&d, &s.network, &CertifyOptions::default()).unwrap();
+    let (v, evidence) = verdict(&c, "quadratic stability");
+    assert_eq!(v, Verdict::Pass, "{evidence}");
+    let r = &c.robustness[0];
+    assert!(r.certified_scale >= 1.0, "{}", r.certified_scale);
+    let cert = r.certificate.as_ref().unwrap();
+    let a = &d.agents[0];
+    let vs = vertex::vertex_closed_loops(&d, a, &a.uncertainty);
+    let (min_eig, max_vertex, rate) = lmi::verify_certificate(&vs, &cert.p).unwrap();
+    assert!(min_eig > 0.0 && max_vertex < 0.0 && rate > 0.0);
+    // Scale 0 (the nominal loop alone) is certified too, with no solver disagreement.
+    let v0 = vertex::vertex_closed_loops(&d, a, &a.uncertainty.scaled(0.0));
+    assert!(matches!(
+        lmi::common_lyapunov(&v0, 1e-4).unwrap(),
+        lmi::LmiOutcome::Certified(_)
+    ));
+}
+
+#[test]
+fn balancing_is_a_congruence_and_maps_certificates_back() {
+    let s = Scenario::from_toml_str(PAPER).unwrap();
+    let d = design(&s).unwrap();
+    let a = &d.agents[0];
+    let vs = vertex::vertex_closed_loops(&d, a, &a.uncertainty);
+    let b = lmi::Balancing::from_vertex_mean(&vs);
+    let k = vs[0].nrows();
+    // T T⁻¹ = I.
+    let id = &b.t * &b.t_inv - Mat::<f64>::identity(k, k);
+    assert!(id.norm_max() < 1e-9, "{}", id.norm_max());
+    // A certificate found for the balanced vertices maps back to one for the originals,
+    // and the Lyapunov forms agree by congruence: T^T (M^T P + P M) T = M̃^T P̃ + P̃ M̃.
+    let balanced: Vec<Mat<f64>> = vs.iter().map(|m| b.to_balanced(m)).collect();
+    let lmi::LmiOutcome::Certified(c) = lmi::common_lyapunov(&balanced, 1.0).unwrap() else {
+        panic!("balanced LMI not certified")
+    };
+    let p = b.to_original(&c.p);
+    let (min_eig, max_vertex, rate) = lmi::verify_certificate(&vs, &p).unwrap();
+    assert!(min_eig > 0.0 && max_vertex < 0.0, "{min_eig} {max_vertex}");
+    assert!(
+        (rate - c.decay_rate).abs() <= 1e-6 * c.decay_rate.max(1.0),
+        "{rate} vs {}",
+        c.decay_rate
+    );
+    for (m, mt) in vs.iter().zip(&balanced) {
+        let orig = b.t.transpose() * (m.transpose() * &p + &p * m) * &b.t;
+        let bal = mt.transpose() * &c.p + &c.p * mt;
+        let scale = bal.norm_max().max(1.0);
+        assert!((orig - bal).norm_max() <= 1e-8 * scale);
+    }
+}
+
+#[test]
+fn fixed_p_rate_agrees_with_a_bisection_on_that_p() {
+    let s = Scenario::from_toml_str(PAPER).unwrap();
+    let d = design(&s).unwrap();
+    let a = &d.agents[0];
+    let vs = vertex::vertex_closed_loops(&d, a, &a.uncertainty);
+    let lmi::LmiOutcome::Certified(c) = lmi::common_lyapunov(&vs, 0.5).unwrap() else {
+        panic!("not certified")
+    };
+    let exact = lmi::fixed_p_rate(&vs, &c.p).unwrap();
+    let holds = |alpha: f64| {
+        vs.iter().all(|m| {
+            let l = m.transpose() * &c.p + &c.p * m + &c.p * (2.0 * alpha);
+            let sym = Mat::from_fn(l.nrows(), l.ncols(), |i, j| 0.5 * (l[(i, j)] + l[(j, i)]));
+            sym.self_adjoint_eigenvalues(faer::Side::Lower)
+                .unwrap()
+                .into_iter()
+                .fold(f64::NEG_INFINITY, f64::max)
+                <= 0.0
+        })
+    };
+    let (mut lo, mut hi) = (0.0, 100.0);
+    assert!(holds(lo) && !holds(hi));
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if holds(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    assert!(
+        (exact - lo).abs() <= 1e-6 * exact,
+        "{exact} vs bisection {lo}"
+    );
+    // The fixed-P scale prediction is exact on the affine family too.
+    let nominal = vertex::closed_loop_at(&d, a, [0.0; 3]);
+    let s_max = lmi::fixed_p_scale(&nominal, &vs, &c.p, 1e-4).unwrap();
+    let at = |s: f64| {
+        let v = vertex::vertex_closed_loops(&d, a, &a.uncertainty.scaled(s));
+        lmi::fixed_p_rate(&v, &c.p).unwrap()
+    };
+    assert!(at(s_max * (1.0 - 1e-6)) >= 1e-4 * (1.0 - 1e-6) && at(s_max * (1.0 + 1e-3)) < 1e-4);
+}
