@@ -202,7 +202,7 @@ fn per_axis_floquet_equals_the_full_monodromy() {
 fn lmi_statuses_on_small_known_cases() {
     let stable = Mat::from_fn(2, 2, |i, j| [[-1.0, 2.0], [0.0, -3.0]][i][j]);
     let unstable = Mat::from_fn(2, 2, |i, j| [[0.5, 1.0], [0.0, -1.0]][i][j]);
-    match lmi::common_lyapunov(&[stable.clone()], 0.5).unwrap() {
+    match lmi::common_lyapunov(std::slice::from_ref(&stable), 0.5).unwrap() {
         lmi::LmiOutcome::Certified(c) => assert!(c.decay_rate >= 0.5 - 1e-6),
         other => panic!("{other:?}"),
     }
@@ -212,7 +212,7 @@ fn lmi_statuses_on_small_known_cases() {
     ));
     // Rate above the spectral abscissa bound (−1) is infeasible.
     assert!(matches!(
-        lmi::common_lyapunov(&[stable.clone()], 1.5).unwrap(),
+        lmi::common_lyapunov(std::slice::from_ref(&stable), 1.5).unwrap(),
         lmi::LmiOutcome::Infeasible { .. }
     ));
     assert!(matches!(
