@@ -28,8 +28,9 @@
 //! infeasibility is always Clarabel's. [`common_lyapunov_quick`], for the steps of a
 //! bisection, skips Clarabel and accepts the barrier's duality bound. Environment:
 //! `COREG_SDP_VERBOSE` prints solver progress, `COREG_SDP_CLARABEL_ONLY` disables the
-//! barrier path, `COREG_SDP_METHOD` picks Clarabel's KKT solver (`faer`, the default,
-//! or `qdldl`).
+//! barrier path, `COREG_SDP_METHOD` picks Clarabel's KKT solver (`qdldl`, the default;
+//! `faer` needs clarabel's `faer-sparse` feature, which this workspace does not enable:
+//! it measured no faster here and adds a second faer version to the build).
 //!
 //! **Clarabel encoding.** Variables `x` are the upper-triangle entries of P, column by
 //! column (`(0,0), (0,1), (1,1), (0,2), …`). A PSD constraint `S ⪰ 0` is written
@@ -211,7 +212,7 @@ fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64
     let settings = DefaultSettingsBuilder::default()
         .verbose(std::env::var_os("COREG_SDP_VERBOSE").is_some())
         .max_iter(200)
-        .direct_solve_method(std::env::var("COREG_SDP_METHOD").unwrap_or_else(|_| "faer".into()))
+        .direct_solve_method(std::env::var("COREG_SDP_METHOD").unwrap_or_else(|_| "qdldl".into()))
         .build()
         .map_err(|e| format!("settings: {e}"))?;
     let mut solver =
