@@ -2,7 +2,7 @@
 //! 1 kHz controller, RK4 plant, 10 ms recording) — the whole closed-loop run, setup of
 //! the controllers included — with the product's controller, the generated paper crate
 //! (`paper`, behind the verification tests' adapter), and with the reference
-//! sampled-data controller (`reference`, as in `sim/benches/standard.rs`).
+//! sampled-data controller (`reference`).
 //!
 //! Lives in the root package because `coreg-sim` must not depend on the generated
 //! crates. Run with `cargo bench --bench standard`. Target: ≤ 20 ms per run.

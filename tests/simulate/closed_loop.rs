@@ -112,40 +112,52 @@ fn random_truth(
         .collect()
 }
 
+/// Runs `case` for each seed with true parameters drawn uniformly in W, driving the
+/// controllers `controllers` builds, and checks convergence at the certified rate.
+fn converges_for_random_truths<C: coreg_sim::controller::AgentController>(
+    case: &Case,
+    seeds: std::ops::RangeInclusive<u64>,
+    base: SimConfig,
+    controllers: impl Fn(&SimConfig) -> Vec<C>,
+    label: &str,
+) {
+    let rate = predicted_rate(&case.certification);
+    for seed in seeds {
+        let mut rng = Rng::new(seed);
+        let mut config = base.clone();
+        config.true_parameters = random_truth(&case.scenario, &mut rng);
+        config.seed = seed;
+        let run = run_controllers(controllers(&config), &config);
+        assert_converges(
+            &run,
+            rate,
+            STRETCH,
+            period(&case.scenario.network),
+            &format!("{label}, random Δγ, seed {seed}"),
+        );
+    }
+}
+
 #[test]
 fn random_true_parameters_in_the_certified_box_converge_at_the_certified_rate() {
     let case = paper();
-    let rate = predicted_rate(&case.certification);
-    for seed in 1..=4u64 {
-        let mut rng = Rng::new(seed);
-        let mut config: SimConfig = case.config(PAPER_HORIZON);
-        config.true_parameters = random_truth(&case.scenario, &mut rng);
-        config.seed = seed;
-        let run = run_controllers(generated::Paper::for_config(&config), &config);
-        assert_converges(
-            &run,
-            rate,
-            STRETCH,
-            period(&case.scenario.network),
-            &format!("generated/paper, random Δγ, seed {seed}"),
-        );
-    }
+    let config = case.config(PAPER_HORIZON);
+    converges_for_random_truths(
+        case,
+        1..=4,
+        config,
+        generated::Paper::for_config,
+        "generated/paper",
+    );
     let case = n2m3();
-    let rate = predicted_rate(&case.certification);
-    for seed in 5..=6u64 {
-        let mut rng = Rng::new(seed);
-        let mut config = n2m3_config(case);
-        config.true_parameters = random_truth(&case.scenario, &mut rng);
-        config.seed = seed;
-        let run = run_controllers(generated::N2m3::for_config(&config), &config);
-        assert_converges(
-            &run,
-            rate,
-            STRETCH,
-            period(&case.scenario.network),
-            &format!("generated/n2m3, random Δγ, seed {seed}"),
-        );
-    }
+    let config = n2m3_config(case);
+    converges_for_random_truths(
+        case,
+        5..=6,
+        config,
+        generated::N2m3::for_config,
+        "generated/n2m3",
+    );
 }
 
 #[test]
