@@ -296,6 +296,42 @@ fn gradient_hessian(
             vertex_terms.push((Vec::new(), Vec::new(), flat(w)));
         }
     }
+    // Entry-major layout: for each matrix entry (r, c) the values of every cone side by
+    // side, so the kernel of an (X, Y) pair is a few contiguous dot products over cones:
+    // `left[r,c] = (A_v, B_v, W_v, W_box)` and `right[r,c] = (A_v, W_v, B_v, W_box)`
+    // make `Σ_v (A_ab A_cd + B_ab W_cd + W_ab B_cd) + Σ_box W_ab W_cd` one dot product of
+    // `left[a,b]` with `right[c,d]`; the transposed term `Σ_v A_ba A_dc` another.
+    let nbox = vertex_terms.len() - nv;
+    let width = 3 * nv + nbox;
+    let mut left = vec![0.0; k * k * width];
+    let mut right = vec![0.0; k * k * width];
+    let mut a_only = vec![0.0; k * k * nv];
+    for e in 0..k * k {
+        let (l, r, ao) = (
+            &mut left[e * width..(e + 1) * width],
+            &mut right[e * width..(e + 1) * width],
+            &mut a_only[e * nv..(e + 1) * nv],
+        );
+        for (c, (am, bm, w)) in vertex_terms.iter().enumerate() {
+            if c < nv {
+                l[c] = am[e];
+                l[nv + c] = bm[e];
+                l[2 * nv + c] = w[e];
+                r[c] = am[e];
+                r[nv + c] = w[e];
+                r[2 * nv + c] = bm[e];
+                ao[c] = am[e];
+            } else {
+                l[3 * nv + c - nv] = w[e];
+                r[3 * nv + c - nv] = w[e];
+            }
+        }
+    }
+    let dot = |x: &[f64], y: &[f64]| -> f64 { x.iter().zip(y).map(|(p, q)| p * q).sum() };
+    let entry = |len: usize, row: usize, col: usize| -> std::ops::Range<usize> {
+        let e = row + col * k;
+        e * len..(e + 1) * len
+    };
     // Coordinates (b, c) of the basis matrix E_ij: both orders off the diagonal.
     let support = |(i, j): (usize, usize)| -> ([(usize, usize); 2], usize) {
         if i == j {
@@ -304,26 +340,16 @@ fn gradient_hessian(
             ([(i, j), (j, i)], 2)
         }
     };
-    let at = |m: &[f64], r: usize, c: usize| -> f64 { m[r + c * k] };
     for (x, &ij) in pairs.iter().enumerate() {
         let (sx, lx) = support(ij);
         for (y, &pq) in pairs.iter().enumerate().skip(x) {
             let (sy, ly) = support(pq);
             let mut v = 0.0;
-            for (c, (am, bm, w)) in vertex_terms.iter().enumerate() {
-                let is_box = c >= nv;
-                for &(b, cc) in &sx[..lx] {
-                    for &(dd, a) in &sy[..ly] {
-                        if is_box {
-                            // tr(W X W Y) = Σ X_bc Y_da W_ab W_cd.
-                            v += at(w, a, b) * at(w, cc, dd);
-                        } else {
-                            v += at(am, a, b) * at(am, cc, dd)
-                                + at(bm, a, b) * at(w, cc, dd)
-                                + at(w, a, b) * at(bm, cc, dd)
-                                + at(am, b, a) * at(am, dd, cc);
-                        }
-                    }
+            for &(b, cc) in &sx[..lx] {
+                for &(dd, a) in &sy[..ly] {
+                    // Σ X_bc Y_da (…): entries (a, b) and (c, d) of the cone matrices.
+                    v += dot(&left[entry(width, a, b)], &right[entry(width, cc, dd)])
+                        + dot(&a_only[entry(nv, b, a)], &a_only[entry(nv, dd, cc)]);
                 }
             }
             h[(x, y)] += v;
@@ -335,4 +361,93 @@ fn gradient_hessian(
         }
     }
     (g, h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The value of `F_τ` at (P, t) given as a coordinate vector (P_ij for i ≤ j, then t).
+    fn objective(ns: &[Mat<f64>], pairs: &[(usize, usize)], x: &[f64], tau: f64) -> f64 {
+        let k = ns[0].nrows();
+        let mut p = Mat::<f64>::zeros(k, k);
+        for (a, &(i, j)) in pairs.iter().enumerate() {
+            p[(i, j)] = x[a];
+            p[(j, i)] = x[a];
+        }
+        let t = x[pairs.len()];
+        let (phi, _) = barrier(ns, &p, t).expect("inside the domain");
+        -tau * t + phi
+    }
+
+    /// The closed-form gradient and Hessian agree with central differences of `F_τ` on
+    /// a seeded random instance (a strictly feasible point of three 4×4 vertex cones).
+    #[test]
+    fn gradient_and_hessian_match_finite_differences() {
+        let k = 4;
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let ns: Vec<Mat<f64>> = (0..3)
+            .map(|_| Mat::from_fn(k, k, |i, j| if i == j { -3.0 } else { 0.0 } + 0.5 * next()))
+            .collect();
+        let pairs: Vec<(usize, usize)> =
+            (0..k).flat_map(|j| (0..=j).map(move |i| (i, j))).collect();
+        let d = pairs.len();
+        // P = 2I + small symmetric perturbation, t well inside.
+        let mut x: Vec<f64> = pairs
+            .iter()
+            .map(|&(i, j)| if i == j { 2.0 } else { 0.0 } + 0.05 * next())
+            .collect();
+        x.push(0.5);
+        let tau = 0.7;
+        let mut p = Mat::<f64>::zeros(k, k);
+        for (a, &(i, j)) in pairs.iter().enumerate() {
+            p[(i, j)] = x[a];
+            p[(j, i)] = x[a];
+        }
+        let (_, cones) = barrier(&ns, &p, x[d]).expect("strictly feasible start");
+        let (g, h) = gradient_hessian(&ns, &cones, &pairs, tau);
+        let step = 1e-5;
+        let grad_at = |x: &[f64]| -> Vec<f64> {
+            (0..=d)
+                .map(|a| {
+                    let (mut up, mut down) = (x.to_vec(), x.to_vec());
+                    up[a] += step;
+                    down[a] -= step;
+                    (objective(&ns, &pairs, &up, tau) - objective(&ns, &pairs, &down, tau))
+                        / (2.0 * step)
+                })
+                .collect()
+        };
+        let g_fd = grad_at(&x);
+        let scale = g.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+        for a in 0..=d {
+            assert!(
+                (g[a] - g_fd[a]).abs() <= 1e-6 * scale,
+                "gradient {a}: {} vs {}",
+                g[a],
+                g_fd[a]
+            );
+        }
+        let hscale = (0..=d).fold(1.0_f64, |m, a| m.max(h[(a, a)].abs()));
+        for b in 0..=d {
+            let (mut up, mut down) = (x.clone(), x.clone());
+            up[b] += 1e-4;
+            down[b] -= 1e-4;
+            let (gu, gd) = (grad_at(&up), grad_at(&down));
+            for a in 0..=d {
+                let fd = (gu[a] - gd[a]) / 2e-4;
+                assert!(
+                    (h[(a, b)] - fd).abs() <= 1e-4 * hscale,
+                    "Hessian ({a}, {b}): {} vs {fd}",
+                    h[(a, b)]
+                );
+            }
+        }
+    }
 }
