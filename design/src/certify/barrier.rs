@@ -26,9 +26,11 @@
 //! i ≤ j) and t, the Hessian of `−log det G` is `tr(W D_aG W D_bG)` with `W = G⁻¹`. For a
 //! vertex cone `D_X G = −(NᵀX + XN)`, and with `A = WNᵀ`, `B = NWNᵀ`
 //! `tr(W(NᵀX+XN)W(NᵀY+YN)) = Σ X_bc Y_da (A_ab A_cd + B_ab W_cd + W_ab B_cd + A_ba A_dc)`
-//! (from `tr(C X D Y) = Σ C_ab X_bc D_cd Y_da`), so each entry costs O(1) and the
-//! Hessian O(k⁴) per cone, instead of the O(k⁶) of a generic SDP Schur complement. The
-//! dense (d+1)-system (d = k(k+1)/2) is solved by Cholesky.
+//! (from `tr(C X D Y) = Σ C_ab X_bc D_cd Y_da`). The sums over cones of these products
+//! are two k²×k² tables, each one matrix product (k² × 3V × k²); a Hessian entry is then
+//! a few table lookups, so the Hessian costs O(V k⁴) in matrix-product form instead of
+//! the O(k⁶) of a generic SDP Schur complement. The dense (d+1)-system (d = k(k+1)/2) is
+//! solved by Cholesky.
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
@@ -296,42 +298,36 @@ fn gradient_hessian(
             vertex_terms.push((Vec::new(), Vec::new(), flat(w)));
         }
     }
-    // Entry-major layout: for each matrix entry (r, c) the values of every cone side by
-    // side, so the kernel of an (X, Y) pair is a few contiguous dot products over cones:
-    // `left[r,c] = (A_v, B_v, W_v, W_box)` and `right[r,c] = (A_v, W_v, B_v, W_box)`
-    // make `Σ_v (A_ab A_cd + B_ab W_cd + W_ab B_cd) + Σ_box W_ab W_cd` one dot product of
-    // `left[a,b]` with `right[c,d]`; the transposed term `Σ_v A_ba A_dc` another.
+    // Two k²×k² kernel tables, each one matrix product over the cones (entry index
+    // e = row + k·col):
+    //   S[(a,b),(c,d)] = Σ_v (A_ab A_cd + B_ab W_cd + W_ab B_cd) + Σ_box W_ab W_cd,
+    //   T[(a,b),(c,d)] = Σ_v A_ab A_cd,
+    // so the Hessian entry of basis pair (X, Y) is Σ over their supports of
+    // S[(a,b),(c,d)] + T[(b,a),(d,c)] (table lookups).
     let nbox = vertex_terms.len() - nv;
     let width = 3 * nv + nbox;
-    let mut left = vec![0.0; k * k * width];
-    let mut right = vec![0.0; k * k * width];
-    let mut a_only = vec![0.0; k * k * nv];
-    for e in 0..k * k {
-        let (l, r, ao) = (
-            &mut left[e * width..(e + 1) * width],
-            &mut right[e * width..(e + 1) * width],
-            &mut a_only[e * nv..(e + 1) * nv],
-        );
-        for (c, (am, bm, w)) in vertex_terms.iter().enumerate() {
+    let kk = k * k;
+    let mut left = Mat::<f64>::zeros(kk, width);
+    let mut right = Mat::<f64>::zeros(kk, width);
+    let mut a_only = Mat::<f64>::zeros(kk, nv);
+    for (c, (am, bm, w)) in vertex_terms.iter().enumerate() {
+        for e in 0..kk {
             if c < nv {
-                l[c] = am[e];
-                l[nv + c] = bm[e];
-                l[2 * nv + c] = w[e];
-                r[c] = am[e];
-                r[nv + c] = w[e];
-                r[2 * nv + c] = bm[e];
-                ao[c] = am[e];
+                left[(e, c)] = am[e];
+                left[(e, nv + c)] = bm[e];
+                left[(e, 2 * nv + c)] = w[e];
+                right[(e, c)] = am[e];
+                right[(e, nv + c)] = w[e];
+                right[(e, 2 * nv + c)] = bm[e];
+                a_only[(e, c)] = am[e];
             } else {
-                l[3 * nv + c - nv] = w[e];
-                r[3 * nv + c - nv] = w[e];
+                left[(e, 2 * nv + c)] = w[e];
+                right[(e, 2 * nv + c)] = w[e];
             }
         }
     }
-    let dot = |x: &[f64], y: &[f64]| -> f64 { x.iter().zip(y).map(|(p, q)| p * q).sum() };
-    let entry = |len: usize, row: usize, col: usize| -> std::ops::Range<usize> {
-        let e = row + col * k;
-        e * len..(e + 1) * len
-    };
+    let s_table = &left * right.transpose();
+    let t_table = &a_only * a_only.transpose();
     // Coordinates (b, c) of the basis matrix E_ij: both orders off the diagonal.
     let support = |(i, j): (usize, usize)| -> ([(usize, usize); 2], usize) {
         if i == j {
@@ -348,8 +344,7 @@ fn gradient_hessian(
             for &(b, cc) in &sx[..lx] {
                 for &(dd, a) in &sy[..ly] {
                     // Σ X_bc Y_da (…): entries (a, b) and (c, d) of the cone matrices.
-                    v += dot(&left[entry(width, a, b)], &right[entry(width, cc, dd)])
-                        + dot(&a_only[entry(nv, b, a)], &a_only[entry(nv, dd, cc)]);
+                    v += s_table[(a + k * b, cc + k * dd)] + t_table[(b + k * a, dd + k * cc)];
                 }
             }
             h[(x, y)] += v;
