@@ -32,8 +32,9 @@
 //! the O(k⁶) of a generic SDP Schur complement. The dense (d+1)-system (d = k(k+1)/2) is
 //! solved by Cholesky.
 
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::DenseSolveCore;
-use faer::{Mat, Side};
+use faer::{Accum, Mat, Par, Side};
 
 /// How a barrier solve ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -150,6 +151,7 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
         return BarrierOutcome::Undecided;
     };
     let mut newton = 0;
+    let mut work = HessianWork::new();
     let verbose = std::env::var_os("COREG_SDP_VERBOSE").is_some();
     loop {
         // Centre for this τ.
@@ -158,7 +160,7 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
             if newton > MAX_NEWTON {
                 return BarrierOutcome::Undecided;
             }
-            let (g, h) = gradient_hessian(&ns, &cones, &pairs, tau);
+            let (g, h) = gradient_hessian(&ns, &cones, &pairs, tau, &mut work);
             let Ok(llt) = h.llt(Side::Lower) else {
                 return BarrierOutcome::Undecided;
             };
@@ -242,12 +244,43 @@ fn flat(m: &Mat<f64>) -> Vec<f64> {
     v
 }
 
+/// Buffers of the Hessian kernel tables, reused across Newton steps.
+struct HessianWork {
+    left: Mat<f64>,
+    right: Mat<f64>,
+    a_only: Mat<f64>,
+    s_table: Mat<f64>,
+    t_table: Mat<f64>,
+}
+
+impl HessianWork {
+    fn new() -> Self {
+        let empty = || Mat::<f64>::zeros(0, 0);
+        Self {
+            left: empty(),
+            right: empty(),
+            a_only: empty(),
+            s_table: empty(),
+            t_table: empty(),
+        }
+    }
+
+    fn resize(&mut self, entries: usize, width: usize, vertices: usize) {
+        self.left.resize_with(entries, width, |_, _| 0.0);
+        self.right.resize_with(entries, width, |_, _| 0.0);
+        self.a_only.resize_with(entries, vertices, |_, _| 0.0);
+        self.s_table.resize_with(entries, entries, |_, _| 0.0);
+        self.t_table.resize_with(entries, entries, |_, _| 0.0);
+    }
+}
+
 /// Gradient and Hessian of `F_τ = −τ t − Σ log det G_c` in the coordinates (P_ij, t).
 fn gradient_hessian(
     ns: &[Mat<f64>],
     cones: &[Cone],
     pairs: &[(usize, usize)],
     tau: f64,
+    work: &mut HessianWork,
 ) -> (Vec<f64>, Mat<f64>) {
     let d = pairs.len();
     let nvar = d + 1;
@@ -307,9 +340,14 @@ fn gradient_hessian(
     let nbox = vertex_terms.len() - nv;
     let width = 3 * nv + nbox;
     let kk = k * k;
-    let mut left = Mat::<f64>::zeros(kk, width);
-    let mut right = Mat::<f64>::zeros(kk, width);
-    let mut a_only = Mat::<f64>::zeros(kk, nv);
+    work.resize(kk, width, nv);
+    let HessianWork {
+        left,
+        right,
+        a_only,
+        s_table,
+        t_table,
+    } = work;
     for (c, (am, bm, w)) in vertex_terms.iter().enumerate() {
         for e in 0..kk {
             if c < nv {
@@ -326,8 +364,23 @@ fn gradient_hessian(
             }
         }
     }
-    let s_table = &left * right.transpose();
-    let t_table = &a_only * a_only.transpose();
+    // Every entry of left, right and a_only was written above.
+    matmul(
+        s_table.as_mut(),
+        Accum::Replace,
+        left.as_ref(),
+        right.transpose(),
+        1.0,
+        Par::Seq,
+    );
+    matmul(
+        t_table.as_mut(),
+        Accum::Replace,
+        a_only.as_ref(),
+        a_only.transpose(),
+        1.0,
+        Par::Seq,
+    );
     // Coordinates (b, c) of the basis matrix E_ij: both orders off the diagonal.
     let support = |(i, j): (usize, usize)| -> ([(usize, usize); 2], usize) {
         if i == j {
@@ -406,7 +459,7 @@ mod tests {
             p[(j, i)] = x[a];
         }
         let (_, cones) = barrier(&ns, &p, x[d]).expect("strictly feasible start");
-        let (g, h) = gradient_hessian(&ns, &cones, &pairs, tau);
+        let (g, h) = gradient_hessian(&ns, &cones, &pairs, tau, &mut HessianWork::new());
         let step = 1e-5;
         let grad_at = |x: &[f64]| -> Vec<f64> {
             (0..=d)
