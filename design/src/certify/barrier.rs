@@ -232,18 +232,6 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
     }
 }
 
-/// Column-major copy of a k×k matrix.
-fn flat(m: &Mat<f64>) -> Vec<f64> {
-    let k = m.nrows();
-    let mut v = Vec::with_capacity(k * k);
-    for j in 0..k {
-        for i in 0..k {
-            v.push(m[(i, j)]);
-        }
-    }
-    v
-}
-
 /// Buffers of the Hessian kernel tables, reused across Newton steps.
 struct HessianWork {
     left: Mat<f64>,
@@ -297,11 +285,26 @@ fn gradient_hessian(
     };
     let trace = |s: &Mat<f64>| -> f64 { (0..s.nrows()).map(|i| s[(i, i)]).sum() };
     let nv = ns.len();
-    // Per vertex cone: flat A = WNᵀ, B = NWNᵀ, W. Box cones: flat W only.
-    let mut vertex_terms: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::with_capacity(nv);
+    let kk = k * k;
+    // Columns of the kernel tables below (entry index e = row + k·col): per vertex cone
+    // A = WNᵀ, B = NWNᵀ and W, per box cone W; see the kernel comment.
+    work.resize(kk, 3 * nv + (cones.len() - nv), nv);
+    let HessianWork {
+        left,
+        right,
+        a_only,
+        s_table,
+        t_table,
+    } = work;
+    let store = |dst: &mut Mat<f64>, column: usize, m: &Mat<f64>| {
+        for j in 0..k {
+            for i in 0..k {
+                dst[(i + k * j, column)] = m[(i, j)];
+            }
+        }
+    };
     for (c, cone) in cones.iter().enumerate() {
         let w = &cone.w;
-        let w2 = w * w;
         if c < nv {
             let n = &ns[c];
             // ∂(−log det G)/∂X = <N W + W Nᵀ, X>; ∂/∂t = tr W.
@@ -311,59 +314,36 @@ fn gradient_hessian(
             }
             g[d] += trace(w);
             // H[X, t] = <N W² + W² Nᵀ, X>; H[t, t] = tr W².
+            let w2 = w * w;
             let cross = n * &w2 + &w2 * n.transpose();
             for (x, &ij) in pairs.iter().enumerate() {
                 h[(x, d)] += inner(&cross, ij);
             }
             h[(d, d)] += trace(&w2);
-            vertex_terms.push((
-                flat(&(w * n.transpose())),
-                flat(&(n * w * n.transpose())),
-                flat(w),
-            ));
+            let a = w * n.transpose();
+            let b = n * &a;
+            store(left, c, &a);
+            store(left, nv + c, &b);
+            store(left, 2 * nv + c, w);
+            store(right, c, &a);
+            store(right, nv + c, w);
+            store(right, 2 * nv + c, &b);
+            store(a_only, c, &a);
         } else {
             // G = P − I or G = cI − P (no t); Hessian kernel W_ab W_cd.
             let sign = if c == nv { -1.0 } else { 1.0 };
             for (a, &ij) in pairs.iter().enumerate() {
                 g[a] += sign * inner(w, ij);
             }
-            // Kernel W_ab W_cd; stored with empty A, B (see the loop below).
-            vertex_terms.push((Vec::new(), Vec::new(), flat(w)));
+            store(left, 2 * nv + c, w);
+            store(right, 2 * nv + c, w);
         }
     }
-    // Two k²×k² kernel tables, each one matrix product over the cones (entry index
-    // e = row + k·col):
+    // Two k²×k² kernel tables, each one matrix product over the cones:
     //   S[(a,b),(c,d)] = Σ_v (A_ab A_cd + B_ab W_cd + W_ab B_cd) + Σ_box W_ab W_cd,
     //   T[(a,b),(c,d)] = Σ_v A_ab A_cd,
     // so the Hessian entry of basis pair (X, Y) is Σ over their supports of
     // S[(a,b),(c,d)] + T[(b,a),(d,c)] (table lookups).
-    let nbox = vertex_terms.len() - nv;
-    let width = 3 * nv + nbox;
-    let kk = k * k;
-    work.resize(kk, width, nv);
-    let HessianWork {
-        left,
-        right,
-        a_only,
-        s_table,
-        t_table,
-    } = work;
-    for (c, (am, bm, w)) in vertex_terms.iter().enumerate() {
-        for e in 0..kk {
-            if c < nv {
-                left[(e, c)] = am[e];
-                left[(e, nv + c)] = bm[e];
-                left[(e, 2 * nv + c)] = w[e];
-                right[(e, c)] = am[e];
-                right[(e, nv + c)] = w[e];
-                right[(e, 2 * nv + c)] = bm[e];
-                a_only[(e, c)] = am[e];
-            } else {
-                left[(e, 2 * nv + c)] = w[e];
-                right[(e, 2 * nv + c)] = w[e];
-            }
-        }
-    }
     // Every entry of left, right and a_only was written above.
     matmul(
         s_table.as_mut(),
