@@ -433,17 +433,7 @@ pub fn certify(
         if net.agent_components.len() != 1 {
             why.push(format!(
                 "agents' union is disconnected: components {}",
-                net.agent_components
-                    .iter()
-                    .map(|c| format!(
-                        "{{{}}}",
-                        c.iter()
-                            .map(usize::to_string)
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ))
-                    .collect::<Vec<_>>()
-                    .join(" ")
+                net.agent_components_text()
             ));
         }
         why

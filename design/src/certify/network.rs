@@ -86,6 +86,18 @@ impl NetworkReport {
     pub fn assumption_2(&self) -> bool {
         self.directed_links.is_empty() && self.agent_components.len() == 1
     }
+
+    /// The agents' union components as text, e.g. `{1, 2} {3, 4}`.
+    pub fn agent_components_text(&self) -> String {
+        self.agent_components
+            .iter()
+            .map(|c| {
+                let members: Vec<String> = c.iter().map(usize::to_string).collect();
+                format!("{{{}}}", members.join(", "))
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
 }
 
 /// Agents not reachable from node 0 along directed edges of `g`.

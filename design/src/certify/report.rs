@@ -141,17 +141,7 @@ impl Certification {
         let _ = writeln!(
             s,
             "- agents' union components: {}",
-            n.agent_components
-                .iter()
-                .map(|c| format!(
-                    "{{{}}}",
-                    c.iter()
-                        .map(usize::to_string)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ))
-                .collect::<Vec<_>>()
-                .join(" ")
+            n.agent_components_text()
         );
         s
     }
