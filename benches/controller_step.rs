@@ -20,14 +20,14 @@
 //! ≥ 10× faster than the reference controller.
 
 use coreg_controller_paper as paper;
-use coreg_design::design::design;
-use coreg_design::scenario::Scenario;
 use coreg_sim::controller::{AgentController, Neighbour, ReferenceController};
 use coreg_sim::distributed::initial_compensator_states;
-use coreg_sim::experiment::Experiment;
 use coreg_sim::SimConfig;
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use std::hint::black_box;
+
+mod support;
 
 #[allow(dead_code)] // the bench drives only the paper adapter
 #[path = "../tests/simulate/generated.rs"]
@@ -176,16 +176,33 @@ impl Inputs {
     }
 }
 
+/// Times `controller.step` through the simulator's [`AgentController`] interface on
+/// `inputs` (the controller is generic, not `dyn`: no virtual call in the timing).
+fn bench_through_interface<C: AgentController>(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    name: String,
+    mut controller: C,
+    inputs: &Inputs,
+    messages: &[Neighbour<'_>],
+) {
+    let mut control = vec![0.0; inputs.velocity.len()];
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            controller
+                .step(
+                    black_box(&inputs.velocity),
+                    black_box(messages),
+                    black_box(inputs.dt),
+                    &mut control,
+                )
+                .expect("valid step");
+            black_box(&control);
+        })
+    });
+}
+
 fn controller_step(c: &mut Criterion) {
-    let scenario =
-        Scenario::from_toml_str(include_str!("../specs/paper.toml")).expect("valid scenario");
-    let design = design(&scenario).expect("design");
-    let experiment = scenario
-        .experiments
-        .get("standard")
-        .map(|v| Experiment::parse("standard", v).expect("valid experiment"))
-        .expect("paper.toml defines the standard experiment");
-    let config = experiment.configure(&scenario).expect("valid config");
+    let (design, config) = support::paper_standard();
     let initial = initial_compensator_states(&config).remove(0);
 
     let mhz = clock_mhz();
@@ -222,36 +239,22 @@ fn controller_step(c: &mut Criterion) {
             })
         });
 
-        let mut adapter = generated::Paper::for_config(&config).remove(0);
-        let mut control = vec![0.0; config.dimension];
-        group.bench_function(format!("paper-adapter/{label}"), |b| {
-            b.iter(|| {
-                adapter
-                    .step(
-                        black_box(&inputs.velocity),
-                        black_box(&sim_messages),
-                        black_box(dt),
-                        &mut control,
-                    )
-                    .expect("valid step");
-                black_box(&control);
-            })
-        });
-
-        let mut reference = ReferenceController::new(&design, 1, &initial).expect("agent 1");
-        group.bench_function(format!("reference/{label}"), |b| {
-            b.iter(|| {
-                reference
-                    .step(
-                        black_box(&inputs.velocity),
-                        black_box(&sim_messages),
-                        black_box(dt),
-                        &mut control,
-                    )
-                    .expect("valid step");
-                black_box(&control);
-            })
-        });
+        let adapter = generated::Paper::for_config(&config).remove(0);
+        bench_through_interface(
+            &mut group,
+            format!("paper-adapter/{label}"),
+            adapter,
+            &inputs,
+            &sim_messages,
+        );
+        let reference = ReferenceController::new(&design, 1, &initial).expect("agent 1");
+        bench_through_interface(
+            &mut group,
+            format!("reference/{label}"),
+            reference,
+            &inputs,
+            &sim_messages,
+        );
     }
     group.finish();
 }

@@ -7,29 +7,20 @@
 //! Lives in the root package because `coreg-sim` must not depend on the generated
 //! crates. Run with `cargo bench --bench standard`. Target: ≤ 20 ms per run.
 
-use coreg_design::design::design;
-use coreg_design::scenario::Scenario;
 use coreg_sim::distributed::{reference_controllers, Distributed};
 use coreg_sim::engine::{no_progress, simulate};
-use coreg_sim::experiment::Experiment;
 use coreg_sim::schedule::Schedule;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
+
+mod support;
 
 #[allow(dead_code)] // the bench drives only the paper adapter
 #[path = "../tests/simulate/generated.rs"]
 mod generated;
 
 fn standard(c: &mut Criterion) {
-    let scenario =
-        Scenario::from_toml_str(include_str!("../specs/paper.toml")).expect("valid scenario");
-    let design = design(&scenario).expect("design");
-    let experiment = scenario
-        .experiments
-        .get("standard")
-        .map(|v| Experiment::parse("standard", v).expect("valid experiment"))
-        .expect("paper.toml defines the standard experiment");
-    let config = experiment.configure(&scenario).expect("valid config");
+    let (design, config) = support::paper_standard();
     let schedule = Schedule::new(&config.network, config.sample_time);
     let mut group = c.benchmark_group("standard");
     group.sample_size(20);
