@@ -13,7 +13,7 @@ use coreg_sim::continuous::simulate_continuous;
 use coreg_sim::engine::no_progress;
 use coreg_sim::rng::Rng;
 use coreg_sim::trace::Layout;
-use coreg_sim::SimConfig;
+use coreg_sim::{Run, SimConfig};
 
 /// Horizon of the paper case: the observer (certified 0.54 1/s) needs about 35 s to
 /// bring an initial error of ~10 below 1e-6.
@@ -23,22 +23,22 @@ const COMPARATIVE_HORIZON: f64 = 60.0;
 /// Length of the final stretch over which decay rates are measured.
 const STRETCH: f64 = 10.0;
 
+/// [`assert_converges`] for a run of `case`: at the rate its certificate predicts,
+/// decay measured over the last [`STRETCH`] seconds, envelopes over its schedule period.
+fn assert_case_converges(case: &Case, run: &Run, what: &str) {
+    let rate = predicted_rate(&case.certification);
+    assert_converges(run, rate, STRETCH, period(&case.scenario.network), what);
+}
+
 #[test]
 fn paper_crate_converges_at_the_certified_rate() {
     let case = paper();
-    let rate = predicted_rate(&case.certification);
     let config = case.config(PAPER_HORIZON);
     let run = run_controllers(generated::Paper::for_config(&config), &config);
-    assert_converges(
-        &run,
-        rate,
-        STRETCH,
-        period(&case.scenario.network),
-        "generated/paper",
-    );
+    assert_case_converges(case, &run, "generated/paper");
 }
 
-/// Horizon of the n = 2, m = 3 case: long enough for the certified rate to bring the
+/// A horizon long enough for the case's certified rate to bring the
 /// initial errors (≲ 10²) below 1e-6 with a measurable stretch before the end.
 fn horizon_for(case: &Case) -> f64 {
     let rate = predicted_rate(&case.certification);
@@ -61,16 +61,9 @@ fn n2m3_config(case: &Case) -> SimConfig {
 #[test]
 fn n2m3_crate_converges_at_the_certified_rate() {
     let case = n2m3();
-    let rate = predicted_rate(&case.certification);
     let config = n2m3_config(case);
     let run = run_controllers(generated::N2m3::for_config(&config), &config);
-    assert_converges(
-        &run,
-        rate,
-        STRETCH,
-        period(&case.scenario.network),
-        "generated/n2m3",
-    );
+    assert_case_converges(case, &run, "generated/n2m3");
 }
 
 /// The m = 2 case runs at h/8: at the design's h = 1 ms the sampled-data estimator's
@@ -83,17 +76,10 @@ const COMPARATIVE_SAMPLE_DIVISOR: f64 = 8.0;
 #[test]
 fn comparative_crate_converges_at_the_certified_rate() {
     let case = comparative();
-    let rate = predicted_rate(&case.certification);
     let mut config = case.config(COMPARATIVE_HORIZON);
     config.sample_time /= COMPARATIVE_SAMPLE_DIVISOR;
     let run = run_controllers(generated::Comparative::for_config(&config), &config);
-    assert_converges(
-        &run,
-        rate,
-        STRETCH,
-        period(&case.scenario.network),
-        "generated/comparative (m = 2)",
-    );
+    assert_case_converges(case, &run, "generated/comparative (m = 2)");
 }
 
 /// A uniformly random point of each agent's box W.
@@ -121,20 +107,13 @@ fn converges_for_random_truths<C: coreg_sim::controller::AgentController>(
     controllers: impl Fn(&SimConfig) -> Vec<C>,
     label: &str,
 ) {
-    let rate = predicted_rate(&case.certification);
     for seed in seeds {
         let mut rng = Rng::new(seed);
         let mut config = base.clone();
         config.true_parameters = random_truth(&case.scenario, &mut rng);
         config.seed = seed;
         let run = run_controllers(controllers(&config), &config);
-        assert_converges(
-            &run,
-            rate,
-            STRETCH,
-            period(&case.scenario.network),
-            &format!("{label}, random Δγ, seed {seed}"),
-        );
+        assert_case_converges(case, &run, &format!("{label}, random Δγ, seed {seed}"));
     }
 }
 
@@ -163,17 +142,10 @@ fn random_true_parameters_in_the_certified_box_converge_at_the_certified_rate() 
 #[test]
 fn continuous_reference_converges_and_agrees_with_the_sampled_one() {
     let case = paper();
-    let rate = predicted_rate(&case.certification);
     let config = case.config(PAPER_HORIZON);
     let sampled = run_reference(&case.design, &config);
     let continuous = simulate_continuous(&config, &case.design, &mut no_progress).expect("runs");
-    assert_converges(
-        &continuous,
-        rate,
-        STRETCH,
-        period(&case.scenario.network),
-        "paper, continuous",
-    );
+    assert_case_converges(case, &continuous, "paper, continuous");
     // Sampling changes the trajectories by O(h) (the observer update is first order in
     // its coupling): positions agree to within 10 h times the peak tracking error.
     let l = *sampled.trace.layout();
