@@ -454,6 +454,8 @@ pub fn generate(
             ),
         },
     );
+    ctx.insert("taylor_degree", &coreg_design::discrete::TAYLOR_DEGREE);
+    ctx.insert("max_halvings", &coreg_design::discrete::MAX_HALVINGS);
     ctx.insert("dimension", &t.dimension);
     ctx.insert("order", &t.order);
     ctx.insert("agent_count", &t.agent_count);

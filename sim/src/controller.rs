@@ -7,12 +7,14 @@
 //!
 //! [`ReferenceController`] implements the discrete law of [`coreg_design::discrete`]
 //! directly from the design matrices with dense, dynamically sized linear algebra:
-//! `E(h) = e^{Ξ h}` and `F(h) = ∫_0^h e^{Ξ s} ds` come from one matrix exponential of the
-//! Van Loan block `[[Ξ, I], [0, 0]] h` (nalgebra's Padé scaling-and-squaring), not from
-//! the closed-form polynomials the generated code uses — so agreement between the two
-//! is a real check of the generated arithmetic. The matrices are computed once (for the
-//! design's sample time, again only if a step asks for another `dt`) and stored as flat
-//! row-major arrays with preallocated scratch, so a step allocates nothing.
+//! `E(h) = e^{Ξ h}` comes from a matrix exponential, the observer's coupling response
+//! `∫_0^h e^{(Ξ − μ d_i L Π) s} ds` from the Van Loan block `[[Ξ − μ d_i L Π, I], [0, 0]] h`
+//! (nalgebra's Padé scaling-and-squaring) and the estimator's `φ = −expm1(−μ' d'_i h)/(μ' d'_i)`
+//! from the closed form — not from the Taylor scaling-and-squaring and polynomials the
+//! generated code uses, so agreement between the two is a real check of the generated
+//! arithmetic. The matrices are computed when `dt` or the agent's link weights change
+//! (cached otherwise) and stored as flat row-major arrays with preallocated scratch, so
+//! a step with the same `dt` and weights as the previous one allocates nothing.
 //!
 //! `Box<dyn AgentController>` is itself an [`AgentController`], so controllers of
 //! different types can be driven side by side.
@@ -129,12 +131,47 @@ struct Transitions {
     dt: f64,
     /// `e^{Ξ h}`.
     e_obs: Dense,
-    /// `μ F(h) L` with `F(h) = ∫_0^h e^{Ξ s} ds`.
-    f_obs_gain: Dense,
     /// `e^{𝒢1 h}`.
     e_im: Dense,
     /// `(∫_0^h e^{𝒢1 s} ds) 𝒢2`.
     g_im: Dense,
+}
+
+/// The observer's coupling response for one step and total link weight d_i.
+#[derive(Debug, Clone, PartialEq)]
+struct ObserverCoupling {
+    dt: f64,
+    degree: f64,
+    /// `μ Ψ_i(h) L` with `Ψ_i(h) = ∫_0^h e^{(Ξ − μ d_i L Π) s} ds`.
+    gain: Dense,
+}
+
+/// `μ Ψ_i(h) L` (module docs), from the Van Loan block exponential.
+fn observer_coupling(
+    big_xi: &Mat<f64>,
+    observer_gain: &Mat<f64>,
+    big_pi: &Mat<f64>,
+    mu: f64,
+    degree: f64,
+    h: f64,
+) -> ObserverCoupling {
+    let a = big_xi - observer_gain * big_pi * (mu * degree);
+    let (_, integral) = zoh_pair(&a, h);
+    ObserverCoupling {
+        dt: h,
+        degree,
+        gain: Dense::from_mat(&(&integral * observer_gain * mu)),
+    }
+}
+
+/// `μ' φ(μ' d'_i, h)` with `φ(c, h) = (1 − e^{−c h})/c` (`h` for c = 0), in closed form.
+fn estimator_coupling(mu_prime: f64, degree: f64, h: f64) -> f64 {
+    let c = mu_prime * degree;
+    if c == 0.0 {
+        mu_prime * h
+    } else {
+        -mu_prime * (-c * h).exp_m1() / c
+    }
 }
 
 /// The discrete law on dense design matrices (see the module docs).
@@ -149,6 +186,7 @@ pub struct ReferenceController {
     stacked_g1: Mat<f64>,
     stacked_g2: Mat<f64>,
     big_pi: Dense,
+    big_pi_mat: Mat<f64>,
     k1: Dense,
     k2: Dense,
     mu: f64,
@@ -158,6 +196,7 @@ pub struct ReferenceController {
     zeta: Vec<f64>,
     z: Vec<f64>,
     transitions: Transitions,
+    coupling: ObserverCoupling,
     /// Scratch: `r_i`, observer sum, estimator sum, `x̂_i`, `ê_i`, and a state copy.
     r: Vec<f64>,
     obs: Vec<f64>,
@@ -184,18 +223,15 @@ fn zoh_pair(a: &Mat<f64>, h: f64) -> (Mat<f64>, Mat<f64>) {
 
 fn transitions(
     big_xi: &Mat<f64>,
-    observer_gain: &Mat<f64>,
-    mu: f64,
     stacked_g1: &Mat<f64>,
     stacked_g2: &Mat<f64>,
     h: f64,
 ) -> Transitions {
-    let (e_obs, f_obs) = zoh_pair(big_xi, h);
+    let (e_obs, _) = zoh_pair(big_xi, h);
     let (e_im, f_im) = zoh_pair(stacked_g1, h);
     Transitions {
         dt: h,
         e_obs: Dense::from_mat(&e_obs),
-        f_obs_gain: Dense::from_mat(&(&f_obs * observer_gain * mu)),
         e_im: Dense::from_mat(&e_im),
         g_im: Dense::from_mat(&(&f_im * stacked_g2)),
     }
@@ -223,10 +259,16 @@ impl ReferenceController {
         };
         let transitions = transitions(
             &design.exosystem.big_xi,
-            &design.observer_gain,
-            design.observer_mu,
             &design.internal_model.stacked_g1,
             &design.internal_model.stacked_g2,
+            h,
+        );
+        let coupling = observer_coupling(
+            &design.exosystem.big_xi,
+            &design.observer_gain,
+            &design.exosystem.big_pi,
+            design.observer_mu,
+            0.0,
             h,
         );
         Some(Self {
@@ -236,6 +278,7 @@ impl ReferenceController {
             stacked_g1: design.internal_model.stacked_g1.clone(),
             stacked_g2: design.internal_model.stacked_g2.clone(),
             big_pi: Dense::from_mat(&design.exosystem.big_pi),
+            big_pi_mat: design.exosystem.big_pi.clone(),
             k1: Dense::from_mat(&d.state_gain()),
             k2: Dense::from_mat(&d.compensator_gain()),
             mu: design.observer_mu,
@@ -245,6 +288,7 @@ impl ReferenceController {
             zeta: initial.zeta.clone(),
             z: initial.z.clone(),
             transitions,
+            coupling,
             r: vec![0.0; n],
             obs: vec![0.0; n],
             est: vec![0.0; n],
@@ -314,21 +358,18 @@ impl AgentController for ReferenceController {
             }
         }
         if self.transitions.dt != dt {
-            self.transitions = transitions(
-                &self.big_xi,
-                &self.observer_gain,
-                self.mu,
-                &self.stacked_g1,
-                &self.stacked_g2,
-                dt,
-            );
+            self.transitions = transitions(&self.big_xi, &self.stacked_g1, &self.stacked_g2, dt);
         }
         self.big_pi.apply(&self.eta, &mut self.r, true);
         self.obs.iter_mut().for_each(|x| *x = 0.0);
         self.est.iter_mut().for_each(|x| *x = 0.0);
+        // d_i (every link, leader included) and d'_i (agent links) of this sample.
+        let mut observer_degree = 0.0;
+        let mut estimator_degree = 0.0;
         for msg in neighbours {
             match *msg {
                 Neighbour::Leader { weight, path } => {
+                    observer_degree += weight;
                     for a in 0..n {
                         self.obs[a] += weight * (path[a] - self.r[a]);
                     }
@@ -339,6 +380,8 @@ impl AgentController for ReferenceController {
                     pseudo_position,
                     relative_position,
                 } => {
+                    observer_degree += weight;
+                    estimator_degree += weight;
                     for a in 0..n {
                         self.obs[a] += weight * (path_estimate[a] - self.r[a]);
                         self.est[a] +=
@@ -355,14 +398,25 @@ impl AgentController for ReferenceController {
         // u = K1 col(ζ, v) + K2 z, from the state at t_k.
         self.k1.apply(&self.x_hat, control, true);
         self.k2.apply(&self.z, control, false);
+        if self.coupling.dt != dt || self.coupling.degree != observer_degree {
+            self.coupling = observer_coupling(
+                &self.big_xi,
+                &self.observer_gain,
+                &self.big_pi_mat,
+                self.mu,
+                observer_degree,
+                dt,
+            );
+        }
+        let estimator_gain = estimator_coupling(self.mu_prime, estimator_degree, dt);
         let t = &self.transitions;
-        // η ← E η + μ F L Σ a_ij (r_j − r_i)
+        // η ← E η + μ Ψ_i L Σ a_ij (r_j − r_i)
         self.tmp.copy_from_slice(&self.eta);
         t.e_obs.apply(&self.tmp, &mut self.eta, true);
-        t.f_obs_gain.apply(&self.obs, &mut self.eta, false);
-        // ζ ← ζ + h (v + μ' Σ a_ij (ζ_j − ζ_i − p_ji))
+        self.coupling.gain.apply(&self.obs, &mut self.eta, false);
+        // ζ ← ζ + h v + μ' φ Σ a_ij (ζ_j − ζ_i − p_ji)
         for a in 0..n {
-            self.zeta[a] += dt * (velocity[a] + self.mu_prime * self.est[a]);
+            self.zeta[a] += dt * velocity[a] + estimator_gain * self.est[a];
         }
         // z ← E z + g ê
         self.tmp.copy_from_slice(&self.z);

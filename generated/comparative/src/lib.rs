@@ -16,25 +16,32 @@
 //! # The sampled-data law
 //!
 //! At each sample `t_k` with step `h = t_{k+1} − t_k` (given to [`Controller::step`]),
-//! inputs held over the step, per axis `a` with `ℓ = χ π^T` ([`OBSERVER_INJECTION`]):
+//! inputs held over the step, per axis `a` with `ℓ = χ π^T` ([`OBSERVER_INJECTION`]),
+//! `d_i` the total weight of the messages heard (leader included) and `d'_i` that of the
+//! agents' messages:
 //!
 //! ```text
-//! ê_i      = ζ_i − r_i − r_fi                                     (eq. 27)
-//! u_i      = K1 col(ζ_i, v_i) + K2 z_i                            (eq. 27, state at t_k)
-//! η_{i,a} ← E(h) η_{i,a} + μ F(h) ℓ Σ_j a_ij (r_{j,a} − r_{i,a})    (eq. 12, j = 0..N)
-//! ζ_i      ← ζ_i + h (v_i + μ' Σ_j a_ij (ζ_j − ζ_i − p_ji))         (eq. 15, j = 1..N)
-//! z_{i,a}  ← E(h) z_{i,a} + g(h) ê_{i,a}                           (eq. 27)
+//! ê_i      = ζ_i − r_i − r_fi                                        (eq. 27)
+//! u_i      = K1 col(ζ_i, v_i) + K2 z_i                               (eq. 27, state at t_k)
+//! η_{i,a} ← E(h) η_{i,a} + μ ψ(μ d_i, h) Σ_j a_ij (r_{j,a} − r_{i,a})    (eq. 12, j = 0..N)
+//! ζ_i      ← ζ_i + h v_i + μ' φ(μ' d'_i, h) Σ_j a_ij (ζ_j − ζ_i − p_ji)  (eq. 15, j = 1..N)
+//! z_{i,a}  ← E(h) z_{i,a} + g(h) ê_{i,a}                              (eq. 27)
 //! ```
 //!
 //! with `r_i = Π η_i` (slot 0 of each axis block), `E(h) = e^{ξ h}` (entries
-//! `h^{c−r}/(c−r)!`), `F(h) = ∫_0^h e^{ξ s} ds` (entries `h^{c−r+1}/(c−r+1)!`) and
-//! `g(h) = F(h) e_{m+1}`: polynomials in `h` evaluated at run time from
-//! [`INVERSE_FACTORIALS`], so no transcendental function (and no libm) is needed.
+//! `h^{c−r}/(c−r)!`), `g(h) = ∫_0^h e^{ξ s} ds e_{m+1}` (entries `h^{m−r+1}/(m−r+1)!`):
+//! polynomials in `h` evaluated at run time from [`INVERSE_FACTORIALS`]; and the coupling
+//! responses `ψ(c, h) = ∫_0^h e^{(ξ − c ℓ π) s} ds ℓ` and `φ(c, h) = (1 − e^{−c h})/c`,
+//! computed by scaling and squaring a degree-[`TAYLOR_DEGREE`] Taylor series (additions
+//! and multiplications only: no transcendental function, no libm) and cached while `dt`
+//! and the link weights stay the same.
 //!
 //! Error order: the internal-model update is the exact zero-order-hold discretization;
-//! the observer update is exact for the leader's free motion and first order (exponential
-//! Euler) in the coupling, global error O(h); the estimator update is forward Euler,
-//! global error O(h), stable for `h μ' d_i < 2` (`d_i` the agent's total link weight).
+//! the observer and estimator updates are exact for the free motion and for the agent's
+//! own coupling and hold the neighbours' messages over the step (global error O(h)). The
+//! estimator's disagreement never grows, whatever `h` (`μ' φ d'_i < 1`); what is
+//! certified about the observer and each agent's loop at the design's sample time is
+//! recorded in [`provenance`].
 //!
 //! # Example
 //!
@@ -83,7 +90,7 @@ pub const SAMPLE_TIME: f64 = 0.001;
 #[allow(clippy::approx_constant)]
 pub const OBSERVER_INJECTION: [f64; AXIS_STATES] = [2.414213562373095, 2.414213562373095, 1.0];
 
-/// `1/j!` for `j = 0..=m+1`, the coefficients of `E(h)` and `F(h)`.
+/// `1/j!` for `j = 0..=m+1`, the coefficients of `E(h)` and `g(h)`.
 #[allow(clippy::approx_constant)]
 pub const INVERSE_FACTORIALS: [f64; AXIS_STATES + 1] = [1.0, 1.0, 0.5, 0.16666666666666666];
 
@@ -153,6 +160,11 @@ pub const COMPENSATOR_GAINS: [[[f64; STATES]; DIMENSION]; GAIN_SETS] = [[
         -731.0866696695145,
     ],
 ]];
+
+/// Degree of the Taylor series of the coupling responses ψ and φ (crate docs).
+pub const TAYLOR_DEGREE: usize = 16;
+/// Largest number of halvings of the scaling-and-squaring evaluation of ψ and φ.
+pub const MAX_HALVINGS: usize = 1100;
 
 /// The gain set of each agent (index 0 is agent 1).
 pub const AGENT_GAIN_SET: [usize; AGENT_COUNT] = [0, 0, 0, 0];
@@ -314,6 +326,134 @@ pub struct Controller {
     eta: StateVector,
     zeta: Vector,
     z: StateVector,
+    coupling: Coupling,
+}
+
+/// The coupling responses of the last step, with the `(dt, d_i, d'_i)` they belong to
+/// (compared bit for bit; a pure function of the key, never part of the state).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Coupling {
+    key: [u64; 3],
+    /// `μ ψ(μ d_i, h)`.
+    observer: [f64; AXIS_STATES],
+    /// `μ' φ(μ' d'_i, h)`.
+    estimator: f64,
+}
+
+impl Coupling {
+    /// No key matches: the first step computes.
+    const EMPTY: Coupling = Coupling {
+        key: [u64::MAX; 3],
+        observer: [0.0; AXIS_STATES],
+        estimator: 0.0,
+    };
+
+    /// The cache key of a step: `(dt, d_i, d'_i)`, bit for bit.
+    fn key(dt: f64, d: f64, d_agents: f64) -> [u64; 3] {
+        [dt.to_bits(), d.to_bits(), d_agents.to_bits()]
+    }
+
+    fn for_step(dt: f64, observer_degree: f64, estimator_degree: f64) -> Coupling {
+        let mut a = [[0.0; AXIS_STATES]; AXIS_STATES];
+        let c = OBSERVER_MU * observer_degree;
+        for r in 0..AXIS_STATES {
+            if r + 1 < AXIS_STATES {
+                a[r][r + 1] = 1.0;
+            }
+            a[r][0] -= c * OBSERVER_INJECTION[r];
+        }
+        let psi = held_input_response(&a, &OBSERVER_INJECTION, dt);
+        let phi = held_input_response(&[[-ESTIMATOR_MU * estimator_degree]], &[1.0], dt);
+        Coupling {
+            key: Coupling::key(dt, observer_degree, estimator_degree),
+            observer: psi.map(|x| OBSERVER_MU * x),
+            estimator: ESTIMATOR_MU * phi[0],
+        }
+    }
+}
+
+/// `∫_0^h e^{A s} ds b` for `x' = A x + b u` with u held: the augmented exponential
+/// `[[A, b], [0, 0]] h`, scaled by `2^{-s}` to 1-norm ≤ 1/2, from a degree
+/// [`TAYLOR_DEGREE`] Taylor series, then squared s times (`(E, f)² = (E², E f + f)`).
+#[allow(clippy::needless_range_loop)] // the index arithmetic mirrors the equations
+fn held_input_response<const K: usize>(a: &[[f64; K]; K], b: &[f64; K], h: f64) -> [f64; K] {
+    let mut norm = 0.0f64;
+    for c in 0..K {
+        let mut col = 0.0;
+        for r in 0..K {
+            col += a[r][c].abs();
+        }
+        norm = norm.max(col);
+    }
+    let mut b_norm = 0.0;
+    for x in b {
+        b_norm += x.abs();
+    }
+    norm = norm.max(b_norm) * h.abs();
+    let mut t = h;
+    let mut halvings = 0;
+    while norm > 0.5 && halvings < MAX_HALVINGS {
+        norm *= 0.5;
+        t *= 0.5;
+        halvings += 1;
+    }
+    let mut e = [[0.0; K]; K];
+    let mut term = [[0.0; K]; K];
+    for i in 0..K {
+        e[i][i] = 1.0;
+        term[i][i] = 1.0;
+    }
+    let mut f = b.map(|x| x * t);
+    let mut f_term = f;
+    for j in 1..=TAYLOR_DEGREE {
+        let scale = t / j as f64;
+        let f_scale = t / (j + 1) as f64;
+        let mut next = [[0.0; K]; K];
+        let mut f_next = [0.0; K];
+        for r in 0..K {
+            for c in 0..K {
+                let mut acc = 0.0;
+                for l in 0..K {
+                    acc += term[r][l] * a[l][c];
+                }
+                next[r][c] = acc * scale;
+            }
+            let mut acc = 0.0;
+            for l in 0..K {
+                acc += a[r][l] * f_term[l];
+            }
+            f_next[r] = acc * f_scale;
+        }
+        term = next;
+        f_term = f_next;
+        for r in 0..K {
+            for c in 0..K {
+                e[r][c] += term[r][c];
+            }
+            f[r] += f_term[r];
+        }
+    }
+    for _ in 0..halvings {
+        let mut next = [[0.0; K]; K];
+        let mut f_next = [0.0; K];
+        for r in 0..K {
+            let mut acc = f[r];
+            for l in 0..K {
+                acc += e[r][l] * f[l];
+            }
+            f_next[r] = acc;
+            for c in 0..K {
+                let mut acc = 0.0;
+                for l in 0..K {
+                    acc += e[r][l] * e[l][c];
+                }
+                next[r][c] = acc;
+            }
+        }
+        e = next;
+        f = f_next;
+    }
+    f
 }
 
 fn all_finite(values: &[f64]) -> bool {
@@ -373,6 +513,7 @@ impl Controller {
             eta,
             zeta,
             z,
+            coupling: Coupling::EMPTY,
         })
     }
 
@@ -429,6 +570,9 @@ impl Controller {
         // over j = 1..N (eq. 15).
         let mut observer_sum = [0.0; DIMENSION];
         let mut estimator_sum = [0.0; DIMENSION];
+        // d_i (every message, leader included) and d'_i (agents' messages).
+        let mut observer_degree = 0.0;
+        let mut estimator_degree = 0.0;
         for (index, neighbour) in neighbours.iter().enumerate() {
             match neighbour {
                 Neighbour::Leader { weight, path } => {
@@ -436,6 +580,7 @@ impl Controller {
                     if !all_finite(path) {
                         return Err(StepError::NonFiniteMessage { index });
                     }
+                    observer_degree += weight;
                     for a in 0..DIMENSION {
                         observer_sum[a] += (path[a] - path_estimate[a]) * weight;
                     }
@@ -453,6 +598,8 @@ impl Controller {
                     {
                         return Err(StepError::NonFiniteMessage { index });
                     }
+                    observer_degree += weight;
+                    estimator_degree += weight;
                     for a in 0..DIMENSION {
                         observer_sum[a] += (their_estimate[a] - path_estimate[a]) * weight;
                         estimator_sum[a] +=
@@ -478,22 +625,21 @@ impl Controller {
             *u = acc;
         }
 
-        // c_j = h^j / j!: E(h) has entries c_{col−row}, F(h) has entries c_{col−row+1}.
+        // c_j = h^j / j!: E(h) has entries c_{col−row}, g(h) has entries c_{m+1−row}.
         let mut coefficients = [0.0; AXIS_STATES + 1];
         let mut power = 1.0;
         for (c, inverse_factorial) in coefficients.iter_mut().zip(&INVERSE_FACTORIALS) {
             *c = power * inverse_factorial;
             power *= dt;
         }
-        // μ F(h) ℓ, the same for every axis.
-        let mut injection = [0.0; AXIS_STATES];
-        for row in 0..AXIS_STATES {
-            let mut acc = 0.0;
-            for col in row..AXIS_STATES {
-                acc += coefficients[col - row + 1] * OBSERVER_INJECTION[col];
-            }
-            injection[row] = OBSERVER_MU * acc;
-        }
+        // μ ψ(μ d_i, h) and μ' φ(μ' d'_i, h), the same for every axis.
+        let key = Coupling::key(dt, observer_degree, estimator_degree);
+        let coupling = if self.coupling.key == key {
+            self.coupling
+        } else {
+            Coupling::for_step(dt, observer_degree, estimator_degree)
+        };
+        let injection = coupling.observer;
 
         let mut eta = [0.0; STATES];
         let mut zeta = [0.0; DIMENSION];
@@ -512,7 +658,7 @@ impl Controller {
                 eta[base + row] = eta_acc + injection[row] * observer_sum[a];
                 z[base + row] = z_acc + coefficients[AXIS_STATES - row] * error;
             }
-            zeta[a] = self.zeta[a] + (velocity[a] + estimator_sum[a] * ESTIMATOR_MU) * dt;
+            zeta[a] = self.zeta[a] + velocity[a] * dt + estimator_sum[a] * coupling.estimator;
         }
 
         if !(all_finite(&control) && all_finite(&eta) && all_finite(&zeta) && all_finite(&z)) {
@@ -521,6 +667,7 @@ impl Controller {
         self.eta = eta;
         self.zeta = zeta;
         self.z = z;
+        self.coupling = coupling;
         Ok(Output {
             control,
             broadcast: self.broadcast(),
