@@ -48,6 +48,10 @@ enum Command {
         /// Write a Markdown report to this file.
         #[arg(long, value_name = "FILE.md")]
         report: Option<PathBuf>,
+        /// Also certify the configuration an experiment runs (another scenario file,
+        /// network or dwell): a name from `[experiments]`, or `all`.
+        #[arg(long, value_name = "NAME|all")]
+        experiment: Option<String>,
     },
     /// Design the scenario and generate its controller as a dependency-free `no_std` Rust
     /// crate in DIR. Files in DIR that coreg did not generate are never overwritten.
@@ -96,7 +100,8 @@ fn main() -> ExitCode {
             scenario,
             json,
             report,
-        } => commands::certify::run(&scenario, json, report.as_deref()),
+            experiment,
+        } => commands::certify::run(&scenario, json, report.as_deref(), experiment.as_deref()),
         Command::Codegen {
             scenario,
             out,

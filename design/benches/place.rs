@@ -1,4 +1,4 @@
-//! Criterion benchmarks for `coreg_design::place` on the paper plant (SPEC §5):
+//! Criterion benchmarks for `coreg_design::place` on the paper plant (docs/model.md §M10):
 //! γ = (5, −10, 8), n = 3, m = 1, i.e. the 12-state, 3-input augmented plant, poles
 //! {−5, −5.5, …, −10.5}.
 use std::hint::black_box;

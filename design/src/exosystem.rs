@@ -1,4 +1,4 @@
-//! The virtual leader (exosystem) that generates the polynomial path (SPEC §2, eqs. 5–7).
+//! The virtual leader (exosystem) that generates the polynomial path (docs/model.md §M2, eqs. 5–7).
 //!
 //! The path of order m is `r_0(t) = a_m t^m + … + a_1 t + a_0` with `a_k ∈ R^n`. Per axis
 //! the leader state is `(r, r', …, r^(m))`, which obeys `η' = ξ η`, `r = π η` with

@@ -1,5 +1,5 @@
-//! Internal model and augmented nominal plant (SPEC §4c, eqs. 24–26), and the agent
-//! model matrices (SPEC §1, eqs. 1–2).
+//! Internal model and augmented nominal plant (docs/model.md §M6, eqs. 24–26), and the agent
+//! model matrices (docs/model.md §M1, eqs. 1–2).
 //!
 //! Agent i (position dimension n): `x_i = col(p_i, v_i)`,
 //!
@@ -17,7 +17,7 @@
 //! ```
 //!
 //! The same constructors take the *true* parameters `γ° + w` for the robustness checks
-//! (SPEC §4d): `Ā(w) + B̄(w) K` is affine in w.
+//! (docs/model.md §M7): `Ā(w) + B̄(w) K` is affine in w.
 
 use crate::exosystem::shift_matrix;
 use crate::linalg::block_diag_repeat;

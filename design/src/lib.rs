@@ -3,7 +3,7 @@
 //! This crate implements the design stage of the distributed robust path-tracking scheme
 //! of Gao, Li, Cai & Gu, "Distributed Path Tracking for Autonomous Underwater Vehicles
 //! Based on Pseudo Position Feedback", J. Mar. Sci. Eng. 2022, 10, 1477. Equation numbers
-//! in the docs are the paper's; `../shared/paper/SPEC.md` restates the mathematics.
+//! in the docs are the paper's; `docs/model.md` restates the mathematics (§M1–§M11).
 //!
 //! Module map (data flows top to bottom):
 //! - [`scenario`]: the TOML scenario file, parsed and validated (every problem reported

@@ -6,7 +6,7 @@
 //! - velocity: the controller gets `v_i + n_vi`, entries of `n_vi` uniform in
 //!   `[−n_V, n_V]`, drawn afresh each sample; it enters both the estimator (15) and the
 //!   control law (27), as in the paper;
-//! - relative position: SPEC §5 writes the paper's model as an extra lumped term `μ' n_i`
+//! - relative position: docs/model.md §M10 writes the paper's model as an extra lumped term `μ' n_i`
 //!   in the estimator. The controller interface takes one relative measurement per
 //!   message, so the noise is put on each measurement instead: link (i, j) measures
 //!   `p_j − p_i + n_ij`, entries uniform in `[−n_P, n_P]`, independent per link and

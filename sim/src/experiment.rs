@@ -287,6 +287,37 @@ impl Experiment {
         table.iter().map(|(k, v)| Self::parse(k, v)).collect()
     }
 
+    /// Whether this run drives the sampled-data controller of the scenario's design — the
+    /// law `coreg certify` certifies (the comparison laws and the continuous-time law
+    /// are not deployed and not certified).
+    pub fn runs_deployed_law(&self) -> bool {
+        matches!(self.law, Law::Proposed)
+    }
+
+    /// The network this run uses: `network` itself, its static union, or with the dwell
+    /// replaced.
+    ///
+    /// # Errors
+    /// [`SimError::Config`] for `dwell` on a static network.
+    pub fn network_of(&self, network: &Network) -> Result<Network, SimError> {
+        let mut out = match self.network {
+            NetworkChoice::Union => Network::Static(network.union()),
+            NetworkChoice::Scenario => network.clone(),
+        };
+        if let Some(d) = self.dwell {
+            match &mut out {
+                Network::Switching { dwell, .. } => *dwell = d,
+                Network::Static(_) => {
+                    return Err(SimError::config(
+                        format!("experiments.{}.dwell", self.name),
+                        "only applies to a switching network",
+                    ));
+                }
+            }
+        }
+        Ok(out)
+    }
+
     /// The run's config: `scenario`'s `[simulation]` with this experiment's changes.
     ///
     /// # Errors
@@ -295,21 +326,7 @@ impl Experiment {
     pub fn configure(&self, scenario: &Scenario) -> Result<SimConfig, SimError> {
         let mut c = SimConfig::from_scenario(scenario)?;
         c.name = self.name.clone();
-        let field = |k: &str| format!("experiments.{}.{k}", self.name);
-        if self.network == NetworkChoice::Union {
-            c.network = Network::Static(c.network.union());
-        }
-        if let Some(d) = self.dwell {
-            match &mut c.network {
-                Network::Switching { dwell, .. } => *dwell = d,
-                Network::Static(_) => {
-                    return Err(SimError::config(
-                        field("dwell"),
-                        "only applies to a switching network",
-                    ));
-                }
-            }
-        }
+        c.network = self.network_of(&scenario.network)?;
         if let Some(x) = self.horizon {
             c.horizon = x;
         }

@@ -1,4 +1,4 @@
-//! The leader's polynomial path `r_0(t) = a_0 + a_1 t + … + a_m t^m` (SPEC §2) and its
+//! The leader's polynomial path `r_0(t) = a_0 + a_1 t + … + a_m t^m` (docs/model.md §M2) and its
 //! first two derivatives, evaluated exactly (Horner per axis) into caller buffers.
 
 /// The path coefficients `a_0..a_m`, stored flat (`coefficients[k*n + a]`).

@@ -1,4 +1,4 @@
-//! The true agents (SPEC §1, eqs. 1–2) and their fixed-step RK4 integration.
+//! The true agents (docs/model.md §M1, eqs. 1–2) and their fixed-step RK4 integration.
 //!
 //! Agent i obeys, per axis, `p'' = γ_i1 p + γ_i2 v + γ_i3 u` with its *true* parameters
 //! `γ_i = γ°_i + Δγ_i` (the simulation's `true_uncertainty`, unknown to the proposed

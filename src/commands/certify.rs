@@ -1,46 +1,113 @@
-//! `coreg certify`: design, then certify robustness over W and the network; print the
-//! verdict table (or JSON) and optionally write a Markdown report.
+//! `coreg certify`: design, then certify robustness over W and the network at the
+//! scenario's sample time; print the verdict table (or JSON) and optionally write a
+//! Markdown report. With `--experiment NAME|all` the configurations the scenario's
+//! experiments run (another scenario file, the union graph, another dwell) are
+//! certified too, one section each.
 
+use super::configurations::{configurations, Configuration};
 use super::{load_scenario, CliError, EXIT_CLAIM_FAILED};
 use crate::output::write_atomically;
-use coreg_design::certify::{certify, CertifyOptions, Verdict};
+use coreg_design::certify::{certify, Certification, CertifyOptions};
 use coreg_design::design::design;
+use coreg_design::scenario::Scenario;
 use std::path::Path;
 use std::process::ExitCode;
 
-/// Runs `coreg certify <scenario> [--json] [--report FILE.md]`.
+/// The certification options a scenario asks for (its `[certification]` table).
+pub fn options_for(scenario: &Scenario) -> CertifyOptions {
+    CertifyOptions {
+        minimum_rate: scenario.certification.minimum_rate,
+        ..CertifyOptions::default()
+    }
+}
+
+/// Designs and certifies one configuration.
 ///
-/// Exit status 0 only if every claim passes, [`EXIT_CLAIM_FAILED`] otherwise.
-pub fn run(scenario_path: &Path, json: bool, report: Option<&Path>) -> Result<ExitCode, CliError> {
+/// # Errors
+/// [`CliError::Design`] or [`CliError::Certify`] when a numerical stage fails.
+pub fn certify_configuration(c: &Configuration) -> Result<Certification, CliError> {
+    let d = design(&c.scenario)?;
+    Ok(certify(&d, &c.scenario.network, &options_for(&c.scenario))?)
+}
+
+/// Runs `coreg certify <scenario> [--json] [--report FILE.md] [--experiment NAME|all]`.
+///
+/// Exit status 0 only if every claim of every certified configuration passes,
+/// [`EXIT_CLAIM_FAILED`] otherwise.
+pub fn run(
+    scenario_path: &Path,
+    json: bool,
+    report: Option<&Path>,
+    experiment: Option<&str>,
+) -> Result<ExitCode, CliError> {
     let (scenario, _) = load_scenario(scenario_path)?;
-    let d = design(&scenario)?;
-    let c = certify(&d, &scenario.network, &CertifyOptions::default())?;
-    let markdown = c.to_markdown();
+    let configs = configurations(scenario_path, &scenario, experiment)?;
+    let mut results = Vec::with_capacity(configs.len());
+    for c in &configs {
+        results.push(certify_configuration(c)?);
+    }
+    let sectioned = results.len() > 1;
+    let mut markdown = String::new();
+    for (c, r) in configs.iter().zip(&results) {
+        if sectioned {
+            markdown.push_str(&format!("<!-- configuration: {} -->\n", c.label()));
+        }
+        markdown.push_str(&r.to_markdown());
+        markdown.push('\n');
+    }
     if let Some(path) = report {
+        if path == scenario_path {
+            return Err(CliError::Usage(format!(
+                "--report {} would replace the scenario file",
+                path.display()
+            )));
+        }
         write_atomically(path, markdown.as_bytes())?;
     }
     if json {
+        let value = if sectioned {
+            serde_json::json!({
+                "configurations": configs.iter().zip(&results).map(|(c, r)| serde_json::json!({
+                    "label": c.label(),
+                    "file": c.file.display().to_string(),
+                    "experiments": c.experiments,
+                    "certification": r.to_json(),
+                })).collect::<Vec<_>>()
+            })
+        } else {
+            results[0].to_json()
+        };
         println!(
             "{}",
-            serde_json::to_string_pretty(&c.to_json()).unwrap_or_default()
+            serde_json::to_string_pretty(&value).unwrap_or_default()
         );
     } else {
-        for claim in &c.claims {
-            println!("{:<14} {}", claim.verdict.as_str(), claim.name);
-            println!("{:<14} {}", "", claim.evidence);
+        for (c, r) in configs.iter().zip(&results) {
+            if sectioned {
+                println!("== {} ==", c.label());
+            }
+            print!("{}", r.to_text());
+            if sectioned {
+                println!();
+            }
         }
-        let failed = c
-            .claims
-            .iter()
-            .filter(|x| x.verdict != Verdict::Pass)
-            .count();
-        println!(
-            "\n{} of {} claims pass",
-            c.claims.len() - failed,
-            c.claims.len()
-        );
+        if experiment.is_none() {
+            let others = configurations(scenario_path, &scenario, Some("all"))?;
+            let names: Vec<String> = others
+                .iter()
+                .skip(1)
+                .flat_map(|c| c.experiments.iter().cloned())
+                .collect();
+            if !names.is_empty() {
+                println!(
+                    "\nnot certified by this run: the configuration(s) of experiment(s) {} \
+                     (another network, dwell or scenario); certify them with --experiment all",
+                    names.join(", ")
+                );
+            }
+        }
     }
-    Ok(if c.all_pass() {
+    Ok(if results.iter().all(Certification::all_pass) {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(EXIT_CLAIM_FAILED)

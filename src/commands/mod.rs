@@ -2,6 +2,7 @@
 
 pub mod certify;
 pub mod codegen;
+pub mod configurations;
 pub mod design;
 pub mod simulate;
 
@@ -9,7 +10,7 @@ use coreg_codegen::write::WriteError;
 use coreg_codegen::CodegenError;
 use coreg_design::certify::CertifyError;
 use coreg_design::design::DesignError;
-use coreg_design::scenario::{Scenario, ScenarioError};
+use coreg_design::scenario::{Network, Scenario, ScenarioError};
 use coreg_sim::SimError;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -100,4 +101,14 @@ pub fn load_scenario(path: &Path) -> Result<(Scenario, String), CliError> {
         source,
     })?;
     Ok((scenario, text))
+}
+
+/// A network in words: `switching, 6 subgraphs, Tc = 0.1 s` or `static`.
+pub fn network_text(network: &Network) -> String {
+    match network {
+        Network::Static(_) => "static network".to_owned(),
+        Network::Switching { subgraphs, dwell } => {
+            format!("switching, {} subgraphs, Tc = {dwell} s", subgraphs.len())
+        }
+    }
 }

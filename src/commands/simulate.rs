@@ -6,8 +6,11 @@
 //! half-written file. A progress bar is drawn on stderr for runs that take longer than a
 //! second, only when stderr is a terminal.
 
+use super::certify::certify_configuration;
+use super::configurations::{configuration_of, Configuration};
 use super::{load_scenario, CliError};
 use crate::output::write_atomically;
+use coreg_design::certify::Verdict;
 use coreg_design::design::{design, Design};
 use coreg_design::scenario::{Network, Scenario};
 use coreg_sim::experiment::{Experiment, NetworkChoice};
@@ -73,6 +76,49 @@ fn network_name(e: &Experiment, scenario: &Scenario) -> String {
     }
 }
 
+/// Certifies each distinct configuration the runs use (only runs of the deployed
+/// sampled-data law) and prints one warning line on stderr per configuration that does
+/// not pass, naming its runs and the claims that did not pass. Nothing is refused: a
+/// simulation of an uncertified configuration is a legitimate experiment, but never a
+/// silent one.
+fn warn_uncertified(
+    scenario_path: &Path,
+    scenario: &Scenario,
+    experiments: &[Experiment],
+) -> Result<(), CliError> {
+    let mut seen: Vec<(Configuration, bool)> = Vec::new();
+    for e in experiments {
+        let Some(c) = configuration_of(scenario_path, scenario, e)? else {
+            continue;
+        };
+        if let Some((known, _)) = seen
+            .iter_mut()
+            .find(|(k, _)| k.file == c.file && k.scenario == c.scenario)
+        {
+            known.experiments.push(e.name.clone());
+            continue;
+        }
+        let cert = certify_configuration(&c)?;
+        let failed: Vec<String> = cert
+            .claims
+            .iter()
+            .filter(|x| x.verdict != Verdict::Pass)
+            .map(|x| format!("{} {}", x.verdict.as_str(), x.name))
+            .collect();
+        let pass = failed.is_empty();
+        if !pass {
+            eprintln!(
+                "warning: run `{}` uses a configuration that is not certified ({}): {}",
+                e.name,
+                c.label(),
+                failed.join("; ")
+            );
+        }
+        seen.push((c, pass));
+    }
+    Ok(())
+}
+
 /// Runs `coreg simulate <scenario> [--experiment NAME|all] --out DIR`.
 ///
 /// Without `--experiment` the scenario's `[simulation]` section is run as is.
@@ -113,6 +159,7 @@ pub fn run(
         }
     };
     let base_dir = scenario_path.parent().unwrap_or(Path::new("."));
+    warn_uncertified(scenario_path, &scenario, &experiments)?;
     let mut cache: BTreeMap<PathBuf, (Scenario, Design)> = BTreeMap::new();
     let mut runs: Vec<(Experiment, String, Run, Vec<Vec<f64>>)> = Vec::new();
     std::fs::create_dir_all(out).map_err(|source| CliError::Write {

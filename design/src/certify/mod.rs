@@ -83,6 +83,9 @@ pub struct CertifyOptions {
     pub max_scale: f64,
     /// Scan points of the s_H search before bisection.
     pub scale_grid: usize,
+    /// The slowest rate (1/s) a convergence claim may certify and still pass (the
+    /// scenario's `certification.minimum_rate`).
+    pub minimum_rate: f64,
 }
 
 impl Default for CertifyOptions {
@@ -94,6 +97,7 @@ impl Default for CertifyOptions {
             certified_scale_tolerance: 1e-2,
             max_scale: 100.0,
             scale_grid: 64,
+            minimum_rate: crate::scenario::CertificationSpec::DEFAULT_MINIMUM_RATE,
         }
     }
 }

@@ -53,6 +53,28 @@ impl Certification {
         })
     }
 
+    /// The verdicts as plain text, two lines a claim (verdict and name, then the
+    /// evidence) and a closing count: what `coreg certify` prints.
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        for claim in &self.claims {
+            let _ = writeln!(s, "{:<14} {}", claim.verdict.as_str(), claim.name);
+            let _ = writeln!(s, "{:<14} {}", "", claim.evidence);
+        }
+        let failed = self
+            .claims
+            .iter()
+            .filter(|x| x.verdict != Verdict::Pass)
+            .count();
+        let _ = writeln!(
+            s,
+            "\n{} of {} claims pass",
+            self.claims.len() - failed,
+            self.claims.len()
+        );
+        s
+    }
+
     /// A Markdown report: verdict table, robustness figures, vertex table, network.
     pub fn to_markdown(&self) -> String {
         let mut s = String::new();

@@ -1,4 +1,4 @@
-//! Vertex checks of robust stability over the uncertainty box (SPEC §4d).
+//! Vertex checks of robust stability over the uncertainty box (docs/model.md §M7).
 //!
 //! The true closed loop of agent i is `M(w) = Ā_i(w) + B̄_i(w) K_i` with
 //! `Ā_i(w), B̄_i(w)` built from `γ° + w` (eq. 26 with the true parameters). `M` is affine

@@ -63,7 +63,7 @@
 //!
 //! # Per-axis placement ([`place_per_axis`])
 //!
-//! The augmented plant of the paper (eqs. 24–26, SPEC §4c) with nominal agent
+//! The augmented plant of the paper (eqs. 24–26, docs/model.md §M6) with nominal agent
 //! `p'' = γ₁ p + γ₂ v + γ₃ u` per axis is, after the state permutation
 //! [`axis_permutation`], `n` identical single-input blocks of order `k = m + 3`:
 //! state `(p, v, z₀ … z_m)`,
@@ -552,7 +552,7 @@ pub fn place_single_input(
 }
 
 /// Per-axis placement for a plant made of `n_axes` identical single-input blocks
-/// `(axis_a, axis_b)` (`k × k`, `k × 1`), e.g. the augmented plant of SPEC §4c after
+/// `(axis_a, axis_b)` (`k × k`, `k × 1`), e.g. the augmented plant of docs/model.md §M6 after
 /// [`axis_permutation`].
 ///
 /// The `n_axes · k` poles are split by a deterministic rule that keeps conjugate pairs
@@ -643,7 +643,7 @@ pub fn place_per_axis(
 
 /// State permutation from the full augmented state to per-axis blocks.
 ///
-/// The full augmented state (SPEC §4c) is `[p_1..p_n, v_1..v_n, z_1, …, z_n]` with each
+/// The full augmented state (docs/model.md §M6) is `[p_1..p_n, v_1..v_n, z_1, …, z_n]` with each
 /// `z_a` of length `m + 1`, of total length `n (m + 3)`. Axis `a`'s local state is
 /// `(p_a, v_a, z_a)` of length `k = m + 3`. The returned `perm` has length `n·k` and
 /// `perm[a·k + i]` is the full-state index of local state `i` of axis `a`:

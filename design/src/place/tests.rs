@@ -12,7 +12,7 @@ fn c(re: f64, im: f64) -> Complex {
     Complex::new(re, im)
 }
 
-/// The per-axis block `A_axis`, `B_axis` of SPEC §4c.
+/// The per-axis block `A_axis`, `B_axis` of docs/model.md §M6.
 fn axis_plant(g: (f64, f64, f64), m: usize) -> (Mat<f64>, Mat<f64>) {
     let k = m + 3;
     let mut a = Mat::<f64>::zeros(k, k);

@@ -1,7 +1,7 @@
 //! Scenario files: the validated description of a swarm-tracking problem.
 //!
 //! A scenario (TOML, format documented in the repository README) names the agents and
-//! their uncertain second-order models (SPEC §1), the polynomial path (§2), the formation
+//! their uncertain second-order models (docs/model.md §M1), the polynomial path (§2), the formation
 //! offsets, the switching network (§3), the observer and estimator gains μ, μ' (§4a–b),
 //! the requested closed-loop poles or an explicit gain (§4c), the controller sample time,
 //! and optionally simulation settings.
@@ -72,7 +72,7 @@ pub struct Interval {
 }
 
 /// The uncertainty box W: one interval per parameter deviation `(Δγ1, Δγ2, Δγ3)`,
-/// each containing 0 (SPEC §1).
+/// each containing 0 (docs/model.md §M1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UncertaintyBox {
     /// Interval of Δγ1.
@@ -191,7 +191,7 @@ impl Graph {
     }
 }
 
-/// The communication network (SPEC §3).
+/// The communication network (docs/model.md §M3).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Network {
     /// One fixed graph.
@@ -232,7 +232,7 @@ impl Network {
     }
 }
 
-/// How the feedback gain K is obtained (SPEC §4c).
+/// How the feedback gain K is obtained (docs/model.md §M6).
 #[derive(Debug, Clone, PartialEq)]
 pub enum GainDesign {
     /// Robust MIMO eigenstructure assignment (Kautsky–Nichols–Van Dooren) of the poles.
@@ -261,6 +261,28 @@ pub struct ControlSpec {
     pub sample_time: f64,
 }
 
+/// `[certification]`: what the certificate requires beyond stability.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CertificationSpec {
+    /// The slowest convergence rate (1/s) that counts as converging: a convergence claim
+    /// passes only if its certified rate is at least this. Default
+    /// [`CertificationSpec::DEFAULT_MINIMUM_RATE`].
+    pub minimum_rate: f64,
+}
+
+impl CertificationSpec {
+    /// 0.01 1/s: an error that shrinks by less than e in 100 s is not useful convergence.
+    pub const DEFAULT_MINIMUM_RATE: f64 = 0.01;
+}
+
+impl Default for CertificationSpec {
+    fn default() -> Self {
+        Self {
+            minimum_rate: Self::DEFAULT_MINIMUM_RATE,
+        }
+    }
+}
+
 /// `[simulation]`: settings of the closed-loop simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationSpec {
@@ -280,7 +302,7 @@ pub struct SimulationSpec {
     pub true_uncertainty: Vec<[f64; 3]>,
     /// Velocity measurement noise amplitude n_V (entries uniform in [−n_V, n_V]).
     pub velocity_noise: f64,
-    /// Relative-position noise amplitude n_P of the estimator (SPEC §5).
+    /// Relative-position noise amplitude n_P of the estimator (docs/model.md §M10).
     pub relative_position_noise: f64,
 }
 
@@ -309,6 +331,8 @@ pub struct Scenario {
     pub control: ControlSpec,
     /// Simulation settings, if given.
     pub simulation: Option<SimulationSpec>,
+    /// Certification requirements (defaults when the table is absent).
+    pub certification: CertificationSpec,
     /// Named experiments (free-form, interpreted by the simulator).
     pub experiments: BTreeMap<String, toml::Value>,
 }

@@ -19,6 +19,7 @@ pub struct RawScenario {
     pub estimator: Option<RawGain>,
     pub control: Option<RawControl>,
     pub simulation: Option<RawSimulation>,
+    pub certification: Option<RawCertification>,
     /// Named experiments (issue 5); kept as free-form tables for the simulator.
     pub experiments: Option<BTreeMap<String, toml::Value>>,
 }
@@ -132,6 +133,13 @@ pub struct RawControl {
     pub poles: Option<Vec<RawPole>>,
     pub gain: Option<Vec<Vec<f64>>>,
     pub sample_time: Option<f64>,
+}
+
+/// `[certification]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCertification {
+    pub minimum_rate: Option<f64>,
 }
 
 /// `[simulation]`.

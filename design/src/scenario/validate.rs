@@ -9,8 +9,8 @@ use super::raw::{
     RawScenario, RawSimulation,
 };
 use super::{
-    AgentSpec, ControlSpec, Edge, GainDesign, Graph, Interval, Network, Problem, Scenario,
-    ScenarioError, SimulationSpec, UncertaintyBox,
+    AgentSpec, CertificationSpec, ControlSpec, Edge, GainDesign, Graph, Interval, Network, Problem,
+    Scenario, ScenarioError, SimulationSpec, UncertaintyBox,
 };
 use crate::internal_model::AgentParameters;
 use crate::linalg::Complex;
@@ -693,6 +693,12 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario, ScenarioError> {
         .simulation
         .as_ref()
         .map(|s| simulation(&mut p, s, count, n));
+    let certification = match raw.certification.as_ref().and_then(|c| c.minimum_rate) {
+        None => Some(CertificationSpec::default()),
+        Some(r) => p
+            .positive("certification.minimum_rate", Some(r))
+            .map(|minimum_rate| CertificationSpec { minimum_rate }),
+    };
     if !p.0.is_empty() {
         return Err(ScenarioError::Invalid { problems: p.0 });
     }
@@ -717,6 +723,7 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario, ScenarioError> {
             None => None,
             Some(s) => Some(s.ok_or_else(internal)?),
         },
+        certification: certification.ok_or_else(internal)?,
         experiments: raw.experiments.unwrap_or_default(),
     })
 }
