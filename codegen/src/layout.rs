@@ -64,6 +64,28 @@ pub fn f64_literal(x: f64) -> Option<String> {
     }
 }
 
+/// A literal of `x` cut toward zero to `significant` significant digits (≥ 1), in
+/// scientific form with a `.` in the mantissa (`4.46e-2`, `5.0e0`): for recording
+/// certified figures on the safe side (a truncated bound is never larger than the
+/// certified one) and identically on every machine whose figures agree to that many
+/// digits. Returns `None` for NaN and infinities.
+pub fn truncated_literal(x: f64, significant: usize) -> Option<String> {
+    if !x.is_finite() {
+        return None;
+    }
+    let s = format!("{x:e}");
+    let (mantissa, exponent) = s.split_once('e')?;
+    let (sign, digits) = match mantissa.strip_prefix('-') {
+        Some(rest) => ("-", rest),
+        None => ("", mantissa),
+    };
+    let all: String = digits.chars().filter(char::is_ascii_digit).collect();
+    let keep: String = all.chars().take(significant.max(1)).collect();
+    let (lead, rest) = keep.split_at(1);
+    let rest = if rest.is_empty() { "0" } else { rest };
+    Some(format!("{sign}{lead}.{rest}e{exponent}"))
+}
+
 fn width(s: &str) -> usize {
     s.chars().count()
 }
@@ -230,6 +252,21 @@ mod tests {
         let out = child.wait_with_output().expect("rustfmt runs");
         assert!(out.status.success(), "rustfmt failed on:\n{source}");
         String::from_utf8(out.stdout).expect("utf-8")
+    }
+
+    #[test]
+    fn truncated_literals_cut_toward_zero() {
+        assert_eq!(truncated_literal(0.046_399, 3).as_deref(), Some("4.63e-2"));
+        assert_eq!(truncated_literal(5.0, 3).as_deref(), Some("5.0e0"));
+        assert_eq!(truncated_literal(-3.3699, 2).as_deref(), Some("-3.3e0"));
+        assert_eq!(truncated_literal(123_456.0, 4).as_deref(), Some("1.234e5"));
+        assert_eq!(truncated_literal(f64::NAN, 3), None);
+        // Never above the value for positive figures, and a valid f64 literal.
+        for &x in &[0.075_123, 1e-9, 3.0, 0.5, 9.999_999] {
+            let t = truncated_literal(x, 3).unwrap();
+            let back: f64 = t.parse().unwrap();
+            assert!(back <= x && back > x * (1.0 - 1e-2), "{x} -> {t}");
+        }
     }
 
     #[test]

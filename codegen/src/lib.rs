@@ -23,6 +23,7 @@ use coreg_design::certify::{
     certify as run_certification, Certification, CertifyError, CertifyOptions, Claim, Verdict,
 };
 use coreg_design::design::{design, DesignError};
+use coreg_design::certify::summary::Deployment;
 use coreg_design::discrete::ControllerTables;
 use coreg_design::scenario::{Scenario, ScenarioError};
 use layout::{const_item, f64_literal, Node};
@@ -50,7 +51,7 @@ const TEMPLATES: [(&str, &str); 4] = [
 ];
 
 /// Where a design came from, as recorded in the generated crate.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Provenance {
     /// Name of the scenario.
     pub scenario_name: String,
@@ -60,6 +61,9 @@ pub struct Provenance {
     pub toolkit_version: String,
     /// The certification verdict, if certification was run.
     pub certification: Option<String>,
+    /// The certificate's typed figures about the deployed controller, if certification
+    /// was run (recorded as constants: [`certificate_items`]).
+    pub deployment: Option<Deployment>,
 }
 
 impl Provenance {
@@ -71,6 +75,7 @@ impl Provenance {
             scenario_hash: hash::fnv1a64(scenario_text.as_bytes()),
             toolkit_version: TOOLKIT_VERSION.to_owned(),
             certification,
+            deployment: None,
         }
     }
 }
@@ -396,6 +401,95 @@ fn check_tables(t: &ControllerTables) -> Result<(), CodegenError> {
     Ok(())
 }
 
+/// Significant digits of the certified figures a crate records (cut toward zero).
+pub const CERTIFIED_DIGITS: usize = 3;
+
+/// The crate-level constants recording the certificate (`SAMPLE_TIME_CERTIFIED`,
+/// `CERTIFIED_SAMPLE_TIME_MAX`, `NECESSARY_SAMPLE_TIME_BOUND`, `PREDICTED_RATE`,
+/// `SAMPLE_TIME_LIMITED_BY`, `FAILED_CLAIMS`, `CERTIFICATE`), as Rust items in
+/// rustfmt's layout. Figures are cut toward zero to [`CERTIFIED_DIGITS`] significant
+/// digits ([`layout::truncated_literal`]): a recorded bound never exceeds the certified
+/// one, and the text is the same on machines whose figures agree to those digits.
+///
+/// # Errors
+/// [`CodegenError::NonFinite`] for a non-finite figure.
+pub fn certificate_items(deployment: Option<&Deployment>) -> Result<String, CodegenError> {
+    let fig = |x: f64, what: &str| {
+        layout::truncated_literal(x, CERTIFIED_DIGITS).ok_or_else(|| CodegenError::NonFinite {
+            what: what.to_owned(),
+        })
+    };
+    let opt = |x: Option<f64>, what: &str| -> Result<String, CodegenError> {
+        Ok(match x {
+            Some(x) => format!("Some({})", fig(x, what)?),
+            None => "None".to_owned(),
+        })
+    };
+    let d = deployment;
+    let certified = d.is_some_and(|d| d.sample_time_certified);
+    let h_max = opt(d.and_then(|d| d.certified_sample_time_max.map(|x| x.0)), "h_max")?;
+    let h_nec = opt(
+        d.and_then(|d| d.necessary_sample_time_bound.map(|x| x.0)),
+        "necessary h bound",
+    )?;
+    let rate = opt(d.and_then(|d| d.predicted_rate.map(|x| x.0)), "rate")?;
+    let limited = match d.and_then(|d| d.certified_sample_time_max.map(|x| x.1)) {
+        Some(p) => format!("Some({})", string_literal(p.as_str())),
+        None => "None".to_owned(),
+    };
+    let failed: Vec<String> = d
+        .map(|d| d.failed_claims.iter().map(|c| string_literal(&one_line(c))).collect())
+        .unwrap_or_default();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "/// Whether every claim of the certificate about the deployed controller at\n\
+         /// [`SAMPLE_TIME`] passed when this crate was generated (`false` if certification was\n\
+         /// not run). A firmware can require it at build time:\n\
+         /// `const _: () = assert!(SAMPLE_TIME_CERTIFIED);`.\n\
+         pub const SAMPLE_TIME_CERTIFIED: bool = {certified};"
+    );
+    let _ = writeln!(
+        out,
+        "/// Largest sample time (s) the sufficient conditions prove: each agent's loop for every\n\
+         /// sampling interval up to it, the observer and estimator at steps that divide the dwell.\n\
+         pub const CERTIFIED_SAMPLE_TIME_MAX: Option<f64> = {h_max};"
+    );
+    let _ = writeln!(
+        out,
+        "/// The part of the scheme that limits [`CERTIFIED_SAMPLE_TIME_MAX`].\n\
+         pub const SAMPLE_TIME_LIMITED_BY: Option<&str> = {limited};"
+    );
+    let _ = writeln!(
+        out,
+        "/// Largest sample time (s) at which every configuration the certificate checked is still\n\
+         /// stable: beyond it the controller is known to fail somewhere (a necessary bound).\n\
+         pub const NECESSARY_SAMPLE_TIME_BOUND: Option<f64> = {h_nec};"
+    );
+    let _ = writeln!(
+        out,
+        "/// Certified convergence rate (1/s) at [`SAMPLE_TIME`], the slowest part's.\n\
+         pub const PREDICTED_RATE: Option<f64> = {rate};"
+    );
+    let _ = writeln!(out, "/// The claims of the certificate that did not pass.");
+    out.push_str(&const_item(
+        &format!("pub const FAILED_CLAIMS: [&str; {}]", failed.len()),
+        &Node::row(failed),
+    ));
+    out.push('\n');
+    let _ = writeln!(
+        out,
+        "/// The certificate's figures as one value (`None`: certification was not run).\n\
+         pub const CERTIFICATE: Option<Certificate> = {};",
+        if d.is_some() {
+            "Some(Certificate {\n    sample_time: SAMPLE_TIME,\n    sample_time_certified: SAMPLE_TIME_CERTIFIED,\n    certified_sample_time_max: CERTIFIED_SAMPLE_TIME_MAX,\n    necessary_sample_time_bound: NECESSARY_SAMPLE_TIME_BOUND,\n    predicted_rate: PREDICTED_RATE,\n})"
+        } else {
+            "None"
+        }
+    );
+    Ok(out)
+}
+
 /// Renders the crate of `tables`.
 ///
 /// # Errors
@@ -453,6 +547,10 @@ pub fn generate(
                 string_item(4, "const VERDICT: &str", &string_literal(v))
             ),
         },
+    );
+    ctx.insert(
+        "certificate_items",
+        &certificate_items(provenance.deployment.as_ref())?,
     );
     ctx.insert("taylor_degree", &coreg_design::discrete::TAYLOR_DEGREE);
     ctx.insert("max_halvings", &coreg_design::discrete::MAX_HALVINGS);

@@ -41,7 +41,7 @@
 //! own coupling and hold the neighbours' messages over the step (global error O(h)). The
 //! estimator's disagreement never grows, whatever `h` (`μ' φ d'_i < 1`); what is
 //! certified about the observer and each agent's loop at the design's sample time is
-//! recorded in [`provenance`].
+//! recorded in [`CERTIFICATE`].
 //!
 //! # Example
 //!
@@ -191,6 +191,42 @@ pub mod provenance {
     /// The certification verdict recorded at generation (`None`: not run).
     pub const CERTIFICATION: Option<&str> = None;
 }
+
+/// What the certificate concluded about this controller when the crate was generated
+/// (see [`CERTIFICATE`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Certificate {
+    /// The sample time the certificate is about (s), [`SAMPLE_TIME`].
+    pub sample_time: f64,
+    /// Whether every claim about the deployed controller at `sample_time` passed.
+    pub sample_time_certified: bool,
+    /// Largest sample time the sufficient conditions prove (s).
+    pub certified_sample_time_max: Option<f64>,
+    /// Largest sample time before some checked configuration is unstable (s).
+    pub necessary_sample_time_bound: Option<f64>,
+    /// Certified convergence rate at `sample_time` (1/s).
+    pub predicted_rate: Option<f64>,
+}
+
+/// Whether every claim of the certificate about the deployed controller at
+/// [`SAMPLE_TIME`] passed when this crate was generated (`false` if certification was
+/// not run). A firmware can require it at build time:
+/// `const _: () = assert!(SAMPLE_TIME_CERTIFIED);`.
+pub const SAMPLE_TIME_CERTIFIED: bool = false;
+/// Largest sample time (s) the sufficient conditions prove: each agent's loop for every
+/// sampling interval up to it, the observer and estimator at steps that divide the dwell.
+pub const CERTIFIED_SAMPLE_TIME_MAX: Option<f64> = None;
+/// The part of the scheme that limits [`CERTIFIED_SAMPLE_TIME_MAX`].
+pub const SAMPLE_TIME_LIMITED_BY: Option<&str> = None;
+/// Largest sample time (s) at which every configuration the certificate checked is still
+/// stable: beyond it the controller is known to fail somewhere (a necessary bound).
+pub const NECESSARY_SAMPLE_TIME_BOUND: Option<f64> = None;
+/// Certified convergence rate (1/s) at [`SAMPLE_TIME`], the slowest part's.
+pub const PREDICTED_RATE: Option<f64> = None;
+/// The claims of the certificate that did not pass.
+pub const FAILED_CLAIMS: [&str; 0] = [];
+/// The certificate's figures as one value (`None`: certification was not run).
+pub const CERTIFICATE: Option<Certificate> = None;
 
 /// A vector of the position space, n entries.
 pub type Vector = [f64; DIMENSION];
