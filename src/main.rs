@@ -53,8 +53,10 @@ enum Command {
         #[arg(long, value_name = "NAME|all")]
         experiment: Option<String>,
     },
-    /// Design the scenario and generate its controller as a dependency-free `no_std` Rust
-    /// crate in DIR. Files in DIR that coreg did not generate are never overwritten.
+    /// Design and certify the scenario and generate its controller as a dependency-free
+    /// `no_std` Rust crate in DIR; refused if the controller at its sample time is not
+    /// certified (unless --allow-uncertified). Files in DIR that coreg did not generate
+    /// are never overwritten.
     Codegen {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -68,10 +70,11 @@ enum Command {
         /// on its own inside another workspace's directory.
         #[arg(long)]
         standalone: bool,
-        /// Certify the design first and record the verdict in the crate (exit status 1
-        /// if a claim does not pass; the crate is written all the same).
+        /// Write the crate even if the controller at its sample time is not certified
+        /// (the design is always certified and the verdict recorded in the crate; exit
+        /// status 1 if a claim does not pass).
         #[arg(long)]
-        certify: bool,
+        allow_uncertified: bool,
     },
     /// Simulate the closed loop: the scenario's `[simulation]` run, or its named
     /// `[experiments]` (`--experiment NAME` or `all`); writes one CSV per run, SVG figures
@@ -107,8 +110,14 @@ fn main() -> ExitCode {
             out,
             name,
             standalone,
-            certify,
-        } => commands::codegen::run(&scenario, &out, name.as_deref(), standalone, certify),
+            allow_uncertified,
+        } => commands::codegen::run(
+            &scenario,
+            &out,
+            name.as_deref(),
+            standalone,
+            allow_uncertified,
+        ),
         Command::Simulate {
             scenario,
             experiment,

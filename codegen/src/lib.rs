@@ -140,6 +140,20 @@ pub enum CodegenError {
     /// The scenario text is invalid ([`generate_from_scenario`] only).
     #[error("{0}")]
     Scenario(#[from] ScenarioError),
+    /// The design's sample time is not certified and the policy requires it
+    /// ([`generate_for_scenario`] with [`CertificationPolicy::Require`]).
+    #[error(
+        "the controller at sample time {sample_time} s is not certified ({failed}); {advice}; \
+         lower the sample time or fix the failed claims, or pass --allow-uncertified"
+    )]
+    Uncertified {
+        /// The design's sample time.
+        sample_time: f64,
+        /// The claims that did not pass.
+        failed: String,
+        /// What would help.
+        advice: String,
+    },
     /// The design failed ([`generate_for_scenario`] only).
     #[error("design failed: {0}")]
     Design(#[from] DesignError),
@@ -708,38 +722,71 @@ fn summary_of_claims(claims: &[Claim]) -> String {
     text
 }
 
-/// The design, optional certification and rendering of one validated scenario: what
-/// `coreg codegen` does between reading the file and writing the crate.
+/// Whether [`generate_for_scenario`] certifies the design, and what it does with a
+/// design whose sample time is not certified.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CertificationPolicy {
+    /// Certify; refuse ([`CodegenError::Uncertified`]) unless every claim about the
+    /// deployed controller at its sample time passes. What `coreg codegen` does.
+    Require,
+    /// Certify and record the figures, but generate whatever the verdict
+    /// (`coreg codegen --allow-uncertified`).
+    Record,
+    /// Do not certify; the crate records that certification was not run.
+    Skip,
+}
+
+/// The design, certification (per `policy`) and rendering of one validated scenario:
+/// what `coreg codegen` does between reading the file and writing the crate.
 ///
-/// `crate_name` defaults to [`default_crate_name`] of the scenario. With `certify`, the
-/// design is certified with the default [`CertifyOptions`] and the
-/// [`certification_summary`] recorded; the certification is returned too.
+/// `crate_name` defaults to [`default_crate_name`] of the scenario. When certification
+/// runs (with the scenario's `[certification]` requirements), its
+/// [`certification_summary`] and typed figures are recorded in the crate and the
+/// certification is returned too.
 ///
 /// # Errors
-/// [`CodegenError::Design`], [`CodegenError::Certify`], and the errors of [`generate`].
+/// [`CodegenError::Design`], [`CodegenError::Certify`], [`CodegenError::Uncertified`]
+/// (policy [`CertificationPolicy::Require`] only), and the errors of [`generate`].
 pub fn generate_for_scenario(
     scenario: &Scenario,
     scenario_text: &str,
     crate_name: Option<&str>,
     standalone: bool,
-    certify: bool,
+    policy: CertificationPolicy,
 ) -> Result<(GeneratedCrate, Option<Certification>), CodegenError> {
     let result = design(scenario)?;
-    let certification = if certify {
-        Some(run_certification(
-            &result,
-            &scenario.network,
-            &CertifyOptions::default(),
-        )?)
-    } else {
-        None
+    let certification = match policy {
+        CertificationPolicy::Skip => None,
+        CertificationPolicy::Require | CertificationPolicy::Record => {
+            let options = CertifyOptions {
+                minimum_rate: scenario.certification.minimum_rate,
+                ..CertifyOptions::default()
+            };
+            Some(run_certification(&result, &scenario.network, &options)?)
+        }
     };
+    if let (CertificationPolicy::Require, Some(c)) = (policy, &certification) {
+        if !c.deployment.sample_time_certified {
+            return Err(CodegenError::Uncertified {
+                sample_time: c.deployment.sample_time,
+                failed: c.deployment.failed_claims.join("; "),
+                advice: match c.deployment.certified_sample_time_max {
+                    Some((h, part)) => format!(
+                        "the largest certified sample time is {h:.4e} s (limited by the {})",
+                        part.as_str()
+                    ),
+                    None => "no sample time is certified".to_owned(),
+                },
+            });
+        }
+    }
     let tables = ControllerTables::from_design(&result);
-    let provenance = Provenance::new(
+    let mut provenance = Provenance::new(
         &scenario.name,
         scenario_text,
         certification.as_ref().map(certification_summary),
     );
+    provenance.deployment = certification.as_ref().map(|c| c.deployment.clone());
     let options = CodegenOptions {
         crate_name: crate_name.map_or_else(|| default_crate_name(&scenario.name), str::to_owned),
         standalone,
@@ -747,7 +794,7 @@ pub fn generate_for_scenario(
     Ok((generate(&tables, &provenance, &options)?, certification))
 }
 
-/// [`generate_for_scenario`] from the scenario's TOML text, without certification.
+/// [`generate_for_scenario`] from the scenario's TOML text, with `policy`.
 ///
 /// # Errors
 /// [`CodegenError::Scenario`] for invalid text, and the errors of
@@ -756,9 +803,10 @@ pub fn generate_from_scenario(
     scenario_text: &str,
     crate_name: Option<&str>,
     standalone: bool,
+    policy: CertificationPolicy,
 ) -> Result<GeneratedCrate, CodegenError> {
     let scenario = Scenario::from_toml_str(scenario_text)?;
-    generate_for_scenario(&scenario, scenario_text, crate_name, standalone, false).map(|(c, _)| c)
+    generate_for_scenario(&scenario, scenario_text, crate_name, standalone, policy).map(|(c, _)| c)
 }
 
 #[cfg(test)]

@@ -6,25 +6,31 @@
 //! and every file is replaced atomically.
 
 use super::{load_scenario, CliError, EXIT_CLAIM_FAILED};
-use coreg_codegen::generate_for_scenario;
+use coreg_codegen::{generate_for_scenario, CertificationPolicy};
 use coreg_codegen::write::write_crate;
 use std::path::Path;
 use std::process::ExitCode;
 
-/// Runs `coreg codegen <scenario> --out DIR [--name NAME] [--standalone] [--certify]`.
+/// Runs `coreg codegen <scenario> --out DIR [--name NAME] [--standalone] [--allow-uncertified]`.
 ///
-/// Exit status 0 on success; with `--certify`, [`EXIT_CLAIM_FAILED`] if a claim did not
-/// pass (the crate is written all the same, the verdict recorded in it).
+/// The design is always certified first. Without `--allow-uncertified`, a design whose
+/// sample time is not certified is refused (exit [`EXIT_CLAIM_FAILED`], nothing
+/// written); with it the crate is written, the verdict recorded in it, a warning printed
+/// and the exit status is still [`EXIT_CLAIM_FAILED`] if a claim did not pass.
 pub fn run(
     scenario_path: &Path,
     out: &Path,
     name: Option<&str>,
     standalone: bool,
-    certify: bool,
+    allow_uncertified: bool,
 ) -> Result<ExitCode, CliError> {
     let (scenario, text) = load_scenario(scenario_path)?;
-    let (krate, certification) =
-        generate_for_scenario(&scenario, &text, name, standalone, certify)?;
+    let policy = if allow_uncertified {
+        CertificationPolicy::Record
+    } else {
+        CertificationPolicy::Require
+    };
+    let (krate, certification) = generate_for_scenario(&scenario, &text, name, standalone, policy)?;
     let summary = write_crate(out, &krate)?;
     println!(
         "crate {} in {}: {} file(s) written, {} unchanged, {} stale removed",
@@ -36,6 +42,13 @@ pub fn run(
     );
     match certification {
         Some(c) => {
+            if !c.deployment.sample_time_certified {
+                eprintln!(
+                    "warning: the controller at sample time {} s is not certified (written because of --allow-uncertified): {}",
+                    c.deployment.sample_time,
+                    c.deployment.failed_claims.join("; ")
+                );
+            }
             println!(
                 "certification: {}",
                 coreg_codegen::certification_summary(&c)

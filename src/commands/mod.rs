@@ -78,6 +78,7 @@ impl CliError {
             CliError::Design(_) | CliError::Certify(_) => EXIT_NUMERICAL,
             CliError::Codegen(e) => match e {
                 CodegenError::InvalidCrateName { .. } | CodegenError::Scenario(_) => EXIT_BAD_INPUT,
+                CodegenError::Uncertified { .. } => EXIT_CLAIM_FAILED,
                 _ => EXIT_NUMERICAL,
             },
             CliError::CodegenWrite(_) => EXIT_BAD_INPUT,

@@ -6,7 +6,7 @@
 //! so a failure is reproducible; the test prints the seed and the setting.
 
 use super::support::{assert_rustfmt_clean, Rng, TempDir, EXAMPLES};
-use coreg_codegen::generate_from_scenario;
+use coreg_codegen::{generate_from_scenario, CertificationPolicy};
 use coreg_codegen::write::write_crate;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -90,7 +90,7 @@ fn a_random_new_setting_generates_a_crate_whose_tests_pass() {
     let (n, m) = (rng.range(1, 5), rng.range(0, 5));
     eprintln!("fresh setting: seed {seed}, n = {n}, m = {m}");
     let text = scenario_text(&mut rng, n, m);
-    let krate = generate_from_scenario(&text, None, true)
+    let krate = generate_from_scenario(&text, None, true, CertificationPolicy::Skip)
         .unwrap_or_else(|e| panic!("seed {seed}: {e}\nscenario:\n{text}"));
     let tmp = TempDir::new("fresh");
     let dir = tmp.path().join("crate");
@@ -126,7 +126,7 @@ fn target_installed(target: &str) -> bool {
 #[test]
 fn a_generated_crate_builds_for_a_bare_metal_target() {
     let example = &EXAMPLES[0];
-    let krate = generate_from_scenario(&example.scenario_text(), Some(example.name), true)
+    let krate = generate_from_scenario(&example.scenario_text(), Some(example.name), true, CertificationPolicy::Skip)
         .expect("paper crate");
     let lib = krate
         .files
@@ -158,7 +158,7 @@ fn a_generated_crate_builds_for_a_bare_metal_target() {
 #[test]
 fn a_generated_crate_links_into_a_no_std_static_library() {
     let example = &EXAMPLES[0];
-    let krate = generate_from_scenario(&example.scenario_text(), Some(example.name), false)
+    let krate = generate_from_scenario(&example.scenario_text(), Some(example.name), false, CertificationPolicy::Skip)
         .expect("paper crate");
     let tmp = TempDir::new("no-std-probe");
     write_crate(&tmp.path().join("controller"), &krate).expect("writes the crate");

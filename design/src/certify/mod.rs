@@ -135,6 +135,8 @@ pub struct Certification {
     pub network: NetworkReport,
     /// Every claim with its verdict, in the order of the module docs.
     pub claims: Vec<Claim>,
+    /// The conclusions about the deployed controller at its sample time.
+    pub deployment: summary::Deployment,
 }
 
 impl Certification {
@@ -475,11 +477,24 @@ pub fn certify(
             ),
         ));
     }
+    let deployment = summary::Deployment {
+        sample_time: design.sample_time,
+        sample_time_certified: claims.iter().all(|c| c.verdict == Verdict::Pass),
+        certified_sample_time_max: None,
+        necessary_sample_time_bound: None,
+        predicted_rate: None,
+        failed_claims: claims
+            .iter()
+            .filter(|c| c.verdict != Verdict::Pass)
+            .map(|c| c.name.clone())
+            .collect(),
+    };
     Ok(Certification {
         scenario_name: design.scenario_name.clone(),
         robustness: robust,
         network: net,
         claims,
+        deployment,
     })
 }
 
