@@ -66,7 +66,9 @@
 //! another mode at 1) it would stay in the deflated spectrum and the point fails. The
 //! deflation is exact for `Φ Q = Q`; in floating point the residual `‖Φ Q − Q‖_F` is
 //! reported ([`SwarmCheck::consensus_residual`]) and bounds the perturbation applied.
-//! The largest remaining modulus is ρ, the rate `−ln ρ / T` per second.
+//! The largest remaining modulus is ρ, the rate `−ln ρ / T` per second. For the paper
+//! scenario a test confirms numerically that Φ has exactly n eigenvalues within 1e-6 of 1
+//! (the family) and none other within 1e-3, at h = 0.05 and h = 0.001.
 //!
 //! **Points.** [`check_swarm`] evaluates deterministic points (see [`SwarmOptions`]): all
 //! agents at the same vertex of their own box (8 points), every agent at an independent
@@ -87,7 +89,8 @@ pub const COMMENSURATE_TOLERANCE: f64 = 1e-9;
 /// Which points of the agents' boxes [`check_swarm`] evaluates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SwarmOptions {
-    /// Total number of points. The first `min(points, 8)` put every agent at the same
+    /// Total number of points (at least one is always checked). The first
+    /// `min(points, 8)` put every agent at the same
     /// vertex of its box (vertex k in [`crate::scenario::UncertaintyBox::vertices`]
     /// order); of the rest, `⌈r/2⌉` put each agent at an independent random vertex and
     /// `⌊r/2⌋` at an independent uniform interior point.
@@ -496,17 +499,21 @@ fn solve_small(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let tiny = n as f64 * f64::EPSILON * scale;
     for col in 0..n {
         let piv = (col..n).max_by(|&x, &y| m[x][col].abs().total_cmp(&m[y][col].abs()))?;
-        if !(m[piv][col].abs() > tiny) {
+        let pivot = m[piv][col].abs();
+        if pivot.is_nan() || pivot <= tiny {
             return None;
         }
         m.swap(col, piv);
         b.swap(col, piv);
-        for r in col + 1..n {
-            let factor = m[r][col] / m[col][col];
-            for c in col..n {
-                m[r][c] -= factor * m[col][c];
+        let (upper, lower) = m.split_at_mut(col + 1);
+        let pivot_row = &upper[col];
+        let b_col = b[col];
+        for (row, br) in lower.iter_mut().zip(&mut b[col + 1..]) {
+            let factor = row[col] / pivot_row[col];
+            for (x, y) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                *x -= factor * y;
             }
-            b[r] -= factor * b[col];
+            *br -= factor * b_col;
         }
     }
     let mut x = vec![0.0; n];
@@ -618,8 +625,9 @@ impl SplitMix {
 /// The points [`check_swarm`] evaluates, in order (see [`SwarmOptions`]).
 pub fn swarm_points(design: &Design, opts: &SwarmOptions) -> Vec<Vec<[f64; 3]>> {
     let mut rng = SplitMix(opts.seed);
-    let common = opts.points.min(8);
-    let rest = opts.points - common;
+    let total = opts.points.max(1);
+    let common = total.min(8);
+    let rest = total - common;
     let random_vertices = rest.div_ceil(2);
     let mut points: Vec<Vec<[f64; 3]>> = (0..common)
         .map(|v| {
@@ -1077,6 +1085,8 @@ mod tests {
             swarm_points(&d, &SwarmOptions { points: 3, seed: 1 }).len(),
             3
         );
+        let one = swarm_points(&d, &SwarmOptions { points: 0, seed: 1 });
+        assert_eq!(one.len(), 1);
     }
 
     #[test]
