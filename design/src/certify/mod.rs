@@ -24,6 +24,7 @@ pub mod lmi;
 pub mod network;
 mod report;
 pub mod summary;
+pub mod swarm;
 pub mod vertex;
 
 use crate::design::{AgentDesign, Design};
