@@ -321,3 +321,29 @@ proptest! {
         let _ = Scenario::from_toml_str(&text);
     }
 }
+
+#[test]
+fn certification_requirements_default_and_are_validated() {
+    let s = Scenario::from_toml_str(PAPER).unwrap();
+    assert_eq!(
+        s.certification.minimum_rate,
+        CertificationSpec::DEFAULT_MINIMUM_RATE
+    );
+    let with = |table: &str| format!("{PAPER}\n[certification]\n{table}\n");
+    let s = Scenario::from_toml_str(&with("minimum_rate = 0.25")).unwrap();
+    assert_eq!(s.certification.minimum_rate, 0.25);
+    assert_problem(
+        &with("minimum_rate = -1.0"),
+        "certification.minimum_rate",
+        "must be positive",
+    );
+    assert_problem(
+        &with("minimum_rate = nan"),
+        "certification.minimum_rate",
+        "finite",
+    );
+    assert!(matches!(
+        Scenario::from_toml_str(&with("minimum_rat = 1.0")),
+        Err(ScenarioError::Parse { .. })
+    ));
+}
