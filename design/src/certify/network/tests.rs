@@ -1,0 +1,446 @@
+//! Tests of the discrete network certificate: reference radii of the paper scenario,
+//! the sparse monodromy against brute-force dense products, the rigorous bound against
+//! exact radii, structural failures by name, and the 1,000-agent ring.
+
+use super::monodromy::{period_monodromy, Law};
+use super::radius::{exact, norm_bound, RadiusLimits};
+use super::*;
+use crate::design::design;
+use crate::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
+use crate::scenario::{Edge, Scenario};
+use faer::Mat;
+
+const PAPER: &str = include_str!("../../../../specs/paper.toml");
+const COMPARATIVE: &str = include_str!("../../../../specs/comparative.toml");
+
+fn design_of(text: &str) -> (Design, Network) {
+    let s = Scenario::from_toml_str(text).expect("scenario parses");
+    let d = design(&s).expect("design succeeds");
+    (d, s.network)
+}
+
+/// Deterministic SplitMix64 → uniform [0, 1).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn below(&mut self, n: usize) -> usize {
+        ((self.next() * n as f64) as usize).min(n - 1)
+    }
+}
+
+fn discrete(d: &Design, net: &Network, part: Part, h: f64) -> DiscreteFloquet {
+    let o = NetworkOptions::at_sample_time(h);
+    match discrete_floquet(d, net, part, &o).expect("eigenvalues converge") {
+        DiscreteOutcome::Monodromy(f) => f,
+        other => panic!("no monodromy at h = {h}: {other:?}"),
+    }
+}
+
+#[test]
+fn paper_discrete_radii_match_the_independent_reference() {
+    // Independent Python evaluation of the discrete law, printed to 4 decimals (rounding
+    // ±5e-5); the brief asks for agreement to 1e-3, far above the f64 error of either
+    // computation (≈ 1e-13 for these 8- and 4-state products).
+    let (d, net) = design_of(PAPER);
+    let reference = [
+        (0.001, 0.7219, 0.2369),
+        (0.01, 0.7216, 0.2332),
+        (0.05, 0.7253, 0.2327),
+        (0.1, 0.7192, 0.4477),
+    ];
+    for (h, obs, est) in reference {
+        let o = discrete(&d, &net, Part::Observer, h);
+        let e = discrete(&d, &net, Part::Estimator, h);
+        assert_eq!(o.floquet.radius.method, RadiusMethod::ExactDense);
+        assert!(
+            (o.floquet.spectral_radius - obs).abs() <= 1e-3,
+            "observer at h = {h}: {} vs {obs}",
+            o.floquet.spectral_radius
+        );
+        assert!(
+            (e.floquet.spectral_radius - est).abs() <= 1e-3,
+            "estimator at h = {h}: {} vs {est}",
+            e.floquet.spectral_radius
+        );
+        assert!((o.floquet.period - 0.6).abs() < 1e-12);
+        assert_eq!(o.steps_per_dwell as f64, (0.1 / h).round());
+    }
+    // h → 0: the law's neighbour terms are held over a step, global error O(h). The
+    // h = 0.01 reference differs from the continuous one by ≤ 4.1e-3 (estimator), so
+    // C ≈ 0.41 per second and at h = 0.001 the difference is ≈ 4e-4: 1e-3 bounds it with
+    // a factor 2 to spare.
+    let o = discrete(&d, &net, Part::Observer, 0.001);
+    let e = discrete(&d, &net, Part::Estimator, 0.001);
+    let oc = observer_floquet(&d, &net).expect("converges");
+    let ec = estimator_floquet(&d, &net).expect("converges");
+    assert!(
+        (oc.spectral_radius - 0.7219).abs() < 1e-3 && (ec.spectral_radius - 0.2373).abs() < 1e-3
+    );
+    assert!((o.floquet.spectral_radius - oc.spectral_radius).abs() <= 1e-3);
+    assert!((e.floquet.spectral_radius - ec.spectral_radius).abs() <= 1e-3);
+}
+
+#[test]
+fn paper_network_certifies_with_the_margin_stated() {
+    let (d, net) = design_of(PAPER);
+    let r = certify_network(&d, &net).expect("eigenvalues converge");
+    for c in [&r.observer_certificate, &r.estimator_certificate] {
+        assert_eq!(c.verdict(), Verdict::Pass, "{}", c.evidence());
+        let m = c.margin.expect("margin");
+        // δ = 1 − e^{−0.01 · 0.6}.
+        assert!((m.delta - (1.0 - (-0.006f64).exp())).abs() < 1e-15);
+        let text = c.evidence();
+        assert!(
+            text.contains("δ = ") && text.contains("h = 0.001"),
+            "{text}"
+        );
+    }
+}
+
+#[test]
+fn an_incommensurate_sample_time_is_not_certified() {
+    let (d, net) = design_of(PAPER);
+    let o = NetworkOptions::at_sample_time(0.03);
+    let c = certify_part(&d, &net, Part::Observer, &o).expect("eigenvalues converge");
+    assert_eq!(c.verdict(), Verdict::NotCertified);
+    assert!(matches!(
+        c.discrete,
+        DiscreteOutcome::NotCommensurate { .. }
+    ));
+    assert!(c.evidence().contains("aperiodic"), "{}", c.evidence());
+    let bad = NetworkOptions::at_sample_time(-1.0);
+    let c = certify_part(&d, &net, Part::Estimator, &bad).expect("no eigenvalues needed");
+    assert!(matches!(
+        c.discrete,
+        DiscreteOutcome::InvalidSampleTime { .. }
+    ));
+}
+
+/// A random graph on `n` agents: leader links and agent links (mostly undirected, some
+/// directed), random weights.
+fn random_graph(rng: &mut Rng, n: usize) -> Graph {
+    let mut edges = Vec::new();
+    for to in 1..=n {
+        if rng.next() < 0.3 {
+            edges.push(Edge {
+                from: 0,
+                to,
+                weight: 0.2 + 2.0 * rng.next(),
+            });
+        }
+    }
+    for _ in 0..rng.below(n + 1) {
+        let (a, b) = (1 + rng.below(n), 1 + rng.below(n));
+        if a == b {
+            continue;
+        }
+        let w = 0.2 + 2.0 * rng.next();
+        edges.push(Edge {
+            from: a,
+            to: b,
+            weight: w,
+        });
+        if rng.next() < 0.8 {
+            edges.push(Edge {
+                from: b,
+                to: a,
+                weight: w,
+            });
+        }
+    }
+    Graph { agents: n, edges }
+}
+
+/// The full dense step matrix of `part` for `g` at h, straight from the module-doc
+/// formulas (adjacency and Laplacian of the scenario module).
+fn brute_step(d: &Design, g: &Graph, part: Part, h: f64) -> Mat<f64> {
+    let n = g.agents;
+    let adj = g.adjacency();
+    match part {
+        Part::Observer => {
+            let k = d.order + 1;
+            let ell: Vec<f64> = (0..k).map(|r| d.chi[(r, 0)]).collect();
+            let (e, _) = transition_matrices(d.order, h);
+            let mut s = Mat::zeros(n * k, n * k);
+            for i in 1..=n {
+                let di: f64 = (0..=n).filter(|&j| j != i).map(|j| adj[(i, j)]).sum();
+                let q = observer_step_injection(&ell, d.observer_mu, di, h);
+                let b = (i - 1) * k;
+                for r in 0..k {
+                    for c in 0..k {
+                        s[(b + r, b + c)] += e[r][c];
+                    }
+                    // q_i Σ_j a_ij π(η̃_j − η̃_i) − q_i a_i0 π η̃_i
+                    for j in (1..=n).filter(|&j| j != i) {
+                        s[(b + r, (j - 1) * k)] += adj[(i, j)] * q[r];
+                        s[(b + r, b)] -= adj[(i, j)] * q[r];
+                    }
+                    s[(b + r, b)] -= adj[(i, 0)] * q[r];
+                }
+            }
+            s
+        }
+        Part::Estimator => {
+            let (l, _) = g.laplacian_and_leader_matrix();
+            Mat::from_fn(n, n, |i, j| {
+                let dp: f64 = l[(i, i)];
+                let gi = estimator_step_gain(d.estimator_mu, dp, h);
+                f64::from(u8::from(i == j)) - gi * l[(i, j)]
+            })
+        }
+    }
+}
+
+#[test]
+fn sparse_monodromy_equals_the_brute_force_dense_product() {
+    let mut rng = Rng(1477);
+    for (text, label) in [(PAPER, "m = 1"), (COMPARATIVE, "m = 2")] {
+        let (d, _) = design_of(text);
+        for case in 0..12 {
+            let n = 2 + rng.below(5);
+            let k_graphs = 1 + rng.below(4);
+            let steps = 1 + rng.below(6);
+            let h = 0.005 + 0.1 * rng.next();
+            let graphs: Vec<Graph> = (0..k_graphs).map(|_| random_graph(&mut rng, n)).collect();
+            let refs: Vec<&Graph> = graphs.iter().collect();
+            for part in [Part::Observer, Part::Estimator] {
+                let size = brute_step(&d, &graphs[0], part, h).nrows();
+                let mut want = Mat::<f64>::identity(size, size);
+                for g in &graphs {
+                    let s = brute_step(&d, g, part, h);
+                    for _ in 0..steps {
+                        want = &s * &want;
+                    }
+                }
+                let got = period_monodromy(&d, &refs, part, Law::Discrete { h, steps });
+                let diff = (got.m.to_dense() - &want).norm_max();
+                // Both are products of the same f64 step matrices in different orders
+                // (binary powering vs repeated multiplication): each differs from the
+                // exact product by ≤ the tracked ∞-norm bound `got.err` resp. a similar
+                // amount, so 2·err (plus 1e-15 for the zero-error case) must cover it.
+                let tol = 2.0 * got.err + 1e-15 * want.norm_max().max(1.0);
+                assert!(
+                    diff <= tol,
+                    "{label} case {case} {part:?}: dense product off by {diff:e} (tol {tol:e})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_sparse_bound_is_above_the_exact_radius_and_tight_for_large_p() {
+    let (d, _) = design_of(PAPER);
+    let mut rng = Rng(2022);
+    let limits = RadiusLimits {
+        exact_max_states: 0,
+        max_nonzeros: 1 << 22,
+        max_work: 1 << 30,
+        max_power: 1 << 20,
+    };
+    let mut worst_ratio = 1.0f64;
+    let mut observer_ratio = 1.0f64;
+    for case in 0..40 {
+        let n = 2 + rng.below(6);
+        let graphs: Vec<Graph> = (0..1 + rng.below(4))
+            .map(|_| random_graph(&mut rng, n))
+            .collect();
+        let refs: Vec<&Graph> = graphs.iter().collect();
+        let h = 0.01 + 0.05 * rng.next();
+        for part in [Part::Observer, Part::Estimator] {
+            let deflate = part == Part::Estimator;
+            let phi = period_monodromy(&d, &refs, part, Law::Discrete { h, steps: 3 });
+            let rho = exact(&phi, deflate).expect("eigenvalues").upper;
+            let b = norm_bound(&phi, deflate, &limits);
+            // The bound is rigorous for the exact ρ; the eigenvalue routine's own error
+            // (backward stable, ≈ 1e-15 ‖Φ‖ for these ≤ 14-state matrices, amplified at
+            // most to ≈ 1e-8 for defective eigenvalues ≈ √(1e-15)) is what 1e-7 allows.
+            assert!(
+                b.upper >= rho - 1e-7,
+                "case {case} {part:?}: bound {} < ρ {rho}",
+                b.upper
+            );
+            assert!(
+                b.lower <= rho + 1e-7,
+                "case {case} {part:?}: lower {} > ρ {rho}",
+                b.lower
+            );
+            if rho > 0.5 {
+                worst_ratio = worst_ratio.max(b.upper / rho);
+            }
+            if !deflate && rho > 0.5 && rho < 1.0 - 1e-6 {
+                observer_ratio = observer_ratio.max(b.upper / rho);
+            }
+        }
+    }
+    // ‖Φ^p‖^{1/p} → ρ like C^{1/p}. Without deflation (the observer, asymptotically
+    // stable cases) p reaches 2^20 and C^{1/p} − 1 ≈ ln C / 2^20 ≲ 1e-4 for C ≲ 1e40.
+    // With deflation `Φ^p − 1vᵀ` is a difference of O(1) numbers: once ρ₂^p nears the
+    // rounding allowance ε ≈ 1e-13 the bound stops improving at ≈ ρ₂ (C + 1)^{1/p},
+    // p ≈ ln ε / ln ρ₂ (≥ 32 for ρ₂ > 0.5), so within (2C)^{1/32} ≲ 1.03 for C ≲ 1.
+    assert!(
+        observer_ratio < 1.0 + 1e-4,
+        "observer bound / ρ up to {observer_ratio}"
+    );
+    assert!(worst_ratio < 1.03, "bound / ρ up to {worst_ratio}");
+}
+
+/// Paper text with agent 4 never linked to anyone (its links redirected).
+fn paper_without_agent_4() -> String {
+    PAPER
+        .replace(
+            "edges = [{ between = [3, 4] }]",
+            "edges = [{ between = [2, 3] }]",
+        )
+        .replace(
+            "edges = [{ between = [1, 4] }]",
+            "edges = [{ between = [1, 3] }]",
+        )
+}
+
+#[test]
+fn an_isolated_agent_fails_the_estimator_claim_by_name() {
+    let (d, net) = design_of(&paper_without_agent_4());
+    let r = certify_network(&d, &net).expect("eigenvalues converge");
+    let c = &r.estimator_certificate;
+    assert_eq!(c.verdict(), Verdict::Fail);
+    match &c.outcome {
+        PartOutcome::Disconnected { isolated, .. } => assert_eq!(isolated, &vec![4]),
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        c.evidence().contains("agent(s) 4 isolated"),
+        "{}",
+        c.evidence()
+    );
+    // Brauer's deflation keeps the second unit eigenvalue (agent 4's own row e_4ᵀ):
+    // ρ = 1 up to the eigenvalue routine's rounding, continuous and discrete.
+    let f = c.discrete.floquet().expect("monodromy");
+    assert!(
+        (f.floquet.spectral_radius - 1.0).abs() < 1e-12,
+        "{}",
+        f.floquet.spectral_radius
+    );
+    assert!((c.continuous.spectral_radius - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn agents_linked_only_to_each_other_fail_the_observer_claim() {
+    // Union: 0 → 1, 0 → 2, 1 — 2, 3 — 4: agents 3, 4 never hear the leader.
+    let text = PAPER
+        .replace(
+            "edges = [{ between = [2, 3] }]",
+            "edges = [{ between = [1, 2] }]",
+        )
+        .replace(
+            "edges = [{ from = 0, to = 3 }]",
+            "edges = [{ from = 0, to = 2 }]",
+        )
+        .replace(
+            "edges = [{ between = [1, 4] }]",
+            "edges = [{ between = [1, 2] }]",
+        );
+    let (d, net) = design_of(&text);
+    let r = certify_network(&d, &net).expect("eigenvalues converge");
+    let c = &r.observer_certificate;
+    assert_eq!(c.verdict(), Verdict::Fail);
+    assert_eq!(c.outcome, PartOutcome::Unreachable { agents: vec![3, 4] });
+    assert!(
+        c.evidence().contains("agent(s) 3, 4 not reachable"),
+        "{}",
+        c.evidence()
+    );
+    let f = c.discrete.floquet().expect("monodromy");
+    assert!(f.floquet.spectral_radius >= 1.0 - 1e-12);
+}
+
+/// The ring 1 — 2 — … — N — 1 with its edges in three sets of disjoint pairs (edge
+/// (i, i+1) in set (i−1) mod 3 for i < N, the closing edge (N, 1) in set 1), leader → 1
+/// in set 0, unit weights, dwell τ.
+pub(crate) fn ring_network(n: usize, dwell: f64) -> Network {
+    let mut sets = vec![
+        Graph {
+            agents: n,
+            edges: vec![Edge {
+                from: 0,
+                to: 1,
+                weight: 1.0,
+            }],
+        },
+        Graph {
+            agents: n,
+            edges: Vec::new(),
+        },
+        Graph {
+            agents: n,
+            edges: Vec::new(),
+        },
+    ];
+    for i in 1..=n {
+        let (a, b, set) = if i < n {
+            (i, i + 1, (i - 1) % 3)
+        } else {
+            (n, 1, 1)
+        };
+        for (from, to) in [(a, b), (b, a)] {
+            sets[set].edges.push(Edge {
+                from,
+                to,
+                weight: 1.0,
+            });
+        }
+    }
+    Network::Switching {
+        subgraphs: sets,
+        dwell,
+    }
+}
+
+#[test]
+fn the_thousand_agent_ring_fails_on_the_rate_minimum() {
+    // m = 1 and μ = μ' = 10 from the paper design (the per-axis analysis does not depend
+    // on n or on the design's agent list); h = 0.01, τ = 0.1.
+    let (d, _) = design_of(PAPER);
+    let net = ring_network(1000, 0.1);
+    let r = certify_network_with(&d, &net, &NetworkOptions::at_sample_time(0.01))
+        .expect("no dense eigenvalues at this size");
+    assert!(r.assumption_1() && r.assumption_2());
+    for c in [&r.observer_certificate, &r.estimator_certificate] {
+        let f = c.discrete.floquet().expect("τ/h = 10");
+        assert!(matches!(
+            f.floquet.radius.method,
+            RadiusMethod::NormBound { .. }
+        ));
+        assert!(
+            matches!(c.outcome, PartOutcome::BelowMinimum { .. }),
+            "{:?}: {}",
+            c.part,
+            c.evidence()
+        );
+        assert_eq!(c.verdict(), Verdict::Fail);
+        assert!(
+            c.evidence().contains("below the required minimum"),
+            "{}",
+            c.evidence()
+        );
+        assert!(f.floquet.rate_per_second < 0.01);
+    }
+}
+
+#[test]
+fn paper_sample_time_bound_is_the_dwell() {
+    // Every reference radius up to h = τ = 0.1 is far below 1 − δ ≈ 0.994.
+    let (d, net) = design_of(PAPER);
+    let b = network_sample_time_bound(&d, &net, &NetworkOptions::for_design(&d), 1.0, 50)
+        .expect("eigenvalues converge");
+    let best = b.largest.expect("h = τ passes");
+    assert!((best.sample_time - 0.1).abs() < 1e-15);
+    assert_eq!(b.limited_by, SampleTimeLimit::Cap);
+    assert!((best.observer.0.upper - 0.7192).abs() < 1e-3);
+}
