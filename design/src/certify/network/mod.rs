@@ -184,7 +184,7 @@ impl NetworkOptions {
     pub const DEFAULT_MIN_RATE: f64 = 0.01;
 
     /// Defaults at the sample time `h`: r_min = 0.01 1/s, tolerance 1e-9, exact up to
-    /// 400 states, at most 1.5e6 entries and 1e8 multiply-adds per squaring, p ≤ 2^20.
+    /// 400 states, at most 1.5e6 entries and 5e7 multiply-adds per squaring, p ≤ 2^20.
     pub fn at_sample_time(h: f64) -> Self {
         Self {
             sample_time: h,
@@ -192,7 +192,7 @@ impl NetworkOptions {
             commensurate_tolerance: 1e-9,
             exact_max_states: 400,
             max_nonzeros: 1_500_000,
-            max_work: 100_000_000,
+            max_work: 50_000_000,
             max_power: 1 << 20,
         }
     }

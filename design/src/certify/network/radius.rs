@@ -130,7 +130,10 @@ pub(crate) fn norm_bound(phi: &Tracked, deflate: bool, limits: &RadiusLimits) ->
         {
             break;
         }
-        match current.mul_within(&current, limits.max_nonzeros, limits.max_work) {
+        if current.m.product_work(&current.m) > limits.max_work {
+            break;
+        }
+        match current.mul_within(&current, limits.max_nonzeros, usize::MAX) {
             Some(mut next) => {
                 p *= 2;
                 log2_scale *= 2.0;

@@ -204,7 +204,16 @@ impl Csr {
         Some(Csr { n, ptr, col, val })
     }
 
+    /// Multiply-adds of `self · other` (computed in O(nnz), before multiplying).
+    pub(crate) fn product_work(&self, other: &Csr) -> usize {
+        self.col
+            .iter()
+            .map(|&k| other.ptr[k + 1] - other.ptr[k])
+            .fold(0usize, usize::saturating_add)
+    }
+
     /// `self · other` without limits.
+    #[cfg(test)]
     pub(crate) fn mul(&self, other: &Csr) -> Csr {
         self.mul_within(other, usize::MAX, usize::MAX)
             .unwrap_or_else(|| unreachable!("no limit can be exceeded"))

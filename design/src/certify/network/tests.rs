@@ -444,3 +444,34 @@ fn paper_sample_time_bound_is_the_dwell() {
     assert_eq!(b.limited_by, SampleTimeLimit::Cap);
     assert!((best.observer.0.upper - 0.7192).abs() < 1e-3);
 }
+
+#[test]
+fn with_a_longer_dwell_the_observer_limits_the_sample_time() {
+    // Paper schedule with τ = 0.5 s: the observer's step is not contractive for every h
+    // (its own coupling is exact but the neighbours' messages are held), the estimator's
+    // is (non-negative entries, unit row sums). The scan h = τ/q finds the first
+    // passing q; whichever part fails at τ/(q−1) must include the observer and not the
+    // estimator.
+    let (d, net) = design_of(PAPER);
+    let Network::Switching { subgraphs, .. } = net else {
+        unreachable!("the paper network switches")
+    };
+    let net = Network::Switching {
+        subgraphs,
+        dwell: 0.5,
+    };
+    let b = network_sample_time_bound(&d, &net, &NetworkOptions::for_design(&d), 1.0, 100)
+        .expect("eigenvalues converge");
+    let best = b.largest.expect("a small enough h passes");
+    let q = (0.5 / best.sample_time).round();
+    assert!(
+        q > 1.0 && (0.5 / best.sample_time - q).abs() < 1e-9,
+        "{}",
+        best.sample_time
+    );
+    assert_eq!(b.limited_by, SampleTimeLimit::Parts(vec![Part::Observer]));
+    let next = b.next_larger.expect("the failing larger h");
+    assert!((next.sample_time - 0.5 / (q - 1.0)).abs() < 1e-12);
+    assert!(next.observer.0.upper > 1.0 - Margin::new(0.01, 3.0).delta);
+    assert!(next.estimator.0.upper < 1.0);
+}
