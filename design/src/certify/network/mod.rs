@@ -44,8 +44,10 @@
 //! product carries a bound on its rounding error in ∞-norm (`γ_w ‖A‖‖B‖` per product,
 //! propagated; `γ_w = w u/(1 − w u)`), added to `‖Φ^p‖` before the root, and norms and
 //! roots are rounded up: the figure is an upper bound on the radius of the step matrices
-//! as stored in f64 (the matrices the controllers apply). A lower bound comes from the
-//! trace, `|tr Φ^p| ≤ n ρ^p`.
+//! as stored in f64 (the matrices the controllers apply; for the continuous reference
+//! the per-component exponentials are taken as given). `Φ^p` is rescaled by exact
+//! powers of two after each squaring, so it neither under- nor overflows. A lower bound
+//! comes from the trace, `|tr Φ^p| ≤ n ρ^p`.
 //!
 //! **Consensus mode.** Every estimator step has unit row sums, so `Φ 1 = 1`. By Brauer's
 //! theorem, for any v with `vᵀ1 = 1` the eigenvalues of `Φ − 1vᵀ` are `{0}` and the other
@@ -341,6 +343,12 @@ fn components_text(c: &[Vec<usize>]) -> String {
 impl PartCertificate {
     /// Pass (margin met), Fail (below the minimum rate, unreachable or disconnected
     /// agents), NotCertified (no discrete monodromy at h).
+    ///
+    /// The claim is "the error converges at a *certified* rate ≥ r_min", so a radius
+    /// bound above `1 − δ` fails it even when the true radius is not proved to exceed
+    /// `1 − δ` ([`PartOutcome::BelowMinimum`] with `refuted == false`, e.g. the
+    /// 1,000-agent ring, whose ρ ≈ 1 − 1e-6 no affordable power p can certify); a caller
+    /// wanting the strict refuted/unproved distinction reads `refuted`.
     pub fn verdict(&self) -> Verdict {
         match self.outcome {
             PartOutcome::Met => Verdict::Pass,

@@ -475,3 +475,30 @@ fn with_a_longer_dwell_the_observer_limits_the_sample_time() {
     assert!(next.observer.0.upper > 1.0 - Margin::new(0.01, 3.0).delta);
     assert!(next.estimator.0.upper < 1.0);
 }
+
+#[test]
+fn a_static_network_has_one_step_per_period() {
+    // The paper's union as a static graph: Φ_h is the single step matrix, period h; its
+    // radius equals that of the brute-force step (8 states: eigenvalue rounding ≈ 1e-15,
+    // 1e-12 allows for the non-normal step).
+    let (d, net) = design_of(PAPER);
+    let stat = Network::Static(net.union());
+    for h in [0.001, 0.05] {
+        for part in [Part::Observer, Part::Estimator] {
+            let f = discrete(&d, &stat, part, h);
+            assert_eq!(f.steps_per_dwell, 1);
+            assert!((f.floquet.period - h).abs() < 1e-18);
+            let mut s = brute_step(&d, &net.union(), part, h);
+            if part == Part::Estimator {
+                let n = s.nrows();
+                s = Mat::from_fn(n, n, |i, j| s[(i, j)] - 1.0 / n as f64);
+            }
+            let want = crate::linalg::spectral_radius(s.as_ref()).expect("eigenvalues");
+            assert!(
+                (f.floquet.spectral_radius - want).abs() < 1e-12,
+                "{part:?} h = {h}"
+            );
+            assert!(f.floquet.spectral_radius < 1.0);
+        }
+    }
+}
