@@ -23,6 +23,7 @@ pub mod barrier;
 pub mod lmi;
 pub mod network;
 mod report;
+pub mod sampled;
 pub mod vertex;
 
 use crate::design::{AgentDesign, Design};
