@@ -23,6 +23,7 @@ pub mod barrier;
 pub mod lmi;
 pub mod network;
 mod report;
+pub mod sampled;
 pub mod summary;
 pub mod swarm;
 pub mod vertex;
