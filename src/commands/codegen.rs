@@ -6,8 +6,8 @@
 //! and every file is replaced atomically.
 
 use super::{load_scenario, CliError, EXIT_CLAIM_FAILED};
-use coreg_codegen::{generate_for_scenario, CertificationPolicy};
 use coreg_codegen::write::write_crate;
+use coreg_codegen::{generate_for_scenario, CertificationPolicy};
 use std::path::Path;
 use std::process::ExitCode;
 

@@ -20,6 +20,7 @@
 //! infeasible although every vertex is Hurwitz, or the solver gave no verified answer).
 
 pub mod barrier;
+pub mod deployed;
 pub mod lmi;
 pub mod network;
 mod report;
@@ -31,8 +32,11 @@ pub mod vertex;
 use crate::design::{AgentDesign, Design};
 use crate::linalg::EigenError;
 use crate::scenario::Network;
+use deployed::SwarmFinding;
 use lmi::{max_decay_rate, LmiOutcome, LyapunovCertificate};
-use network::{certify_network, NetworkReport};
+use network::{certify_network_with, NetworkOptions, NetworkReport};
+use sampled::{SampledLoopReport, SampledOptions};
+use swarm::SwarmOptions;
 use vertex::{agent_vertices, largest_hurwitz_scale, vertex_closed_loops, AgentVertices};
 
 /// Outcome of one claim.
@@ -68,10 +72,12 @@ pub struct Claim {
     pub verdict: Verdict,
     /// Evidence in words (margins, offending vertex or agent, solver status).
     pub evidence: String,
+    /// For a claim that did not pass: what would fix it.
+    pub fix: Option<String>,
 }
 
 /// Tuning of the searches.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CertifyOptions {
     /// A box counts as certified when a verified common P proves a decay rate of at
     /// least this (1/s); keeps the certificate strict and numerically meaningful.
@@ -89,6 +95,12 @@ pub struct CertifyOptions {
     /// The slowest rate (1/s) a convergence claim may certify and still pass (the
     /// scenario's `certification.minimum_rate`).
     pub minimum_rate: f64,
+    /// The sample time to certify the deployed controller at (`None`: the design's).
+    pub sample_time: Option<f64>,
+    /// Tuning of the sampled-data loop certificate.
+    pub sampled: SampledOptions,
+    /// Tuning of the swarm check.
+    pub swarm: SwarmOptions,
 }
 
 impl Default for CertifyOptions {
@@ -101,6 +113,9 @@ impl Default for CertifyOptions {
             max_scale: 100.0,
             scale_grid: 64,
             minimum_rate: crate::scenario::CertificationSpec::DEFAULT_MINIMUM_RATE,
+            sample_time: None,
+            sampled: SampledOptions::default(),
+            swarm: SwarmOptions::default(),
         }
     }
 }
@@ -131,10 +146,16 @@ pub struct AgentRobustness {
 pub struct Certification {
     /// Scenario name.
     pub scenario_name: String,
-    /// Per distinct agent design.
+    /// The sample time certified, seconds.
+    pub sample_time: f64,
+    /// Per distinct agent design: continuous-time robustness (the h → 0 idealization).
     pub robustness: Vec<AgentRobustness>,
-    /// Network assumptions and Floquet radii.
+    /// Per distinct agent design: the sampled-data loop at the sample time.
+    pub sampled: Vec<SampledLoopReport>,
+    /// Network assumptions and the observer and estimator monodromies.
     pub network: NetworkReport,
+    /// The whole swarm at the sample time (necessary check).
+    pub swarm: SwarmFinding,
     /// Every claim with its verdict, in the order of the module docs.
     pub claims: Vec<Claim>,
     /// The conclusions about the deployed controller at its sample time.
@@ -289,6 +310,16 @@ fn claim(name: &str, test: &str, verdict: Verdict, evidence: String) -> Claim {
         test: test.into(),
         verdict,
         evidence,
+        fix: None,
+    }
+}
+
+impl Claim {
+    fn with_fix(mut self, fix: impl Into<String>) -> Self {
+        if self.verdict != Verdict::Pass {
+            self.fix = Some(fix.into());
+        }
+        self
     }
 }
 
@@ -296,7 +327,139 @@ fn fmt_w(w: [f64; 3]) -> String {
     format!("(Δγ1, Δγ2, Δγ3) = ({}, {}, {})", w[0], w[1], w[2])
 }
 
-/// Certifies a design over its scenario's uncertainty boxes and network.
+/// The solver that produced a common-Lyapunov certificate, in words.
+fn solver_in_words(status: &str) -> &'static str {
+    match status {
+        "BarrierFeasible" => "found by the dense barrier (interior-point) method",
+        "Solved" => "found by Clarabel (solved to full accuracy)",
+        "AlmostSolved" => "found by Clarabel (solved to reduced accuracy)",
+        _ => "found by the SDP solver",
+    }
+}
+
+/// A sampled-data solve's status in words.
+fn sdp_status_in_words(status: sampled::SdpStatus) -> &'static str {
+    use sampled::SdpStatus as S;
+    match status {
+        S::BarrierFeasible => "found by the dense barrier (interior-point) method",
+        S::Solved => "found by Clarabel, solved to full accuracy",
+        S::AlmostSolved => "found by Clarabel, solved to reduced accuracy",
+        _ => "found by the SDP solver",
+    }
+}
+
+fn agents_text(agents: &[usize]) -> String {
+    format!(
+        "agent{} {}",
+        if agents.len() > 1 { "s" } else { "" },
+        agents
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+/// The sampled-data claim of one agent design at h.
+fn sampled_claim(r: &SampledLoopReport, who: &str, h: f64, opts: &CertifyOptions) -> Claim {
+    let n = &r.necessary;
+    let necessary = format!(
+        "exact discrete map Γ(w, h): max ρ = {:.6} over {} points of W (8 vertices + seeded samples; worst {}{}), i.e. at best {:.4} 1/s",
+        n.worst_spectral_radius,
+        n.points_checked,
+        fmt_w(n.worst_w),
+        if n.worst_is_vertex { ", a vertex" } else { "" },
+        n.rate_per_second
+    );
+    let bounds = format!(
+        "largest certified sample time h_max = {:.5} s, necessary bound h_nec = {:.5} s (tightness {:.2})",
+        r.certified_h_max, r.necessary_bound, r.tightness
+    );
+    let name = format!("sampled-data loop at h = {h} s ({who})");
+    let test = "input-delay Lyapunov–Krasovskii LMI at the vertices of W (every sampling interval ≤ h), verified in f64; exact discrete map at ≥ 10⁴ points of W";
+    let (verdict, evidence) = if !n.all_schur() {
+        (Verdict::Fail, format!("refuted: {necessary}; {bounds}"))
+    } else {
+        match &r.certificate_at_h {
+            Some(c) if c.decay_rate >= opts.minimum_rate => (
+                Verdict::Pass,
+                format!(
+                    "certified for every w in W and every sampling interval ≤ {h} s: decay rate {:.4} 1/s (LMI {}, independent f64 check: largest LMI eigenvalue {:.3e} < 0, λ_min(P) = {:.3e}); {necessary}; {bounds}",
+                    c.decay_rate,
+                    sdp_status_in_words(c.solver),
+                    c.margins.max_lmi_eig,
+                    c.margins.min_eig_p
+                ),
+            ),
+            Some(c) => (
+                Verdict::Fail,
+                format!(
+                    "certified decay rate {:.3e} 1/s is below the required minimum {} 1/s; {necessary}; {bounds}",
+                    c.decay_rate, opts.minimum_rate
+                ),
+            ),
+            None => (
+                Verdict::NotCertified,
+                format!("no verified LMI certificate at h; {necessary}; {bounds}"),
+            ),
+        }
+    };
+    let fix = if r.certified_h_max > 0.0 {
+        format!(
+            "lower the sample time to at most h_max = {:.5} s (a step that divides the dwell), or use slower poles",
+            r.certified_h_max
+        )
+    } else {
+        "use slower poles or a smaller uncertainty box; no sample time is certified for this gain"
+            .to_owned()
+    };
+    claim(&name, test, verdict, evidence).with_fix(fix)
+}
+
+/// The swarm-interconnection claim at h.
+fn swarm_claim(s: &SwarmFinding, h: f64, opts: &CertifyOptions) -> Claim {
+    let name = format!("swarm interconnection at h = {h} s (necessary check)");
+    let test = "exact linear dynamics of all agents, controllers and the network over one period, at checked points of the agents' boxes (consensus offset excluded)";
+    let (verdict, evidence) = match s {
+        SwarmFinding::Checked(c) => {
+            let text = format!(
+                "max ρ = {:.6} per {:.4} s period over {} points (worst: agents at {}), rate {:.4} 1/s; {} consensus mode(s) excluded (residual {:.1e}); a check at these points, not a proof for all of W",
+                c.worst_spectral_radius,
+                c.period,
+                c.points_checked,
+                c.worst_point
+                    .iter()
+                    .map(|w| format!("({}, {}, {})", w[0], w[1], w[2]))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                c.rate_per_second,
+                c.consensus_modes,
+                c.consensus_residual
+            );
+            if !c.converges() {
+                (Verdict::Fail, format!("refuted: {text}"))
+            } else if c.rate_per_second < opts.minimum_rate {
+                (
+                    Verdict::Fail,
+                    format!("rate below the required minimum {} 1/s: {text}", opts.minimum_rate),
+                )
+            } else {
+                (Verdict::Pass, text)
+            }
+        }
+        SwarmFinding::NotCommensurate => (
+            Verdict::NotCertified,
+            format!("the dwell is not a whole number of samples of {h} s: the sampled schedule has no period to check"),
+        ),
+        SwarmFinding::NotApplicable(why) => (Verdict::NotCertified, format!("not applicable: {why}")),
+    };
+    claim(&name, test, verdict, evidence)
+        .with_fix("lower the sample time (see h_max), or use slower poles / a larger μ'")
+}
+
+/// Certifies a design over its scenario's uncertainty boxes and network, for the
+/// continuous-time idealization and for the deployed discrete controller at the sample
+/// time `opts.sample_time` (default: the design's).
 ///
 /// # Errors
 /// [`CertifyError`] only when an eigenvalue iteration fails; every verdict, including
@@ -306,6 +469,7 @@ pub fn certify(
     network: &Network,
     opts: &CertifyOptions,
 ) -> Result<Certification, CertifyError> {
+    let h = opts.sample_time.unwrap_or(design.sample_time);
     // Distinct agent designs (same nominal, box and gain → same closed loops).
     let mut groups: Vec<(&AgentDesign, Vec<usize>)> = Vec::new();
     for a in &design.agents {
@@ -320,32 +484,37 @@ pub fn certify(
     for (a, members) in &groups {
         robust.push(robustness(design, a, members.clone(), opts)?);
     }
-    let net = certify_network(design, network)?;
+    let net_opts = NetworkOptions {
+        sample_time: h,
+        min_rate: opts.minimum_rate,
+        ..NetworkOptions::at_sample_time(h)
+    };
+    let net = certify_network_with(design, network, &net_opts)?;
+    let heads: Vec<&AgentDesign> = groups.iter().map(|(a, _)| *a).collect();
+    let loops = deployed::loop_reports(design, &heads, h, &opts.sampled)?;
+    let swarm = deployed::swarm_finding(design, network, h, &opts.swarm)?;
+    let times = deployed::sample_time_figures(design, network, &loops, &net_opts, &opts.swarm)?;
+
     let mut claims = Vec::new();
     for ((a, _), r) in groups.iter().zip(&robust) {
-        let who = format!(
-            "agent{} {}",
-            if r.agents.len() > 1 { "s" } else { "" },
-            r.agents
-                .iter()
-                .map(usize::to_string)
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
+        let who = agents_text(&r.agents);
         let alpha0 = a.nominal_spectral_abscissa();
-        claims.push(claim(
-            &format!("nominal closed loop Hurwitz ({who})"),
-            "eigenvalues of Ā° + B̄° K",
-            if alpha0 < 0.0 {
-                Verdict::Pass
-            } else {
-                Verdict::Fail
-            },
-            format!("spectral abscissa {alpha0:.6}"),
-        ));
+        claims.push(
+            claim(
+                &format!("nominal closed loop Hurwitz ({who})"),
+                "eigenvalues of Ā° + B̄° K",
+                if alpha0 < 0.0 {
+                    Verdict::Pass
+                } else {
+                    Verdict::Fail
+                },
+                format!("spectral abscissa {alpha0:.6}"),
+            )
+            .with_fix("choose poles with negative real parts (the design did not place them)"),
+        );
         let worst = r.vertices.worst_vertex();
         claims.push(claim(
-            &format!("all vertices of W Hurwitz ({who})"),
+            &format!("continuous time: all vertices of W Hurwitz ({who})"),
             "eigenvalues of Ā(w) + B̄(w) K at the 8 vertices",
             if r.vertices.all_hurwitz() { Verdict::Pass } else { Verdict::Fail },
             format!(
@@ -355,38 +524,38 @@ pub fn certify(
                 worst.spectral_abscissa,
                 r.hurwitz_scale
             ),
-        ));
+        ).with_fix(format!("shrink W to at most s_H·W = {:.4}·W, or redesign the gain", r.hurwitz_scale)));
         let (verdict, evidence) = match (&r.certificate, &r.certificate_failure) {
             (Some(c), _) => (
                 Verdict::Pass,
                 format!(
                     "common P verified in f64: λ_min(P) = {:.4e}, max_v λ_max(M_vᵀP + PM_v) = {:.4e}; \
                      certified decay rate α* = {:.6} 1/s (vertex bound {:.6}); certified scale s* = {:.4}, \
-                     vertex-Hurwitz scale s_H = {:.4}; solver {}",
+                     vertex-Hurwitz scale s_H = {:.4}; P {}",
                     c.min_eig_p,
                     c.max_vertex_eig,
                     c.decay_rate,
                     r.rate_upper_bound,
                     r.certified_scale,
                     r.hurwitz_scale,
-                    c.solver_status
+                    solver_in_words(&c.solver_status)
                 ),
             ),
             (None, failure) => {
                 let why = match failure {
-                    Some(LmiOutcome::Infeasible { status }) => {
-                        format!("no common quadratic Lyapunov function exists ({status})")
+                    Some(LmiOutcome::Infeasible { .. }) => {
+                        "no common quadratic Lyapunov function exists (Clarabel's infeasibility certificate)".to_owned()
                     }
                     Some(LmiOutcome::CheckFailed {
-                        status,
                         min_eig_p,
                         max_vertex_eig,
+                        ..
                     }) => format!(
-                        "solver said {status} but the independent check failed: λ_min(P) = {min_eig_p:.3e}, \
+                        "the solver's answer failed the independent check: λ_min(P) = {min_eig_p:.3e}, \
                          max_v λ_max = {max_vertex_eig:.3e}"
                     ),
                     Some(LmiOutcome::SolverFailed { status }) => {
-                        format!("solver gave no answer: {status}")
+                        format!("the SDP solver gave no answer ({status})")
                     }
                     _ => "no certificate".into(),
                 };
@@ -401,34 +570,42 @@ pub fn certify(
                 )
             }
         };
-        claims.push(claim(
-            &format!("quadratic stability over W ({who})"),
-            "common-Lyapunov LMI (Clarabel) + independent f64 check",
-            verdict,
-            evidence,
-        ));
-    }
-    claims.push(claim(
-        "Assumption 1: leader reaches every agent",
-        "reachability from node 0 in the union of the subgraphs",
-        if net.assumption_1() {
-            Verdict::Pass
-        } else {
-            Verdict::Fail
-        },
-        if net.assumption_1() {
-            "every agent is reachable".into()
-        } else {
-            format!(
-                "not reachable from the leader: agent(s) {}",
-                net.unreachable_agents
-                    .iter()
-                    .map(usize::to_string)
-                    .collect::<Vec<_>>()
-                    .join(", ")
+        claims.push(
+            claim(
+                &format!("continuous time: quadratic stability over W ({who})"),
+                "common-Lyapunov LMI + independent f64 check (the h → 0 idealization)",
+                verdict,
+                evidence,
             )
-        },
-    ));
+            .with_fix(format!(
+                "shrink W to s*·W = {:.4}·W, or redesign the gain",
+                r.certified_scale
+            )),
+        );
+    }
+    for ((_, members), r) in groups.iter().zip(&loops) {
+        claims.push(sampled_claim(r, &agents_text(members), h, opts));
+    }
+    claims.push(
+        claim(
+            "Assumption 1: leader reaches every agent",
+            "reachability from node 0 in the union of the subgraphs",
+            if net.assumption_1() {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            },
+            if net.assumption_1() {
+                "every agent is reachable".into()
+            } else {
+                format!(
+                    "not reachable from the leader: {}",
+                    agents_text(&net.unreachable_agents)
+                )
+            },
+        )
+        .with_fix("add a link from the leader or from a reachable agent to each unreachable agent"),
+    );
     let a2 = {
         let mut why = Vec::new();
         for l in &net.directed_links {
@@ -447,57 +624,107 @@ pub fn certify(
         }
         why
     };
-    claims.push(claim(
-        "Assumption 2: agent links undirected, agents' union connected",
-        "symmetry of agent–agent weights per subgraph; connectivity of the union",
-        if a2.is_empty() {
-            Verdict::Pass
-        } else {
-            Verdict::Fail
-        },
-        if a2.is_empty() {
-            "holds".into()
-        } else {
-            a2.join("; ")
-        },
-    ));
-    for (name, f) in [
-        ("observer error converges", &net.observer),
-        ("pseudo-position disagreement converges", &net.estimator),
-    ] {
-        claims.push(claim(
-            name,
-            "spectral radius of the monodromy over one period",
-            if f.converges() {
+    claims.push(
+        claim(
+            "Assumption 2: agent links undirected, agents' union connected",
+            "symmetry of agent–agent weights per subgraph; connectivity of the union",
+            if a2.is_empty() {
                 Verdict::Pass
             } else {
                 Verdict::Fail
             },
-            format!(
-                "ρ = {:.6} per {:.4} s period, rate {:.4} 1/s",
-                f.spectral_radius, f.period, f.rate_per_second
-            ),
-        ));
+            if a2.is_empty() {
+                "holds".into()
+            } else {
+                a2.join("; ")
+            },
+        )
+        .with_fix("make every agent link two-way and connect the agents' union"),
+    );
+    claims.push(
+        claim(
+            &format!("observer error converges at h = {h} s"),
+            "spectral radius of the discrete error monodromy over one period ≤ 1 − δ",
+            net.observer_certificate.verdict(),
+            net.observer_certificate.evidence(),
+        )
+        .with_fix("raise μ, shorten the dwell, add leader links, or lower the sample time"),
+    );
+    claims.push(
+        claim(
+            &format!("pseudo-position disagreement converges at h = {h} s"),
+            "spectral radius of the discrete disagreement monodromy (consensus mode deflated) ≤ 1 − δ",
+            net.estimator_certificate.verdict(),
+            net.estimator_certificate.evidence(),
+        )
+        .with_fix("connect every agent to another one, raise μ', or shorten the dwell"),
+    );
+    claims.push(swarm_claim(&swarm, h, opts));
+
+    let deployment = deployment_summary(h, &claims, &loops, &net, &swarm, &times);
+    Ok(Certification {
+        scenario_name: design.scenario_name.clone(),
+        sample_time: h,
+        robustness: robust,
+        sampled: loops,
+        network: net,
+        swarm,
+        claims,
+        deployment,
+    })
+}
+
+/// The typed conclusions ([`summary::Deployment`]).
+fn deployment_summary(
+    h: f64,
+    claims: &[Claim],
+    loops: &[SampledLoopReport],
+    net: &NetworkReport,
+    swarm: &SwarmFinding,
+    times: &deployed::SampleTimeFigures,
+) -> summary::Deployment {
+    let mut rates: Vec<(f64, summary::Part)> = Vec::new();
+    let mut complete = true;
+    for r in loops {
+        match &r.certificate_at_h {
+            Some(c) => rates.push((c.decay_rate, summary::Part::AgentLoop)),
+            None => complete = false,
+        }
     }
-    let deployment = summary::Deployment {
-        sample_time: design.sample_time,
+    for (c, part) in [
+        (&net.observer_certificate, summary::Part::Observer),
+        (&net.estimator_certificate, summary::Part::Estimator),
+    ] {
+        match &c.discrete {
+            network::DiscreteOutcome::Monodromy(d) if d.floquet.rate_per_second > 0.0 => {
+                rates.push((d.floquet.rate_per_second, part));
+            }
+            _ => complete = false,
+        }
+    }
+    match swarm {
+        SwarmFinding::Checked(c) if c.converges() => {
+            rates.push((c.rate_per_second, summary::Part::Swarm));
+        }
+        _ => complete = false,
+    }
+    let predicted_rate = if complete {
+        rates.into_iter().min_by(|a, b| a.0.total_cmp(&b.0))
+    } else {
+        None
+    };
+    summary::Deployment {
+        sample_time: h,
         sample_time_certified: claims.iter().all(|c| c.verdict == Verdict::Pass),
-        certified_sample_time_max: None,
-        necessary_sample_time_bound: None,
-        predicted_rate: None,
+        certified_sample_time_max: times.certified_max,
+        necessary_sample_time_bound: times.necessary_bound,
+        predicted_rate,
         failed_claims: claims
             .iter()
             .filter(|c| c.verdict != Verdict::Pass)
             .map(|c| c.name.clone())
             .collect(),
-    };
-    Ok(Certification {
-        scenario_name: design.scenario_name.clone(),
-        robustness: robust,
-        network: net,
-        claims,
-        deployment,
-    })
+    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,9 @@
 //! Rendering of a [`Certification`]: one JSON document and a Markdown report a reviewer
 //! can read (verdict table first, then the figures behind each verdict).
 
+use super::deployed::SwarmFinding;
+use super::network::DiscreteOutcome;
+use super::summary::Deployment;
 use super::{Certification, Verdict};
 use crate::linalg::to_rows;
 use serde_json::{json, Value};
@@ -9,12 +12,49 @@ use std::fmt::Write as _;
 impl Certification {
     /// The certification as one JSON document.
     pub fn to_json(&self) -> Value {
+        let d = &self.deployment;
         json!({
             "scenario": self.scenario_name,
+            "sample_time": self.sample_time,
             "all_pass": self.all_pass(),
+            "deployment": {
+                "sample_time": d.sample_time,
+                "sample_time_certified": d.sample_time_certified,
+                "certified_sample_time_max": d.certified_sample_time_max.map(|x| x.0),
+                "certified_sample_time_max_limited_by": d.certified_sample_time_max.map(|x| x.1.as_str()),
+                "necessary_sample_time_bound": d.necessary_sample_time_bound.map(|x| x.0),
+                "necessary_sample_time_bound_part": d.necessary_sample_time_bound.map(|x| x.1.as_str()),
+                "tightness": d.tightness(),
+                "predicted_rate": d.predicted_rate.map(|x| x.0),
+                "predicted_rate_part": d.predicted_rate.map(|x| x.1.as_str()),
+                "failed_claims": d.failed_claims,
+            },
             "claims": self.claims.iter().map(|c| json!({
                 "name": c.name, "test": c.test, "verdict": c.verdict.as_str(), "evidence": c.evidence,
+                "fix": c.fix,
             })).collect::<Vec<_>>(),
+            "sampled_loops": self.sampled.iter().map(|r| json!({
+                "agent": r.agent,
+                "necessary_worst_spectral_radius": r.necessary.worst_spectral_radius,
+                "necessary_worst_w": r.necessary.worst_w,
+                "necessary_points": r.necessary.points_checked,
+                "necessary_bound": r.necessary_bound,
+                "certified_sample_time_max": r.certified_h_max,
+                "tightness": r.tightness,
+                "certified_rate_at_h": r.certificate_at_h.as_ref().map(|c| c.decay_rate),
+                "lmi_solves": r.solves,
+            })).collect::<Vec<_>>(),
+            "swarm": match &self.swarm {
+                SwarmFinding::Checked(c) => json!({
+                    "worst_spectral_radius": c.worst_spectral_radius,
+                    "period": c.period,
+                    "rate_per_second": c.rate_per_second,
+                    "points_checked": c.points_checked,
+                    "worst_point": c.worst_point,
+                }),
+                SwarmFinding::NotCommensurate => json!("dwell not a whole number of samples"),
+                SwarmFinding::NotApplicable(why) => json!(why),
+            },
             "robustness": self.robustness.iter().map(|r| json!({
                 "agents": r.agents,
                 "vertices": r.vertices.vertices.iter().map(|v| json!({
@@ -49,6 +89,8 @@ impl Certification {
                     "period": self.network.estimator.period,
                     "rate_per_second": self.network.estimator.rate_per_second,
                 },
+                "observer_discrete": discrete_json(&self.network.observer_certificate.discrete),
+                "estimator_discrete": discrete_json(&self.network.estimator_certificate.discrete),
             },
         })
     }
@@ -60,7 +102,11 @@ impl Certification {
         for claim in &self.claims {
             let _ = writeln!(s, "{:<14} {}", claim.verdict.as_str(), claim.name);
             let _ = writeln!(s, "{:<14} {}", "", claim.evidence);
+            if let Some(fix) = &claim.fix {
+                let _ = writeln!(s, "{:<14} what would fix it: {fix}", "");
+            }
         }
+        let _ = writeln!(s, "\n{}", deployment_text(&self.deployment));
         let failed = self
             .claims
             .iter()
@@ -85,7 +131,15 @@ impl Certification {
             "some claims do not pass"
         };
         let _ = writeln!(s, "Overall: **{overall}**.\n");
-        s += "| claim | verdict | test | evidence |\n|---|---|---|---|\n";
+        let _ = writeln!(s, "{}\n", deployment_text(&self.deployment));
+        s += "What is certified: the continuous-time loop over W (the h → 0 idealization); each \
+              agent's sampled-data loop at h for every w in W and every sampling interval ≤ h \
+              (sufficient LMI) with the exact discrete map checked at ≥ 10⁴ points of W \
+              (necessary); the observer and estimator error dynamics of the discrete law at h \
+              (exact monodromy, margin δ); the network assumptions; and the whole swarm's \
+              interconnected dynamics at checked points of the boxes (necessary only). See \
+              docs/model.md §M8.\n\n";
+        s += "| claim | verdict | test | evidence | what would fix it |\n|---|---|---|---|---|\n";
         for c in &self.claims {
             let mark = match c.verdict {
                 Verdict::Pass => "PASS",
@@ -94,11 +148,12 @@ impl Certification {
             };
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} |",
                 c.name,
                 mark,
                 c.test,
-                c.evidence.replace('|', "\\|")
+                c.evidence.replace('|', "\\|"),
+                c.fix.as_deref().unwrap_or("").replace('|', "\\|")
             );
         }
         for r in &self.robustness {
@@ -148,6 +203,30 @@ impl Certification {
                 );
             }
         }
+        for r in &self.sampled {
+            let _ = writeln!(
+                s,
+                "\n## Sampled-data loop at h = {} s, agent {}\n",
+                self.sample_time, r.agent
+            );
+            let _ = writeln!(
+                s,
+                "- exact discrete map: max ρ(Γ(w, h)) = {:.6} over {} points (worst w = {:?})",
+                r.necessary.worst_spectral_radius, r.necessary.points_checked, r.necessary.worst_w
+            );
+            let _ = writeln!(
+                s,
+                "- certified decay rate at h: {}",
+                r.certificate_at_h
+                    .as_ref()
+                    .map_or("none".to_owned(), |c| format!("{:.4} 1/s", c.decay_rate))
+            );
+            let _ = writeln!(
+                s,
+                "- largest certified sample time h_max = {:.5} s; necessary bound h_nec = {:.5} s; tightness {:.3}; LMI solves {}",
+                r.certified_h_max, r.necessary_bound, r.tightness, r.solves
+            );
+        }
         let n = &self.network;
         s += "\n## Network\n\n";
         let _ = writeln!(
@@ -167,4 +246,61 @@ impl Certification {
         );
         s
     }
+}
+
+fn discrete_json(d: &DiscreteOutcome) -> Value {
+    match d {
+        DiscreteOutcome::Monodromy(m) => json!({
+            "sample_time": m.sample_time,
+            "steps_per_dwell": m.steps_per_dwell,
+            "spectral_radius": m.floquet.spectral_radius,
+            "period": m.floquet.period,
+            "rate_per_second": m.floquet.rate_per_second,
+        }),
+        other => json!(format!("{other:?}")),
+    }
+}
+
+/// The headline: what is concluded about the deployed controller at its sample time.
+fn deployment_text(d: &Deployment) -> String {
+    let mut s = format!(
+        "Deployed controller at h = {} s: {}.",
+        d.sample_time,
+        if d.sample_time_certified {
+            "CERTIFIED"
+        } else {
+            "NOT CERTIFIED"
+        }
+    );
+    match d.certified_sample_time_max {
+        Some((h, part)) => {
+            let _ = write!(
+                s,
+                " Largest certified sample time h_max = {h:.5} s (limited by the {}).",
+                part.as_str()
+            );
+        }
+        None => s.push_str(" No sample time is certified."),
+    }
+    if let Some((h, part)) = d.necessary_sample_time_bound {
+        let _ = write!(
+            s,
+            " Necessary bound: the {} is unstable beyond h ≈ {h:.5} s.",
+            part.as_str()
+        );
+    }
+    if let Some(t) = d.tightness() {
+        let _ = write!(s, " Tightness h_max / bound = {t:.2}.");
+    }
+    match d.predicted_rate {
+        Some((r, part)) => {
+            let _ = write!(
+                s,
+                " Predicted convergence rate at h: {r:.4} 1/s (set by the {}).",
+                part.as_str()
+            );
+        }
+        None => s.push_str(" No convergence rate is certified at h."),
+    }
+    s
 }

@@ -53,7 +53,10 @@ impl Deployment {
     /// `certified h_max / necessary h bound`, when both exist: how much the sufficient
     /// conditions give away (1 = tight).
     pub fn tightness(&self) -> Option<f64> {
-        match (self.certified_sample_time_max, self.necessary_sample_time_bound) {
+        match (
+            self.certified_sample_time_max,
+            self.necessary_sample_time_bound,
+        ) {
             (Some((c, _)), Some((n, _))) if n > 0.0 => Some(c / n),
             _ => None,
         }

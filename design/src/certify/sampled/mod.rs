@@ -93,8 +93,7 @@ pub mod sdp;
 mod tests;
 
 pub use necessary::{
-    exact_discrete_map, loop_matrices, necessary_check, necessary_sample_time_bound,
-    NecessaryCheck,
+    exact_discrete_map, loop_matrices, necessary_check, necessary_sample_time_bound, NecessaryCheck,
 };
 pub use sdp::{SampledMargins, SampledVariables, SdpStatus};
 
@@ -302,13 +301,24 @@ impl LoopData {
         Ok(worst)
     }
 
-    fn verify(&self, h: f64, alpha: f64, v: &SampledVariables) -> Result<SampledMargins, EigenError> {
+    fn verify(
+        &self,
+        h: f64,
+        alpha: f64,
+        v: &SampledVariables,
+    ) -> Result<SampledMargins, EigenError> {
         sdp::verify_variables(&self.loops, h, alpha, v)
     }
 
     /// Solves every block, assembles and verifies.
-    fn certify(&self, h: f64, alpha: f64, opts: &SampledOptions) -> Result<SampledLmiOutcome, EigenError> {
-        if !(h > 0.0 && h.is_finite() && alpha >= 0.0 && alpha.is_finite()) || self.loops.is_empty() {
+    fn certify(
+        &self,
+        h: f64,
+        alpha: f64,
+        opts: &SampledOptions,
+    ) -> Result<SampledLmiOutcome, EigenError> {
+        if !(h > 0.0 && h.is_finite() && alpha >= 0.0 && alpha.is_finite()) || self.loops.is_empty()
+        {
             return Ok(SampledLmiOutcome::SolverFailed {
                 status: SdpStatus::InvalidData,
             });
@@ -391,7 +401,12 @@ impl LoopData {
 
     /// The largest h in `[c.sample_time, hi]` the certificate's own variables still
     /// verify (at its rate), by bisection on eigenvalue checks (valid by monotonicity).
-    fn stretch(&self, c: SampledCertificate, hi: f64, tol: f64) -> Result<SampledCertificate, EigenError> {
+    fn stretch(
+        &self,
+        c: SampledCertificate,
+        hi: f64,
+        tol: f64,
+    ) -> Result<SampledCertificate, EigenError> {
         let alpha = c.decay_rate;
         let ok = |h: f64| -> Result<bool, EigenError> {
             Ok(self.verify(h, alpha, &c.variables)?.certifies())
@@ -467,7 +482,11 @@ pub fn verify_sampled(
     LoopData::new(design, agent)?.verify(h, alpha, vars)
 }
 
-fn max_rate(data: &LoopData, h: f64, opts: &SampledOptions) -> Result<(Option<SampledCertificate>, usize), EigenError> {
+fn max_rate(
+    data: &LoopData,
+    h: f64,
+    opts: &SampledOptions,
+) -> Result<(Option<SampledCertificate>, usize), EigenError> {
     let upper = data.rate_bound(h)?;
     if !(upper > 0.0) {
         return Ok((None, 0));
@@ -542,7 +561,11 @@ pub fn max_certified_decay_rate(
     max_rate(&LoopData::new(design, agent)?, h, opts)
 }
 
-fn largest_h(data: &LoopData, hi: f64, opts: &SampledOptions) -> Result<(f64, Option<SampledCertificate>, usize), EigenError> {
+fn largest_h(
+    data: &LoopData,
+    hi: f64,
+    opts: &SampledOptions,
+) -> Result<(f64, Option<SampledCertificate>, usize), EigenError> {
     let mut lo = 0.0;
     let mut hi = hi;
     let mut best: Option<SampledCertificate> = None;
@@ -629,7 +652,11 @@ pub fn certify_sampled_loop(
         necessary_bound,
         certified_h_max: h_max,
         certificate_h_max: cert,
-        tightness: if necessary_bound > 0.0 { h_max / necessary_bound } else { 0.0 },
+        tightness: if necessary_bound > 0.0 {
+            h_max / necessary_bound
+        } else {
+            0.0
+        },
         rate_at_h: at_h.as_ref().map_or(0.0, |c| c.decay_rate),
         certificate_at_h: at_h,
         solves: s1 + s2,

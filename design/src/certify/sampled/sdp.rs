@@ -107,7 +107,10 @@ impl SdpStatus {
 
     /// Whether the solver claims a solution (full or reduced accuracy).
     pub fn is_solved(self) -> bool {
-        matches!(self, Self::Solved | Self::AlmostSolved | Self::BarrierFeasible)
+        matches!(
+            self,
+            Self::Solved | Self::AlmostSolved | Self::BarrierFeasible
+        )
     }
 
     /// How bad a status is when combining the solves of independent blocks
@@ -281,7 +284,9 @@ pub fn verify_variables(
             for l in [l0, lh] {
                 norm = norm.max(l.norm_l2());
                 let top = sym_eigs(&l)?.into_iter().fold(f64::NEG_INFINITY, f64::max);
-                m.max_lmi_eig = m.max_lmi_eig.max(if top.is_nan() { f64::INFINITY } else { top });
+                m.max_lmi_eig = m
+                    .max_lmi_eig
+                    .max(if top.is_nan() { f64::INFINITY } else { top });
             }
         }
     }
@@ -380,16 +385,51 @@ pub(super) fn solve_balanced(
     for (c, (an_rows, tau0)) in cones.iter().enumerate() {
         let base = 2 * ds + c * dq;
         let mut terms = vec![
-            Term { var: Var::P, coef: 1.0, l: &x_rows, r: an_rows },
-            Term { var: Var::N, coef: 1.0, l: &nu_rows, r: &e_rows },
-            Term { var: Var::Y, coef: -0.5, l: &e_rows, r: &e_rows },
-            Term { var: Var::U, coef: -0.5, l: &w_rows, r: &w_rows },
+            Term {
+                var: Var::P,
+                coef: 1.0,
+                l: &x_rows,
+                r: an_rows,
+            },
+            Term {
+                var: Var::N,
+                coef: 1.0,
+                l: &nu_rows,
+                r: &e_rows,
+            },
+            Term {
+                var: Var::Y,
+                coef: -0.5,
+                l: &e_rows,
+                r: &e_rows,
+            },
+            Term {
+                var: Var::U,
+                coef: -0.5,
+                l: &w_rows,
+                r: &w_rows,
+            },
         ];
         if *tau0 {
-            terms.push(Term { var: Var::Y, coef: h, l: &e_rows, r: an_rows });
-            terms.push(Term { var: Var::U, coef: rh, l: &w_rows, r: an_rows });
+            terms.push(Term {
+                var: Var::Y,
+                coef: h,
+                l: &e_rows,
+                r: an_rows,
+            });
+            terms.push(Term {
+                var: Var::U,
+                coef: rh,
+                l: &w_rows,
+                r: an_rows,
+            });
         } else {
-            terms.push(Term { var: Var::N, coef: rh, l: &nu_rows, r: &w_rows });
+            terms.push(Term {
+                var: Var::N,
+                coef: rh,
+                l: &nu_rows,
+                r: &w_rows,
+            });
         }
         for var in [Var::P, Var::U, Var::Y, Var::N] {
             let (nr, nc_) = if var == Var::N { (2 * s, s) } else { (s, s) };
@@ -397,7 +437,11 @@ pub(super) fn solve_balanced(
                 let a_range = if var == Var::N { 0..nr } else { 0..b + 1 };
                 for a in a_range {
                     let col = var_offset(var)
-                        + if var == Var::N { a + 2 * s * b } else { tri(a, b) };
+                        + if var == Var::N {
+                            a + 2 * s * b
+                        } else {
+                            tri(a, b)
+                        };
                     // Basis: E_ab (+ E_ba for symmetric off-diagonal).
                     let mut pairs = vec![(a, b)];
                     if var != Var::N && a != b {
@@ -508,7 +552,11 @@ pub(super) fn to_original(bal: &Balancing, v: &SampledVariables) -> SampledVaria
         p: bal.to_original(&v.p),
         u: bal.to_original(&v.u),
         y: bal.to_original(&v.y),
-        n: Mat::from_fn(2 * s, s, |i, j| if i < s { top[(i, j)] } else { bot[(i - s, j)] }),
+        n: Mat::from_fn(
+            2 * s,
+            s,
+            |i, j| if i < s { top[(i, j)] } else { bot[(i - s, j)] },
+        ),
     }
 }
 
