@@ -19,11 +19,11 @@ pub mod hash;
 pub mod layout;
 pub mod write;
 
+use coreg_design::certify::summary::Deployment;
 use coreg_design::certify::{
     certify as run_certification, Certification, CertifyError, CertifyOptions, Claim, Verdict,
 };
 use coreg_design::design::{design, DesignError};
-use coreg_design::certify::summary::Deployment;
 use coreg_design::discrete::ControllerTables;
 use coreg_design::scenario::{Scenario, ScenarioError};
 use layout::{const_item, f64_literal, Node};
@@ -441,7 +441,10 @@ pub fn certificate_items(deployment: Option<&Deployment>) -> Result<String, Code
     };
     let d = deployment;
     let certified = d.is_some_and(|d| d.sample_time_certified);
-    let h_max = opt(d.and_then(|d| d.certified_sample_time_max.map(|x| x.0)), "h_max")?;
+    let h_max = opt(
+        d.and_then(|d| d.certified_sample_time_max.map(|x| x.0)),
+        "h_max",
+    )?;
     let h_nec = opt(
         d.and_then(|d| d.necessary_sample_time_bound.map(|x| x.0)),
         "necessary h bound",
@@ -452,7 +455,12 @@ pub fn certificate_items(deployment: Option<&Deployment>) -> Result<String, Code
         None => "None".to_owned(),
     };
     let failed: Vec<String> = d
-        .map(|d| d.failed_claims.iter().map(|c| string_literal(&one_line(c))).collect())
+        .map(|d| {
+            d.failed_claims
+                .iter()
+                .map(|c| string_literal(&one_line(c)))
+                .collect()
+        })
         .unwrap_or_default();
     let mut out = String::new();
     let _ = writeln!(

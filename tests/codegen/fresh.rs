@@ -6,8 +6,8 @@
 //! so a failure is reproducible; the test prints the seed and the setting.
 
 use super::support::{assert_rustfmt_clean, Rng, TempDir, EXAMPLES};
-use coreg_codegen::{generate_from_scenario, CertificationPolicy};
 use coreg_codegen::write::write_crate;
+use coreg_codegen::{generate_from_scenario, CertificationPolicy};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
@@ -126,8 +126,13 @@ fn target_installed(target: &str) -> bool {
 #[test]
 fn a_generated_crate_builds_for_a_bare_metal_target() {
     let example = &EXAMPLES[0];
-    let krate = generate_from_scenario(&example.scenario_text(), Some(example.name), true, CertificationPolicy::Skip)
-        .expect("paper crate");
+    let krate = generate_from_scenario(
+        &example.scenario_text(),
+        Some(example.name),
+        true,
+        CertificationPolicy::Skip,
+    )
+    .expect("paper crate");
     let lib = krate
         .files
         .iter()
@@ -158,8 +163,13 @@ fn a_generated_crate_builds_for_a_bare_metal_target() {
 #[test]
 fn a_generated_crate_links_into_a_no_std_static_library() {
     let example = &EXAMPLES[0];
-    let krate = generate_from_scenario(&example.scenario_text(), Some(example.name), false, CertificationPolicy::Skip)
-        .expect("paper crate");
+    let krate = generate_from_scenario(
+        &example.scenario_text(),
+        Some(example.name),
+        false,
+        CertificationPolicy::Skip,
+    )
+    .expect("paper crate");
     let tmp = TempDir::new("no-std-probe");
     write_crate(&tmp.path().join("controller"), &krate).expect("writes the crate");
     let probe = tmp.path().join("probe");

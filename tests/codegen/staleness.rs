@@ -1,15 +1,20 @@
 //! The checked-in examples under `generated/` are exactly what codegen produces now.
 
 use super::support::{assert_rustfmt_clean, files_under, repo, TempDir, EXAMPLES};
-use coreg_codegen::{generate_from_scenario, CertificationPolicy};
 use coreg_codegen::write::write_crate;
+use coreg_codegen::{generate_from_scenario, CertificationPolicy};
 
 #[test]
 fn regenerating_every_example_reproduces_generated_byte_for_byte() {
     for example in &EXAMPLES {
         let text = example.scenario_text();
-        let krate = generate_from_scenario(&text, Some(example.name), false, CertificationPolicy::Record)
-            .unwrap_or_else(|e| panic!("{}: {e}", example.scenario));
+        let krate = generate_from_scenario(
+            &text,
+            Some(example.name),
+            false,
+            CertificationPolicy::Record,
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}", example.scenario));
         let tmp = TempDir::new("staleness");
         write_crate(tmp.path(), &krate).expect("writes into a fresh directory");
         let checked_in = repo().join(example.dir);
