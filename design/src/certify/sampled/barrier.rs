@@ -288,7 +288,7 @@ impl Problem {
     fn newton_system(&self, fs: &[Factor], tau: f64) -> (Vec<f64>, Mat<f64>) {
         let m = self.lay.nvars();
         let mut g = vec![0.0; m + 1];
-        let mut hess = Mat::<f64>::zeros(m + 1, m + 1);
+        let mut hbuf = vec![0.0; (m + 1) * (m + 1)];
         g[m] = -tau;
         for (spec, f) in self.specs.iter().zip(fs) {
             let wg = &f.w * &spec.gens;
@@ -297,34 +297,24 @@ impl Problem {
             for p in &spec.pieces {
                 g[p.var] -= sign * 2.0 * p.coef * gram[(p.u, p.v)];
             }
-            // Hessian over piece pairs (p ≤ p' by position; mirrored below).
+            // Hessian over piece pairs, on flat row-major buffers: for each piece p the
+            // rows Γ[u_p, ·] and Γ[v_p, ·] are read contiguously; pairs with p' ≥ p by
+            // position are mirrored, and pairs within one variable get both orders.
+            let ng = gram.ncols();
+            let flat: Vec<f64> = (0..ng * ng).map(|k| gram[(k / ng, k % ng)]).collect();
             let ps = &spec.pieces;
+            let dim = m + 1;
             for (k, p) in ps.iter().enumerate() {
-                for pp in &ps[k..] {
-                    let val = 2.0
-                        * p.coef
-                        * pp.coef
-                        * (gram[(p.v, pp.u)] * gram[(pp.v, p.u)]
-                            + gram[(p.v, pp.v)] * gram[(pp.u, p.u)]);
-                    hess[(p.var, pp.var)] += val;
-                    if p.var != pp.var {
-                        hess[(pp.var, p.var)] += val;
+                let gu = &flat[p.u * ng..(p.u + 1) * ng];
+                let gv = &flat[p.v * ng..(p.v + 1) * ng];
+                let row = p.var * dim;
+                for (j, pp) in ps.iter().enumerate().skip(k) {
+                    let val =
+                        2.0 * p.coef * pp.coef * (gv[pp.u] * gu[pp.v] + gv[pp.v] * gu[pp.u]);
+                    hbuf[row + pp.var] += val;
+                    if j != k {
+                        hbuf[pp.var * dim + p.var] += val;
                     }
-                }
-            }
-            // Pairs p' < p with the same variable were counted once; the diagonal
-            // block of a variable with several pieces needs both orders.
-            for (k, p) in ps.iter().enumerate() {
-                for pp in ps[..k].iter().rev() {
-                    if pp.var != p.var {
-                        break;
-                    }
-                    let val = 2.0
-                        * p.coef
-                        * pp.coef
-                        * (gram[(p.v, pp.u)] * gram[(pp.v, p.u)]
-                            + gram[(p.v, pp.v)] * gram[(pp.u, p.u)]);
-                    hess[(p.var, pp.var)] += val;
                 }
             }
             if spec.has_t {
@@ -339,14 +329,15 @@ impl Problem {
                     }
                 }
                 g[m] += trw;
-                hess[(m, m)] += trw2;
+                hbuf[m * (m + 1) + m] += trw2;
                 for p in ps {
                     let val = -sign * 2.0 * p.coef * w2[(p.u, p.v)];
-                    hess[(p.var, m)] += val;
-                    hess[(m, p.var)] += val;
+                    hbuf[p.var * (m + 1) + m] += val;
+                    hbuf[m * (m + 1) + p.var] += val;
                 }
             }
         }
+        let hess = Mat::from_fn(m + 1, m + 1, |i, j| hbuf[i * (m + 1) + j]);
         (g, hess)
     }
 }

@@ -320,6 +320,16 @@ impl LoopData {
                 w,
             });
         }
+        self.solve_and_verify(h, alpha, opts)
+    }
+
+    /// The solves and the check, without the necessary pre-check.
+    fn solve_and_verify(
+        &self,
+        h: f64,
+        alpha: f64,
+        opts: &SampledOptions,
+    ) -> Result<SampledLmiOutcome, EigenError> {
         let s = self.loops[0].0.nrows();
         let mut full = SampledVariables {
             p: Mat::zeros(s, s),

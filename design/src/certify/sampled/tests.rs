@@ -1,8 +1,9 @@
 //! Tests of the sampled-data certification (seeded; tolerances derived in comments).
 
 use super::*;
+use crate::certify::{lmi, vertex};
 use crate::design::design;
-use crate::linalg::expm;
+use crate::linalg::{expm, spectral_abscissa, spectral_radius};
 use crate::scenario::Scenario;
 
 const PAPER: &str = include_str!("../../../../specs/paper.toml");
@@ -13,18 +14,224 @@ fn design_of(text: &str) -> Design {
     design(&Scenario::from_toml_str(text).unwrap()).unwrap()
 }
 
+/// Distinct agent designs (same nominal, box and gain → same loop).
+fn distinct(d: &Design) -> Vec<&AgentDesign> {
+    let mut out: Vec<&AgentDesign> = Vec::new();
+    for a in &d.agents {
+        if !out
+            .iter()
+            .any(|g| g.nominal == a.nominal && g.uncertainty == a.uncertainty && g.gain == a.gain)
+        {
+            out.push(a);
+        }
+    }
+    out
+}
+
+fn vertex_radius(d: &Design, a: &AgentDesign, h: f64) -> f64 {
+    a.uncertainty
+        .vertices()
+        .iter()
+        .map(|&w| spectral_radius(exact_discrete_map(d, a, w, h).as_ref()).unwrap())
+        .fold(0.0, f64::max)
+}
+
+/// Γ against an independent construction: `e^{Fh}` plus composite-Simpson quadrature
+/// of `∫_0^h e^{Fs} ds` (each node an `expm` of F alone, no Van Loan block). Simpson's
+/// error is `h⁵/(180·n⁴)·max‖F⁴e^{Fs}‖`, below 1e-12 relative here for n = 200.
 #[test]
-fn probe_one_solve() {
+fn exact_map_matches_quadrature() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    for (w, h) in [([1.0, -2.0, 1.0], 0.05), ([-0.3, 0.7, -0.2], 0.02)] {
+        let (f, hm) = loop_matrices(&d, a, w);
+        let n = 200;
+        let s = f.nrows();
+        let mut integral = Mat::<f64>::zeros(s, s);
+        for k in 0..=n {
+            let weight = if k == 0 || k == n {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            let node = expm((&f * (h * k as f64 / n as f64)).as_ref());
+            integral += &node * (weight * h / (3.0 * n as f64));
+        }
+        let want = expm((&f * h).as_ref()) + &integral * &hm;
+        let got = exact_discrete_map(&d, a, w, h);
+        let err = (&got - &want).norm_l2() / want.norm_l2();
+        assert!(err < 1e-10, "relative error {err:e} at w = {w:?}, h = {h}");
+        // F + H is the continuous closed loop of the existing certificate.
+        let m = vertex::closed_loop_at(&d, a, w);
+        assert!((&(&f + &hm) - &m).norm_l2() == 0.0);
+    }
+}
+
+/// As h → 0, Γ = e^{(F+H)h} + O(h²‖F‖‖H‖), so `ln ρ(Γ)/h` tends to the spectral abscissa
+/// of F + H with an error of the order `h‖F‖‖H‖` (first-order estimate).
+#[test]
+fn small_h_radius_matches_continuous_abscissa() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    let h = 1e-6;
+    for w in a.uncertainty.vertices() {
+        let (f, hm) = loop_matrices(&d, a, w);
+        let abscissa = spectral_abscissa((&f + &hm).as_ref()).unwrap();
+        let rho = spectral_radius(exact_discrete_map(&d, a, w, h).as_ref()).unwrap();
+        let tol = h * f.norm_l2() * hm.norm_l2();
+        assert!(
+            (rho.ln() / h - abscissa).abs() <= tol,
+            "{} vs {abscissa} (tol {tol})",
+            rho.ln() / h
+        );
+    }
+}
+
+/// The paper figures from an independent computation (quoted to 3 digits, hence the
+/// ±0.01 / ±1 % tolerances): worst vertex ρ 0.815 at h = 0.07, 1.15 at h = 0.08;
+/// rates 3.0 1/s at h = 0.05 and 3.36 1/s at h = 0.001; h_nec ≈ 0.075 s.
+#[test]
+fn paper_necessary_figures() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    assert!((vertex_radius(&d, a, 0.07) - 0.815).abs() < 0.01);
+    assert!((vertex_radius(&d, a, 0.08) - 1.15).abs() < 0.01);
+    let opts = SampledOptions::default();
+    let at = |h: f64| necessary_check(&d, a, h, &opts).unwrap();
+    let c05 = at(0.05);
+    assert_eq!(c05.points_checked, 8 + opts.samples);
+    assert!((c05.rate_per_second - 3.0).abs() < 0.05, "{c05:?}");
+    let c001 = at(0.001);
+    assert!((c001.rate_per_second - 3.36).abs() < 0.01 * 3.36, "{c001:?}");
+    let h_nec = necessary_sample_time_bound(&d, a, &opts).unwrap();
+    eprintln!("paper h_nec = {h_nec:.5} s; at 0.05: {c05:?}");
+    assert!((h_nec - 0.075).abs() < 0.0025, "{h_nec}");
+    // Pinned from both sides: Schur at h_nec(1 − tol), not at h_nec(1 + 2 tol) (the
+    // bisection bracket is [h_nec, h_nec/(1 − tol)]).
+    let tol = opts.h_tolerance;
+    assert!(at(h_nec * (1.0 - tol)).all_schur());
+    assert!(at(h_nec).all_schur());
+    assert!(!at(h_nec * (1.0 + 2.0 * tol)).all_schur());
+}
+
+/// At h = 0.001 the sampled certificate's rate approaches the continuous α* of the
+/// common-Lyapunov certificate (≈ 3.37): the sampled loop tends to the continuous one,
+/// and α ≤ min(−ln ρ/h, −abscissa) bounds it. Within 5 %: 1 % bisection tolerance of
+/// the bound plus the O(h) gap of the functional.
+#[test]
+fn small_h_rate_approaches_continuous() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    let vs = vertex::vertex_closed_loops(&d, a, &a.uncertainty);
+    let cont = lmi::max_decay_rate(&vs, 1e-4, 1e-3).unwrap();
+    let alpha_star = cont.best.unwrap().decay_rate;
+    let opts = SampledOptions::default();
+    let (cert, solves) = max_certified_decay_rate(&d, a, 0.001, &opts).unwrap();
+    let cert = cert.expect("certified at h = 0.001");
+    eprintln!(
+        "h = 0.001: sampled rate {} vs continuous α* {alpha_star} ({solves} solves)",
+        cert.decay_rate
+    );
+    assert!(cert.margins.certifies());
+    assert!(cert.decay_rate >= 0.95 * alpha_star, "{} vs {alpha_star}", cert.decay_rate);
+    assert!(cert.decay_rate <= necessary_check(&d, a, 0.001, &opts).unwrap().rate_per_second);
+}
+
+/// Soundness: the LMI (solver + check, the necessary pre-check bypassed) never
+/// certifies an h at which some vertex's Γ is not Schur; below h_nec every certificate
+/// it does return passes the independent check.
+#[test]
+fn never_certifies_beyond_the_necessary_bound() {
     let d = design_of(PAPER);
     let a = &d.agents[0];
     let opts = SampledOptions::default();
-    for h in [0.001, 0.02, 0.04, 0.05, 0.06] {
-        let t = std::time::Instant::now();
-        let out = certify_sample_time(&d, a, h, 0.0, &opts).unwrap();
-        let summary = match &out {
-            SampledLmiOutcome::Certified(c) => format!("certified {:?} {:?}", c.solver, c.margins),
-            o => format!("{o:?}"),
-        };
-        eprintln!("h = {h}: {summary} in {:?}", t.elapsed());
+    let data = LoopData::new(&d, a).unwrap();
+    for h in [0.03, 0.06, 0.076, 0.08, 0.1, 0.15] {
+        let out = data.solve_and_verify(h, 0.0, &opts).unwrap();
+        let schur = vertex_radius(&d, a, h) < 1.0;
+        if let SampledLmiOutcome::Certified(c) = &out {
+            assert!(schur, "certified h = {h} where a vertex is not Schur");
+            assert!(verify_sampled(&d, a, h, 0.0, &c.variables).unwrap().certifies());
+        }
+        if !schur {
+            assert!(!matches!(out, SampledLmiOutcome::Certified(_)));
+        }
+    }
+    // With the pre-check the public entry refutes without solving.
+    let beyond = certify_sample_time(&d, a, 0.09, 0.0, &opts).unwrap();
+    assert!(matches!(beyond, SampledLmiOutcome::Refuted { spectral_radius, .. } if spectral_radius >= 1.0));
+}
+
+/// A corrupted certificate fails the independent check.
+#[test]
+fn corrupted_certificate_fails_the_check() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    let opts = SampledOptions::default();
+    let cert = certify_sample_time(&d, a, 0.05, 0.0, &opts)
+        .unwrap()
+        .certificate()
+        .expect("paper certified at h = 0.05");
+    assert!(verify_sampled(&d, a, 0.05, 0.0, &cert.variables).unwrap().certifies());
+    // P made indefinite along its lowest eigenvector.
+    let mut bad = cert.variables.clone();
+    let (evals, evecs) = {
+        let evd = bad.p.self_adjoint_eigen(faer::Side::Lower).unwrap();
+        let d = evd.S().column_vector().to_owned();
+        (d, evd.U().to_owned())
+    };
+    let s = bad.p.nrows();
+    let shift = 2.0 * evals[0];
+    bad.p = Mat::from_fn(s, s, |i, j| bad.p[(i, j)] - shift * evecs[(i, 0)] * evecs[(j, 0)]);
+    let m = verify_sampled(&d, a, 0.05, 0.0, &bad).unwrap();
+    assert!(!m.certifies() && m.min_eig_p < 0.0, "{m:?}");
+    // P perturbed in one entry (still positive definite): the LMIs break.
+    let mut bad = cert.variables.clone();
+    let big = 100.0 * bad.p.norm_l2();
+    bad.p[(0, 0)] += big;
+    let m = verify_sampled(&d, a, 0.05, 0.0, &bad).unwrap();
+    assert!(!m.certifies() && m.max_lmi_eig > 0.0, "{m:?}");
+}
+
+/// The figures of the shipped scenarios (printed; the project goals asserted for the
+/// paper: certified at h = 0.05 s and tightness ≥ 0.5).
+#[test]
+fn report_shipped_scenarios() {
+    let opts = SampledOptions::default();
+    for (name, text) in [("paper", PAPER), ("comparative", COMPARATIVE), ("n2m3", N2M3)] {
+        let d = design_of(text);
+        for a in distinct(&d) {
+            let t = std::time::Instant::now();
+            let r = certify_sampled_loop(&d, a, 0.05, &opts).unwrap();
+            let (at_design_h, _) = max_certified_decay_rate(&d, a, d.sample_time, &opts).unwrap();
+            eprintln!(
+                "{name} agent {}: h_nec = {:.5} s, certified h_max = {:.5} s, tightness {:.3}; \
+                 at h = 0.05: ρ = {:.4}, necessary rate {:.3}, certified rate {:.3}; \
+                 at h = {}: certified rate {:.3}; {} solves, {:?}",
+                r.agent,
+                r.necessary_bound,
+                r.certified_h_max,
+                r.tightness,
+                r.necessary.worst_spectral_radius,
+                r.necessary.rate_per_second,
+                r.rate_at_h,
+                d.sample_time,
+                at_design_h.map_or(0.0, |c| c.decay_rate),
+                r.solves,
+                t.elapsed()
+            );
+            if let Some(c) = &r.certificate_h_max {
+                assert!(verify_sampled(&d, a, c.sample_time, 0.0, &c.variables)
+                    .unwrap()
+                    .certifies());
+                assert!(c.sample_time <= r.necessary_bound * (1.0 + opts.h_tolerance));
+            }
+            if name == "paper" {
+                assert!(r.certificate_at_h.is_some(), "paper not certified at h = 0.05");
+                assert!(r.tightness >= 0.5, "{}", r.tightness);
+            }
+        }
     }
 }
