@@ -2,8 +2,8 @@
 //! LMI solve at h = 0.05 s (α = 0), the certified-h_max search, the best rate at
 //! h = 0.05 s, and the necessary check with its 10⁴ random points.
 use coreg_design::certify::sampled::{
-    certify_sample_time, largest_certified_sample_time, max_certified_decay_rate,
-    necessary_check, SampledOptions,
+    certify_sample_time, largest_certified_sample_time, max_certified_decay_rate, necessary_check,
+    SampledOptions,
 };
 use coreg_design::design::design;
 use coreg_design::scenario::Scenario;

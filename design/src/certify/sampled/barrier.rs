@@ -29,7 +29,7 @@ use faer::{Mat, Side};
 /// How a barrier solve ended.
 pub(super) enum BarrierOutcome {
     /// Strictly feasible balanced variables with margin t > ε.
-    Feasible(SampledVariables),
+    Feasible(Box<SampledVariables>),
     /// The duality bound proves the maximal margin below ε.
     Infeasible,
     /// Neither within the iteration cap.
@@ -110,9 +110,19 @@ fn sym_pieces(
     for b in 0..s {
         for a in 0..=b {
             let v = var(a, b);
-            out.push(Piece { var: v, coef, u: l(a), v: r(b) });
+            out.push(Piece {
+                var: v,
+                coef,
+                u: l(a),
+                v: r(b),
+            });
             if a != b {
-                out.push(Piece { var: v, coef, u: l(b), v: r(a) });
+                out.push(Piece {
+                    var: v,
+                    coef,
+                    u: l(b),
+                    v: r(a),
+                });
             }
         }
     }
@@ -125,7 +135,11 @@ fn lmi_cone(lay: &Layout, an: &Mat<f64>, tau0: bool, h: f64) -> ConeSpec {
     // Generators: units 0..q, E rows q..q+s, A_ν rows q+s..q+2s.
     let gens = Mat::from_fn(q, q + 2 * s, |i, g| {
         if g < q {
-            if i == g { 1.0 } else { 0.0 }
+            if i == g {
+                1.0
+            } else {
+                0.0
+            }
         } else if g < q + s {
             let a = g - q;
             if i == a {
@@ -155,7 +169,12 @@ fn lmi_cone(lay: &Layout, an: &Mat<f64>, tau0: bool, h: f64) -> ConeSpec {
     // N: He(N E).
     for b in 0..s {
         for a in 0..2 * s {
-            pieces.push(Piece { var: lay.n(a, b), coef: 1.0, u: unit(a), v: erow(b) });
+            pieces.push(Piece {
+                var: lay.n(a, b),
+                coef: 1.0,
+                u: unit(a),
+                v: erow(b),
+            });
         }
     }
     let rh = h.sqrt();
@@ -165,12 +184,22 @@ fn lmi_cone(lay: &Layout, an: &Mat<f64>, tau0: bool, h: f64) -> ConeSpec {
     } else {
         for b in 0..s {
             for a in 0..2 * s {
-                pieces.push(Piece { var: lay.n(a, b), coef: rh, u: unit(a), v: wrow(b) });
+                pieces.push(Piece {
+                    var: lay.n(a, b),
+                    coef: rh,
+                    u: unit(a),
+                    v: wrow(b),
+                });
             }
         }
     }
     pieces.sort_by_key(|p| p.var);
-    ConeSpec { gens, sign: -1.0, has_t: true, pieces }
+    ConeSpec {
+        gens,
+        sign: -1.0,
+        has_t: true,
+        pieces,
+    }
 }
 
 /// An s × s cone on one symmetric block: `G = const + sign · Z`.
@@ -179,7 +208,12 @@ fn block_cone(s: usize, sign: f64, var: impl Fn(usize, usize) -> usize) -> ConeS
     for b in 0..s {
         for a in 0..=b {
             let coef = if a == b { 0.5 } else { 1.0 };
-            pieces.push(Piece { var: var(a, b), coef, u: a, v: b });
+            pieces.push(Piece {
+                var: var(a, b),
+                coef,
+                u: a,
+                v: b,
+            });
         }
     }
     ConeSpec {
@@ -222,7 +256,10 @@ struct Factor {
 impl Problem {
     fn new(loops: &[(Mat<f64>, Mat<f64>)], h: f64, alpha: f64) -> Self {
         let s = loops[0].0.nrows();
-        let lay = Layout { s, ds: s * (s + 1) / 2 };
+        let lay = Layout {
+            s,
+            ds: s * (s + 1) / 2,
+        };
         let mut data = Vec::new();
         let mut specs = Vec::new();
         for (f, hm) in loops {
@@ -235,12 +272,17 @@ impl Problem {
             }
         }
         let ds = lay.ds;
-        specs.push(block_cone(s, 1.0, |a, b| tri(a, b))); // P − I
-        specs.push(block_cone(s, -1.0, |a, b| tri(a, b))); // cI − P
+        specs.push(block_cone(s, 1.0, tri)); // P − I
+        specs.push(block_cone(s, -1.0, tri)); // cI − P
         specs.push(block_cone(s, -1.0, move |a, b| ds + tri(a, b))); // cI − U
         specs.push(block_cone(s, 1.0, move |a, b| 2 * ds + tri(a, b))); // Y
         specs.push(block_cone(s, -1.0, move |a, b| 2 * ds + tri(a, b))); // cI − Y
-        Self { lay, data, specs, h }
+        Self {
+            lay,
+            data,
+            specs,
+            h,
+        }
     }
 
     /// The cone matrices at (x, t).
@@ -309,8 +351,7 @@ impl Problem {
                 let gv = &flat[p.v * ng..(p.v + 1) * ng];
                 let row = p.var * dim;
                 for (j, pp) in ps.iter().enumerate().skip(k) {
-                    let val =
-                        2.0 * p.coef * pp.coef * (gv[pp.u] * gu[pp.v] + gv[pp.v] * gu[pp.u]);
+                    let val = 2.0 * p.coef * pp.coef * (gv[pp.u] * gu[pp.v] + gv[pp.v] * gu[pp.u]);
                     hbuf[row + pp.var] += val;
                     if j != k {
                         hbuf[pp.var * dim + p.var] += val;
@@ -343,7 +384,12 @@ impl Problem {
 }
 
 /// Solves the balanced maximum-margin problem (module docs).
-pub(super) fn solve(loops: &[(Mat<f64>, Mat<f64>)], h: f64, alpha: f64, margin: f64) -> BarrierOutcome {
+pub(super) fn solve(
+    loops: &[(Mat<f64>, Mat<f64>)],
+    h: f64,
+    alpha: f64,
+    margin: f64,
+) -> BarrierOutcome {
     if loops.is_empty() {
         return BarrierOutcome::Undecided;
     }
@@ -425,11 +471,11 @@ pub(super) fn solve(loops: &[(Mat<f64>, Mat<f64>)], h: f64, alpha: f64, margin: 
                 break;
             }
             if t > margin {
-                return BarrierOutcome::Feasible(lay.unpack(&x));
+                return BarrierOutcome::Feasible(Box::new(lay.unpack(&x)));
             }
         }
         if t > margin {
-            return BarrierOutcome::Feasible(lay.unpack(&x));
+            return BarrierOutcome::Feasible(Box::new(lay.unpack(&x)));
         }
         if t + 2.0 * theta_total / tau < margin {
             return BarrierOutcome::Infeasible;

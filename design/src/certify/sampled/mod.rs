@@ -93,8 +93,7 @@ pub mod sdp;
 mod tests;
 
 pub use necessary::{
-    exact_discrete_map, loop_matrices, necessary_check, necessary_sample_time_bound,
-    NecessaryCheck,
+    exact_discrete_map, loop_matrices, necessary_check, necessary_sample_time_bound, NecessaryCheck,
 };
 pub use sdp::{SampledMargins, SampledVariables, SdpStatus};
 
@@ -123,8 +122,9 @@ pub struct SampledOptions {
     /// Clarabel iteration limit per solve.
     pub max_iter: u32,
     /// Blocks of at most this many states fall back to Clarabel when the barrier
-    /// method decides nothing (Clarabel takes minutes beyond ≈ 6 states: 16–32 cones of
-    /// size 3s with dense scaling blocks).
+    /// method decides nothing. Default 0 (off): Clarabel took 25 s for one 6-state
+    /// block (16 cones of size 18) and did not finish a 12-state solve in 15 min
+    /// (16 cones of size 36, dense scaling blocks), against 0.1 s and 0.7 s here.
     pub clarabel_max_states: usize,
 }
 
@@ -139,7 +139,7 @@ impl Default for SampledOptions {
             max_sample_time: 1.0,
             margin: 1e-6,
             max_iter: 200,
-            clarabel_max_states: 6,
+            clarabel_max_states: 0,
         }
     }
 }
@@ -170,7 +170,7 @@ impl SampledCertificate {
 #[derive(Debug, Clone, PartialEq)]
 pub enum SampledLmiOutcome {
     /// Solved and independently verified.
-    Certified(SampledCertificate),
+    Certified(Box<SampledCertificate>),
     /// A vertex's exact map already violates `ρ(Γ) < e^{−αh}`: no certificate can
     /// exist (no solve was made).
     Refuted {
@@ -203,7 +203,7 @@ impl SampledLmiOutcome {
     /// The certificate, if any.
     pub fn certificate(self) -> Option<SampledCertificate> {
         match self {
-            Self::Certified(c) => Some(c),
+            Self::Certified(c) => Some(*c),
             _ => None,
         }
     }
@@ -302,19 +302,30 @@ impl LoopData {
         Ok(worst)
     }
 
-    fn verify(&self, h: f64, alpha: f64, v: &SampledVariables) -> Result<SampledMargins, EigenError> {
+    fn verify(
+        &self,
+        h: f64,
+        alpha: f64,
+        v: &SampledVariables,
+    ) -> Result<SampledMargins, EigenError> {
         sdp::verify_variables(&self.loops, h, alpha, v)
     }
 
     /// Solves every block, assembles and verifies.
-    fn certify(&self, h: f64, alpha: f64, opts: &SampledOptions) -> Result<SampledLmiOutcome, EigenError> {
-        if !(h > 0.0 && h.is_finite() && alpha >= 0.0 && alpha.is_finite()) || self.loops.is_empty() {
+    fn certify(
+        &self,
+        h: f64,
+        alpha: f64,
+        opts: &SampledOptions,
+    ) -> Result<SampledLmiOutcome, EigenError> {
+        if !(h > 0.0 && h.is_finite() && alpha >= 0.0 && alpha.is_finite()) || self.loops.is_empty()
+        {
             return Ok(SampledLmiOutcome::SolverFailed {
                 status: SdpStatus::InvalidData,
             });
         }
         let (rho, w) = self.worst_vertex_radius(h)?;
-        if !(rho < (-alpha * h).exp()) {
+        if rho.is_nan() || rho >= (-alpha * h).exp() {
             return Ok(SampledLmiOutcome::Refuted {
                 spectral_radius: rho,
                 w,
@@ -341,9 +352,10 @@ impl LoopData {
         for b in &self.blocks {
             let eps = opts.margin * b.margin_scale;
             let (st, vars) = match barrier::solve(&b.loops, h, alpha, eps) {
-                barrier::BarrierOutcome::Feasible(v) => (SdpStatus::BarrierFeasible, Some(v)),
+                barrier::BarrierOutcome::Feasible(v) => (SdpStatus::BarrierFeasible, Some(*v)),
                 barrier::BarrierOutcome::Infeasible => (SdpStatus::BarrierInfeasible, None),
                 barrier::BarrierOutcome::Undecided if b.index.len() <= opts.clarabel_max_states => {
+                    let eps = sdp::CLARABEL_MARGIN.max(eps);
                     sdp::solve_balanced(&b.loops, h, alpha, eps, opts.max_iter)
                 }
                 barrier::BarrierOutcome::Undecided => (SdpStatus::BarrierUndecided, None),
@@ -385,13 +397,13 @@ impl LoopData {
             let mp = margins.min_eig_p;
             let scale = if mp > 0.0 { 1.0 / mp } else { 1.0 };
             let variables = vars.scaled(scale);
-            Ok(SampledLmiOutcome::Certified(SampledCertificate {
+            Ok(SampledLmiOutcome::Certified(Box::new(SampledCertificate {
                 sample_time: h,
                 decay_rate: alpha,
                 margins: self.verify(h, alpha, &variables)?,
                 variables,
                 solver: status,
-            }))
+            })))
         } else if status.is_solved() {
             Ok(SampledLmiOutcome::CheckFailed { status, margins })
         } else {
@@ -401,7 +413,12 @@ impl LoopData {
 
     /// The largest h in `[c.sample_time, hi]` the certificate's own variables still
     /// verify (at its rate), by bisection on eigenvalue checks (valid by monotonicity).
-    fn stretch(&self, c: SampledCertificate, hi: f64, tol: f64) -> Result<SampledCertificate, EigenError> {
+    fn stretch(
+        &self,
+        c: SampledCertificate,
+        hi: f64,
+        tol: f64,
+    ) -> Result<SampledCertificate, EigenError> {
         let alpha = c.decay_rate;
         let ok = |h: f64| -> Result<bool, EigenError> {
             Ok(self.verify(h, alpha, &c.variables)?.certifies())
@@ -477,9 +494,13 @@ pub fn verify_sampled(
     LoopData::new(design, agent)?.verify(h, alpha, vars)
 }
 
-fn max_rate(data: &LoopData, h: f64, opts: &SampledOptions) -> Result<(Option<SampledCertificate>, usize), EigenError> {
+fn max_rate(
+    data: &LoopData,
+    h: f64,
+    opts: &SampledOptions,
+) -> Result<(Option<SampledCertificate>, usize), EigenError> {
     let upper = data.rate_bound(h)?;
-    if !(upper > 0.0) {
+    if upper.is_nan() || upper <= 0.0 {
         return Ok((None, 0));
     }
     let mut solves = 1;
@@ -516,6 +537,7 @@ fn max_rate(data: &LoopData, h: f64, opts: &SampledOptions) -> Result<(Option<Sa
         solves += 1;
         match data.certify(h, mid, opts)? {
             SampledLmiOutcome::Certified(c) => {
+                let c = *c;
                 let r = stretch_rate(&c, hi)?;
                 lo = r.max(mid);
                 best = if r > mid {
@@ -552,7 +574,11 @@ pub fn max_certified_decay_rate(
     max_rate(&LoopData::new(design, agent)?, h, opts)
 }
 
-fn largest_h(data: &LoopData, hi: f64, opts: &SampledOptions) -> Result<(f64, Option<SampledCertificate>, usize), EigenError> {
+fn largest_h(
+    data: &LoopData,
+    hi: f64,
+    opts: &SampledOptions,
+) -> Result<(f64, Option<SampledCertificate>, usize), EigenError> {
     let mut lo = 0.0;
     let mut hi = hi;
     let mut best: Option<SampledCertificate> = None;
@@ -562,7 +588,7 @@ fn largest_h(data: &LoopData, hi: f64, opts: &SampledOptions) -> Result<(f64, Op
         solves += 1;
         match data.certify(mid, 0.0, opts)? {
             SampledLmiOutcome::Certified(c) => {
-                let c = data.stretch(c, hi, opts.h_tolerance)?;
+                let c = data.stretch(*c, hi, opts.h_tolerance)?;
                 lo = c.sample_time;
                 best = Some(c);
             }
@@ -639,7 +665,11 @@ pub fn certify_sampled_loop(
         necessary_bound,
         certified_h_max: h_max,
         certificate_h_max: cert,
-        tightness: if necessary_bound > 0.0 { h_max / necessary_bound } else { 0.0 },
+        tightness: if necessary_bound > 0.0 {
+            h_max / necessary_bound
+        } else {
+            0.0
+        },
         rate_at_h: at_h.as_ref().map_or(0.0, |c| c.decay_rate),
         certificate_at_h: at_h,
         solves: s1 + s2,

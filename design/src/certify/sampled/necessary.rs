@@ -63,12 +63,7 @@ pub fn discrete_map_of(f: &Mat<f64>, h: &Mat<f64>, sample_time: f64) -> Mat<f64>
 
 /// The exact one-step map `Γ(w, h)` of agent `agent` at deviation w for periodic
 /// sampling with period `h` (no validation: `h` should be finite and ≥ 0).
-pub fn exact_discrete_map(
-    design: &Design,
-    agent: &AgentDesign,
-    w: [f64; 3],
-    h: f64,
-) -> Mat<f64> {
+pub fn exact_discrete_map(design: &Design, agent: &AgentDesign, w: [f64; 3], h: f64) -> Mat<f64> {
     let (f, hm) = loop_matrices(design, agent, w);
     discrete_map_of(&f, &hm, h)
 }
@@ -171,7 +166,8 @@ pub(super) fn schur_bound(
     for (k, (f, hm)) in loops.iter().enumerate() {
         let step = block_exponential(f, hm, dt);
         let mut power = step.clone();
-        for j in 1..first_fail {
+        let limit = first_fail;
+        for j in 1..limit {
             if j > 1 {
                 power = &power * &step;
             }

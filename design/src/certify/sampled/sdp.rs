@@ -15,12 +15,14 @@
 //! `P̃ = TᵀPT`, `Ũ = TᵀUT`, `Ỹ = TᵀYT`, `Ñ = diag(T, T)ᵀ N T`),
 //!
 //! ```text
-//! min tr P̃ + tr Ũ + tr Ỹ   s.t.  P̃ ⪰ I,  Ỹ ⪰ 0,  −L_c(P̃, Ũ, Ỹ, Ñ) ⪰ ε I  (every cone c)
+//! min tr P̃   s.t.  P̃ ⪰ I,  Ỹ ⪰ εI,  −L_c(P̃, Ũ, Ỹ, Ñ) ⪰ ε I  (every cone c)
 //! ```
 //!
 //! one cone per (vertex, θ ∈ {1, e^{αh}}, τ ∈ {0, h}); `U ≻ 0` follows from the `−U`
 //! diagonal blocks. ε is the relative margin times `λ_min(TᵀT)` (the size of the
-//! balanced continuous Lyapunov residual). Variables are packed as the upper triangles
+//! balanced continuous Lyapunov residual); Clarabel's interior-point answers sit close
+//! to the boundary, so its margin is at least [`CLARABEL_MARGIN`] (absolute, in the
+//! balanced coordinates where `P̃ ⪰ I`). Variables are packed as the upper triangles
 //! of P̃, Ũ, Ỹ column by column, then Ñ column-major; every PSD cone uses Clarabel's
 //! scaled upper-triangle vectorisation (off-diagonals × √2), as in [`super::super::lmi`].
 //! Each LMI coefficient is a sum of `He(Lᵀ E_ab R)` for selector / data rows of L, R,
@@ -107,7 +109,10 @@ impl SdpStatus {
 
     /// Whether the solver claims a solution (full or reduced accuracy).
     pub fn is_solved(self) -> bool {
-        matches!(self, Self::Solved | Self::AlmostSolved | Self::BarrierFeasible)
+        matches!(
+            self,
+            Self::Solved | Self::AlmostSolved | Self::BarrierFeasible
+        )
     }
 
     /// How bad a status is when combining the solves of independent blocks
@@ -281,7 +286,9 @@ pub fn verify_variables(
             for l in [l0, lh] {
                 norm = norm.max(l.norm_l2());
                 let top = sym_eigs(&l)?.into_iter().fold(f64::NEG_INFINITY, f64::max);
-                m.max_lmi_eig = m.max_lmi_eig.max(if top.is_nan() { f64::INFINITY } else { top });
+                m.max_lmi_eig = m
+                    .max_lmi_eig
+                    .max(if top.is_nan() { f64::INFINITY } else { top });
             }
         }
     }
@@ -314,6 +321,11 @@ enum Var {
     Y,
     N,
 }
+
+/// The smallest margin ε used with Clarabel, absolute in balanced coordinates (a
+/// relative 1e-6 left its answers violating the LMI by ≈ 3e-6 in the f64 check, a
+/// relative 1e-3 within rounding of the boundary).
+pub const CLARABEL_MARGIN: f64 = 1e-3;
 
 /// Builds and solves the balanced SDP for one block of loops (already balanced).
 /// Returns the status and, when Clarabel returned a point, the balanced variables.
@@ -380,16 +392,51 @@ pub(super) fn solve_balanced(
     for (c, (an_rows, tau0)) in cones.iter().enumerate() {
         let base = 2 * ds + c * dq;
         let mut terms = vec![
-            Term { var: Var::P, coef: 1.0, l: &x_rows, r: an_rows },
-            Term { var: Var::N, coef: 1.0, l: &nu_rows, r: &e_rows },
-            Term { var: Var::Y, coef: -0.5, l: &e_rows, r: &e_rows },
-            Term { var: Var::U, coef: -0.5, l: &w_rows, r: &w_rows },
+            Term {
+                var: Var::P,
+                coef: 1.0,
+                l: &x_rows,
+                r: an_rows,
+            },
+            Term {
+                var: Var::N,
+                coef: 1.0,
+                l: &nu_rows,
+                r: &e_rows,
+            },
+            Term {
+                var: Var::Y,
+                coef: -0.5,
+                l: &e_rows,
+                r: &e_rows,
+            },
+            Term {
+                var: Var::U,
+                coef: -0.5,
+                l: &w_rows,
+                r: &w_rows,
+            },
         ];
         if *tau0 {
-            terms.push(Term { var: Var::Y, coef: h, l: &e_rows, r: an_rows });
-            terms.push(Term { var: Var::U, coef: rh, l: &w_rows, r: an_rows });
+            terms.push(Term {
+                var: Var::Y,
+                coef: h,
+                l: &e_rows,
+                r: an_rows,
+            });
+            terms.push(Term {
+                var: Var::U,
+                coef: rh,
+                l: &w_rows,
+                r: an_rows,
+            });
         } else {
-            terms.push(Term { var: Var::N, coef: rh, l: &nu_rows, r: &w_rows });
+            terms.push(Term {
+                var: Var::N,
+                coef: rh,
+                l: &nu_rows,
+                r: &w_rows,
+            });
         }
         for var in [Var::P, Var::U, Var::Y, Var::N] {
             let (nr, nc_) = if var == Var::N { (2 * s, s) } else { (s, s) };
@@ -397,7 +444,11 @@ pub(super) fn solve_balanced(
                 let a_range = if var == Var::N { 0..nr } else { 0..b + 1 };
                 for a in a_range {
                     let col = var_offset(var)
-                        + if var == Var::N { a + 2 * s * b } else { tri(a, b) };
+                        + if var == Var::N {
+                            a + 2 * s * b
+                        } else {
+                            tri(a, b)
+                        };
                     // Basis: E_ab (+ E_ba for symmetric off-diagonal).
                     let mut pairs = vec![(a, b)];
                     if var != Var::N && a != b {
@@ -449,6 +500,10 @@ pub(super) fn solve_balanced(
     for i in 0..s {
         b[tri(i, i)] = -1.0;
     }
+    for i in 0..s {
+        // Y ⪰ εI (Y ⪰ 0 strictly, so rounding cannot push it out of the cone).
+        b[ds + tri(i, i)] = -margin;
+    }
     for c in 0..nc {
         for i in 0..q {
             b[2 * ds + c * dq + tri(i, i)] = -margin;
@@ -457,8 +512,6 @@ pub(super) fn solve_balanced(
     let mut cost = vec![0.0; nvars];
     for i in 0..s {
         cost[var_offset(Var::P) + tri(i, i)] = 1.0;
-        cost[var_offset(Var::U) + tri(i, i)] = 1.0;
-        cost[var_offset(Var::Y) + tri(i, i)] = 1.0;
     }
     let quad = CscMatrix::<f64>::zeros((nvars, nvars));
     let mut cone_list: Vec<SupportedConeT<f64>> = vec![
@@ -508,7 +561,11 @@ pub(super) fn to_original(bal: &Balancing, v: &SampledVariables) -> SampledVaria
         p: bal.to_original(&v.p),
         u: bal.to_original(&v.u),
         y: bal.to_original(&v.y),
-        n: Mat::from_fn(2 * s, s, |i, j| if i < s { top[(i, j)] } else { bot[(i - s, j)] }),
+        n: Mat::from_fn(
+            2 * s,
+            s,
+            |i, j| if i < s { top[(i, j)] } else { bot[(i - s, j)] },
+        ),
     }
 }
 

@@ -104,7 +104,10 @@ fn paper_necessary_figures() {
     assert_eq!(c05.points_checked, 8 + opts.samples);
     assert!((c05.rate_per_second - 3.0).abs() < 0.05, "{c05:?}");
     let c001 = at(0.001);
-    assert!((c001.rate_per_second - 3.36).abs() < 0.01 * 3.36, "{c001:?}");
+    assert!(
+        (c001.rate_per_second - 3.36).abs() < 0.01 * 3.36,
+        "{c001:?}"
+    );
     let h_nec = necessary_sample_time_bound(&d, a, &opts).unwrap();
     eprintln!("paper h_nec = {h_nec:.5} s; at 0.05: {c05:?}");
     assert!((h_nec - 0.075).abs() < 0.0025, "{h_nec}");
@@ -135,8 +138,17 @@ fn small_h_rate_approaches_continuous() {
         cert.decay_rate
     );
     assert!(cert.margins.certifies());
-    assert!(cert.decay_rate >= 0.95 * alpha_star, "{} vs {alpha_star}", cert.decay_rate);
-    assert!(cert.decay_rate <= necessary_check(&d, a, 0.001, &opts).unwrap().rate_per_second);
+    assert!(
+        cert.decay_rate >= 0.95 * alpha_star,
+        "{} vs {alpha_star}",
+        cert.decay_rate
+    );
+    assert!(
+        cert.decay_rate
+            <= necessary_check(&d, a, 0.001, &opts)
+                .unwrap()
+                .rate_per_second
+    );
 }
 
 /// Soundness: the LMI (solver + check, the necessary pre-check bypassed) never
@@ -153,7 +165,9 @@ fn never_certifies_beyond_the_necessary_bound() {
         let schur = vertex_radius(&d, a, h) < 1.0;
         if let SampledLmiOutcome::Certified(c) = &out {
             assert!(schur, "certified h = {h} where a vertex is not Schur");
-            assert!(verify_sampled(&d, a, h, 0.0, &c.variables).unwrap().certifies());
+            assert!(verify_sampled(&d, a, h, 0.0, &c.variables)
+                .unwrap()
+                .certifies());
         }
         if !schur {
             assert!(!matches!(out, SampledLmiOutcome::Certified(_)));
@@ -161,7 +175,9 @@ fn never_certifies_beyond_the_necessary_bound() {
     }
     // With the pre-check the public entry refutes without solving.
     let beyond = certify_sample_time(&d, a, 0.09, 0.0, &opts).unwrap();
-    assert!(matches!(beyond, SampledLmiOutcome::Refuted { spectral_radius, .. } if spectral_radius >= 1.0));
+    assert!(
+        matches!(beyond, SampledLmiOutcome::Refuted { spectral_radius, .. } if spectral_radius >= 1.0)
+    );
 }
 
 /// A corrupted certificate fails the independent check.
@@ -174,7 +190,9 @@ fn corrupted_certificate_fails_the_check() {
         .unwrap()
         .certificate()
         .expect("paper certified at h = 0.05");
-    assert!(verify_sampled(&d, a, 0.05, 0.0, &cert.variables).unwrap().certifies());
+    assert!(verify_sampled(&d, a, 0.05, 0.0, &cert.variables)
+        .unwrap()
+        .certifies());
     // P made indefinite along its lowest eigenvector.
     let mut bad = cert.variables.clone();
     let (evals, evecs) = {
@@ -184,7 +202,9 @@ fn corrupted_certificate_fails_the_check() {
     };
     let s = bad.p.nrows();
     let shift = 2.0 * evals[0];
-    bad.p = Mat::from_fn(s, s, |i, j| bad.p[(i, j)] - shift * evecs[(i, 0)] * evecs[(j, 0)]);
+    bad.p = Mat::from_fn(s, s, |i, j| {
+        bad.p[(i, j)] - shift * evecs[(i, 0)] * evecs[(j, 0)]
+    });
     let m = verify_sampled(&d, a, 0.05, 0.0, &bad).unwrap();
     assert!(!m.certifies() && m.min_eig_p < 0.0, "{m:?}");
     // P perturbed in one entry (still positive definite): the LMIs break.
@@ -200,7 +220,11 @@ fn corrupted_certificate_fails_the_check() {
 #[test]
 fn report_shipped_scenarios() {
     let opts = SampledOptions::default();
-    for (name, text) in [("paper", PAPER), ("comparative", COMPARATIVE), ("n2m3", N2M3)] {
+    for (name, text) in [
+        ("paper", PAPER),
+        ("comparative", COMPARATIVE),
+        ("n2m3", N2M3),
+    ] {
         let d = design_of(text);
         for a in distinct(&d) {
             let t = std::time::Instant::now();
@@ -229,9 +253,45 @@ fn report_shipped_scenarios() {
                 assert!(c.sample_time <= r.necessary_bound * (1.0 + opts.h_tolerance));
             }
             if name == "paper" {
-                assert!(r.certificate_at_h.is_some(), "paper not certified at h = 0.05");
+                assert!(
+                    r.certificate_at_h.is_some(),
+                    "paper not certified at h = 0.05"
+                );
                 assert!(r.tightness >= 0.5, "{}", r.tightness);
             }
         }
     }
+}
+
+/// Clarabel (the fallback for small blocks) on one decoupled n2m3 axis block: its
+/// answer at h = 0.05 s is mapped back and passes the same independent check, and it
+/// agrees with the barrier method that the block is feasible there.
+#[test]
+fn clarabel_solves_a_small_block() {
+    let d = design_of(N2M3);
+    let a = &d.agents[0];
+    let data = LoopData::new(&d, a).unwrap();
+    assert_eq!(data.blocks.len(), 2, "per-axis gains decouple the two axes");
+    let b = &data.blocks[0];
+    let opts = SampledOptions::default();
+    let eps = opts.margin * b.margin_scale;
+    let t = std::time::Instant::now();
+    let eps_clarabel = sdp::CLARABEL_MARGIN.max(eps);
+    let (status, vars) = sdp::solve_balanced(&b.loops, 0.05, 0.0, eps_clarabel, opts.max_iter);
+    eprintln!(
+        "clarabel on a {}-state block: {status:?} in {:?}",
+        b.index.len(),
+        t.elapsed()
+    );
+    assert!(status.is_solved(), "{status:?}");
+    let v = sdp::to_original(&b.balancing, &vars.unwrap());
+    let k = b.index.len();
+    let sub = |m: &Mat<f64>| Mat::from_fn(k, k, |i, j| m[(b.index[i], b.index[j])]);
+    let loops: Vec<_> = data.loops.iter().map(|(f, h)| (sub(f), sub(h))).collect();
+    let m = sdp::verify_variables(&loops, 0.05, 0.0, &v).unwrap();
+    assert!(m.certifies(), "{m:?}");
+    assert!(matches!(
+        barrier::solve(&b.loops, 0.05, 0.0, eps),
+        barrier::BarrierOutcome::Feasible(_)
+    ));
 }
