@@ -39,7 +39,7 @@ pub(super) enum BarrierOutcome {
 /// The bound c of the upper cones (P ⪰ I normalises the scale).
 const UPPER: f64 = 1e5;
 /// Newton steps over all centrings.
-const MAX_NEWTON: usize = 300;
+const MAX_NEWTON: usize = 150;
 
 #[derive(Clone, Copy)]
 struct Piece {

@@ -67,10 +67,22 @@
 //! and θ ∈ {1, e^{αh}} gives `Ω(0, θ), Ω(h, θ) ≺ 0` on the whole box × interval, and then
 //! `Ω(τ, θ(τ)) ≺ 0` by affinity in τ. V(X̃) non-increasing gives `|X(t)| ≤ c e^{−αt}`.
 //!
-//! **Strictness.** The SDP imposes `P̃ ⪰ I` and `−L_c ⪰ εI` in balanced coordinates
-//! ([`sdp`]); every solution is mapped back and re-verified in f64 in the original
-//! coordinates ([`sdp::verify_variables`]): a solver "Solved" that fails this check is
-//! [`SampledLmiOutcome::CheckFailed`], never a certificate.
+//! **Solving and strictness.** The LMIs are posed in balanced coordinates ([`sdp`]:
+//! `X = T X̃` from [`Balancing::from_vertex_mean`], a congruence) with `P̃ ⪰ I` and
+//! `−L_c ⪰ εI`. They are solved by a dense barrier method specialised to this structure
+//! (`barrier`: rank-2 pieces over a Gram matrix give the Newton Hessian without any
+//! per-variable matrix product); Clarabel's SDP interior point, through
+//! `coreg_lapack::clarabel` with the same encoding as [`super::lmi`], is the optional
+//! fallback for small blocks ([`SampledOptions::clarabel_max_states`]): measured, it
+//! took 25–30 s for one 6-state block and did not finish one 12-state (paper) solve in
+//! 15 minutes, against ≈ 0.1 s and ≈ 0.7 s for the barrier method. Every solution,
+//! whichever solver produced it, is mapped back and re-verified in f64 in the original
+//! coordinates ([`sdp::verify_variables`]: every cone rebuilt by matrix products, faer's
+//! symmetric eigenvalues, a rounding allowance of `64 ε_mach ‖L‖_F`): a solver answer that
+//! fails this check is [`SampledLmiOutcome::CheckFailed`], never a certificate. The
+//! barrier's "infeasible" ([`SdpStatus::BarrierInfeasible`], a duality bound within its
+//! normalising bounds) only steers the searches: it can make h_max or the rate
+//! conservative, never certify anything false.
 //!
 //! **Monotonicity in h.** If (P, U, Y, N) satisfy the LMIs at h, they satisfy them at
 //! every h' < h: Lh gives `Ω0 ≺ −hNU⁻¹Nᵀ ⪯ 0`, so `Ω0 + h'Ω1` is a convex combination of
@@ -208,6 +220,12 @@ impl SampledLmiOutcome {
         }
     }
 }
+
+/// Where the h and α searches probe first, as a fraction of their upper bound: the
+/// certified/necessary ratios measured on the shipped scenarios are 0.87–0.93, so a
+/// first probe at 0.85 usually certifies and leaves a short bracket (it costs one extra
+/// solve when it fails).
+const FIRST_PROBE: f64 = 0.85;
 
 /// One decoupled block of the state.
 struct Block {
@@ -503,9 +521,19 @@ fn max_rate(
     if upper.is_nan() || upper <= 0.0 {
         return Ok((None, 0));
     }
+    // First probe just below the typical ratio of certified to bound rate; only if it
+    // fails is the rate-0 LMI asked whether anything is certified at all.
     let mut solves = 1;
-    let Some(mut best) = data.certify(h, 0.0, opts)?.certificate() else {
-        return Ok((None, solves));
+    let probe = FIRST_PROBE * upper;
+    let (mut best, mut hi) = match data.certify(h, probe, opts)?.certificate() {
+        Some(c) => (c, upper),
+        None => {
+            solves += 1;
+            match data.certify(h, 0.0, opts)?.certificate() {
+                Some(c) => (c, probe),
+                None => return Ok((None, solves)),
+            }
+        }
     };
     let tol = opts.rate_tolerance * upper;
     let stretch_rate = |c: &SampledCertificate, hi: f64| -> Result<f64, EigenError> {
@@ -523,7 +551,7 @@ fn max_rate(
         }
         Ok(lo)
     };
-    let mut lo = stretch_rate(&best, upper)?;
+    let mut lo = stretch_rate(&best, hi)?;
     if lo > best.decay_rate {
         best = SampledCertificate {
             decay_rate: lo,
@@ -531,7 +559,6 @@ fn max_rate(
             ..best
         };
     }
-    let mut hi = upper;
     while hi - lo > tol {
         let mid = 0.5 * (lo + hi);
         solves += 1;
@@ -556,8 +583,9 @@ fn max_rate(
     Ok((Some(best), solves))
 }
 
-/// The largest decay rate certified at sample-time bound h: the rate-0 LMI first
-/// (none → `None`), then bisection on `[0, bound]` to `rate_tolerance · bound`, with
+/// The largest decay rate certified at sample-time bound h: a first probe at
+/// 0.85 · bound, then (if it fails) the rate-0 LMI (none → `None`), then bisection of
+/// the bracket to `rate_tolerance · bound`, with
 /// `bound = min(min_v −ln ρ(Γ(w_v, h))/h, −max_v abscissa(F_v + H_v))` (periodic
 /// sampling at h, and h' → 0, are admissible sequences). After each certified solve the
 /// same variables are pushed to the largest rate they verify. Returns the best verified
@@ -583,8 +611,9 @@ fn largest_h(
     let mut hi = hi;
     let mut best: Option<SampledCertificate> = None;
     let mut solves = 0;
+    let mut probe = Some(FIRST_PROBE * hi);
     while hi - lo > opts.h_tolerance * hi {
-        let mid = 0.5 * (lo + hi);
+        let mid = probe.take().unwrap_or(0.5 * (lo + hi));
         solves += 1;
         match data.certify(mid, 0.0, opts)? {
             SampledLmiOutcome::Certified(c) => {
@@ -599,7 +628,7 @@ fn largest_h(
 }
 
 /// The largest certified sample-time bound h_max (rate 0, strict margins): bisection on
-/// `(0, h_v]` with `h_v` the vertex-only necessary bound (the LMI cannot certify beyond
+/// `(0, h_v]` (first probe at 0.85 h_v) with `h_v` the vertex-only necessary bound (the LMI cannot certify beyond
 /// it), valid because feasibility is monotone in h (module docs); each certificate is
 /// stretched to the largest h its variables verify. Returns `(h_max, certificate at
 /// h_max, SDP solves)`; `(0, None, _)` if nothing is certified.
