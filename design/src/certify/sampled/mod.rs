@@ -67,10 +67,22 @@
 //! and θ ∈ {1, e^{αh}} gives `Ω(0, θ), Ω(h, θ) ≺ 0` on the whole box × interval, and then
 //! `Ω(τ, θ(τ)) ≺ 0` by affinity in τ. V(X̃) non-increasing gives `|X(t)| ≤ c e^{−αt}`.
 //!
-//! **Strictness.** The SDP imposes `P̃ ⪰ I` and `−L_c ⪰ εI` in balanced coordinates
-//! ([`sdp`]); every solution is mapped back and re-verified in f64 in the original
-//! coordinates ([`sdp::verify_variables`]): a solver "Solved" that fails this check is
-//! [`SampledLmiOutcome::CheckFailed`], never a certificate.
+//! **Solving and strictness.** The LMIs are posed in balanced coordinates ([`sdp`]:
+//! `X = T X̃` from [`Balancing::from_vertex_mean`], a congruence) with `P̃ ⪰ I` and
+//! `−L_c ⪰ εI`. They are solved by a dense barrier method specialised to this structure
+//! (`barrier`: rank-2 pieces over a Gram matrix give the Newton Hessian without any
+//! per-variable matrix product); Clarabel's SDP interior point, through
+//! `coreg_lapack::clarabel` with the same encoding as [`super::lmi`], is the optional
+//! fallback for small blocks ([`SampledOptions::clarabel_max_states`]): measured, it
+//! took 25–30 s for one 6-state block and did not finish one 12-state (paper) solve in
+//! 15 minutes, against ≈ 0.1 s and ≈ 0.7 s for the barrier method. Every solution,
+//! whichever solver produced it, is mapped back and re-verified in f64 in the original
+//! coordinates ([`sdp::verify_variables`]: every cone rebuilt by matrix products, faer's
+//! symmetric eigenvalues, a rounding allowance of `64 ε_mach ‖L‖_F`): a solver answer that
+//! fails this check is [`SampledLmiOutcome::CheckFailed`], never a certificate. The
+//! barrier's "infeasible" ([`SdpStatus::BarrierInfeasible`], a duality bound within its
+//! normalising bounds) only steers the searches: it can make h_max or the rate
+//! conservative, never certify anything false.
 //!
 //! **Monotonicity in h.** If (P, U, Y, N) satisfy the LMIs at h, they satisfy them at
 //! every h' < h: Lh gives `Ω0 ≺ −hNU⁻¹Nᵀ ⪯ 0`, so `Ω0 + h'Ω1` is a convex combination of
@@ -122,8 +134,9 @@ pub struct SampledOptions {
     /// Clarabel iteration limit per solve.
     pub max_iter: u32,
     /// Blocks of at most this many states fall back to Clarabel when the barrier
-    /// method decides nothing (Clarabel takes minutes beyond ≈ 6 states: 16–32 cones of
-    /// size 3s with dense scaling blocks).
+    /// method decides nothing. Default 0 (off): Clarabel took 25 s for one 6-state
+    /// block (16 cones of size 18) and did not finish a 12-state solve in 15 min
+    /// (16 cones of size 36, dense scaling blocks), against 0.1 s and 0.7 s here.
     pub clarabel_max_states: usize,
 }
 
@@ -138,7 +151,7 @@ impl Default for SampledOptions {
             max_sample_time: 1.0,
             margin: 1e-6,
             max_iter: 200,
-            clarabel_max_states: 6,
+            clarabel_max_states: 0,
         }
     }
 }
@@ -169,7 +182,7 @@ impl SampledCertificate {
 #[derive(Debug, Clone, PartialEq)]
 pub enum SampledLmiOutcome {
     /// Solved and independently verified.
-    Certified(SampledCertificate),
+    Certified(Box<SampledCertificate>),
     /// A vertex's exact map already violates `ρ(Γ) < e^{−αh}`: no certificate can
     /// exist (no solve was made).
     Refuted {
@@ -202,11 +215,17 @@ impl SampledLmiOutcome {
     /// The certificate, if any.
     pub fn certificate(self) -> Option<SampledCertificate> {
         match self {
-            Self::Certified(c) => Some(c),
+            Self::Certified(c) => Some(*c),
             _ => None,
         }
     }
 }
+
+/// Where the h and α searches probe first, as a fraction of their upper bound: the
+/// certified/necessary ratios measured on the shipped scenarios are 0.87–0.93, so a
+/// first probe at 0.85 usually certifies and leaves a short bracket (it costs one extra
+/// solve when it fails).
+const FIRST_PROBE: f64 = 0.85;
 
 /// One decoupled block of the state.
 struct Block {
@@ -324,12 +343,22 @@ impl LoopData {
             });
         }
         let (rho, w) = self.worst_vertex_radius(h)?;
-        if !(rho < (-alpha * h).exp()) {
+        if rho.is_nan() || rho >= (-alpha * h).exp() {
             return Ok(SampledLmiOutcome::Refuted {
                 spectral_radius: rho,
                 w,
             });
         }
+        self.solve_and_verify(h, alpha, opts)
+    }
+
+    /// The solves and the check, without the necessary pre-check.
+    fn solve_and_verify(
+        &self,
+        h: f64,
+        alpha: f64,
+        opts: &SampledOptions,
+    ) -> Result<SampledLmiOutcome, EigenError> {
         let s = self.loops[0].0.nrows();
         let mut full = SampledVariables {
             p: Mat::zeros(s, s),
@@ -341,9 +370,10 @@ impl LoopData {
         for b in &self.blocks {
             let eps = opts.margin * b.margin_scale;
             let (st, vars) = match barrier::solve(&b.loops, h, alpha, eps) {
-                barrier::BarrierOutcome::Feasible(v) => (SdpStatus::BarrierFeasible, Some(v)),
+                barrier::BarrierOutcome::Feasible(v) => (SdpStatus::BarrierFeasible, Some(*v)),
                 barrier::BarrierOutcome::Infeasible => (SdpStatus::BarrierInfeasible, None),
                 barrier::BarrierOutcome::Undecided if b.index.len() <= opts.clarabel_max_states => {
+                    let eps = sdp::CLARABEL_MARGIN.max(eps);
                     sdp::solve_balanced(&b.loops, h, alpha, eps, opts.max_iter)
                 }
                 barrier::BarrierOutcome::Undecided => (SdpStatus::BarrierUndecided, None),
@@ -385,13 +415,13 @@ impl LoopData {
             let mp = margins.min_eig_p;
             let scale = if mp > 0.0 { 1.0 / mp } else { 1.0 };
             let variables = vars.scaled(scale);
-            Ok(SampledLmiOutcome::Certified(SampledCertificate {
+            Ok(SampledLmiOutcome::Certified(Box::new(SampledCertificate {
                 sample_time: h,
                 decay_rate: alpha,
                 margins: self.verify(h, alpha, &variables)?,
                 variables,
                 solver: status,
-            }))
+            })))
         } else if status.is_solved() {
             Ok(SampledLmiOutcome::CheckFailed { status, margins })
         } else {
@@ -488,12 +518,22 @@ fn max_rate(
     opts: &SampledOptions,
 ) -> Result<(Option<SampledCertificate>, usize), EigenError> {
     let upper = data.rate_bound(h)?;
-    if !(upper > 0.0) {
+    if upper.is_nan() || upper <= 0.0 {
         return Ok((None, 0));
     }
+    // First probe just below the typical ratio of certified to bound rate; only if it
+    // fails is the rate-0 LMI asked whether anything is certified at all.
     let mut solves = 1;
-    let Some(mut best) = data.certify(h, 0.0, opts)?.certificate() else {
-        return Ok((None, solves));
+    let probe = FIRST_PROBE * upper;
+    let (mut best, mut hi) = match data.certify(h, probe, opts)?.certificate() {
+        Some(c) => (c, upper),
+        None => {
+            solves += 1;
+            match data.certify(h, 0.0, opts)?.certificate() {
+                Some(c) => (c, probe),
+                None => return Ok((None, solves)),
+            }
+        }
     };
     let tol = opts.rate_tolerance * upper;
     let stretch_rate = |c: &SampledCertificate, hi: f64| -> Result<f64, EigenError> {
@@ -511,7 +551,7 @@ fn max_rate(
         }
         Ok(lo)
     };
-    let mut lo = stretch_rate(&best, upper)?;
+    let mut lo = stretch_rate(&best, hi)?;
     if lo > best.decay_rate {
         best = SampledCertificate {
             decay_rate: lo,
@@ -519,12 +559,12 @@ fn max_rate(
             ..best
         };
     }
-    let mut hi = upper;
     while hi - lo > tol {
         let mid = 0.5 * (lo + hi);
         solves += 1;
         match data.certify(h, mid, opts)? {
             SampledLmiOutcome::Certified(c) => {
+                let c = *c;
                 let r = stretch_rate(&c, hi)?;
                 lo = r.max(mid);
                 best = if r > mid {
@@ -543,8 +583,9 @@ fn max_rate(
     Ok((Some(best), solves))
 }
 
-/// The largest decay rate certified at sample-time bound h: the rate-0 LMI first
-/// (none → `None`), then bisection on `[0, bound]` to `rate_tolerance · bound`, with
+/// The largest decay rate certified at sample-time bound h: a first probe at
+/// 0.85 · bound, then (if it fails) the rate-0 LMI (none → `None`), then bisection of
+/// the bracket to `rate_tolerance · bound`, with
 /// `bound = min(min_v −ln ρ(Γ(w_v, h))/h, −max_v abscissa(F_v + H_v))` (periodic
 /// sampling at h, and h' → 0, are admissible sequences). After each certified solve the
 /// same variables are pushed to the largest rate they verify. Returns the best verified
@@ -570,12 +611,13 @@ fn largest_h(
     let mut hi = hi;
     let mut best: Option<SampledCertificate> = None;
     let mut solves = 0;
+    let mut probe = Some(FIRST_PROBE * hi);
     while hi - lo > opts.h_tolerance * hi {
-        let mid = 0.5 * (lo + hi);
+        let mid = probe.take().unwrap_or(0.5 * (lo + hi));
         solves += 1;
         match data.certify(mid, 0.0, opts)? {
             SampledLmiOutcome::Certified(c) => {
-                let c = data.stretch(c, hi, opts.h_tolerance)?;
+                let c = data.stretch(*c, hi, opts.h_tolerance)?;
                 lo = c.sample_time;
                 best = Some(c);
             }
@@ -586,7 +628,7 @@ fn largest_h(
 }
 
 /// The largest certified sample-time bound h_max (rate 0, strict margins): bisection on
-/// `(0, h_v]` with `h_v` the vertex-only necessary bound (the LMI cannot certify beyond
+/// `(0, h_v]` (first probe at 0.85 h_v) with `h_v` the vertex-only necessary bound (the LMI cannot certify beyond
 /// it), valid because feasibility is monotone in h (module docs); each certificate is
 /// stretched to the largest h its variables verify. Returns `(h_max, certificate at
 /// h_max, SDP solves)`; `(0, None, _)` if nothing is certified.

@@ -166,7 +166,8 @@ pub(super) fn schur_bound(
     for (k, (f, hm)) in loops.iter().enumerate() {
         let step = block_exponential(f, hm, dt);
         let mut power = step.clone();
-        for j in 1..first_fail {
+        let limit = first_fail;
+        for j in 1..limit {
             if j > 1 {
                 power = &power * &step;
             }

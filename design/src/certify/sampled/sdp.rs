@@ -15,12 +15,14 @@
 //! `P̃ = TᵀPT`, `Ũ = TᵀUT`, `Ỹ = TᵀYT`, `Ñ = diag(T, T)ᵀ N T`),
 //!
 //! ```text
-//! min tr P̃ + tr Ũ + tr Ỹ   s.t.  P̃ ⪰ I,  Ỹ ⪰ 0,  −L_c(P̃, Ũ, Ỹ, Ñ) ⪰ ε I  (every cone c)
+//! min tr P̃   s.t.  P̃ ⪰ I,  Ỹ ⪰ εI,  −L_c(P̃, Ũ, Ỹ, Ñ) ⪰ ε I  (every cone c)
 //! ```
 //!
 //! one cone per (vertex, θ ∈ {1, e^{αh}}, τ ∈ {0, h}); `U ≻ 0` follows from the `−U`
 //! diagonal blocks. ε is the relative margin times `λ_min(TᵀT)` (the size of the
-//! balanced continuous Lyapunov residual). Variables are packed as the upper triangles
+//! balanced continuous Lyapunov residual); Clarabel's interior-point answers sit close
+//! to the boundary, so its margin is at least [`CLARABEL_MARGIN`] (absolute, in the
+//! balanced coordinates where `P̃ ⪰ I`). Variables are packed as the upper triangles
 //! of P̃, Ũ, Ỹ column by column, then Ñ column-major; every PSD cone uses Clarabel's
 //! scaled upper-triangle vectorisation (off-diagonals × √2), as in [`super::super::lmi`].
 //! Each LMI coefficient is a sum of `He(Lᵀ E_ab R)` for selector / data rows of L, R,
@@ -320,6 +322,11 @@ enum Var {
     N,
 }
 
+/// The smallest margin ε used with Clarabel, absolute in balanced coordinates (a
+/// relative 1e-6 left its answers violating the LMI by ≈ 3e-6 in the f64 check, a
+/// relative 1e-3 within rounding of the boundary).
+pub const CLARABEL_MARGIN: f64 = 1e-3;
+
 /// Builds and solves the balanced SDP for one block of loops (already balanced).
 /// Returns the status and, when Clarabel returned a point, the balanced variables.
 pub(super) fn solve_balanced(
@@ -493,6 +500,10 @@ pub(super) fn solve_balanced(
     for i in 0..s {
         b[tri(i, i)] = -1.0;
     }
+    for i in 0..s {
+        // Y ⪰ εI (Y ⪰ 0 strictly, so rounding cannot push it out of the cone).
+        b[ds + tri(i, i)] = -margin;
+    }
     for c in 0..nc {
         for i in 0..q {
             b[2 * ds + c * dq + tri(i, i)] = -margin;
@@ -501,8 +512,6 @@ pub(super) fn solve_balanced(
     let mut cost = vec![0.0; nvars];
     for i in 0..s {
         cost[var_offset(Var::P) + tri(i, i)] = 1.0;
-        cost[var_offset(Var::U) + tri(i, i)] = 1.0;
-        cost[var_offset(Var::Y) + tri(i, i)] = 1.0;
     }
     let quad = CscMatrix::<f64>::zeros((nvars, nvars));
     let mut cone_list: Vec<SupportedConeT<f64>> = vec![
