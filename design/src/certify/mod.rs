@@ -97,8 +97,13 @@ pub struct CertifyOptions {
     pub minimum_rate: f64,
     /// The sample time to certify the deployed controller at (`None`: the design's).
     pub sample_time: Option<f64>,
-    /// Tuning of the sampled-data loop certificate.
+    /// Tuning of the sampled-data loop certificate (by default h_max to 5 % of the
+    /// necessary bound: each bisection step is an LMI solve).
     pub sampled: SampledOptions,
+    /// Largest loop size (states n(m+3)) for which the sampled-data LMI is solved; larger
+    /// designs get the necessary check only and the claim NOT CERTIFIED. (The LMI has
+    /// O(s²) variables and 16–32 cones of size 3s: ~1.5 s per solve at s = 12.)
+    pub sampled_lmi_max_states: usize,
     /// Tuning of the swarm check.
     pub swarm: SwarmOptions,
 }
@@ -114,7 +119,11 @@ impl Default for CertifyOptions {
             scale_grid: 64,
             minimum_rate: crate::scenario::CertificationSpec::DEFAULT_MINIMUM_RATE,
             sample_time: None,
-            sampled: SampledOptions::default(),
+            sampled: SampledOptions {
+                h_tolerance: 0.05,
+                ..SampledOptions::default()
+            },
+            sampled_lmi_max_states: 18,
             swarm: SwarmOptions::default(),
         }
     }
@@ -398,6 +407,13 @@ fn sampled_claim(r: &SampledLoopReport, who: &str, h: f64, opts: &CertifyOptions
                     c.decay_rate, opts.minimum_rate
                 ),
             ),
+            None if r.solves == 0 && r.certified_h_max == 0.0 => (
+                Verdict::NotCertified,
+                format!(
+                    "the sampled-data LMI is not attempted for loops of more than {} states (CertifyOptions::sampled_lmi_max_states); {necessary}",
+                    opts.sampled_lmi_max_states
+                ),
+            ),
             None => (
                 Verdict::NotCertified,
                 format!("no verified LMI certificate at h; {necessary}; {bounds}"),
@@ -490,9 +506,35 @@ pub fn certify(
         ..NetworkOptions::at_sample_time(h)
     };
     let net = certify_network_with(design, network, &net_opts)?;
-    let heads: Vec<&AgentDesign> = groups.iter().map(|(a, _)| *a).collect();
-    let loops = deployed::loop_reports(design, &heads, h, &opts.sampled)?;
     let swarm = deployed::swarm_finding(design, network, h, &opts.swarm)?;
+    // The slowest rate of the parts other than the agent loops: a loop rate above it
+    // cannot change the predicted rate, so one LMI solve at it suffices.
+    let target = [
+        &net.observer_certificate.discrete,
+        &net.estimator_certificate.discrete,
+    ]
+    .iter()
+    .filter_map(|d| match d {
+        network::DiscreteOutcome::Monodromy(m) => Some(m.floquet.rate_per_second),
+        _ => None,
+    })
+    .chain(match &swarm {
+        SwarmFinding::Checked(c) => Some(c.rate_per_second),
+        _ => None,
+    })
+    .filter(|r| *r > 0.0)
+    .fold(None, |acc: Option<f64>, r| {
+        Some(acc.map_or(r, |a| a.min(r)))
+    });
+    let heads: Vec<&AgentDesign> = groups.iter().map(|(a, _)| *a).collect();
+    let loops = deployed::loop_reports(
+        design,
+        &heads,
+        h,
+        target,
+        &opts.sampled,
+        opts.sampled_lmi_max_states,
+    )?;
     let times = deployed::sample_time_figures(design, network, &loops, &net_opts, &opts.swarm)?;
 
     let mut claims = Vec::new();
@@ -685,12 +727,6 @@ fn deployment_summary(
 ) -> summary::Deployment {
     let mut rates: Vec<(f64, summary::Part)> = Vec::new();
     let mut complete = true;
-    for r in loops {
-        match &r.certificate_at_h {
-            Some(c) => rates.push((c.decay_rate, summary::Part::AgentLoop)),
-            None => complete = false,
-        }
-    }
     for (c, part) in [
         (&net.observer_certificate, summary::Part::Observer),
         (&net.estimator_certificate, summary::Part::Estimator),
@@ -707,6 +743,14 @@ fn deployment_summary(
             rates.push((c.rate_per_second, summary::Part::Swarm));
         }
         _ => complete = false,
+    }
+    // The loops last: their rate is certified at the slowest other part's rate when it
+    // can be, and a tie is named after that part.
+    for r in loops {
+        match &r.certificate_at_h {
+            Some(c) => rates.push((c.decay_rate, summary::Part::AgentLoop)),
+            None => complete = false,
+        }
     }
     let predicted_rate = if complete {
         rates.into_iter().min_by(|a, b| a.0.total_cmp(&b.0))
