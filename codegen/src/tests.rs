@@ -344,6 +344,7 @@ fn certification_summaries_name_what_did_not_pass() {
         test: String::new(),
         verdict,
         evidence: String::new(),
+        fix: None,
     };
     let claims = vec![
         claim("nominal", Verdict::Pass),

@@ -1,6 +1,9 @@
-//! Criterion benchmark of the robustness certification: the paper scenario end to end
-//! (vertex spectra, α*, s*, s_H, network Floquet radii), one common-Lyapunov LMI of the
-//! paper at α = 0 (strictly, the floor rate 1e-4), and the n = 3, m = 6 scenario end to end.
+//! Criterion benchmark of the certification: the paper scenario end to end — the
+//! continuous-time part (vertex spectra, α*, s*, s_H) and the deployed controller at h
+//! (sampled-data loop LMI with its h_max search, necessary check at 10⁴ points, discrete
+//! observer/estimator monodromies, the swarm check, the h_max scan of the whole scheme)
+//! —, the continuous-time part alone, one common-Lyapunov LMI of the paper at α = 0
+//! (strictly, the floor rate 1e-4), and the n = 3, m = 6 scenario end to end.
 use coreg_design::certify::{certify, lmi, vertex, CertifyOptions};
 use coreg_design::design::design;
 use coreg_design::scenario::Scenario;
@@ -12,9 +15,12 @@ fn bench(c: &mut Criterion) {
     let paper = Scenario::from_toml_str(include_str!("../../specs/paper.toml"))
         .expect("paper scenario is valid");
     let paper_design = design(&paper).expect("paper design succeeds");
-    c.bench_function("certify/paper_full", |b| {
+    let mut whole = c.benchmark_group("certify_whole");
+    whole.sample_size(10);
+    whole.bench_function("paper_full_with_sampled_data", |b| {
         b.iter(|| certify(black_box(&paper_design), &paper.network, &opts).expect("certifies"))
     });
+    whole.finish();
     let a = &paper_design.agents[0];
     let vs = vertex::vertex_closed_loops(&paper_design, a, &a.uncertainty);
     c.bench_function("certify/paper_lmi_alpha0", |b| {

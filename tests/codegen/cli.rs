@@ -97,3 +97,112 @@ fn codegen_standalone_adds_an_empty_workspace_table() {
     assert!(manifest.contains("\n[workspace]\n"));
     assert!(manifest.contains("name = \"coreg-controller-paper\""));
 }
+
+/// `specs/paper.toml` with `sample_time` replaced, written into `dir`.
+fn paper_at(dir: &Path, h: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(repo().join("specs/paper.toml")).expect("paper.toml");
+    assert_eq!(text.matches("sample_time = 0.001").count(), 1);
+    std::fs::create_dir_all(dir).expect("temporary directory");
+    let path = dir.join(format!("paper-h{h}.toml"));
+    std::fs::write(
+        &path,
+        text.replace("sample_time = 0.001", &format!("sample_time = {h}")),
+    )
+    .expect("write scenario");
+    path
+}
+
+fn coreg(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_coreg"))
+        .current_dir(repo())
+        .args(args)
+        .output()
+        .expect("coreg runs")
+}
+
+#[test]
+fn a_sample_time_beyond_the_certificate_fails_certify_and_codegen_refuses_it() {
+    let tmp = TempDir::new("cli-h");
+    let scenario = paper_at(tmp.path(), "0.1");
+    // certify: exit 1, the failing part named, and the largest certified h given.
+    let out = coreg(&["certify".as_ref(), scenario.as_os_str()]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("FAIL           sampled-data loop at h = 0.1 s")
+            && stdout.contains("refuted")
+            && stdout.contains("Largest certified sample time h_max")
+            && stdout.contains("NOT CERTIFIED"),
+        "{stdout}"
+    );
+    // codegen: refused, nothing written.
+    let dir = tmp.path().join("crate");
+    let out = coreg(&[
+        "codegen".as_ref(),
+        scenario.as_os_str(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+    ]);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("not certified") && stderr.contains("largest certified sample time"),
+        "{stderr}"
+    );
+    assert!(!dir.exists(), "a refused codegen wrote {}", dir.display());
+    // --allow-uncertified: written, the verdict recorded as typed constants.
+    let out = coreg(&[
+        "codegen".as_ref(),
+        scenario.as_os_str(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+        "--allow-uncertified".as_ref(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("warning"));
+    let lib = std::fs::read_to_string(dir.join("src/lib.rs")).expect("written");
+    assert!(lib.contains("pub const SAMPLE_TIME_CERTIFIED: bool = false;"));
+    assert!(lib.contains("pub const CERTIFIED_SAMPLE_TIME_MAX: Option<f64> = Some("));
+}
+
+#[test]
+fn certify_with_experiments_fails_the_diverging_dwell_and_simulate_warns() {
+    let out = coreg(&[
+        "certify".as_ref(),
+        "specs/paper.toml".as_ref(),
+        "--experiment".as_ref(),
+        "proposed-switching-0.3".as_ref(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("== comparative (experiment(s) proposed-switching-0.3)")
+            && stdout.contains("FAIL           observer error converges"),
+        "{stdout}"
+    );
+    // Without --experiment the uncertified experiment configurations are named.
+    let out = coreg(&["certify".as_ref(), "specs/paper.toml".as_ref()]);
+    assert!(
+        text(&out.stdout).contains("not certified by this run")
+            && text(&out.stdout).contains("proposed-switching-0.3"),
+        "{}",
+        text(&out.stdout)
+    );
+    let tmp = TempDir::new("cli-sim-warn");
+    let out = coreg(&[
+        "simulate".as_ref(),
+        "specs/paper.toml".as_ref(),
+        "--experiment".as_ref(),
+        "proposed-switching-0.3".as_ref(),
+        "--out".as_ref(),
+        tmp.path().as_os_str(),
+    ]);
+    let stderr = text(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains(
+            "warning: run `proposed-switching-0.3` uses a configuration that is not certified"
+        ) && stderr.contains("FAIL observer error converges"),
+        "{stderr}"
+    );
+}

@@ -54,12 +54,18 @@ impl Case {
 /// Certification with tolerances loose enough for a test: α*, s* and s_H are found to
 /// a few per cent instead of 0.1 %, which changes the predicted rate by at most that.
 pub fn certify_rates(design: &Design, network: &Network) -> Certification {
+    let defaults = CertifyOptions::default();
     let opts = CertifyOptions {
         rate_tolerance: 0.02,
         scale_tolerance: 0.5,
         max_scale: 2.0,
         scale_grid: 4,
-        ..CertifyOptions::default()
+        // h_max to 10 % of the necessary bound (each step is an LMI solve).
+        sampled: coreg_design::certify::sampled::SampledOptions {
+            h_tolerance: 0.1,
+            ..defaults.sampled
+        },
+        ..defaults
     };
     certify(design, network, &opts).expect("certification runs")
 }
@@ -83,19 +89,23 @@ pub fn n2m3() -> &'static Case {
     CASE.get_or_init(|| Case::load(include_str!("../../codegen/scenarios/n2m3.toml")))
 }
 
-/// The rate the certificate predicts for every metric: the slowest of the observer
-/// and estimator Floquet rates and the certified decay rate α* of every agent design.
+/// The rate the certificate predicts for every metric: the slowest of the parts at the
+/// scenario's sample time (agent loops, observer, estimator, swarm), as the certificate
+/// states it. Panics if the certificate predicts none: a missing certificate must fail
+/// loudly, never drop out of a minimum.
 pub fn predicted_rate(c: &Certification) -> f64 {
-    let alpha = c
-        .robustness
-        .iter()
-        .map(|r| r.certificate.as_ref().map_or(f64::NAN, |p| p.decay_rate))
-        .fold(f64::INFINITY, f64::min);
-    c.network
-        .observer
-        .rate_per_second
-        .min(c.network.estimator.rate_per_second)
-        .min(alpha)
+    let (rate, part) = c.deployment.predicted_rate.unwrap_or_else(|| {
+        panic!(
+            "the certificate predicts no rate (claims not passing: {:?})",
+            c.deployment.failed_claims
+        )
+    });
+    assert!(
+        rate > 0.0 && rate.is_finite(),
+        "predicted rate {rate} ({})",
+        part.as_str()
+    );
+    rate
 }
 
 /// Runs the reference sampled-data controllers of `design` on `config`.

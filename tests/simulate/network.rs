@@ -11,14 +11,30 @@ use coreg_sim::rng::Rng;
 use coreg_sim::schedule::{random_periodic_network, RandomScheduleOptions};
 use coreg_sim::trace::Layout;
 
-/// The certified α* of the paper design (network-independent).
-fn alpha_star() -> f64 {
-    paper()
-        .certification
-        .robustness
+/// The certified rate of the paper design's sampled-data loop at its sample time
+/// (network-independent); panics if any design lacks one, so a missing certificate can
+/// never drop out of the predicted rate.
+fn loop_rate() -> f64 {
+    let c = &paper().certification;
+    assert!(!c.sampled.is_empty(), "no sampled-data loop report");
+    c.sampled
         .iter()
-        .filter_map(|r| r.certificate.as_ref().map(|c| c.decay_rate))
+        .map(|r| {
+            r.certificate_at_h
+                .as_ref()
+                .unwrap_or_else(|| panic!("agent {}: no certified loop rate at h", r.agent))
+                .decay_rate
+        })
         .fold(f64::INFINITY, f64::min)
+}
+
+/// The certified rate of a network part at the design's sample time (the discrete
+/// monodromy of the deployed law); panics if there is none.
+fn discrete_rate(part: &coreg_design::certify::network::PartCertificate) -> f64 {
+    match &part.discrete {
+        coreg_design::certify::network::DiscreteOutcome::Monodromy(m) => m.floquet.rate_per_second,
+        other => panic!("no discrete monodromy: {other:?}"),
+    }
 }
 
 #[test]
@@ -41,11 +57,9 @@ fn random_jointly_connected_schedule_converges_at_its_certified_rate() {
             report.assumption_1() && report.assumption_2(),
             "seed {seed}: random schedule lost joint connectivity"
         );
-        let rate = report
-            .observer
-            .rate_per_second
-            .min(report.estimator.rate_per_second)
-            .min(alpha_star());
+        let rate = discrete_rate(&report.observer_certificate)
+            .min(discrete_rate(&report.estimator_certificate))
+            .min(loop_rate());
         assert!(
             rate > 0.0,
             "seed {seed}: certificate predicts no convergence"

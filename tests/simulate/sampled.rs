@@ -76,7 +76,11 @@ fn certified_rate(c: &Certification, what: &str) -> f64 {
         .deployment
         .predicted_rate
         .unwrap_or_else(|| panic!("{what}: the certificate predicts no rate"));
-    assert!(rate > 0.0, "{what}: certified rate {rate} ({})", part.as_str());
+    assert!(
+        rate > 0.0,
+        "{what}: certified rate {rate} ({})",
+        part.as_str()
+    );
     rate
 }
 
@@ -102,7 +106,12 @@ fn config_at(scenario: &Scenario, d: &Design, w: &[[f64; 3]], horizon: f64) -> S
 /// agent i at vertex `(3 i) mod 8` (different vertices).
 fn vertex_assignments(d: &Design) -> Vec<Vec<[f64; 3]>> {
     let mut out: Vec<Vec<[f64; 3]>> = (0..8)
-        .map(|k| d.agents.iter().map(|a| a.uncertainty.vertices()[k]).collect())
+        .map(|k| {
+            d.agents
+                .iter()
+                .map(|a| a.uncertainty.vertices()[k])
+                .collect()
+        })
         .collect();
     out.push(
         d.agents
@@ -121,7 +130,7 @@ fn envelope(run: &Run, column: usize, t: f64, window: f64) -> f64 {
         .iter()
         .zip(run.trace.column(column))
         .filter(|(s, _)| **s >= t - window - 1e-9 && **s <= t + 1e-9)
-        .map(|(_, v)| *v)
+        .map(|(_, v)| v)
         .fold(0.0, f64::max)
 }
 
@@ -221,7 +230,11 @@ fn n2m3_is_sound_at_and_below_its_certified_sample_time() {
 
 #[test]
 fn beyond_the_necessary_bound_some_vertex_diverges() {
-    for (case, label) in [(paper(), "paper"), (comparative(), "comparative"), (n2m3(), "n2m3")] {
+    for (case, label) in [
+        (paper(), "paper"),
+        (comparative(), "comparative"),
+        (n2m3(), "n2m3"),
+    ] {
         let (_, h_nec) = bounds(&case.certification, label);
         let h = 1.5 * h_nec;
         let mut scenario = case.scenario.clone();

@@ -259,8 +259,10 @@ pub fn loop_reports(
     opts: &SampledOptions,
     max_lmi_states: usize,
 ) -> Result<Vec<SampledLoopReport>, EigenError> {
+    // The vertex scan is cheap: bisect it to 0.1 % whatever the LMI search tolerance.
     let vertices_only = SampledOptions {
         samples: 0,
+        h_tolerance: opts.h_tolerance.min(1e-3),
         ..*opts
     };
     groups

@@ -11,10 +11,33 @@ use faer::Mat;
 
 const PAPER: &str = include_str!("../../../specs/paper.toml");
 
+/// Options for tests of the continuous-time and network claims: the sampled-data LMI is
+/// not solved (its own tests are in `sampled::tests` and `tests/simulate/sampled.rs`) and
+/// the necessary and swarm checks use fewer points, so each certification is fast.
+fn light() -> CertifyOptions {
+    let d = CertifyOptions::default();
+    CertifyOptions {
+        sampled_lmi_max_states: 0,
+        sampled: sampled::SampledOptions {
+            samples: 500,
+            ..d.sampled
+        },
+        swarm: swarm::SwarmOptions {
+            points: 8,
+            ..d.swarm
+        },
+        ..d
+    }
+}
+
 fn certify_text(text: &str) -> Certification {
+    certify_text_with(text, &light())
+}
+
+fn certify_text_with(text: &str, opts: &CertifyOptions) -> Certification {
     let s = Scenario::from_toml_str(text).unwrap();
     let d = design(&s).unwrap();
-    certify(&d, &s.network, &CertifyOptions::default()).unwrap()
+    certify(&d, &s.network, opts).unwrap()
 }
 
 fn verdict(c: &Certification, name_part: &str) -> (Verdict, String) {
@@ -40,8 +63,19 @@ impl Rng {
 
 #[test]
 fn paper_scenario_certifies() {
-    let c = certify_text(PAPER);
+    let c = certify_text_with(PAPER, &CertifyOptions::default());
     assert!(c.all_pass(), "{:#?}", c.claims);
+    assert!(c.deployment.sample_time_certified);
+    // The deployed controller: h_max below the necessary bound, rate set by the observer.
+    let (h_max, _) = c.deployment.certified_sample_time_max.unwrap();
+    let (h_nec, _) = c.deployment.necessary_sample_time_bound.unwrap();
+    assert!(h_max >= 0.05 && h_max < h_nec, "{h_max} {h_nec}");
+    let (rate, part) = c.deployment.predicted_rate.unwrap();
+    assert_eq!(part, summary::Part::Observer);
+    assert!(
+        (rate - c.network.observer.rate_per_second).abs() < 1e-2,
+        "{rate}"
+    );
     assert_eq!(c.robustness.len(), 1, "the four agents share one design");
     let r = &c.robustness[0];
     let cert = r.certificate.as_ref().unwrap();
@@ -56,7 +90,7 @@ fn paper_scenario_certifies() {
 fn independent_check_confirms_the_certificate() {
     let s = Scenario::from_toml_str(PAPER).unwrap();
     let d = design(&s).unwrap();
-    let c = certify(&d, &s.network, &CertifyOptions::default()).unwrap();
+    let c = certify(&d, &s.network, &light()).unwrap();
     let cert = c.robustness[0].certificate.as_ref().unwrap();
     let a = &d.agents[0];
     for m in vertex::vertex_closed_loops(&d, a, &a.uncertainty) {
@@ -78,7 +112,7 @@ fn independent_check_confirms_the_certificate() {
 fn random_points_inside_the_certified_box_are_hurwitz() {
     let s = Scenario::from_toml_str(PAPER).unwrap();
     let d = design(&s).unwrap();
-    let c = certify(&d, &s.network, &CertifyOptions::default()).unwrap();
+    let c = certify(&d, &s.network, &light()).unwrap();
     let r = &c.robustness[0];
     let a = &d.agents[0];
     let b = a.uncertainty.scaled(r.certified_scale);
@@ -151,9 +185,21 @@ fn an_agent_that_never_hears_anyone_fails_assumption_1() {
     let c = certify_text(&text);
     let (v, evidence) = verdict(&c, "Assumption 1");
     assert_eq!(v, Verdict::Fail);
-    assert!(evidence.contains("agent(s) 4"), "{evidence}");
+    assert!(evidence.contains("agent 4"), "{evidence}");
     assert_eq!(verdict(&c, "Assumption 2").0, Verdict::Fail);
     assert_eq!(verdict(&c, "observer error converges").0, Verdict::Fail);
+    // The isolated agent's pseudo-position never agrees with anyone's: its mode has
+    // ρ = 1 exactly, which no margin lets pass (the old check compared ρ < 1 and
+    // passed 0.9999999999999997).
+    let (v, evidence) = verdict(&c, "pseudo-position disagreement converges");
+    assert_eq!(v, Verdict::Fail, "{evidence}");
+    assert!(evidence.contains("agent(s) 4 isolated"), "{evidence}");
+    assert!(!c.deployment.sample_time_certified);
+    assert!(c
+        .deployment
+        .failed_claims
+        .iter()
+        .any(|n| n.starts_with("pseudo-position")));
 }
 
 #[test]
@@ -231,7 +277,7 @@ fn n3m6_certifies_at_scale_one_with_a_verified_p() {
     // Used to report a false PrimalInfeasible at scale 0 (conditioning) before balancing.
     let s = Scenario::from_toml_str(N3M6).unwrap();
     let d = design(&s).unwrap();
-    let c = certify(&d, &s.network, &CertifyOptions::default()).unwrap();
+    let c = certify(&d, &s.network, &light()).unwrap();
     let (v, evidence) = verdict(&c, "quadratic stability");
     assert_eq!(v, Verdict::Pass, "{evidence}");
     let r = &c.robustness[0];

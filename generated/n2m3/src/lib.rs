@@ -11,7 +11,7 @@
 //! no `unsafe`, does not allocate and does not panic.
 //!
 //! Scenario: n = 2 position axes, path of order m = 3, 3 agent(s), 2 distinct gain set(s), design sample time 0.001 s.
-//! Certification recorded at generation: not run.
+//! Certification recorded at generation: all 13 claims PASS (coreg certify, default options).
 //!
 //! # The sampled-data law
 //!
@@ -185,7 +185,9 @@ pub mod provenance {
     /// Version of coreg that generated this crate.
     pub const TOOLKIT_VERSION: &str = "0.1.0";
     /// The certification verdict recorded at generation (`None`: not run).
-    pub const CERTIFICATION: Option<&str> = None;
+    pub const CERTIFICATION: Option<&str> = Some(VERDICT);
+    /// The verdict text.
+    const VERDICT: &str = "all 13 claims PASS (coreg certify, default options)";
 }
 
 /// What the certificate concluded about this controller when the crate was generated
@@ -208,21 +210,27 @@ pub struct Certificate {
 /// [`SAMPLE_TIME`] passed when this crate was generated (`false` if certification was
 /// not run). A firmware can require it at build time:
 /// `const _: () = assert!(SAMPLE_TIME_CERTIFIED);`.
-pub const SAMPLE_TIME_CERTIFIED: bool = false;
+pub const SAMPLE_TIME_CERTIFIED: bool = true;
 /// Largest sample time (s) the sufficient conditions prove: each agent's loop for every
 /// sampling interval up to it, the observer and estimator at steps that divide the dwell.
-pub const CERTIFIED_SAMPLE_TIME_MAX: Option<f64> = None;
+pub const CERTIFIED_SAMPLE_TIME_MAX: Option<f64> = Some(5.0e-2);
 /// The part of the scheme that limits [`CERTIFIED_SAMPLE_TIME_MAX`].
-pub const SAMPLE_TIME_LIMITED_BY: Option<&str> = None;
+pub const SAMPLE_TIME_LIMITED_BY: Option<&str> = Some("agent loop");
 /// Largest sample time (s) at which every configuration the certificate checked is still
 /// stable: beyond it the controller is known to fail somewhere (a necessary bound).
-pub const NECESSARY_SAMPLE_TIME_BOUND: Option<f64> = None;
+pub const NECESSARY_SAMPLE_TIME_BOUND: Option<f64> = Some(6.90e-2);
 /// Certified convergence rate (1/s) at [`SAMPLE_TIME`], the slowest part's.
-pub const PREDICTED_RATE: Option<f64> = None;
+pub const PREDICTED_RATE: Option<f64> = Some(4.11e-1);
 /// The claims of the certificate that did not pass.
 pub const FAILED_CLAIMS: [&str; 0] = [];
 /// The certificate's figures as one value (`None`: certification was not run).
-pub const CERTIFICATE: Option<Certificate> = None;
+pub const CERTIFICATE: Option<Certificate> = Some(Certificate {
+    sample_time: SAMPLE_TIME,
+    sample_time_certified: SAMPLE_TIME_CERTIFIED,
+    certified_sample_time_max: CERTIFIED_SAMPLE_TIME_MAX,
+    necessary_sample_time_bound: NECESSARY_SAMPLE_TIME_BOUND,
+    predicted_rate: PREDICTED_RATE,
+});
 
 /// A vector of the position space, n entries.
 pub type Vector = [f64; DIMENSION];

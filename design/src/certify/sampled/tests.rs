@@ -219,7 +219,16 @@ fn corrupted_certificate_fails_the_check() {
 /// paper: certified at h = 0.05 s and tightness ≥ 0.5).
 #[test]
 fn report_shipped_scenarios() {
-    let opts = SampledOptions::default();
+    // h_max to 10 % (each bisection step is a solve): enough to pin the tightness goal.
+    let opts = SampledOptions {
+        h_tolerance: 0.1,
+        ..SampledOptions::default()
+    };
+    let vertices = SampledOptions {
+        samples: 0,
+        h_tolerance: 1e-3,
+        ..opts
+    };
     for (name, text) in [
         ("paper", PAPER),
         ("comparative", COMPARATIVE),
@@ -228,38 +237,38 @@ fn report_shipped_scenarios() {
         let d = design_of(text);
         for a in distinct(&d) {
             let t = std::time::Instant::now();
-            let r = certify_sampled_loop(&d, a, 0.05, &opts).unwrap();
-            let (at_design_h, _) = max_certified_decay_rate(&d, a, d.sample_time, &opts).unwrap();
+            let h_nec = necessary_sample_time_bound(&d, a, &vertices).unwrap();
+            let (h_max, cert, solves) = largest_certified_sample_time(&d, a, &opts).unwrap();
+            let tightness = h_max / h_nec;
             eprintln!(
-                "{name} agent {}: h_nec = {:.5} s, certified h_max = {:.5} s, tightness {:.3}; \
-                 at h = 0.05: ρ = {:.4}, necessary rate {:.3}, certified rate {:.3}; \
-                 at h = {}: certified rate {:.3}; {} solves, {:?}",
-                r.agent,
-                r.necessary_bound,
-                r.certified_h_max,
-                r.tightness,
-                r.necessary.worst_spectral_radius,
-                r.necessary.rate_per_second,
-                r.rate_at_h,
-                d.sample_time,
-                at_design_h.map_or(0.0, |c| c.decay_rate),
-                r.solves,
+                "{name} agent {}: h_nec = {h_nec:.5} s (vertices), certified h_max = {h_max:.5} s, \
+                 tightness {tightness:.3}; {solves} solves, {:?}",
+                a.agent,
                 t.elapsed()
             );
-            if let Some(c) = &r.certificate_h_max {
-                assert!(verify_sampled(&d, a, c.sample_time, 0.0, &c.variables)
-                    .unwrap()
-                    .certifies());
-                assert!(c.sample_time <= r.necessary_bound * (1.0 + opts.h_tolerance));
-            }
-            if name == "paper" {
-                assert!(
-                    r.certificate_at_h.is_some(),
-                    "paper not certified at h = 0.05"
-                );
-                assert!(r.tightness >= 0.5, "{}", r.tightness);
-            }
+            let c = cert.unwrap_or_else(|| panic!("{name}: no certified sample time"));
+            assert!(verify_sampled(&d, a, c.sample_time, 0.0, &c.variables)
+                .unwrap()
+                .certifies());
+            assert!(
+                c.sample_time <= h_nec * (1.0 + 1e-3),
+                "{} > {h_nec}",
+                c.sample_time
+            );
+            // The project's goal: the sufficient condition gives away at most half.
+            assert!(tightness >= 0.5, "{name}: tightness {tightness}");
         }
+    }
+    // The target of the discretization: the paper scenario certified at 20 Hz.
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    match certify_sample_time(&d, a, 0.05, 0.0, &opts).unwrap() {
+        SampledLmiOutcome::Certified(c) => {
+            assert!(verify_sampled(&d, a, 0.05, 0.0, &c.variables)
+                .unwrap()
+                .certifies());
+        }
+        other => panic!("paper not certified at h = 0.05 s: {other:?}"),
     }
 }
 
