@@ -92,18 +92,27 @@ pub fn run(
             }
         }
         if experiment.is_none() {
-            let others = configurations(scenario_path, &scenario, Some("all"))?;
-            let names: Vec<String> = others
-                .iter()
-                .skip(1)
-                .flat_map(|c| c.experiments.iter().cloned())
-                .collect();
-            if !names.is_empty() {
-                println!(
-                    "\nnot certified by this run: the configuration(s) of experiment(s) {} \
-                     (another network, dwell or scenario); certify them with --experiment all",
-                    names.join(", ")
-                );
+            // A note only: the scenario's own verdict stands even if an experiment's
+            // configuration cannot be loaded (say, its scenario file is missing).
+            match configurations(scenario_path, &scenario, Some("all")) {
+                Ok(others) => {
+                    let names: Vec<String> = others
+                        .iter()
+                        .skip(1)
+                        .flat_map(|c| c.experiments.iter().cloned())
+                        .collect();
+                    if !names.is_empty() {
+                        println!(
+                            "\nnot certified by this run: the configuration(s) of experiment(s) {} \
+                             (another network, dwell or scenario); certify them with --experiment all",
+                            names.join(", ")
+                        );
+                    }
+                }
+                Err(e) => println!(
+                    "\nnote: the experiments' configurations could not be listed ({e}); \
+                     `--experiment all` would report it as an error"
+                ),
             }
         }
     }

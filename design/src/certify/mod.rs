@@ -422,7 +422,7 @@ fn sampled_claim(r: &SampledLoopReport, who: &str, h: f64, opts: &CertifyOptions
     };
     let fix = if r.certified_h_max > 0.0 {
         format!(
-            "lower the sample time to at most h_max = {:.5} s (a step that divides the dwell), or use slower poles",
+            "the loop alone is certified up to {:.5} s; use slower poles for a larger step",
             r.certified_h_max
         )
     } else {
@@ -470,7 +470,7 @@ fn swarm_claim(s: &SwarmFinding, h: f64, opts: &CertifyOptions) -> Claim {
         SwarmFinding::NotApplicable(why) => (Verdict::NotCertified, format!("not applicable: {why}")),
     };
     claim(&name, test, verdict, evidence)
-        .with_fix("lower the sample time (see h_max), or use slower poles / a larger μ'")
+        .with_fix("use slower poles or a larger μ' (the estimator coupling)")
 }
 
 /// Certifies a design over its scenario's uncertainty boxes and network, for the
@@ -703,6 +703,19 @@ pub fn certify(
     );
     claims.push(swarm_claim(&swarm, h, opts));
 
+    // A failed claim about the deployed controller is fixed, first of all, by a sample
+    // time the whole scheme is certified at.
+    if let Some((h_max, part)) = times.certified_max {
+        for c in claims.iter_mut().filter(|c| c.verdict != Verdict::Pass) {
+            if c.name.contains(&format!("at h = {h} s")) && h_max < h {
+                let rest = c.fix.take().unwrap_or_default();
+                c.fix = Some(format!(
+                    "lower the sample time to at most {h_max} s (the largest certified step that divides the dwell; limited by the {}); otherwise: {rest}",
+                    part.as_str()
+                ));
+            }
+        }
+    }
     let deployment = deployment_summary(h, &claims, &loops, &net, &swarm, &times);
     Ok(Certification {
         scenario_name: design.scenario_name.clone(),
