@@ -27,7 +27,13 @@ pub fn options_for(scenario: &Scenario) -> CertifyOptions {
 /// [`CliError::Design`] or [`CliError::Certify`] when a numerical stage fails.
 pub fn certify_configuration(c: &Configuration) -> Result<Certification, CliError> {
     let d = design(&c.scenario)?;
-    Ok(certify(&d, &c.scenario.network, &options_for(&c.scenario))?)
+    let mut cert = certify(&d, &c.scenario.network, &options_for(&c.scenario))?;
+    // The hash of the file the configuration comes from (an experiment's changes are
+    // named in the configuration's label).
+    if let Ok(bytes) = std::fs::read(&c.file) {
+        cert.provenance.scenario_hash = Some(coreg_codegen::hash::fnv1a64(&bytes));
+    }
+    Ok(cert)
 }
 
 /// Runs `coreg certify <scenario> [--json] [--report FILE.md] [--experiment NAME|all]`.

@@ -169,6 +169,27 @@ pub struct Certification {
     pub claims: Vec<Claim>,
     /// The conclusions about the deployed controller at its sample time.
     pub deployment: summary::Deployment,
+    /// What was certified: the design's parameters and the toolkit version.
+    pub provenance: CertifiedDesign,
+}
+
+/// The design a certification is about, as its report records it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CertifiedDesign {
+    /// Version of `coreg-design` that certified it.
+    pub toolkit_version: &'static str,
+    /// Hash of the scenario file's bytes (FNV-1a 64), when the caller knows the file
+    /// (the CLI sets it; this crate does no file I/O).
+    pub scenario_hash: Option<u64>,
+    /// Observer gain μ.
+    pub observer_mu: f64,
+    /// Estimator gain μ'.
+    pub estimator_mu: f64,
+    /// Per distinct agent design (agents, requested closed-loop poles as `(re, im)`;
+    /// `None` for a given gain).
+    pub poles: Vec<(Vec<usize>, Option<Vec<(f64, f64)>>)>,
+    /// The minimum rate r_min the convergence claims required, 1/s.
+    pub minimum_rate: f64,
 }
 
 impl Certification {
@@ -717,6 +738,24 @@ pub fn certify(
         }
     }
     let deployment = deployment_summary(h, &claims, &loops, &net, &swarm, &times);
+    let provenance = CertifiedDesign {
+        toolkit_version: env!("CARGO_PKG_VERSION"),
+        scenario_hash: None,
+        observer_mu: design.observer_mu,
+        estimator_mu: design.estimator_mu,
+        poles: groups
+            .iter()
+            .map(|(a, members)| {
+                (
+                    members.clone(),
+                    a.requested_poles
+                        .as_ref()
+                        .map(|p| p.iter().map(|z| (z.re, z.im)).collect()),
+                )
+            })
+            .collect(),
+        minimum_rate: opts.minimum_rate,
+    };
     Ok(Certification {
         scenario_name: design.scenario_name.clone(),
         sample_time: h,
@@ -726,6 +765,7 @@ pub fn certify(
         swarm,
         claims,
         deployment,
+        provenance,
     })
 }
 

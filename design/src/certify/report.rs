@@ -13,8 +13,21 @@ impl Certification {
     /// The certification as one JSON document.
     pub fn to_json(&self) -> Value {
         let d = &self.deployment;
+        let p = &self.provenance;
         json!({
             "scenario": self.scenario_name,
+            "provenance": {
+                "toolkit_version": p.toolkit_version,
+                "scenario_hash": p.scenario_hash.map(|h| format!("0x{h:016x}")),
+                "observer_mu": p.observer_mu,
+                "estimator_mu": p.estimator_mu,
+                "sample_time": self.sample_time,
+                "minimum_rate": p.minimum_rate,
+                "poles": p.poles.iter().map(|(agents, poles)| json!({
+                    "agents": agents,
+                    "requested_poles": poles.as_ref().map(|v| v.iter().map(|(re, im)| [*re, *im]).collect::<Vec<_>>()),
+                })).collect::<Vec<_>>(),
+            },
             "sample_time": self.sample_time,
             "all_pass": self.all_pass(),
             "deployment": {
@@ -132,6 +145,34 @@ impl Certification {
         };
         let _ = writeln!(s, "Overall: **{overall}**.\n");
         let _ = writeln!(s, "{}\n", deployment_text(&self.deployment));
+        let p = &self.provenance;
+        let _ = writeln!(
+            s,
+            "Certified: scenario `{}`{}, coreg-design {}, sample time h = {} s, μ = {}, μ' = {}, required minimum rate r_min = {} 1/s; {}.\n",
+            self.scenario_name,
+            p.scenario_hash
+                .map_or(String::new(), |h| format!(" (FNV-1a 64 of the file 0x{h:016x})")),
+            p.toolkit_version,
+            self.sample_time,
+            p.observer_mu,
+            p.estimator_mu,
+            p.minimum_rate,
+            p.poles
+                .iter()
+                .map(|(agents, poles)| format!(
+                    "agents {:?}: {}",
+                    agents,
+                    poles.as_ref().map_or("a given gain".to_owned(), |v| format!(
+                        "poles {}",
+                        v.iter()
+                            .map(|(re, im)| if *im == 0.0 { format!("{re}") } else { format!("{re}{im:+}i") })
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ))
+                ))
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
         s += "What is certified: the continuous-time loop over W (the h → 0 idealization); each \
               agent's sampled-data loop at h for every w in W and every sampling interval ≤ h \
               (sufficient LMI) with the exact discrete map checked at ≥ 10⁴ points of W \

@@ -72,6 +72,19 @@ fn paper_scenario_certifies() {
     assert!(h_max >= 0.05 && h_max < h_nec, "{h_max} {h_nec}");
     let (rate, part) = c.deployment.predicted_rate.unwrap();
     assert_eq!(part, summary::Part::Observer);
+    // The report states what was certified, at which h, with which parameters.
+    let md = c.to_markdown();
+    assert!(
+        md.contains("Deployed controller at h = 0.001 s: CERTIFIED"),
+        "{md}"
+    );
+    assert!(
+        md.contains("μ = 10, μ' = 10") && md.contains("poles -5, -5.5"),
+        "{md}"
+    );
+    let json = c.to_json();
+    assert_eq!(json["deployment"]["sample_time_certified"], true);
+    assert_eq!(json["provenance"]["sample_time"], 0.001);
     assert!(
         (rate - c.network.observer.rate_per_second).abs() < 1e-2,
         "{rate}"
