@@ -3,42 +3,10 @@
 //! with the paper's design constants (m = 1, μ = μ' = 10), dwell 0.1 s, h = 0.01 s, and
 //! prints the verdicts, evidence and wall time. Measure memory with
 //! `/usr/bin/time -v target/release/examples/ring_certify`.
-use coreg_design::certify::network::{certify_network_with, NetworkOptions};
+use coreg_design::certify::network::{certify_network_with, ring_network, NetworkOptions};
 use coreg_design::design::design;
-use coreg_design::scenario::{Edge, Graph, Network, Scenario};
+use coreg_design::scenario::Scenario;
 use std::time::Instant;
-
-fn ring(n: usize, dwell: f64) -> Network {
-    let mut sets: Vec<Graph> = (0..3)
-        .map(|_| Graph {
-            agents: n,
-            edges: Vec::new(),
-        })
-        .collect();
-    sets[0].edges.push(Edge {
-        from: 0,
-        to: 1,
-        weight: 1.0,
-    });
-    for i in 1..=n {
-        let (a, b, set) = if i < n {
-            (i, i + 1, (i - 1) % 3)
-        } else {
-            (n, 1, 1)
-        };
-        for (from, to) in [(a, b), (b, a)] {
-            sets[set].edges.push(Edge {
-                from,
-                to,
-                weight: 1.0,
-            });
-        }
-    }
-    Network::Switching {
-        subgraphs: sets,
-        dwell,
-    }
-}
 
 fn main() {
     let n: usize = std::env::args()
@@ -47,7 +15,7 @@ fn main() {
         .unwrap_or(1000);
     let s = Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("valid");
     let d = design(&s).expect("design");
-    let net = ring(n, 0.1);
+    let net = ring_network(n, 0.1);
     let start = Instant::now();
     let mut opts = NetworkOptions::at_sample_time(0.01);
     if let Some(w) = std::env::args().nth(2).and_then(|s| s.parse().ok()) {

@@ -123,7 +123,7 @@ pub fn run_controllers<C: AgentController>(controllers: Vec<C>, config: &SimConf
 }
 
 /// The envelope (maximum over the window `[t − window, t]`) of column `column`.
-fn envelope(run: &Run, column: usize, t: f64, window: f64) -> f64 {
+pub fn envelope(run: &Run, column: usize, t: f64, window: f64) -> f64 {
     run.trace
         .times()
         .iter()

@@ -20,7 +20,7 @@
 //! [`FLOOR_FACTOR`] of its final level, and every metric must end at least
 //! [`REDUCTION`] times below its initial level.
 
-use super::common::{certify_rates, period, Case, FLOOR_FACTOR, RATE_MARGIN, ROUND_OFF};
+use super::common::{certify_rates, envelope, period, Case, FLOOR_FACTOR, RATE_MARGIN, ROUND_OFF};
 use super::common::{comparative, n2m3, paper, run_reference};
 use coreg_design::certify::sampled::{necessary_check, SampledOptions};
 use coreg_design::certify::Certification;
@@ -121,17 +121,6 @@ fn vertex_assignments(d: &Design) -> Vec<Vec<[f64; 3]>> {
             .collect(),
     );
     out
-}
-
-/// Envelope (maximum over `[t − window, t]`) of column `column`.
-fn envelope(run: &Run, column: usize, t: f64, window: f64) -> f64 {
-    run.trace
-        .times()
-        .iter()
-        .zip(run.trace.column(column))
-        .filter(|(s, _)| **s >= t - window - 1e-9 && **s <= t + 1e-9)
-        .map(|(_, v)| v)
-        .fold(0.0, f64::max)
 }
 
 /// Every metric of `run` falls [`REDUCTION`] times below its first-period peak and

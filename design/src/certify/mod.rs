@@ -173,6 +173,10 @@ pub struct Certification {
     pub provenance: CertifiedDesign,
 }
 
+/// The agents of one distinct design and their requested poles as `(re, im)` (`None`
+/// for a given gain).
+pub type DesignPoles = (Vec<usize>, Option<Vec<(f64, f64)>>);
+
 /// The design a certification is about, as its report records it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CertifiedDesign {
@@ -185,9 +189,8 @@ pub struct CertifiedDesign {
     pub observer_mu: f64,
     /// Estimator gain μ'.
     pub estimator_mu: f64,
-    /// Per distinct agent design (agents, requested closed-loop poles as `(re, im)`;
-    /// `None` for a given gain).
-    pub poles: Vec<(Vec<usize>, Option<Vec<(f64, f64)>>)>,
+    /// Per distinct agent design: its agents and requested closed-loop poles.
+    pub poles: Vec<DesignPoles>,
     /// The minimum rate r_min the convergence claims required, 1/s.
     pub minimum_rate: f64,
 }

@@ -909,3 +909,47 @@ pub fn network_sample_time_bound(
         candidates_checked: checked,
     })
 }
+
+/// The ring 1 — 2 — … — N — 1 with its edges in three sets of disjoint pairs (edge
+/// (i, i+1) in set (i−1) mod 3 for i < N, the closing edge (N, 1) in set 1), leader → 1
+/// in set 0, unit weights, dwell τ: every subgraph disconnected, the union a ring. The
+/// large-swarm case of the tests, bench and `examples/ring_certify.rs`.
+pub fn ring_network(n: usize, dwell: f64) -> Network {
+    use crate::scenario::Edge;
+    let mut sets = vec![
+        Graph {
+            agents: n,
+            edges: vec![Edge {
+                from: 0,
+                to: 1,
+                weight: 1.0,
+            }],
+        },
+        Graph {
+            agents: n,
+            edges: Vec::new(),
+        },
+        Graph {
+            agents: n,
+            edges: Vec::new(),
+        },
+    ];
+    for i in 1..=n {
+        let (a, b, set) = if i < n {
+            (i, i + 1, (i - 1) % 3)
+        } else {
+            (n, 1, 1)
+        };
+        for (from, to) in [(a, b), (b, a)] {
+            sets[set].edges.push(Edge {
+                from,
+                to,
+                weight: 1.0,
+            });
+        }
+    }
+    Network::Switching {
+        subgraphs: sets,
+        dwell,
+    }
+}

@@ -360,54 +360,12 @@ fn agents_linked_only_to_each_other_fail_the_observer_claim() {
     assert!(f.floquet.spectral_radius >= 1.0 - 1e-12);
 }
 
-/// The ring 1 — 2 — … — N — 1 with its edges in three sets of disjoint pairs (edge
-/// (i, i+1) in set (i−1) mod 3 for i < N, the closing edge (N, 1) in set 1), leader → 1
-/// in set 0, unit weights, dwell τ.
-pub(crate) fn ring_network(n: usize, dwell: f64) -> Network {
-    let mut sets = vec![
-        Graph {
-            agents: n,
-            edges: vec![Edge {
-                from: 0,
-                to: 1,
-                weight: 1.0,
-            }],
-        },
-        Graph {
-            agents: n,
-            edges: Vec::new(),
-        },
-        Graph {
-            agents: n,
-            edges: Vec::new(),
-        },
-    ];
-    for i in 1..=n {
-        let (a, b, set) = if i < n {
-            (i, i + 1, (i - 1) % 3)
-        } else {
-            (n, 1, 1)
-        };
-        for (from, to) in [(a, b), (b, a)] {
-            sets[set].edges.push(Edge {
-                from,
-                to,
-                weight: 1.0,
-            });
-        }
-    }
-    Network::Switching {
-        subgraphs: sets,
-        dwell,
-    }
-}
-
 #[test]
 fn the_thousand_agent_ring_fails_on_the_rate_minimum() {
     // m = 1 and μ = μ' = 10 from the paper design (the per-axis analysis does not depend
     // on n or on the design's agent list); h = 0.01, τ = 0.1.
     let (d, _) = design_of(PAPER);
-    let net = ring_network(1000, 0.1);
+    let net = crate::certify::network::ring_network(1000, 0.1);
     let r = certify_network_with(&d, &net, &NetworkOptions::at_sample_time(0.01))
         .expect("no dense eigenvalues at this size");
     assert!(r.assumption_1() && r.assumption_2());
