@@ -72,7 +72,7 @@ pub enum SdpStatus {
     SetupFailed,
     /// Non-finite or inconsistent data (e.g. h ≤ 0, α < 0, NaN in a matrix).
     InvalidData,
-    /// The dense barrier method ([`super::barrier`]) found a strictly feasible point.
+    /// The dense barrier method (`sampled::barrier`) found a strictly feasible point.
     BarrierFeasible,
     /// The barrier's duality bound shows the maximal margin is below ε (within its
     /// normalising bounds): used to steer searches, never to certify.
