@@ -26,4 +26,5 @@ pub mod exosystem;
 pub mod internal_model;
 pub mod linalg;
 pub mod place;
+mod rng;
 pub mod scenario;

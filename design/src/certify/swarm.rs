@@ -80,6 +80,7 @@
 use crate::design::{AgentDesign, Design};
 use crate::discrete::{estimator_step_gain, transition_matrices};
 use crate::linalg::{eigenvalues, expm, EigenError};
+use crate::rng::SplitMix64;
 use crate::scenario::{Graph, Network};
 use faer::Mat;
 
@@ -606,25 +607,9 @@ fn deflated_radius(phi: &Mat<f64>, family: &Mat<f64>) -> Result<(f64, f64), Eige
     Ok((if rho.is_nan() { f64::INFINITY } else { rho }, residual))
 }
 
-/// Deterministic SplitMix64.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// The points [`check_swarm`] evaluates, in order (see [`SwarmOptions`]).
 pub fn swarm_points(design: &Design, opts: &SwarmOptions) -> Vec<Vec<[f64; 3]>> {
-    let mut rng = SplitMix(opts.seed);
+    let mut rng = SplitMix64(opts.seed);
     let total = opts.points.max(1);
     let common = total.min(8);
     let rest = total - common;
@@ -794,7 +779,7 @@ mod tests {
         }
     }
 
-    fn random_point(d: &Design, rng: &mut SplitMix) -> Vec<[f64; 3]> {
+    fn random_point(d: &Design, rng: &mut SplitMix64) -> Vec<[f64; 3]> {
         d.agents
             .iter()
             .map(|a| {
@@ -905,7 +890,7 @@ mod tests {
 
     #[test]
     fn step_matrices_and_monodromy_match_a_brute_force_simulation() {
-        let mut rng = SplitMix(20_221_477);
+        let mut rng = SplitMix64(20_221_477);
         for text in [PAPER, COMPARATIVE] {
             let (d, net) = load(text);
             let h = 0.05;
@@ -943,7 +928,7 @@ mod tests {
     fn the_consensus_family_is_an_equilibrium_and_exactly_n_eigenvalues_are_one() {
         let (d, net) = load(PAPER);
         let n = d.dimension;
-        let mut rng = SplitMix(7);
+        let mut rng = SplitMix64(7);
         for h in [0.05, 0.001] {
             let w = random_point(&d, &mut rng);
             let family = consensus_family(&d, &w).unwrap();

@@ -497,8 +497,8 @@ mod tests {
     #[test]
     fn pieces_match_matrix_products() {
         let s = 4;
-        let mut rng = super::super::necessary::SplitMix(7);
-        let mut r = || rng.next_unit() - 0.5;
+        let mut rng = crate::rng::SplitMix64(7);
+        let mut r = || rng.uniform() - 0.5;
         let f = Mat::from_fn(s, s, |_, _| r());
         let hm = Mat::from_fn(s, s, |_, _| r());
         let prob = Problem::new(&[(f, hm)], 0.03, 0.7);

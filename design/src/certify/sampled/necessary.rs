@@ -11,6 +11,7 @@ use super::SampledOptions;
 use crate::design::{AgentDesign, Design};
 use crate::internal_model::augmented_plant;
 use crate::linalg::{expm, spectral_radius, EigenError};
+use crate::rng::SplitMix64;
 use crate::scenario::UncertaintyBox;
 use faer::Mat;
 
@@ -68,27 +69,14 @@ pub fn exact_discrete_map(design: &Design, agent: &AgentDesign, w: [f64; 3], h: 
     discrete_map_of(&f, &hm, h)
 }
 
-/// Deterministic SplitMix64 stream of uniform numbers in [0, 1).
-pub(super) struct SplitMix(pub(super) u64);
-
-impl SplitMix {
-    pub(super) fn next_unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// The checked points of W: its 8 vertices, then `samples` seeded uniform points.
 pub(super) fn check_points(box_: &UncertaintyBox, samples: usize, seed: u64) -> Vec<[f64; 3]> {
     let mut pts: Vec<[f64; 3]> = box_.vertices().to_vec();
     let iv = box_.intervals();
-    let mut rng = SplitMix(seed);
+    let mut rng = SplitMix64(seed);
     for _ in 0..samples {
         pts.push(std::array::from_fn(|j| {
-            iv[j].lo + rng.next_unit() * (iv[j].hi - iv[j].lo)
+            iv[j].lo + rng.uniform() * (iv[j].hi - iv[j].lo)
         }));
     }
     pts
