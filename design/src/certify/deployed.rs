@@ -23,13 +23,10 @@
 //! refuted (but not everything is proved: that is h_max).
 
 use super::network::{certify_part, NetworkOptions, Part as NetworkPart, PartOutcome};
-use super::sampled::{
-    certify_sample_time, largest_certified_sample_time, max_certified_decay_rate, necessary_check,
-    necessary_sample_time_bound, SampledLmiOutcome, SampledLoopReport, SampledOptions,
-};
+use super::sampled::SampledLoopReport;
 use super::summary::Part;
 use super::swarm::{check_swarm, SwarmCheck, SwarmError, SwarmOptions, SwarmOutcome};
-use crate::design::{AgentDesign, Design};
+use crate::design::Design;
 use crate::linalg::EigenError;
 use crate::scenario::Network;
 
@@ -235,77 +232,4 @@ pub fn sample_time_figures(
         necessary_bound,
         candidates_checked: checked,
     })
-}
-
-/// Each distinct design's sampled-data loop report at `h`, with as few LMI solves as
-/// the claims need:
-/// - the necessary bound h_nec is scanned on the 8 vertices (a vertex that stops being
-///   Schur refutes, whatever the samples say), and the full seeded sample of W is
-///   checked at h itself;
-/// - the certified h_max is searched by bisection below h_nec (the loop's own figure,
-///   reported whatever the network does);
-/// - the rate at h is certified by **one** solve at `α = min(target, 0.95 × the rate
-///   the exact map allows at h)`, where `target` is the slowest rate of the other parts
-///   (no faster loop rate could change the predicted rate); only if that solve fails is
-///   the rate bisected.
-///
-/// # Errors
-/// [`EigenError`] if an eigenvalue iteration fails.
-pub fn loop_reports(
-    design: &Design,
-    groups: &[&AgentDesign],
-    h: f64,
-    target: Option<f64>,
-    opts: &SampledOptions,
-    max_lmi_states: usize,
-) -> Result<Vec<SampledLoopReport>, EigenError> {
-    // The vertex scan is cheap: bisect it to 0.1 % whatever the LMI search tolerance.
-    let vertices_only = SampledOptions {
-        samples: 0,
-        h_tolerance: opts.h_tolerance.min(1e-3),
-        ..*opts
-    };
-    groups
-        .iter()
-        .map(|a| {
-            let necessary = necessary_check(design, a, h, opts)?;
-            let necessary_bound = necessary_sample_time_bound(design, a, &vertices_only)?;
-            let lmi = a.augmented_a.nrows() <= max_lmi_states;
-            let (h_max, cert_max, mut solves) = if lmi {
-                largest_certified_sample_time(design, a, opts)?
-            } else {
-                (0.0, None, 0)
-            };
-            let mut at_h = None;
-            if lmi && necessary.all_schur() && necessary.rate_per_second > 0.0 {
-                let ceiling = 0.95 * necessary.rate_per_second;
-                let alpha = target.map_or(ceiling, |t| t.min(ceiling));
-                solves += 1;
-                if let SampledLmiOutcome::Certified(c) =
-                    certify_sample_time(design, a, h, alpha, opts)?
-                {
-                    at_h = Some(*c);
-                } else {
-                    let (c, n) = max_certified_decay_rate(design, a, h, opts)?;
-                    solves += n;
-                    at_h = c;
-                }
-            }
-            Ok(SampledLoopReport {
-                agent: a.agent,
-                necessary,
-                necessary_bound,
-                certified_h_max: h_max,
-                certificate_h_max: cert_max,
-                tightness: if necessary_bound > 0.0 {
-                    h_max / necessary_bound
-                } else {
-                    0.0
-                },
-                rate_at_h: at_h.as_ref().map_or(0.0, |c| c.decay_rate),
-                certificate_at_h: at_h,
-                solves,
-            })
-        })
-        .collect()
 }

@@ -98,12 +98,10 @@ pub struct CertifyOptions {
     /// The sample time to certify the deployed controller at (`None`: the design's).
     pub sample_time: Option<f64>,
     /// Tuning of the sampled-data loop certificate (by default h_max to 5 % of the
-    /// necessary bound: each bisection step is an LMI solve).
+    /// necessary bound — each bisection step is an LMI solve — and the LMI solved for
+    /// loops of at most 18 states; larger designs get the necessary check only and the
+    /// claim NOT CERTIFIED).
     pub sampled: SampledOptions,
-    /// Largest loop size (states n(m+3)) for which the sampled-data LMI is solved; larger
-    /// designs get the necessary check only and the claim NOT CERTIFIED. (The LMI has
-    /// O(s²) variables and 16–32 cones of size 3s: ~1.5 s per solve at s = 12.)
-    pub sampled_lmi_max_states: usize,
     /// Tuning of the swarm check.
     pub swarm: SwarmOptions,
 }
@@ -121,9 +119,9 @@ impl Default for CertifyOptions {
             sample_time: None,
             sampled: SampledOptions {
                 h_tolerance: 0.05,
+                max_lmi_states: 18,
                 ..SampledOptions::default()
             },
-            sampled_lmi_max_states: 18,
             swarm: SwarmOptions::default(),
         }
     }
@@ -434,8 +432,8 @@ fn sampled_claim(r: &SampledLoopReport, who: &str, h: f64, opts: &CertifyOptions
             None if r.solves == 0 && r.certified_h_max == 0.0 => (
                 Verdict::NotCertified,
                 format!(
-                    "the sampled-data LMI is not attempted for loops of more than {} states (CertifyOptions::sampled_lmi_max_states); {necessary}",
-                    opts.sampled_lmi_max_states
+                    "the sampled-data LMI is not attempted for loops of more than {} states (SampledOptions::max_lmi_states); {necessary}",
+                    opts.sampled.max_lmi_states
                 ),
             ),
             None => (
@@ -551,14 +549,10 @@ pub fn certify(
         Some(acc.map_or(r, |a| a.min(r)))
     });
     let heads: Vec<&AgentDesign> = groups.iter().map(|(a, _)| *a).collect();
-    let loops = deployed::loop_reports(
-        design,
-        &heads,
-        h,
-        target,
-        &opts.sampled,
-        opts.sampled_lmi_max_states,
-    )?;
+    let loops = heads
+        .iter()
+        .map(|a| sampled::certify_sampled_loop(design, a, h, target, &opts.sampled))
+        .collect::<Result<Vec<_>, _>>()?;
     let times = deployed::sample_time_figures(design, network, &loops, &net_opts, &opts.swarm)?;
 
     let mut claims = Vec::new();

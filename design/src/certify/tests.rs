@@ -17,9 +17,9 @@ const PAPER: &str = include_str!("../../../specs/paper.toml");
 fn light() -> CertifyOptions {
     let d = CertifyOptions::default();
     CertifyOptions {
-        sampled_lmi_max_states: 0,
         sampled: sampled::SampledOptions {
             samples: 500,
+            max_lmi_states: 0,
             ..d.sampled
         },
         swarm: swarm::SwarmOptions {

@@ -138,6 +138,10 @@ pub struct SampledOptions {
     /// block (16 cones of size 18) and did not finish a 12-state solve in 15 min
     /// (16 cones of size 36, dense scaling blocks), against 0.1 s and 0.7 s here.
     pub clarabel_max_states: usize,
+    /// Largest loop size (states n(m+3)) for which [`certify_sampled_loop`] solves the
+    /// LMI; larger loops get the necessary side only. (The LMI has O(s²) variables and
+    /// 16–32 cones of size 3s: ~0.65 s per solve at s = 12.)
+    pub max_lmi_states: usize,
 }
 
 impl Default for SampledOptions {
@@ -152,6 +156,7 @@ impl Default for SampledOptions {
             margin: 1e-6,
             max_iter: 200,
             clarabel_max_states: 0,
+            max_lmi_states: usize::MAX,
         }
     }
 }
@@ -668,8 +673,19 @@ pub struct SampledLoopReport {
     pub solves: usize,
 }
 
-/// Every sampled-data figure of one agent at the sample time h: the necessary check,
-/// h_nec, the certified h_max and the tightness ratio, and the best certified rate at h.
+/// Every sampled-data figure of one agent at the sample time h, with as few LMI solves
+/// as the certificate's claims need:
+/// - the necessary check at h over the vertices and [`SampledOptions::samples`] seeded
+///   points; the necessary bound h_nec scanned on the 8 vertices only (a vertex that
+///   stops being Schur refutes, whatever the samples say), bisected to 0.1 %;
+/// - the certified h_max by bisection below the vertex bound (the loop's own figure);
+/// - the rate at h by **one** solve at `α = min(target, 0.95 × the rate the exact map
+///   allows at h)`, `target` being the slowest rate of the scheme's other parts (a faster
+///   loop rate cannot change the predicted rate); only if that solve fails is the rate
+///   bisected.
+///
+/// Loops of more than [`SampledOptions::max_lmi_states`] states get the necessary side
+/// only (no solve; h_max 0, no certificate).
 ///
 /// # Errors
 /// [`EigenError`] if an eigenvalue computation fails.
@@ -677,17 +693,34 @@ pub fn certify_sampled_loop(
     design: &Design,
     agent: &AgentDesign,
     h: f64,
+    target: Option<f64>,
     opts: &SampledOptions,
 ) -> Result<SampledLoopReport, EigenError> {
     let necessary = necessary_check(design, agent, h, opts)?;
-    let necessary_bound = necessary_sample_time_bound(design, agent, opts)?;
-    let data = LoopData::new(design, agent)?;
-    let (h_max, cert, s1) = largest_h(&data, necessary_bound, opts)?;
-    let (at_h, s2) = if necessary.all_schur() {
-        max_rate(&data, h, opts)?
-    } else {
-        (None, 0)
+    let vertices_only = SampledOptions {
+        samples: 0,
+        h_tolerance: opts.h_tolerance.min(1e-3),
+        ..*opts
     };
+    let necessary_bound = necessary_sample_time_bound(design, agent, &vertices_only)?;
+    let (mut h_max, mut cert, mut solves, mut at_h) = (0.0, None, 0, None);
+    if agent.augmented_a.nrows() <= opts.max_lmi_states {
+        let data = LoopData::new(design, agent)?;
+        let hi = necessary::vertex_sample_time_bound(design, agent, opts)?;
+        (h_max, cert, solves) = largest_h(&data, hi, opts)?;
+        if necessary.all_schur() && necessary.rate_per_second > 0.0 {
+            let ceiling = 0.95 * necessary.rate_per_second;
+            let alpha = target.map_or(ceiling, |t| t.min(ceiling));
+            solves += 1;
+            if let SampledLmiOutcome::Certified(c) = data.certify(h, alpha, opts)? {
+                at_h = Some(*c);
+            } else {
+                let (c, n) = max_rate(&data, h, opts)?;
+                solves += n;
+                at_h = c;
+            }
+        }
+    }
     Ok(SampledLoopReport {
         agent: agent.agent,
         necessary,
@@ -701,6 +734,6 @@ pub fn certify_sampled_loop(
         },
         rate_at_h: at_h.as_ref().map_or(0.0, |c| c.decay_rate),
         certificate_at_h: at_h,
-        solves: s1 + s2,
+        solves,
     })
 }
