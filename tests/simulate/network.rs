@@ -31,10 +31,11 @@ fn loop_rate() -> f64 {
 /// The certified rate of a network part at the design's sample time (the discrete
 /// monodromy of the deployed law); panics if there is none.
 fn discrete_rate(part: &coreg_design::certify::network::PartCertificate) -> f64 {
-    match &part.discrete {
-        coreg_design::certify::network::DiscreteOutcome::Monodromy(m) => m.floquet.rate_per_second,
-        other => panic!("no discrete monodromy: {other:?}"),
-    }
+    part.discrete
+        .floquet()
+        .unwrap_or_else(|| panic!("no discrete monodromy: {:?}", part.discrete))
+        .floquet
+        .rate_per_second
 }
 
 #[test]
