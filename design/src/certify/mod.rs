@@ -392,7 +392,25 @@ fn agents_text(agents: &[usize]) -> String {
 }
 
 /// The sampled-data claim of one agent design at h.
-fn sampled_claim(r: &SampledLoopReport, who: &str, h: f64, opts: &CertifyOptions) -> Claim {
+/// What fixes a failed claim about the deployed controller at h: first of all a sample
+/// time the whole scheme is certified at, when there is a smaller one; then `rest`.
+fn fix_at_h(times: &deployed::SampleTimeFigures, h: f64, rest: &str) -> String {
+    match times.certified_max {
+        Some((h_max, part)) if h_max < h => format!(
+            "lower the sample time to at most {h_max} s (the largest certified step that divides the dwell; limited by the {}); otherwise: {rest}",
+            part.as_str()
+        ),
+        _ => rest.to_owned(),
+    }
+}
+
+fn sampled_claim(
+    r: &SampledLoopReport,
+    who: &str,
+    h: f64,
+    opts: &CertifyOptions,
+    times: &deployed::SampleTimeFigures,
+) -> Claim {
     let n = &r.necessary;
     let necessary = format!(
         "exact discrete map Γ(w, h): max ρ = {:.6} over {} points of W (8 vertices + seeded samples; worst {}{}), i.e. at best {:.4} 1/s",
@@ -451,11 +469,16 @@ fn sampled_claim(r: &SampledLoopReport, who: &str, h: f64, opts: &CertifyOptions
         "use slower poles or a smaller uncertainty box; no sample time is certified for this gain"
             .to_owned()
     };
-    claim(&name, test, verdict, evidence).with_fix(fix)
+    claim(&name, test, verdict, evidence).with_fix(fix_at_h(times, h, &fix))
 }
 
 /// The swarm-interconnection claim at h.
-fn swarm_claim(s: &SwarmFinding, h: f64, opts: &CertifyOptions) -> Claim {
+fn swarm_claim(
+    s: &SwarmFinding,
+    h: f64,
+    opts: &CertifyOptions,
+    times: &deployed::SampleTimeFigures,
+) -> Claim {
     let name = format!("swarm interconnection at h = {h} s (necessary check)");
     let test = "exact linear dynamics of all agents, controllers and the network over one period, at checked points of the agents' boxes (consensus offset excluded)";
     let (verdict, evidence) = match s {
@@ -491,8 +514,11 @@ fn swarm_claim(s: &SwarmFinding, h: f64, opts: &CertifyOptions) -> Claim {
         ),
         SwarmFinding::NotApplicable(why) => (Verdict::NotCertified, format!("not applicable: {why}")),
     };
-    claim(&name, test, verdict, evidence)
-        .with_fix("use slower poles or a larger μ' (the estimator coupling)")
+    claim(&name, test, verdict, evidence).with_fix(fix_at_h(
+        times,
+        h,
+        "use slower poles or a larger μ' (the estimator coupling)",
+    ))
 }
 
 /// Certifies a design over its scenario's uncertainty boxes and network, for the
@@ -531,23 +557,14 @@ pub fn certify(
     let swarm = deployed::swarm_finding(design, network, h, &opts.swarm)?;
     // The slowest rate of the parts other than the agent loops: a loop rate above it
     // cannot change the predicted rate, so one LMI solve at it suffices.
-    let target = [
-        &net.observer_certificate.discrete,
-        &net.estimator_certificate.discrete,
-    ]
-    .iter()
-    .filter_map(|d| match d {
-        network::DiscreteOutcome::Monodromy(m) => Some(m.floquet.rate_per_second),
-        _ => None,
-    })
-    .chain(match &swarm {
-        SwarmFinding::Checked(c) => Some(c.rate_per_second),
-        _ => None,
-    })
-    .filter(|r| *r > 0.0)
-    .fold(None, |acc: Option<f64>, r| {
-        Some(acc.map_or(r, |a| a.min(r)))
-    });
+    // The slowest rate of the parts other than the agent loops: a loop rate above it
+    // cannot change the predicted rate, so one LMI solve at it suffices.
+    let target = other_part_rates(&net, &swarm)
+        .iter()
+        .filter_map(|(r, _)| *r)
+        .fold(None, |acc: Option<f64>, r| {
+            Some(acc.map_or(r, |a| a.min(r)))
+        });
     let heads: Vec<&AgentDesign> = groups.iter().map(|(a, _)| *a).collect();
     let loops = heads
         .iter()
@@ -644,7 +661,7 @@ pub fn certify(
         );
     }
     for ((_, members), r) in groups.iter().zip(&loops) {
-        claims.push(sampled_claim(r, &agents_text(members), h, opts));
+        claims.push(sampled_claim(r, &agents_text(members), h, opts, &times));
     }
     claims.push(
         claim(
@@ -708,7 +725,11 @@ pub fn certify(
             net.observer_certificate.verdict(),
             net.observer_certificate.evidence(),
         )
-        .with_fix("raise μ, shorten the dwell, add leader links, or lower the sample time"),
+        .with_fix(fix_at_h(
+            &times,
+            h,
+            "raise μ, shorten the dwell, add leader links, or lower the sample time",
+        )),
     );
     claims.push(
         claim(
@@ -717,23 +738,14 @@ pub fn certify(
             net.estimator_certificate.verdict(),
             net.estimator_certificate.evidence(),
         )
-        .with_fix("connect every agent to another one, raise μ', or shorten the dwell"),
+        .with_fix(fix_at_h(
+            &times,
+            h,
+            "connect every agent to another one, raise μ', or shorten the dwell",
+        )),
     );
-    claims.push(swarm_claim(&swarm, h, opts));
+    claims.push(swarm_claim(&swarm, h, opts, &times));
 
-    // A failed claim about the deployed controller is fixed, first of all, by a sample
-    // time the whole scheme is certified at.
-    if let Some((h_max, part)) = times.certified_max {
-        for c in claims.iter_mut().filter(|c| c.verdict != Verdict::Pass) {
-            if c.name.contains(&format!("at h = {h} s")) && h_max < h {
-                let rest = c.fix.take().unwrap_or_default();
-                c.fix = Some(format!(
-                    "lower the sample time to at most {h_max} s (the largest certified step that divides the dwell; limited by the {}); otherwise: {rest}",
-                    part.as_str()
-                ));
-            }
-        }
-    }
     let deployment = deployment_summary(h, &claims, &loops, &net, &swarm, &times);
     let provenance = CertifiedDesign {
         toolkit_version: env!("CARGO_PKG_VERSION"),
@@ -766,6 +778,34 @@ pub fn certify(
     })
 }
 
+/// The certified rates at h of the observer, the estimator and the swarm (`None`: that
+/// part has no positive rate — no monodromy, or no convergence).
+fn other_part_rates(
+    net: &NetworkReport,
+    swarm: &SwarmFinding,
+) -> [(Option<f64>, summary::Part); 3] {
+    let discrete = |c: &network::PartCertificate| {
+        c.discrete
+            .floquet()
+            .map(|d| d.floquet.rate_per_second)
+            .filter(|r| *r > 0.0)
+    };
+    [
+        (discrete(&net.observer_certificate), summary::Part::Observer),
+        (
+            discrete(&net.estimator_certificate),
+            summary::Part::Estimator,
+        ),
+        (
+            match swarm {
+                SwarmFinding::Checked(c) if c.converges() => Some(c.rate_per_second),
+                _ => None,
+            },
+            summary::Part::Swarm,
+        ),
+    ]
+}
+
 /// The typed conclusions ([`summary::Deployment`]).
 fn deployment_summary(
     h: f64,
@@ -777,22 +817,11 @@ fn deployment_summary(
 ) -> summary::Deployment {
     let mut rates: Vec<(f64, summary::Part)> = Vec::new();
     let mut complete = true;
-    for (c, part) in [
-        (&net.observer_certificate, summary::Part::Observer),
-        (&net.estimator_certificate, summary::Part::Estimator),
-    ] {
-        match &c.discrete {
-            network::DiscreteOutcome::Monodromy(d) if d.floquet.rate_per_second > 0.0 => {
-                rates.push((d.floquet.rate_per_second, part));
-            }
-            _ => complete = false,
+    for (rate, part) in other_part_rates(net, swarm) {
+        match rate {
+            Some(r) => rates.push((r, part)),
+            None => complete = false,
         }
-    }
-    match swarm {
-        SwarmFinding::Checked(c) if c.converges() => {
-            rates.push((c.rate_per_second, summary::Part::Swarm));
-        }
-        _ => complete = false,
     }
     // The loops last: their rate is certified at the slowest other part's rate when it
     // can be, and a tie is named after that part.
