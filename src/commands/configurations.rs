@@ -73,6 +73,18 @@ pub fn configuration_of(
     }))
 }
 
+/// Adds `c` to `list`, or its experiments to the configuration of `list` that is the
+/// same (same file, same scenario after the experiment's changes).
+pub fn add_distinct(list: &mut Vec<Configuration>, c: Configuration) {
+    match list
+        .iter_mut()
+        .find(|o| o.file == c.file && o.scenario == c.scenario)
+    {
+        Some(o) => o.experiments.extend(c.experiments),
+        None => list.push(c),
+    }
+}
+
 /// The scenario's own configuration followed by every distinct configuration of the
 /// selected experiments (`None`: none; `Some("all")`: all; else the one named), in
 /// experiment-name order, experiments sharing a configuration merged.
@@ -110,15 +122,8 @@ pub fn configurations(
         )));
     }
     for e in chosen {
-        let Some(c) = configuration_of(scenario_path, scenario, e)? else {
-            continue;
-        };
-        match out
-            .iter_mut()
-            .find(|o| o.file == c.file && o.scenario == c.scenario)
-        {
-            Some(o) => o.experiments.push(e.name.clone()),
-            None => out.push(c),
+        if let Some(c) = configuration_of(scenario_path, scenario, e)? {
+            add_distinct(&mut out, c);
         }
     }
     Ok(out)

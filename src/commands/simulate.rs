@@ -7,7 +7,7 @@
 //! second, only when stderr is a terminal.
 
 use super::certify::certify_configuration;
-use super::configurations::{configuration_of, Configuration};
+use super::configurations::{add_distinct, configuration_of, Configuration};
 use super::{load_scenario, CliError};
 use crate::output::write_atomically;
 use coreg_design::certify::Verdict;
@@ -86,35 +86,28 @@ fn warn_uncertified(
     scenario: &Scenario,
     experiments: &[Experiment],
 ) -> Result<(), CliError> {
-    let mut seen: Vec<(Configuration, bool)> = Vec::new();
+    let mut distinct: Vec<Configuration> = Vec::new();
     for e in experiments {
-        let Some(c) = configuration_of(scenario_path, scenario, e)? else {
-            continue;
-        };
-        if let Some((known, _)) = seen
-            .iter_mut()
-            .find(|(k, _)| k.file == c.file && k.scenario == c.scenario)
-        {
-            known.experiments.push(e.name.clone());
-            continue;
+        if let Some(c) = configuration_of(scenario_path, scenario, e)? {
+            add_distinct(&mut distinct, c);
         }
-        let cert = certify_configuration(&c)?;
+    }
+    for c in &distinct {
+        let cert = certify_configuration(c)?;
         let failed: Vec<String> = cert
             .claims
             .iter()
             .filter(|x| x.verdict != Verdict::Pass)
             .map(|x| format!("{} {}", x.verdict.as_str(), x.name))
             .collect();
-        let pass = failed.is_empty();
-        if !pass {
+        if !failed.is_empty() {
             eprintln!(
                 "warning: run `{}` uses a configuration that is not certified ({}): {}",
-                e.name,
+                c.experiments.join("`, `"),
                 c.label(),
                 failed.join("; ")
             );
         }
-        seen.push((c, pass));
     }
     Ok(())
 }
