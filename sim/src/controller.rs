@@ -150,12 +150,12 @@ struct ObserverCoupling {
 fn observer_coupling(
     big_xi: &Mat<f64>,
     observer_gain: &Mat<f64>,
-    big_pi: &Mat<f64>,
+    own_coupling: &Mat<f64>,
     mu: f64,
     degree: f64,
     h: f64,
 ) -> ObserverCoupling {
-    let a = big_xi - observer_gain * big_pi * (mu * degree);
+    let a = big_xi - own_coupling * (mu * degree);
     let (_, integral) = zoh_pair(&a, h);
     ObserverCoupling {
         dt: h,
@@ -186,7 +186,8 @@ pub struct ReferenceController {
     stacked_g1: Mat<f64>,
     stacked_g2: Mat<f64>,
     big_pi: Dense,
-    big_pi_mat: Mat<f64>,
+    /// `L Π`, the direction of the agent's own observer coupling.
+    own_coupling: Mat<f64>,
     k1: Dense,
     k2: Dense,
     mu: f64,
@@ -263,10 +264,11 @@ impl ReferenceController {
             &design.internal_model.stacked_g2,
             h,
         );
+        let own_coupling = &design.observer_gain * &design.exosystem.big_pi;
         let coupling = observer_coupling(
             &design.exosystem.big_xi,
             &design.observer_gain,
-            &design.exosystem.big_pi,
+            &own_coupling,
             design.observer_mu,
             0.0,
             h,
@@ -278,7 +280,7 @@ impl ReferenceController {
             stacked_g1: design.internal_model.stacked_g1.clone(),
             stacked_g2: design.internal_model.stacked_g2.clone(),
             big_pi: Dense::from_mat(&design.exosystem.big_pi),
-            big_pi_mat: design.exosystem.big_pi.clone(),
+            own_coupling,
             k1: Dense::from_mat(&d.state_gain()),
             k2: Dense::from_mat(&d.compensator_gain()),
             mu: design.observer_mu,
@@ -402,7 +404,7 @@ impl AgentController for ReferenceController {
             self.coupling = observer_coupling(
                 &self.big_xi,
                 &self.observer_gain,
-                &self.big_pi_mat,
+                &self.own_coupling,
                 self.mu,
                 observer_degree,
                 dt,
