@@ -259,6 +259,30 @@ pub struct ControlSpec {
     pub gain_design: GainDesign,
     /// Controller sample time, seconds (> 0).
     pub sample_time: f64,
+    /// `control.pole_tolerance`: the largest accepted relative error of a placed pole,
+    /// `|λ_achieved − λ_requested| / |λ_requested|` (matched pole by pole). Default
+    /// [`ControlSpec::DEFAULT_POLE_TOLERANCE`]; a design whose achieved poles miss it is an
+    /// error, never a success.
+    pub pole_tolerance: f64,
+    /// `[control.limits]`: plausibility bounds compiled into the generated controller.
+    pub limits: ControllerLimits,
+}
+
+impl ControlSpec {
+    /// 1e-6: the default relative pole-placement tolerance.
+    pub const DEFAULT_POLE_TOLERANCE: f64 = 1e-6;
+}
+
+/// `[control.limits]`: optional plausibility bounds on what the deployed controller
+/// accepts and emits. `None` leaves the generated default (documented in codegen).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ControllerLimits {
+    /// `max_link_weight`: the largest link weight a_ij a controller accepts (> 0).
+    pub max_link_weight: Option<f64>,
+    /// `max_path_magnitude`: the largest |component| of the leader's path sample (> 0).
+    pub max_path_magnitude: Option<f64>,
+    /// `input_saturation`: |u| component bound applied to the control output (> 0).
+    pub input_saturation: Option<f64>,
 }
 
 /// `[certification]`: what the certificate requires beyond stability.

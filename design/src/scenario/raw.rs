@@ -133,6 +133,17 @@ pub struct RawControl {
     pub poles: Option<Vec<RawPole>>,
     pub gain: Option<Vec<Vec<f64>>>,
     pub sample_time: Option<f64>,
+    pub pole_tolerance: Option<f64>,
+    pub limits: Option<RawLimits>,
+}
+
+/// `[control.limits]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLimits {
+    pub max_link_weight: Option<f64>,
+    pub max_path_magnitude: Option<f64>,
+    pub input_saturation: Option<f64>,
 }
 
 /// `[certification]`.

@@ -5,12 +5,12 @@
 //! and the checks that depend on them are skipped rather than reporting noise.
 
 use super::raw::{
-    OneOrMany, RawAgents, RawBox, RawControl, RawEdge, RawNetwork, RawParameters, RawPole,
-    RawScenario, RawSimulation,
+    OneOrMany, RawAgents, RawBox, RawControl, RawEdge, RawLimits, RawNetwork, RawParameters,
+    RawPole, RawScenario, RawSimulation,
 };
 use super::{
-    AgentSpec, CertificationSpec, ControlSpec, Edge, GainDesign, Graph, Interval, Network, Problem,
-    Scenario, ScenarioError, SimulationSpec, UncertaintyBox,
+    AgentSpec, CertificationSpec, ControlSpec, ControllerLimits, Edge, GainDesign, Graph, Interval,
+    Network, Problem, Scenario, ScenarioError, SimulationSpec, UncertaintyBox,
 };
 use crate::internal_model::AgentParameters;
 use crate::linalg::Complex;
@@ -551,10 +551,48 @@ fn control(
             }
         }
     };
+    let pole_tolerance = match raw.pole_tolerance {
+        None => Some(ControlSpec::DEFAULT_POLE_TOLERANCE),
+        Some(t) => p.positive("control.pole_tolerance", Some(t)).and_then(|t| {
+            if t < 1.0 {
+                Some(t)
+            } else {
+                p.push(
+                    "control.pole_tolerance",
+                    format!("must be below 1 (a relative error), got {t}"),
+                );
+                None
+            }
+        }),
+    };
+    let limits = limits(p, raw.limits.as_ref());
     Some(ControlSpec {
         gain_design: design?,
         sample_time: sample_time?,
+        pole_tolerance: pole_tolerance?,
+        limits: limits?,
     })
+}
+
+fn limits(p: &mut Problems, raw: Option<&RawLimits>) -> Option<ControllerLimits> {
+    let Some(raw) = raw else {
+        return Some(ControllerLimits::default());
+    };
+    let mut ok = true;
+    let mut bound = |field: &str, x: Option<f64>| match x {
+        None => None,
+        Some(x) => {
+            let v = p.positive(field, Some(x));
+            ok &= v.is_some();
+            v
+        }
+    };
+    let limits = ControllerLimits {
+        max_link_weight: bound("control.limits.max_link_weight", raw.max_link_weight),
+        max_path_magnitude: bound("control.limits.max_path_magnitude", raw.max_path_magnitude),
+        input_saturation: bound("control.limits.input_saturation", raw.input_saturation),
+    };
+    ok.then_some(limits)
 }
 
 fn simulation(
