@@ -3,7 +3,9 @@
 //! - [`codegen`]: the generated controller crates (staleness of the checked-in examples,
 //!   equivalence with the reference controller, fresh settings, the CLI);
 //! - [`simulate`]: closed-loop simulations of the generated controllers checked against
-//!   the certificates, network robustness, the comparison law and noise.
+//!   the certificates, network robustness, the comparison law and noise;
+//! - [`hostile`]: a corpus of invalid scenarios through every subcommand.
 
 mod codegen;
+mod hostile;
 mod simulate;
