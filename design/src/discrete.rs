@@ -328,6 +328,58 @@ mod tests {
         )
     }
 
+    /// `from_design` on a scenario with two nominal models over three agents (agents 1
+    /// and 2 share one): every table against the design it came from.
+    #[test]
+    fn controller_tables_hold_the_design_and_share_equal_gains() {
+        let text = include_str!("../../codegen/scenarios/n2m3.toml");
+        let scenario = crate::scenario::Scenario::from_toml_str(text).expect("n2m3 scenario");
+        let design = crate::design::design(&scenario).expect("n2m3 design");
+        let t = ControllerTables::from_design(&design);
+        let (n, m) = (2, 3);
+        assert_eq!((t.dimension, t.order, t.agent_count), (n, m, 3));
+        assert_eq!(t.sample_time, design.sample_time);
+        assert_eq!(
+            (t.observer_mu, t.estimator_mu),
+            (design.observer_mu, design.estimator_mu)
+        );
+        // 1/j! for j = 0..=m+1, against exact literals (each within one rounding).
+        let exact = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0];
+        assert_eq!(t.inverse_factorials.len(), m + 2);
+        for (j, (&got, &want)) in t.inverse_factorials.iter().zip(&exact).enumerate() {
+            assert!((got - want).abs() <= f64::EPSILON * want, "1/{j}! = {got}");
+        }
+        // ℓ is the first column of χ.
+        assert_eq!(t.observer_injection.len(), m + 1);
+        for r in 0..=m {
+            assert_eq!(t.observer_injection[r], design.chi[(r, 0)]);
+        }
+        // Agents 1 and 2 (same nominal model) share gain set 0; agent 3 has its own.
+        assert_eq!(t.agent_gain, vec![0, 0, 1]);
+        assert_eq!(t.gains.len(), 2);
+        for (i, agent) in design.agents.iter().enumerate() {
+            let set = &t.gains[t.agent_gain[i]];
+            assert_eq!(set.state_gain.len(), n);
+            assert_eq!(set.compensator_gain.len(), n);
+            for r in 0..n {
+                assert_eq!(set.state_gain[r].len(), 2 * n);
+                assert_eq!(set.compensator_gain[r].len(), n * (m + 1));
+                for c in 0..2 * n {
+                    assert_eq!(set.state_gain[r][c], agent.gain[(r, c)], "agent {i} K1");
+                }
+                for c in 0..n * (m + 1) {
+                    assert_eq!(
+                        set.compensator_gain[r][c],
+                        agent.gain[(r, 2 * n + c)],
+                        "agent {i} K2"
+                    );
+                }
+            }
+        }
+        assert_ne!(t.gains[0], t.gains[1]);
+        assert_eq!(t.offsets, design.offsets);
+    }
+
     #[test]
     fn held_input_response_matches_the_van_loan_exponential() {
         // Seeded random matrices of growing norm (scaling and squaring engaged): the

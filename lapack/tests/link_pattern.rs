@@ -39,8 +39,35 @@ fn clarabel_used_directly_links_and_solves() {
     assert!(solver.solution.x.iter().all(|x| x.abs() < 1e-6));
 }
 
+/// `SYMBOLS` (what `link()` references and the docs promise) is exactly the set of
+/// `#[no_mangle] extern "C"` functions the crate's sources define: a symbol added
+/// without listing it, or listed without defining it, fails here.
 #[test]
-fn explicit_link_call_is_harmless() {
+fn symbols_list_is_exactly_the_exported_functions() {
     coreg_lapack::link();
-    assert_eq!(coreg_lapack::SYMBOLS.len(), 11);
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut defined = Vec::new();
+    for entry in std::fs::read_dir(&src).expect("lapack/src") {
+        let path = entry.expect("dir entry").path();
+        let text = std::fs::read_to_string(&path).expect("source file");
+        let mut lines = text.lines();
+        while let Some(line) = lines.next() {
+            if line.trim() == "#[no_mangle]" {
+                let decl = lines.next().unwrap_or("");
+                let name = decl
+                    .split("fn ")
+                    .nth(1)
+                    .and_then(|rest| rest.split('(').next())
+                    .unwrap_or_else(|| panic!("{}: no fn after #[no_mangle]", path.display()));
+                defined.push(name.trim().to_string());
+            }
+        }
+    }
+    defined.sort();
+    let mut listed: Vec<String> = coreg_lapack::SYMBOLS
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    listed.sort();
+    assert_eq!(defined, listed);
 }

@@ -141,7 +141,27 @@ mod tests {
             assert!((-2.0..3.0).contains(&x));
             sum += x;
         }
-        assert!((sum / 100_000.0 - 0.5).abs() < 0.02);
-        assert!((0..1000).all(|_| r.below(6) < 6));
+        // Uniform on [−2, 3): mean 0.5, variance 5²/12; the sample mean of 10⁵ draws has
+        // σ = √(25/12/10⁵) ≈ 4.6e-3. A 5σ band (a false alarm once in ~3.5 million
+        // seeds; the seed is fixed, so the test is deterministic).
+        let sigma = (25.0 / 12.0 / 100_000.0f64).sqrt();
+        assert!((sum / 100_000.0 - 0.5).abs() < 5.0 * sigma);
+        // below(6): each face of 60,000 draws has expectation 10,000 and
+        // σ = √(60000·(1/6)(5/6)) ≈ 91; 5σ per face.
+        let mut counts = [0usize; 6];
+        for _ in 0..60_000 {
+            counts[r.below(6)] += 1;
+        }
+        let face_sigma = (60_000.0 * (1.0 / 6.0) * (5.0 / 6.0f64)).sqrt();
+        for (face, &c) in counts.iter().enumerate() {
+            assert!(
+                (c as f64 - 10_000.0).abs() < 5.0 * face_sigma,
+                "face {face}: {c} draws"
+            );
+        }
+        assert_eq!(r.below(0), 0);
+        // chance(0.3) over 10⁵ draws: σ = √(10⁵·0.3·0.7) ≈ 145; 5σ.
+        let hits = (0..100_000).filter(|_| r.chance(0.3)).count() as f64;
+        assert!((hits - 30_000.0).abs() < 5.0 * (100_000.0 * 0.3 * 0.7f64).sqrt());
     }
 }

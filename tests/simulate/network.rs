@@ -25,6 +25,7 @@ fn loop_rate() -> f64 {
                 .unwrap_or_else(|| panic!("agent {}: no certified loop rate at h", r.agent))
                 .decay_rate
         })
+        .inspect(|&rate| assert!(rate > 0.0 && rate.is_finite(), "loop rate {rate}"))
         .fold(f64::INFINITY, f64::min)
 }
 

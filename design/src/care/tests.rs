@@ -81,6 +81,36 @@ fn solve_checked(
         "relative residual {:e} > {residual_bound:e}",
         sol.relative_residual
     );
+    // The reported residual against one computed here from its definition, with
+    // G = B R⁻¹ Bᵀ formed by an LU solve (not the solver's Cholesky/W route). The
+    // reported one is O(nε) with O(nε) rounding; the one here carries the LU solve's
+    // error, ≤ cond(R)·nε relative in G, hence in XGX, whose size the denominator
+    // includes. So they agree to a few cond(R)·nε in absolute terms (the measure is in
+    // [0, 1]); cond(R) is bounded by the Frobenius product ‖R‖‖R⁻¹‖. Forming the
+    // products in floating point costs a further nε·(‖X‖²‖G‖ + 2‖A‖‖X‖ + ‖Q‖), which
+    // exceeds the terms themselves when X is large where G is small.
+    let r_inv = r
+        .partial_piv_lu()
+        .solve(Mat::<f64>::identity(r.nrows(), r.nrows()));
+    let cond_r = (r.norm_l2() * r_inv.norm_l2()).max(1.0);
+    let g = b * &r_inv * b.transpose();
+    let xgx = x * &g * x;
+    let residual = a.transpose() * x + x * a - &xgx + q;
+    let scale = (a.transpose() * x).norm_l2() + (x * a).norm_l2() + xgx.norm_l2() + q.norm_l2();
+    let independent = if scale > 0.0 {
+        residual.norm_l2() / scale
+    } else {
+        0.0
+    };
+    let rounding =
+        x.norm_l2().powi(2) * g.norm_l2() + 2.0 * a.norm_l2() * x.norm_l2() + q.norm_l2();
+    let agreement =
+        20.0 * (n + 1) as f64 * EPS * cond_r * (rounding / scale.max(f64::MIN_POSITIVE)).max(1.0);
+    assert!(
+        (independent - sol.relative_residual).abs() <= agreement,
+        "reported residual {:e}, recomputed {independent:e}",
+        sol.relative_residual
+    );
     let recomputed =
         care_relative_residual(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), x.as_ref())
             .expect("valid data");
@@ -880,9 +910,14 @@ fn asymmetric_weights_and_indefinite_r_are_rejected() {
         );
     }
     // Asymmetry at roundoff level is accepted (and removed).
+    // With A = B = Q = R = I the stabilizing solution is X = (1 + √2) I; an asymmetry
+    // of 1e-17 perturbs X by O(1e-17), far below 1e-14.
     let mut q = eye(2);
     q[(0, 1)] = 1e-17;
-    assert!(run(&q, &eye(2)).is_ok());
+    let sol = run(&q, &eye(2)).expect("roundoff-level asymmetry is accepted");
+    let exact = eye(2) * (1.0 + 2f64.sqrt());
+    assert!(rel_err(&sol.x, &exact) <= 1e-14, "X = {:?}", sol.x);
+    assert_eq!(sol.x[(0, 1)], sol.x[(1, 0)], "X not exactly symmetric");
 }
 
 #[test]
@@ -927,7 +962,26 @@ fn extreme_magnitudes_never_panic() {
                 assert!(sol.x.is_all_finite() && sol.relative_residual <= 1e-10);
                 assert!(sol.closed_loop_eigenvalues.iter().all(|z| z.re < 0.0));
             }
-            let _ = solve_lyapunov(a.as_ref(), q.as_ref());
+            if let Ok(x) = solve_lyapunov(a.as_ref(), q.as_ref()) {
+                // A returned solution honours its contract: finite, and a residual
+                // AᵀX + XA + Q at roundoff level relative to the terms (Bartels–Stewart
+                // is backward stable with respect to the Schur reduction).
+                assert!(x.is_all_finite(), "non-finite Lyapunov solution");
+                // Below ~1e-150 the Schur iteration's products of entries underflow
+                // past f64::MIN_POSITIVE and relative accuracy is lost by design of
+                // the format: only finiteness is a contract there.
+                // Likewise when the solution's own size ‖Q‖/‖A‖ underflows (X rounds
+                // to 0, the nearest representable matrix).
+                if sa.min(sq) < 1e-150 || sq / sa < 1e-280 {
+                    continue;
+                }
+                let residual = (a.transpose() * &x + &x * &a + &q).norm_l2();
+                let terms = 2.0 * a.norm_l2() * x.norm_l2() + q.norm_l2();
+                assert!(
+                    residual <= 1e-10 * terms || !terms.is_finite(),
+                    "Lyapunov residual {residual:e} vs terms {terms:e} (sa = {sa:e}, sq = {sq:e})"
+                );
+            }
         }
     }
     let huge_b = mat(&[&[1e300], &[1e300]]);
