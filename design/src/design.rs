@@ -13,15 +13,24 @@
 //!    ([`crate::place::place_per_axis`]), or taken as given from the scenario; and the
 //!    achieved nominal closed-loop spectrum.
 //!
-//! Agents with the same nominal parameters share one computation. A given gain that does
-//! not make the nominal loop Hurwitz is *not* an error here: the spectrum is reported
-//! ([`AgentDesign::nominal_spectral_abscissa`]) and certification judges it.
+//! Agents with the same nominal parameters share one computation.
+//!
+//! A design never returns a wrong gain as a success. Every computed agent design is
+//! checked on the loop that ships: the achieved poles are the eigenvalues of the
+//! original-coordinate `Ā°_i + B̄°_i K_i` (measured after an exact power-of-two
+//! balancing), matched to the requested ones; the worst relative error must be at most
+//! `control.pole_tolerance` ([`DesignError::PolesMissed`] otherwise), and the nominal loop
+//! must be Hurwitz — for a given gain that is the only check
+//! ([`DesignError::GivenGainNotHurwitz`]). Robustness over the uncertainty box is
+//! certification's job.
 
 use crate::care::{solve_care, CareError};
 use crate::exosystem::Exosystem;
 use crate::internal_model::{augmented_plant, axis_plant, AgentParameters, InternalModel};
-use crate::linalg::{block_diag_repeat, eigenvalues, to_rows, Complex, EigenError};
-use crate::place::{assemble_block_gain, place, place_per_axis, PlaceError};
+use crate::linalg::{block_diag_repeat, to_rows, Complex, EigenError};
+use crate::place::{
+    assemble_block_gain, closed_loop_poles, place, place_per_axis, worst_pole_match, PlaceError,
+};
 use crate::scenario::{GainDesign, Scenario, UncertaintyBox};
 use faer::Mat;
 use serde_json::{json, Value};
@@ -151,6 +160,148 @@ pub enum DesignError {
         /// The eigenvalue failure.
         source: EigenError,
     },
+    /// The placed gain misses a requested pole by more than `control.pole_tolerance`, or
+    /// leaves the nominal loop `Ā°_i + B̄°_i K_i` not Hurwitz.
+    #[error(
+        "pole placement ({method}) for agent {agent} missed the requested poles: pole {} was \
+         placed at {}, relative error {} (control.pole_tolerance = {}); nominal loop {}; \
+         eigenvector matrix cond(X) = {}, ‖K‖₂ = {}. The requested spectrum is too \
+         ill-conditioned to place in f64: fewer repeated or widely spread complex poles, \
+         slower (smaller) poles, placement = \"per-axis\", or a larger \
+         control.pole_tolerance can help",
+        fmt_pole(.requested), fmt_pole(.achieved), short(*.relative_error), short(*.tolerance),
+        hurwitz_text(*.spectral_abscissa), .eigenvector_condition.map_or("unknown".to_string(), short),
+        short(*.gain_norm)
+    )]
+    PolesMissed {
+        /// Agent number (1-based).
+        agent: usize,
+        /// `"robust"` or `"per-axis"`.
+        method: &'static str,
+        /// The worst-placed requested pole.
+        requested: Complex,
+        /// The achieved pole matched to it.
+        achieved: Complex,
+        /// Their relative distance `|μ − λ| / |λ|`.
+        relative_error: f64,
+        /// `control.pole_tolerance`.
+        tolerance: f64,
+        /// `max Re λ(Ā°_i + B̄°_i K_i)` of the achieved loop.
+        spectral_abscissa: f64,
+        /// `cond₂` of the closed-loop eigenvector matrix reported by placement (`None`
+        /// when it is not known, e.g. a defective per-axis loop).
+        eigenvector_condition: Option<f64>,
+        /// `‖K_i‖₂`.
+        gain_norm: f64,
+    },
+    /// The given `control.gain` does not make the nominal loop `Ā°_i + B̄°_i K_i` Hurwitz.
+    #[error(
+        "the given control.gain does not stabilize the nominal loop of agent {agent}: its \
+         pole {} has real part {} ≥ 0 (‖K‖₂ = {}); a gain must make Ā° + B̄°K Hurwitz \
+         before its robustness can be certified",
+        fmt_pole(.worst_pole), short(.worst_pole.re), short(*.gain_norm)
+    )]
+    GivenGainNotHurwitz {
+        /// Agent number (1-based).
+        agent: usize,
+        /// The achieved pole with the largest real part.
+        worst_pole: Complex,
+        /// `‖K_i‖₂`.
+        gain_norm: f64,
+    },
+}
+
+/// A number in short form: 4 significant digits, exponent notation outside [1e-3, 1e4).
+fn short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let a = x.abs();
+    if (1e-3..1e4).contains(&a) {
+        let s = format!("{x:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+fn fmt_pole(z: &Complex) -> String {
+    if z.im == 0.0 {
+        short(z.re)
+    } else if z.im > 0.0 {
+        format!("{}+{}i", short(z.re), short(z.im))
+    } else {
+        format!("{}-{}i", short(z.re), short(-z.im))
+    }
+}
+
+fn hurwitz_text(abscissa: f64) -> String {
+    if abscissa < 0.0 {
+        format!("Hurwitz (spectral abscissa {})", short(abscissa))
+    } else {
+        format!("NOT Hurwitz (spectral abscissa {})", short(abscissa))
+    }
+}
+
+/// `‖K‖₂` (largest singular value; the Frobenius norm if the SVD fails).
+fn spectral_norm(k: &Mat<f64>) -> f64 {
+    if k.nrows() == 0 || k.ncols() == 0 {
+        return 0.0;
+    }
+    k.singular_values()
+        .ok()
+        .and_then(|s| s.first().copied())
+        .unwrap_or_else(|| k.norm_l2())
+}
+
+fn spectral_abscissa_of(poles: &[Complex]) -> f64 {
+    poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The acceptance check of one computed agent design (see the module docs).
+///
+/// # Errors
+/// [`DesignError::PolesMissed`] or [`DesignError::GivenGainNotHurwitz`].
+fn check_agent_design(d: &AgentDesign, tolerance: f64) -> Result<(), DesignError> {
+    let abscissa = spectral_abscissa_of(&d.achieved_poles);
+    match &d.requested_poles {
+        None => {
+            if abscissa < 0.0 {
+                return Ok(());
+            }
+            let worst_pole = d
+                .achieved_poles
+                .iter()
+                .copied()
+                .max_by(|x, y| x.re.total_cmp(&y.re))
+                .unwrap_or(Complex::new(f64::NAN, 0.0));
+            Err(DesignError::GivenGainNotHurwitz {
+                agent: d.agent,
+                worst_pole,
+                gain_norm: spectral_norm(&d.gain),
+            })
+        }
+        Some(requested) => {
+            let worst = worst_pole_match(requested, &d.achieved_poles);
+            let relative_error = worst.map_or(f64::INFINITY, |w| w.relative_error);
+            if relative_error <= tolerance && abscissa < 0.0 {
+                return Ok(());
+            }
+            let nan = Complex::new(f64::NAN, 0.0);
+            Err(DesignError::PolesMissed {
+                agent: d.agent,
+                method: d.gain_source.as_str(),
+                requested: worst.map_or(nan, |w| w.requested),
+                achieved: worst.map_or(nan, |w| w.achieved),
+                relative_error,
+                tolerance,
+                spectral_abscissa: abscissa,
+                eigenvector_condition: d.eigenvector_condition.filter(|c| c.is_finite()),
+                gain_norm: spectral_norm(&d.gain),
+            })
+        }
+    }
 }
 
 /// `χ` of eq. (10) and its relative residual, for path order `m`.
@@ -171,8 +322,11 @@ pub fn observer_riccati(exosystem: &Exosystem) -> Result<(Mat<f64>, f64), CareEr
 /// Runs the whole design for a validated scenario.
 ///
 /// # Errors
-/// [`DesignError`] if the Riccati solver or pole placement fails (e.g. poles that
-/// cannot be dealt to the axes for `per-axis`), naming the agent.
+/// [`DesignError`] naming the agent: the Riccati solver or pole placement fails (e.g.
+/// poles that cannot be dealt to the axes for `per-axis`), the achieved poles miss the
+/// requested ones by more than `control.pole_tolerance` or the nominal loop is not
+/// Hurwitz ([`DesignError::PolesMissed`]), or a given gain does not make the nominal
+/// loop Hurwitz ([`DesignError::GivenGainNotHurwitz`]).
 pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
     let (n, m) = (scenario.dimension, scenario.order());
     let exosystem = Exosystem::from_coefficients(&scenario.path);
@@ -198,40 +352,42 @@ pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
         let placement_error = |source| DesignError::Placement { agent, source };
         // Placement already reports the closed-loop spectrum it achieved (recomputed from
         // Ā° + B̄°K by the placement routine itself); a given gain needs it computed here.
-        let (gain, source, requested, rel_err, cond, achieved) = match &scenario.control.gain_design
-        {
-            GainDesign::Robust { poles } => {
-                let p = place(a.as_ref(), b.as_ref(), poles).map_err(placement_error)?;
-                (
-                    p.gain,
-                    GainSource::Robust,
-                    Some(poles.clone()),
-                    Some(p.max_relative_pole_error),
-                    Some(p.eigenvector_condition),
-                    p.achieved_poles,
-                )
-            }
-            GainDesign::PerAxis { poles } => {
-                let (axis_a, axis_b) = axis_plant(m, spec.nominal);
-                let p = place_per_axis(axis_a.as_ref(), axis_b.as_ref(), n, poles)
-                    .map_err(placement_error)?;
-                (
-                    assemble_block_gain(n, m, &p.axis_gains).map_err(placement_error)?,
-                    GainSource::PerAxis,
-                    Some(poles.clone()),
-                    Some(p.max_relative_pole_error),
-                    p.eigenvector_condition,
-                    p.achieved_poles,
-                )
-            }
-            GainDesign::Given { gain } => {
-                let closed = &a + &b * gain;
-                let achieved = eigenvalues(closed.as_ref())
-                    .map_err(|source| DesignError::Spectrum { agent, source })?;
-                (gain.clone(), GainSource::Given, None, None, None, achieved)
-            }
-        };
-        agents.push(AgentDesign {
+        let (gain, source, requested, rel_err, cond, achieved) =
+            match &scenario.control.gain_design {
+                GainDesign::Robust { poles } => {
+                    let p = place(a.as_ref(), b.as_ref(), poles).map_err(placement_error)?;
+                    (
+                        p.gain,
+                        GainSource::Robust,
+                        Some(poles.clone()),
+                        Some(p.max_relative_pole_error),
+                        Some(p.eigenvector_condition),
+                        p.achieved_poles,
+                    )
+                }
+                GainDesign::PerAxis { poles } => {
+                    let (axis_a, axis_b) = axis_plant(m, spec.nominal);
+                    let p = place_per_axis(axis_a.as_ref(), axis_b.as_ref(), n, poles)
+                        .map_err(placement_error)?;
+                    (
+                        assemble_block_gain(n, m, &p.axis_gains).map_err(placement_error)?,
+                        GainSource::PerAxis,
+                        Some(poles.clone()),
+                        Some(p.max_relative_pole_error),
+                        p.eigenvector_condition,
+                        p.achieved_poles,
+                    )
+                }
+                GainDesign::Given { gain } => {
+                    let achieved = closed_loop_poles(a.as_ref(), b.as_ref(), gain.as_ref())
+                        .map_err(|source| match source {
+                            PlaceError::Eigen(source) => DesignError::Spectrum { agent, source },
+                            source => DesignError::Placement { agent, source },
+                        })?;
+                    (gain.clone(), GainSource::Given, None, None, None, achieved)
+                }
+            };
+        let computed = AgentDesign {
             agent,
             nominal: spec.nominal,
             uncertainty: spec.uncertainty,
@@ -243,7 +399,9 @@ pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
             achieved_poles: achieved,
             max_relative_pole_error: rel_err,
             eigenvector_condition: cond,
-        });
+        };
+        check_agent_design(&computed, scenario.control.pole_tolerance)?;
+        agents.push(computed);
     }
 
     Ok(Design {

@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::linalg::{eigenvalues, sort_complex};
+use crate::place::worst_pole_match;
 use crate::scenario::Scenario;
 
 const PAPER: &str = include_str!("../../specs/paper.toml");
@@ -171,10 +172,142 @@ fn a_given_gain_is_used_as_is_and_its_spectrum_reported() {
     // condition is ~1e5: agreement to ~cond·ε.
     let err = spectrum_error(d.agents[0].achieved_poles.clone(), a.achieved_poles.clone());
     assert!(err <= 1e-10, "{err}");
-    // A destabilizing given gain is reported, not refused.
+    // A destabilizing given gain is refused (finding 9.1; before, it designed "successfully"
+    // and only certification said FAIL). K[0,0] acts on p_1 through v_1' = 5 p_1 + 8 u_1 + …:
+    // K[0,0] = 500 adds 4000 p_1 to v_1', so (p_1, v_1) alone has the char. polynomial
+    // s² + a s − (4005 + …) with a negative constant term, hence a positive real root.
     let bad = text.replace(&format!("{:?}", k[(0, 0)]), "500.0");
-    let bad = design(&Scenario::from_toml_str(&bad).unwrap()).unwrap();
-    assert!(bad.agents[0].nominal_spectral_abscissa() > 0.0);
+    let err = design(&Scenario::from_toml_str(&bad).unwrap()).unwrap_err();
+    match &err {
+        DesignError::GivenGainNotHurwitz {
+            agent, worst_pole, ..
+        } => {
+            assert_eq!(*agent, 1);
+            assert!(worst_pole.re > 0.0, "{err}");
+        }
+        other => panic!("expected GivenGainNotHurwitz, got {other}"),
+    }
+    let msg = err.to_string();
+    assert!(
+        msg.contains("control.gain") && msg.contains("Hurwitz"),
+        "{msg}"
+    );
+}
+
+/// The paper scenario with path order `m` (the path gets `m + 1` coefficient rows, the
+/// sweep of the notes) and the `n(m+3)` distinct poles −5, −5.5, −6, … .
+fn paper_with_order(m: usize, strategy: &str) -> String {
+    let rows: Vec<String> = (0..=m)
+        .map(|j| format!("[{}.0, {}.0, 1.0]", j + 1, 2 * j + 1))
+        .collect();
+    let poles: Vec<String> = (0..3 * (m + 3))
+        .map(|i| format!("{:?}", -5.0 - 0.5 * i as f64))
+        .collect();
+    PAPER
+        .replace(
+            "coefficients = [[-10.0, 5.0, 0.0], [2.0, 4.0, 1.0]]",
+            &format!("coefficients = [{}]", rows.join(", ")),
+        )
+        .replace(
+            "poles = [-5.0, -5.5, -6.0, -6.5, -7.0, -7.5, -8.0, -8.5, -9.0, -9.5, -10.0, -10.5]",
+            &format!("poles = [{}]", poles.join(", ")),
+        )
+        .replace(
+            "placement = \"robust\"",
+            &format!("placement = \"{strategy}\""),
+        )
+}
+
+#[test]
+fn paper_sweep_robust_meets_the_default_tolerance_up_to_order_6() {
+    // Finding 9.1: before the balanced re-design the robust method's relative pole error
+    // was 1.7 at m = 6 (and ≥ 1e-6 from m = 3 on), with design exiting 0. Every design that
+    // now succeeds has passed the check against control.pole_tolerance = 1e-6; the
+    // independent recomputation below (faer's eigensolver on the balanced loop, through
+    // `closed_loop_poles`) confirms it on the shipped original-coordinate gain.
+    for m in 1..=6 {
+        let sc = Scenario::from_toml_str(&paper_with_order(m, "robust")).unwrap();
+        assert_eq!(sc.control.pole_tolerance, 1e-6);
+        let d = design(&sc).unwrap_or_else(|e| panic!("m = {m}: {e}"));
+        for a in &d.agents {
+            let achieved = crate::place::closed_loop_poles(
+                a.augmented_a.as_ref(),
+                a.augmented_b.as_ref(),
+                a.gain.as_ref(),
+            )
+            .unwrap();
+            let w = worst_pole_match(a.requested_poles.as_ref().unwrap(), &achieved).unwrap();
+            assert!(w.relative_error <= 1e-6, "m = {m}: {}", w.relative_error);
+        }
+    }
+}
+
+#[test]
+fn out_of_reach_orders_are_typed_errors_never_unstable_successes() {
+    // Robust at m = 11 and per-axis at m = 12 (the sweep of the notes) cannot meet 1e-6 in
+    // f64; before the fix both "succeeded", per-axis with an unstable loop (abscissa +337).
+    for (m, strategy) in [(11, "robust"), (12, "per-axis")] {
+        let sc = Scenario::from_toml_str(&paper_with_order(m, strategy)).unwrap();
+        match design(&sc) {
+            Ok(d) => panic!(
+                "m = {m} {strategy}: designed with abscissa {}",
+                d.agents[0].nominal_spectral_abscissa()
+            ),
+            Err(DesignError::PolesMissed {
+                relative_error,
+                tolerance,
+                method,
+                ..
+            }) => {
+                assert!(relative_error > tolerance, "{m} {strategy}");
+                assert_eq!(method, strategy);
+            }
+            // Robust placement may also break down outright (no independent eigenvector
+            // left), which is equally a refusal.
+            Err(DesignError::Placement { agent: 1, .. }) => {}
+            Err(e) => panic!("m = {m} {strategy}: unexpected error {e}"),
+        }
+    }
+}
+
+#[test]
+fn a_missed_pole_names_the_pole_the_tolerance_and_the_remedies() {
+    // The m = 8 per-axis design places its poles to ~2e-7 (notes' sweep table): within the
+    // default 1e-6 but not within 1e-9, so raising the bar must turn it into PolesMissed.
+    let text = paper_with_order(8, "per-axis").replace(
+        "sample_time = 0.001",
+        "sample_time = 0.001\npole_tolerance = 1e-9",
+    );
+    let sc = Scenario::from_toml_str(&text).unwrap();
+    assert_eq!(sc.control.pole_tolerance, 1e-9);
+    let err = design(&sc).unwrap_err();
+    let DesignError::PolesMissed {
+        agent,
+        requested,
+        achieved,
+        relative_error,
+        gain_norm,
+        ..
+    } = &err
+    else {
+        panic!("expected PolesMissed, got {err}");
+    };
+    assert_eq!(*agent, 1);
+    assert!(*relative_error > 1e-9 && *relative_error < 1e-6, "{err}");
+    let recomputed = (achieved - requested).norm() / requested.norm();
+    assert!((recomputed - relative_error).abs() <= 1e-12 * relative_error.max(1.0));
+    assert!(*gain_norm > 0.0);
+    let msg = err.to_string();
+    for needle in [
+        "agent 1",
+        "per-axis",
+        "control.pole_tolerance = 1.000e-9",
+        "cond(X)",
+        "‖K‖₂",
+        "slower",
+    ] {
+        assert!(msg.contains(needle), "{needle:?} missing in: {msg}");
+    }
 }
 
 #[test]

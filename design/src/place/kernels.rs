@@ -539,6 +539,77 @@ pub(crate) fn eigenvalues_fast(a: MatRef<'_, f64>) -> Result<Vec<c64>, EigenErro
     eigenvalues(a)
 }
 
+/// Diagonal balancing of a square matrix (Parlett & Reinsch 1969, the scaling step of
+/// LAPACK `dgebal`): powers of two `d` such that `D⁻¹ A D` (`D = diag(d)`) has, for every
+/// index, off-diagonal row and column 1-norms within a factor of 2 of each other.
+///
+/// The scale factors are powers of two, so `D⁻¹ A D` is computed without rounding and has
+/// exactly the eigenvalues of `A`; only the eigensolver's error changes (it is
+/// backward stable in the balanced coordinates, where the eigenvalues of a
+/// badly scaled matrix, e.g. a companion matrix with large coefficients, are far better
+/// conditioned). Returns the balanced matrix and `d`. At most 100 sweeps; a zero row or
+/// column, or a factor that would leave `[2⁻⁵⁰⁰, 2⁵⁰⁰]`, keeps its index unscaled.
+pub(crate) fn balance(a: MatRef<'_, f64>) -> (Mat<f64>, Vec<f64>) {
+    let n = a.nrows();
+    let mut m = a.to_owned();
+    let mut d = vec![1.0f64; n];
+    let (lo, hi) = (2f64.powi(-500), 2f64.powi(500));
+    for _ in 0..100 {
+        let mut converged = true;
+        for i in 0..n {
+            let mut c = 0.0;
+            let mut r = 0.0;
+            for j in 0..n {
+                if j != i {
+                    c += m[(j, i)].abs();
+                    r += m[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 || !(c.is_finite() && r.is_finite()) {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut cc = c;
+            let g = r / 2.0;
+            while cc < g && d[i] * f < hi {
+                f *= 2.0;
+                cc *= 4.0;
+            }
+            let g = r * 2.0;
+            while cc >= g && d[i] * f > lo {
+                f /= 2.0;
+                cc /= 4.0;
+            }
+            if (cc + r) / f < 0.95 * s && f != 1.0 {
+                converged = false;
+                d[i] *= f;
+                for j in 0..n {
+                    m[(i, j)] /= f;
+                    m[(j, i)] *= f;
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    (m, d)
+}
+
+/// Eigenvalues of `A` computed after [`balance`] (an exact similarity), sorted; the
+/// accurate way to measure the spectrum a gain achieves on a badly scaled closed loop.
+///
+/// # Errors
+/// [`EigenError`] if `A` is not finite or the eigensolver fails.
+pub(crate) fn eigenvalues_balanced(a: MatRef<'_, f64>) -> Result<Vec<c64>, EigenError> {
+    if !a.is_all_finite() {
+        return Err(EigenError { dim: a.nrows() });
+    }
+    let (b, _) = balance(a);
+    eigenvalues_fast(b.as_ref())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

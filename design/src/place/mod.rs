@@ -104,8 +104,11 @@ mod tests;
 use faer::{c64, Mat, MatRef};
 
 use crate::linalg::{sort_complex, Complex, EigenError};
-use kernels::{eigenvalues_fast, matmul, matmul_tn, Dense};
-use poles::{classify, expand, max_relative_error, multiplicities, split_axes, PoleItem};
+use kernels::{balance, eigenvalues_balanced, eigenvalues_fast, matmul, matmul_tn, Dense};
+pub use poles::PoleMatch;
+use poles::{
+    classify, expand, max_relative_error, multiplicities, split_axes, worst_match, PoleItem,
+};
 use robust::{knv, RobustSetup};
 use single_input::{eigenvector_condition, hessenberg_form, Deflation, HessenbergForm};
 
@@ -332,6 +335,22 @@ pub fn place_with(
     if m == 0 {
         return Err(PlaceError::ZeroInputRank);
     }
+    let (gain, condition, iterations) = robust_gain(a, b, &items, opts)?;
+    let first = finish(a, b, gain, &items, condition, iterations)?;
+    refine_in_balanced_coordinates(a, b, first, &items, |sa, sb| {
+        robust_gain(sa, sb, &items, opts)
+    })
+}
+
+/// The gain, eigenvector condition and sweep count of the robust method on `(A, B)`
+/// (validated: shapes, finiteness, `n ≥ 1`, `m ≥ 1`).
+fn robust_gain(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    items: &[PoleItem],
+    opts: &PlaceOptions,
+) -> Result<(Mat<f64>, f64, usize), PlaceError> {
+    let (n, m) = (a.nrows(), b.ncols());
     let svd = b.svd().map_err(|_| PlaceError::Breakdown {
         what: "SVD of B did not converge".to_string(),
     })?;
@@ -342,7 +361,7 @@ pub fn place_with(
     if smax == 0.0 || r == 0 {
         return Err(PlaceError::ZeroInputRank);
     }
-    for (item, count) in multiplicities(&items) {
+    for (item, count) in multiplicities(items) {
         if count > r {
             return Err(PlaceError::MultiplicityExceedsRank {
                 pole: item.upper(),
@@ -359,7 +378,7 @@ pub fn place_with(
     let (gain, condition, iterations) = if r == 1 {
         let b1: Vec<f64> = u.col(0).iter().map(|x| x * smax).collect();
         let form = hessenberg_form(&ad, &b1)?;
-        let (k, cond) = single_input_gain(&form, &items, all_real)?;
+        let (k, cond) = single_input_gain(&form, items, all_real)?;
         let gain = Mat::from_fn(m, n, |i, j| v.at(i, 0) * k[j]);
         (gain, cond, 0)
     } else {
@@ -385,13 +404,108 @@ pub fn place_with(
             r,
         };
         let res = if all_real {
-            knv::<f64>(&setup, &items, opts)?
+            knv::<f64>(&setup, items, opts)?
         } else {
-            knv::<c64>(&setup, &items, opts)?
+            knv::<c64>(&setup, items, opts)?
         };
         (res.gain.to_mat(), res.condition, res.iterations)
     };
-    finish(a, b, gain, &items, condition, iterations)
+    Ok((gain, condition, iterations))
+}
+
+/// The worst-placed pole when `achieved` is matched to `requested` (greedy nearest
+/// matching in sorted order, as [`Placement::max_relative_pole_error`]); `None` when the
+/// lists differ in length or are empty.
+pub fn worst_pole_match(requested: &[Complex], achieved: &[Complex]) -> Option<PoleMatch> {
+    worst_match(requested, achieved)
+}
+
+/// The eigenvalues of `A + B K`, sorted, computed after balancing by powers of two (an
+/// exact similarity, so these are the spectrum of the loop in the given coordinates,
+/// measured with the eigensolver's error in the balanced ones).
+///
+/// # Errors
+/// [`PlaceError::DimensionMismatch`] for inconsistent shapes, [`PlaceError::Breakdown`]
+/// if `A + B K` is not finite, [`PlaceError::Eigen`] if the eigensolver fails.
+pub fn closed_loop_poles(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+) -> Result<Vec<Complex>, PlaceError> {
+    let n = a.nrows();
+    if a.ncols() != n || b.nrows() != n || k.nrows() != b.ncols() || k.ncols() != n {
+        return Err(mismatch(format!(
+            "A {}×{}, B {}×{}, K {}×{}",
+            n,
+            a.ncols(),
+            b.nrows(),
+            b.ncols(),
+            k.nrows(),
+            k.ncols()
+        )));
+    }
+    let cl = closed_loop(a, b, k);
+    if !cl.is_all_finite() {
+        return Err(PlaceError::Breakdown {
+            what: "the closed-loop matrix A + B K is not finite".to_string(),
+        });
+    }
+    Ok(eigenvalues_balanced(cl.as_ref())?)
+}
+
+/// Re-designs in balanced coordinates at most this many times (each round balances the
+/// best closed loop so far and places again in its coordinates).
+const BALANCING_ROUNDS: usize = 3;
+
+/// Below this relative pole error a re-design in balanced coordinates is not attempted
+/// (it is a few hundred ε, the floor of the eigenvalue computation itself).
+const REDESIGN_THRESHOLD: f64 = 1e-13;
+
+/// Re-design in balanced coordinates (see the module docs, "Balanced coordinates"):
+/// balance the closed loop `A + B K` of the best gain so far by powers of two `D`, solve
+/// the placement again for `(D⁻¹ A D, D⁻¹ B)` with `solve`, map back `K = K̃ D⁻¹` (exact),
+/// and keep whichever gain places the poles of the *original-coordinate* loop more
+/// accurately. A failing re-design keeps the best result so far.
+fn refine_in_balanced_coordinates<F>(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    first: Placement,
+    items: &[PoleItem],
+    mut solve: F,
+) -> Result<Placement, PlaceError>
+where
+    F: FnMut(MatRef<'_, f64>, MatRef<'_, f64>) -> Result<(Mat<f64>, f64, usize), PlaceError>,
+{
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut best = first;
+    let mut basis = best.gain.clone();
+    for _ in 0..BALANCING_ROUNDS {
+        if best.max_relative_pole_error <= REDESIGN_THRESHOLD {
+            break;
+        }
+        let cl = closed_loop(a, b, basis.as_ref());
+        if !cl.is_all_finite() {
+            break;
+        }
+        let (_, d) = balance(cl.as_ref());
+        if d.iter().all(|&x| x == 1.0) {
+            break;
+        }
+        let sa = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+        let sb = Mat::from_fn(n, m, |i, j| b[(i, j)] / d[i]);
+        let Ok((sk, cond, iterations)) = solve(sa.as_ref(), sb.as_ref()) else {
+            break;
+        };
+        let k = Mat::from_fn(m, n, |i, j| sk[(i, j)] / d[j]);
+        let Ok(candidate) = finish(a, b, k, items, cond, iterations) else {
+            break;
+        };
+        basis = candidate.gain.clone();
+        if candidate.max_relative_pole_error < best.max_relative_pole_error {
+            best = candidate;
+        }
+    }
+    Ok(best)
 }
 
 /// Computes achieved poles and errors for a gain.
@@ -409,7 +523,7 @@ fn finish(
             what: "the closed-loop matrix A + B K overflows".to_string(),
         });
     }
-    let achieved_poles = eigenvalues_fast(cl.as_ref())?;
+    let achieved_poles = eigenvalues_balanced(cl.as_ref())?;
     let mut requested = expand(items);
     sort_complex(&mut requested);
     let max_relative_pole_error = max_relative_error(&requested, &achieved_poles);
@@ -548,7 +662,25 @@ pub fn place_single_input(
     let all_real = items.iter().all(|i| matches!(i, PoleItem::Real(_)));
     let (k, cond) = single_input_gain(&form, &items, all_real)?;
     let gain = Mat::from_fn(1, n, |_, j| k[j]);
-    finish(a, b, gain, &items, cond, 0)
+    let first = finish(a, b, gain, &items, cond, 0)?;
+    refine_in_balanced_coordinates(a, b, first, &items, |sa, sb| {
+        single_input_solve(sa, sb, &items)
+    })
+}
+
+/// The single-input gain (`1 × n`) and eigenvector condition on a validated `(A, b)`.
+fn single_input_solve(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    items: &[PoleItem],
+) -> Result<(Mat<f64>, f64, usize), PlaceError> {
+    let n = a.nrows();
+    let ad = Dense::from_mat(a);
+    let bv: Vec<f64> = (0..n).map(|i| b[(i, 0)]).collect();
+    let form = hessenberg_form(&ad, &bv)?;
+    let all_real = items.iter().all(|i| matches!(i, PoleItem::Real(_)));
+    let (k, cond) = single_input_gain(&form, items, all_real)?;
+    Ok((Mat::from_fn(1, n, |_, j| k[j]), cond, 0))
 }
 
 /// Per-axis placement for a plant made of `n_axes` identical single-input blocks
@@ -619,7 +751,11 @@ pub fn place_per_axis(
         let all_real = grp.iter().all(|i| matches!(i, PoleItem::Real(_)));
         let (g, cond) = single_input_gain(&form, grp, all_real)?;
         let gain = Mat::from_fn(1, k, |_, j| g[j]);
-        let pl = finish(axis_a, axis_b, gain, grp, cond, 0)?;
+        let first = finish(axis_a, axis_b, gain, grp, cond, 0)?;
+        let pl = refine_in_balanced_coordinates(axis_a, axis_b, first, grp, |sa, sb| {
+            single_input_solve(sa, sb, grp)
+        })?;
+        let cond = pl.eigenvector_condition;
         worst_err = worst_err.max(pl.max_relative_pole_error);
         worst_cond = match worst_cond {
             Some(w) if cond.is_finite() => Some(w.max(cond)),

@@ -122,21 +122,34 @@ pub(crate) fn multiplicities(items: &[PoleItem]) -> Vec<(PoleItem, usize)> {
     out
 }
 
-/// Matches `achieved` to `requested` and returns the largest relative error
-/// `|μ − λ| / |λ|`. Matching is greedy on the sorted lists: each requested pole, in
-/// (real, imaginary) order, takes the nearest achieved pole not yet taken. For a
+/// The worst-placed pole of a matching: the requested pole, the achieved pole matched to
+/// it, and their relative distance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoleMatch {
+    /// The requested pole `λ`.
+    pub requested: Complex,
+    /// The achieved pole `μ` matched to it.
+    pub achieved: Complex,
+    /// `|μ − λ| / |λ|` (`|λ|` replaced by the largest requested modulus, or 1, when
+    /// `λ = 0`); `inf` when it is not a number.
+    pub relative_error: f64,
+}
+
+/// Matches `achieved` to `requested` and returns the worst match (largest relative
+/// error, the first one on ties). Matching is greedy on the sorted lists: each requested
+/// pole, in (real, imaginary) order, takes the nearest achieved pole not yet taken. For a
 /// requested pole at zero the denominator is the largest requested modulus (or 1 if
-/// every requested pole is zero). Returns `inf` if the lengths differ.
-pub(crate) fn max_relative_error(requested: &[Complex], achieved: &[Complex]) -> f64 {
+/// every requested pole is zero). `None` if the lengths differ or the lists are empty.
+pub(crate) fn worst_match(requested: &[Complex], achieved: &[Complex]) -> Option<PoleMatch> {
     if requested.len() != achieved.len() {
-        return f64::INFINITY;
+        return None;
     }
     let mut req = requested.to_vec();
     sort_complex(&mut req);
     let scale = req.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let scale = if scale > 0.0 { scale } else { 1.0 };
     let mut used = vec![false; achieved.len()];
-    let mut worst: f64 = 0.0;
+    let mut worst: Option<PoleMatch> = None;
     for r in &req {
         let mut best: Option<(usize, f64)> = None;
         for (j, a) in achieved.iter().enumerate() {
@@ -148,20 +161,30 @@ pub(crate) fn max_relative_error(requested: &[Complex], achieved: &[Complex]) ->
                 best = Some((j, d));
             }
         }
-        let Some((j, d)) = best else {
-            return f64::INFINITY;
-        };
+        let (j, d) = best?;
         used[j] = true;
         let den = r.norm();
         let den = if den > 0.0 { den } else { scale };
         let rel = d / den;
-        worst = if rel.is_nan() {
-            f64::INFINITY
-        } else {
-            worst.max(rel)
-        };
+        let rel = if rel.is_nan() { f64::INFINITY } else { rel };
+        if worst.is_none_or(|w| rel > w.relative_error) {
+            worst = Some(PoleMatch {
+                requested: *r,
+                achieved: achieved[j],
+                relative_error: rel,
+            });
+        }
     }
     worst
+}
+
+/// The largest relative error of [`worst_match`]: 0 for empty lists, `inf` if the
+/// lengths differ.
+pub(crate) fn max_relative_error(requested: &[Complex], achieved: &[Complex]) -> f64 {
+    if requested.len() != achieved.len() {
+        return f64::INFINITY;
+    }
+    worst_match(requested, achieved).map_or(0.0, |w| w.relative_error)
 }
 
 /// Splits sorted `items` (total size `n_axes · k`) into `n_axes` groups of size `k`,

@@ -768,3 +768,54 @@ fn fuzz_never_panics() {
         }
     }
 }
+
+/// The accuracy sweep of the notes (h9-place): n = 3, the paper's nominal agent
+/// (γ = (5, −10, 8)), path order m, the n(m+3) distinct poles −5, −5.5, −6, …; prints the
+/// relative pole error of both methods (measured by `placement_error`, i.e. faer's
+/// eigenvalues of the unbalanced loop, and by the placement's balanced measurement).
+#[test]
+#[ignore = "prints the accuracy sweep table of the notes; run with --ignored --nocapture"]
+fn accuracy_sweep_print() {
+    let g = (5.0, -10.0, 8.0);
+    let n = 3;
+    println!("| m | poles | robust err | robust cond | per-axis err | per-axis cond | abscissa robust | abscissa per-axis |");
+    for m in 1..=12 {
+        let count = n * (m + 3);
+        let poles: Vec<Complex> = (0..count).map(|i| c(-5.0 - 0.5 * i as f64, 0.0)).collect();
+        let (a, b) = augmented_plant(g, n, m);
+        let rob = place(a.as_ref(), b.as_ref(), &poles);
+        let (aa, ba) = axis_plant(g, m);
+        let pa = place_per_axis(aa.as_ref(), ba.as_ref(), n, &poles);
+        let (re, rc, ra) = match &rob {
+            Ok(p) => (
+                p.max_relative_pole_error,
+                p.eigenvector_condition,
+                p.achieved_poles
+                    .iter()
+                    .map(|z| z.re)
+                    .fold(f64::NEG_INFINITY, f64::max),
+            ),
+            Err(e) => {
+                println!("robust m={m}: {e}");
+                (f64::NAN, f64::NAN, f64::NAN)
+            }
+        };
+        let (pe, pc, pabs) = match &pa {
+            Ok(p) => (
+                p.max_relative_pole_error,
+                p.eigenvector_condition.unwrap_or(f64::INFINITY),
+                p.achieved_poles
+                    .iter()
+                    .map(|z| z.re)
+                    .fold(f64::NEG_INFINITY, f64::max),
+            ),
+            Err(e) => {
+                println!("per-axis m={m}: {e}");
+                (f64::NAN, f64::NAN, f64::NAN)
+            }
+        };
+        println!(
+            "| {m} | {count} | {re:.1e} | {rc:.1e} | {pe:.1e} | {pc:.1e} | {ra:.3} | {pabs:.3} |"
+        );
+    }
+}
