@@ -387,6 +387,20 @@ pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
                     (gain.clone(), GainSource::Given, None, None, None, achieved)
                 }
             };
+        // The loop that ships: the achieved poles of the original-coordinate
+        // Ā° + B̄°K (for per-axis placement, not the per-axis blocks), matched again.
+        let achieved = if source == GainSource::Given {
+            achieved
+        } else {
+            closed_loop_poles(a.as_ref(), b.as_ref(), gain.as_ref())
+                .map_err(|source| DesignError::Placement { agent, source })?
+        };
+        let rel_err = match (&requested, rel_err) {
+            (Some(req), Some(_)) => {
+                Some(worst_pole_match(req, &achieved).map_or(f64::INFINITY, |w| w.relative_error))
+            }
+            _ => None,
+        };
         let computed = AgentDesign {
             agent,
             nominal: spec.nominal,

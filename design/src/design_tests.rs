@@ -244,9 +244,15 @@ fn paper_sweep_robust_meets_the_default_tolerance_up_to_order_6() {
 
 #[test]
 fn out_of_reach_orders_are_typed_errors_never_unstable_successes() {
-    // Robust at m = 11 and per-axis at m = 12 (the sweep of the notes) cannot meet 1e-6 in
-    // f64; before the fix both "succeeded", per-axis with an unstable loop (abscissa +337).
-    for (m, strategy) in [(11, "robust"), (12, "per-axis")] {
+    // Robust from m = 10 and per-axis from m = 9 (the sweep of the notes) miss 1e-6 in f64;
+    // before the fix all of these "succeeded", robust at m = 10 with an unstable loop
+    // (abscissa +0.87) and per-axis at m = 12 too (abscissa +538).
+    for (m, strategy) in [
+        (10, "robust"),
+        (11, "robust"),
+        (9, "per-axis"),
+        (12, "per-axis"),
+    ] {
         let sc = Scenario::from_toml_str(&paper_with_order(m, strategy)).unwrap();
         match design(&sc) {
             Ok(d) => panic!(
@@ -271,15 +277,36 @@ fn out_of_reach_orders_are_typed_errors_never_unstable_successes() {
 }
 
 #[test]
+fn a_pole_at_minus_1e308_is_refused() {
+    // Finding 9.1: a pole at −1e308 designed "successfully". The gain overflows or misses
+    // the pole; either way design must refuse.
+    for strategy in ["robust", "per-axis"] {
+        let text = PAPER.replace("-10.5]", "-1e308]").replace(
+            "placement = \"robust\"",
+            &format!("placement = \"{strategy}\""),
+        );
+        let sc = Scenario::from_toml_str(&text).unwrap();
+        let err = design(&sc).expect_err(strategy);
+        assert!(
+            matches!(
+                err,
+                DesignError::Placement { agent: 1, .. } | DesignError::PolesMissed { agent: 1, .. }
+            ),
+            "{strategy}: {err}"
+        );
+    }
+}
+
+#[test]
 fn a_missed_pole_names_the_pole_the_tolerance_and_the_remedies() {
-    // The m = 8 per-axis design places its poles to ~2e-7 (notes' sweep table): within the
-    // default 1e-6 but not within 1e-9, so raising the bar must turn it into PolesMissed.
-    let text = paper_with_order(8, "per-axis").replace(
+    // The m = 6 per-axis design places its poles to ~1e-8 (notes' sweep table): within the
+    // default 1e-6 but not within 1e-10, so asking for 1e-10 must turn it into PolesMissed.
+    let text = paper_with_order(6, "per-axis").replace(
         "sample_time = 0.001",
-        "sample_time = 0.001\npole_tolerance = 1e-9",
+        "sample_time = 0.001\npole_tolerance = 1e-10",
     );
     let sc = Scenario::from_toml_str(&text).unwrap();
-    assert_eq!(sc.control.pole_tolerance, 1e-9);
+    assert_eq!(sc.control.pole_tolerance, 1e-10);
     let err = design(&sc).unwrap_err();
     let DesignError::PolesMissed {
         agent,
@@ -293,7 +320,7 @@ fn a_missed_pole_names_the_pole_the_tolerance_and_the_remedies() {
         panic!("expected PolesMissed, got {err}");
     };
     assert_eq!(*agent, 1);
-    assert!(*relative_error > 1e-9 && *relative_error < 1e-6, "{err}");
+    assert!(*relative_error > 1e-10 && *relative_error < 1e-6, "{err}");
     let recomputed = (achieved - requested).norm() / requested.norm();
     assert!((recomputed - relative_error).abs() <= 1e-12 * relative_error.max(1.0));
     assert!(*gain_norm > 0.0);
@@ -301,7 +328,7 @@ fn a_missed_pole_names_the_pole_the_tolerance_and_the_remedies() {
     for needle in [
         "agent 1",
         "per-axis",
-        "control.pole_tolerance = 1.000e-9",
+        "control.pole_tolerance = 1.000e-10",
         "cond(X)",
         "‖K‖₂",
         "slower",
@@ -354,4 +381,83 @@ fn json_has_the_documented_keys() {
     assert_eq!(j["augmented_plant"]["A"].as_array().unwrap().len(), 12);
     assert_eq!(j["internal_model"]["G2"].as_array().unwrap().len(), 2);
     assert_eq!(j["achieved_poles"][0].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn shipped_scenarios_design_within_the_default_tolerance() {
+    for (name, text) in [
+        ("paper", PAPER),
+        ("comparative", include_str!("../../specs/comparative.toml")),
+        ("n3m6", include_str!("../../specs/n3m6.toml")),
+        ("n6m4", include_str!("../../specs/n6m4.toml")),
+        ("n2m3", include_str!("../../codegen/scenarios/n2m3.toml")),
+    ] {
+        let sc = Scenario::from_toml_str(text).unwrap();
+        let d = design(&sc).unwrap_or_else(|e| panic!("{name}: {e}"));
+        for a in &d.agents {
+            let err = a.max_relative_pole_error.unwrap();
+            println!("{name} agent {}: relative pole error {err:.2e}", a.agent);
+            assert!(err <= sc.control.pole_tolerance, "{name}: {err}");
+            assert!(a.nominal_spectral_abscissa() < 0.0);
+        }
+    }
+}
+
+#[test]
+#[ignore = "prints example DesignError messages for the notes; run with --ignored --nocapture"]
+fn print_error_messages() {
+    let cases = [
+        paper_with_order(10, "robust"),
+        paper_with_order(12, "per-axis"),
+        paper_with_order(11, "robust"),
+        PAPER.replace("-10.5]", "-1e308]"),
+        PAPER
+            .replace("-10.5]", "-1e308]")
+            .replace("\"robust\"", "\"per-axis\""),
+    ];
+    for text in cases {
+        match design(&Scenario::from_toml_str(&text).unwrap()) {
+            Ok(_) => println!("OK"),
+            Err(e) => println!("{e}\n"),
+        }
+    }
+}
+
+#[test]
+fn every_agent_model_of_a_heterogeneous_scenario_is_checked() {
+    // The paper's per-axis gain, given to four agents of which the fourth has γ₃ = −8:
+    // for that agent each axis loop is (A_axis + (−b) K_a). A_axis has a zero column (z₀
+    // feeds nothing), so its characteristic polynomial has constant term 0, and the
+    // constant term of det(sI − A_axis − b k) is affine in k: flipping b flips it, from
+    // Π|λ| > 0 (all placed poles real and negative) to −Π|λ| < 0, so the monic polynomial
+    // has a positive real root. Agents 1–3 are fine; design must name agent 4.
+    let per_axis = PAPER.replace("placement = \"robust\"", "placement = \"per-axis\"");
+    let d = design(&Scenario::from_toml_str(&per_axis).unwrap()).unwrap();
+    let k = &d.agents[0].gain;
+    let rows: Vec<String> = (0..k.nrows())
+        .map(|i| {
+            let row: Vec<String> = (0..k.ncols()).map(|j| format!("{:?}", k[(i, j)])).collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    let text = PAPER
+        .replace("placement = \"robust\"\n", "")
+        .replace(
+            "poles = [-5.0, -5.5, -6.0, -6.5, -7.0, -7.5, -8.0, -8.5, -9.0, -9.5, -10.0, -10.5]",
+            &format!("gain = [{}]", rows.join(", ")),
+        )
+        .replace(
+            "nominal = { g1 = 5.0, g2 = -10.0, g3 = 8.0 }",
+            "nominal = [{ g1 = 5.0, g2 = -10.0, g3 = 8.0 }, { g1 = 5.0, g2 = -10.0, g3 = 8.0 }, \
+             { g1 = 5.0, g2 = -10.0, g3 = 8.0 }, { g1 = 5.0, g2 = -10.0, g3 = -8.0 }]",
+        );
+    let sc = Scenario::from_toml_str(&text).unwrap();
+    let err = design(&sc).unwrap_err();
+    assert!(
+        matches!(err, DesignError::GivenGainNotHurwitz { agent: 4, worst_pole, .. } if worst_pole.re > 0.0),
+        "{err}"
+    );
+    // Without the fourth model the same gain designs.
+    let homogeneous = text.replace("g3 = -8.0", "g3 = 8.0");
+    assert!(design(&Scenario::from_toml_str(&homogeneous).unwrap()).is_ok());
 }

@@ -72,16 +72,42 @@
 //! with the single-input method, and [`assemble_block_gain`] builds the full
 //! `n × (2n + n(m+1))` gain.
 //!
+//! # Balanced coordinates
+//!
+//! The closed loops these methods produce are often badly scaled: on the paper's
+//! augmented plant with path order `m` the gain entries grow like `|λ|^{m+3}`, and a gain
+//! designed in the plant's own coordinates then misses its poles by far more than the
+//! problem's conditioning forces (relative error 1.7 at `m = 6` for the robust method,
+//! an unstable loop from `m = 8`). Every method therefore works in two steps:
+//!
+//! 1. the gain `K₀` is designed in the given coordinates; if it misses its poles by more
+//!    than `1e-9` relative (gains at least that accurate are kept unchanged),
+//! 2. the closed loop `A + B K` of the best gain so far is balanced by a diagonal `D` of
+//!    powers of two (Parlett–Reinsch, as LAPACK `dgebal`), the gain `K̃` is designed again
+//!    for `(D⁻¹ A D, D⁻¹ B)`, and mapped back `K = K̃ D⁻¹` — exactly, since `D` holds powers
+//!    of two. Up to three such rounds; the gain whose original-coordinate loop places the
+//!    poles most accurately is returned.
+//!
+//! The achieved poles are always measured on the original-coordinate `A + B K` (the loop
+//! that ships), after the same exact balancing, so the measurement carries the
+//! eigensolver's error in balanced coordinates, not the much larger one of a badly scaled
+//! matrix. The reported [`Placement::eigenvector_condition`] is that of the coordinates
+//! the returned gain was designed in.
+//!
 //! # Numerics and cost
 //!
 //! The inner loops run on small column-major buffers with preallocated workspaces (a
 //! KNV sweep is `O(n³)`, a single-input placement `O(n³)`), in real arithmetic when every
-//! pole is real. The reported `achieved_poles` are the eigenvalues of `A + B K`
-//! recomputed from scratch: nalgebra's Francis double-shift Schur iteration with a
-//! bounded iteration count, falling back to faer's eigensolver if it does not converge
-//! (for these sizes nalgebra is several times faster). The eigenvector condition number
-//! uses nalgebra's SVD likewise. Neither balances the matrix, so for badly scaled plants
-//! the reported pole error includes the eigensolver's own error.
+//! pole is real; a re-design in balanced coordinates costs at most three more
+//! placements. The reported `achieved_poles` are the eigenvalues of the balanced
+//! `A + B K`, recomputed from scratch: nalgebra's Francis double-shift Schur iteration
+//! with a bounded iteration count, falling back to faer's eigensolver if it does not
+//! converge (for these sizes nalgebra is several times faster). The eigenvector condition
+//! number uses nalgebra's SVD likewise. The reported pole error includes the
+//! eigensolver's own error (of order `ε · ‖A + B K‖ · κ(λ)` in balanced coordinates).
+//!
+//! [`closed_loop_poles`] and [`worst_pole_match`] expose the same measurement and
+//! matching for gains computed elsewhere (design checks every gain with them).
 //!
 //! # Failure modes
 //!
@@ -457,9 +483,11 @@ pub fn closed_loop_poles(
 /// best closed loop so far and places again in its coordinates).
 const BALANCING_ROUNDS: usize = 3;
 
-/// Below this relative pole error a re-design in balanced coordinates is not attempted
-/// (it is a few hundred ε, the floor of the eigenvalue computation itself).
-const REDESIGN_THRESHOLD: f64 = 1e-13;
+/// Below this relative pole error a re-design in balanced coordinates is not attempted:
+/// a gain that already places its poles 1000 times more accurately than the default
+/// `control.pole_tolerance` (1e-6) is kept as it is, so established designs (the shipped
+/// scenarios' gains) do not change.
+const REDESIGN_THRESHOLD: f64 = 1e-9;
 
 /// Re-design in balanced coordinates (see the module docs, "Balanced coordinates"):
 /// balance the closed loop `A + B K` of the best gain so far by powers of two `D`, solve

@@ -769,53 +769,171 @@ fn fuzz_never_panics() {
     }
 }
 
+#[test]
+fn perturbed_gain_reports_the_independently_known_pole_error() {
+    // A strictly upper-triangular A (seeded entries), B = I and K = diag(λ) + δ e₂ e₂ᵀ:
+    // A + B K is upper triangular with diagonal λ_i + δ [i = 2], so its eigenvalues are
+    // exactly that diagonal (the Schur iteration leaves a triangular matrix as it is), and
+    // the only misplaced pole is λ₂ = −3, moved to −3 + δ: relative error δ / 3 exactly
+    // up to the rounding of −3 + δ (≤ ε·3/δ relative, 1e-13 for δ = 3e-3). The greedy
+    // matching pairs −3 with −2.997 (its nearest achieved pole, distance 3e-3 < 1).
+    let mut rng = StdRng::seed_from_u64(90_001);
+    let n = 4;
+    let a = Mat::from_fn(n, n, |i, j| {
+        if j > i {
+            rng.random_range(-1.0..1.0)
+        } else {
+            0.0
+        }
+    });
+    let b = Mat::<f64>::identity(n, n);
+    let lambda = [-1.0, -2.0, -3.0, -4.0];
+    let delta = 3e-3;
+    let k = Mat::from_fn(n, n, |i, j| {
+        if i != j {
+            0.0
+        } else if i == 2 {
+            lambda[i] + delta
+        } else {
+            lambda[i]
+        }
+    });
+    let requested: Vec<Complex> = lambda.iter().map(|&x| c(x, 0.0)).collect();
+    let items = poles::classify(&requested).unwrap();
+    let pl = finish(a.as_ref(), b.as_ref(), k.clone(), &items, 1.0, 0).unwrap();
+    let want = delta / 3.0;
+    assert!(
+        (pl.max_relative_pole_error - want).abs() <= 1e-10 * want,
+        "{} vs {want}",
+        pl.max_relative_pole_error
+    );
+    let w = worst_pole_match(&requested, &pl.achieved_poles).unwrap();
+    assert_eq!(w.requested, c(-3.0, 0.0));
+    assert!((w.achieved - c(-3.0 + delta, 0.0)).norm() <= 1e-14);
+    // The unperturbed gain places every pole exactly.
+    let exact = Mat::from_fn(n, n, |i, j| if i == j { lambda[i] } else { 0.0 });
+    let pl = finish(a.as_ref(), b.as_ref(), exact, &items, 1.0, 0).unwrap();
+    assert!(pl.max_relative_pole_error <= 4.0 * f64::EPSILON);
+}
+
+#[test]
+fn relative_error_of_a_requested_pole_at_zero_uses_the_largest_requested_modulus() {
+    // λ = 0 has no modulus of its own: its error is measured against max |λ| = 2.
+    let req = [c(0.0, 0.0), c(-2.0, 0.0)];
+    let ach = [c(0.1, 0.0), c(-2.0, 0.0)];
+    assert_eq!(poles::max_relative_error(&req, &ach), 0.1 / 2.0);
+    let w = worst_pole_match(&req, &ach).unwrap();
+    assert_eq!((w.requested, w.achieved), (c(0.0, 0.0), c(0.1, 0.0)));
+    // Every requested pole at zero: the denominator is 1.
+    let zeros = [c(0.0, 0.0), c(0.0, 0.0)];
+    assert_eq!(
+        poles::max_relative_error(&zeros, &[c(0.25, 0.0), c(-0.125, 0.0)]),
+        0.25
+    );
+    // Lengths differ: inf; empty lists: 0 (no pole missed).
+    assert_eq!(poles::max_relative_error(&req, &ach[..1]), f64::INFINITY);
+    assert!(worst_pole_match(&req, &ach[..1]).is_none());
+    assert_eq!(poles::max_relative_error(&[], &[]), 0.0);
+    // A NaN achieved pole counts as an infinite error.
+    assert_eq!(
+        poles::max_relative_error(&req, &[c(f64::NAN, 0.0), c(-2.0, 0.0)]),
+        f64::INFINITY
+    );
+}
+
+#[test]
+fn conjugate_tolerance_is_relative_to_the_pole_modulus() {
+    // p = −1 + 2i, |p| = √5 ≈ 2.236: a partner −1 − (2 + δ)i is accepted iff
+    // δ ≤ 1e-12 · |partner| ≈ 2.236e-12. δ = 2e-12 passes only because the tolerance is
+    // relative (an absolute 1e-12 would refuse it); δ = 3e-12 is refused.
+    let p = c(-1.0, 2.0);
+    let ok = poles::classify(&[p, c(-1.0, -(2.0 + 2e-12))]).unwrap();
+    assert_eq!(ok, vec![poles::PoleItem::Pair { re: -1.0, im: 2.0 }]);
+    assert!(matches!(
+        poles::classify(&[p, c(-1.0, -(2.0 + 3e-12))]),
+        Err(PlaceError::NotConjugateClosed { .. })
+    ));
+    // Same test on the real part.
+    assert!(poles::classify(&[p, c(-1.0 - 2e-12, -2.0)]).is_ok());
+    assert!(poles::classify(&[p, c(-1.0 - 3e-12, -2.0)]).is_err());
+}
+
 /// The accuracy sweep of the notes (h9-place): n = 3, the paper's nominal agent
-/// (γ = (5, −10, 8)), path order m, the n(m+3) distinct poles −5, −5.5, −6, …; prints the
-/// relative pole error of both methods (measured by `placement_error`, i.e. faer's
-/// eigenvalues of the unbalanced loop, and by the placement's balanced measurement).
+/// (γ = (5, −10, 8)), path order m, the n(m+3) distinct poles −5, −5.5, −6, …. Prints,
+/// for each method, the relative pole error of the single-pass design measured as
+/// before this change (unbalanced eigensolver), the same gain measured after balancing,
+/// and the shipped design (balanced re-design), with cond(X) and the spectral abscissa.
 #[test]
 #[ignore = "prints the accuracy sweep table of the notes; run with --ignored --nocapture"]
 fn accuracy_sweep_print() {
+    use super::kernels::{eigenvalues_balanced, eigenvalues_fast};
     let g = (5.0, -10.0, 8.0);
     let n = 3;
-    println!("| m | poles | robust err | robust cond | per-axis err | per-axis cond | abscissa robust | abscissa per-axis |");
+    let fmt = |r: &Result<(f64, f64), PlaceError>| match r {
+        Ok((e, a)) => format!("{e:.1e} ({a:+.2})"),
+        Err(_) => "breakdown".to_string(),
+    };
+    let measure = |a: &Mat<f64>, b: &Mat<f64>, k: &Mat<f64>, poles: &[Complex], balanced: bool| {
+        let cl = a + b * k;
+        let ach = if balanced {
+            eigenvalues_balanced(cl.as_ref())
+        } else {
+            eigenvalues_fast(cl.as_ref())
+        }
+        .map_err(PlaceError::from)?;
+        let abs = ach.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+        Ok((poles::max_relative_error(poles, &ach), abs))
+    };
+    println!("| m | poles | robust, old | robust, old gain balanced-measured | robust, new | cond(X) | per-axis, old | per-axis, new | cond(X) axis |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for m in 1..=12 {
         let count = n * (m + 3);
         let poles: Vec<Complex> = (0..count).map(|i| c(-5.0 - 0.5 * i as f64, 0.0)).collect();
+        let items = poles::classify(&poles).unwrap();
         let (a, b) = augmented_plant(g, n, m);
-        let rob = place(a.as_ref(), b.as_ref(), &poles);
+        let old = robust_gain(a.as_ref(), b.as_ref(), &items, &PlaceOptions::default());
+        let old_u = old
+            .as_ref()
+            .map_err(|e| e.clone())
+            .and_then(|(k, _, _)| measure(&a, &b, k, &poles, false));
+        let old_b = old
+            .as_ref()
+            .map_err(|e| e.clone())
+            .and_then(|(k, _, _)| measure(&a, &b, k, &poles, true));
+        let new = place(a.as_ref(), b.as_ref(), &poles);
+        let new_m = new
+            .as_ref()
+            .map_err(|e| e.clone())
+            .and_then(|p| measure(&a, &b, &p.gain, &poles, true));
+        let new_c = new.as_ref().map_or(f64::NAN, |p| p.eigenvector_condition);
+        // per-axis, old: single pass per axis, assembled, measured unbalanced
         let (aa, ba) = axis_plant(g, m);
+        let groups = poles::split_axes(&items, n, m + 3).unwrap();
+        let old_pa: Result<Vec<Mat<f64>>, PlaceError> = groups
+            .iter()
+            .map(|grp| single_input_solve(aa.as_ref(), ba.as_ref(), grp).map(|r| r.0))
+            .collect();
+        let old_pa_m = old_pa.and_then(|gs| {
+            let k = assemble_block_gain(n, m, &gs)?;
+            measure(&a, &b, &k, &poles, false)
+        });
         let pa = place_per_axis(aa.as_ref(), ba.as_ref(), n, &poles);
-        let (re, rc, ra) = match &rob {
-            Ok(p) => (
-                p.max_relative_pole_error,
-                p.eigenvector_condition,
-                p.achieved_poles
-                    .iter()
-                    .map(|z| z.re)
-                    .fold(f64::NEG_INFINITY, f64::max),
-            ),
-            Err(e) => {
-                println!("robust m={m}: {e}");
-                (f64::NAN, f64::NAN, f64::NAN)
-            }
-        };
-        let (pe, pc, pabs) = match &pa {
-            Ok(p) => (
-                p.max_relative_pole_error,
-                p.eigenvector_condition.unwrap_or(f64::INFINITY),
-                p.achieved_poles
-                    .iter()
-                    .map(|z| z.re)
-                    .fold(f64::NEG_INFINITY, f64::max),
-            ),
-            Err(e) => {
-                println!("per-axis m={m}: {e}");
-                (f64::NAN, f64::NAN, f64::NAN)
-            }
-        };
+        let pa_m = pa.as_ref().map_err(|e| e.clone()).and_then(|p| {
+            let k = assemble_block_gain(n, m, &p.axis_gains)?;
+            measure(&a, &b, &k, &poles, true)
+        });
+        let pa_c = pa
+            .as_ref()
+            .ok()
+            .and_then(|p| p.eigenvector_condition)
+            .unwrap_or(f64::INFINITY);
         println!(
-            "| {m} | {count} | {re:.1e} | {rc:.1e} | {pe:.1e} | {pc:.1e} | {ra:.3} | {pabs:.3} |"
+            "| {m} | {count} | {} | {} | {} | {new_c:.1e} | {} | {} | {pa_c:.1e} |",
+            fmt(&old_u),
+            fmt(&old_b),
+            fmt(&new_m),
+            fmt(&old_pa_m),
+            fmt(&pa_m)
         );
     }
 }
