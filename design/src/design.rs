@@ -388,18 +388,17 @@ pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
                 }
             };
         // The loop that ships: the achieved poles of the original-coordinate
-        // Ā° + B̄°K (for per-axis placement, not the per-axis blocks), matched again.
-        let achieved = if source == GainSource::Given {
-            achieved
-        } else {
-            closed_loop_poles(a.as_ref(), b.as_ref(), gain.as_ref())
-                .map_err(|source| DesignError::Placement { agent, source })?
-        };
-        let rel_err = match (&requested, rel_err) {
-            (Some(req), Some(_)) => {
-                Some(worst_pole_match(req, &achieved).map_or(f64::INFINITY, |w| w.relative_error))
+        // Ā° + B̄°K. Robust placement and a given gain measured exactly that matrix
+        // already; per-axis placement measured its axis blocks, so the full loop is
+        // measured and matched again here.
+        let (achieved, rel_err) = match (source, &requested) {
+            (GainSource::PerAxis, Some(req)) => {
+                let full = closed_loop_poles(a.as_ref(), b.as_ref(), gain.as_ref())
+                    .map_err(|source| DesignError::Placement { agent, source })?;
+                let err = worst_pole_match(req, &full).map_or(f64::INFINITY, |w| w.relative_error);
+                (full, Some(err))
             }
-            _ => None,
+            _ => (achieved, rel_err),
         };
         let computed = AgentDesign {
             agent,
