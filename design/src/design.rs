@@ -76,9 +76,12 @@ pub struct AgentDesign {
     pub gain_source: GainSource,
     /// The requested poles (`None` for a given gain).
     pub requested_poles: Option<Vec<Complex>>,
-    /// Eigenvalues of `Ā°_i + B̄°_i K_i`, sorted.
+    /// Eigenvalues of `Ā°_i + B̄°_i K_i`, sorted (computed after an exact power-of-two
+    /// balancing, [`crate::place::closed_loop_poles`]).
     pub achieved_poles: Vec<Complex>,
-    /// Largest relative distance of an achieved pole from its requested one.
+    /// Largest relative distance of an achieved pole from its requested one
+    /// ([`crate::place::worst_pole_match`]); at most `control.pole_tolerance` in any
+    /// design returned.
     pub max_relative_pole_error: Option<f64>,
     /// Condition number of the closed-loop eigenvector matrix, when placement reports it.
     pub eigenvector_condition: Option<f64>,

@@ -461,3 +461,26 @@ fn every_agent_model_of_a_heterogeneous_scenario_is_checked() {
     let homogeneous = text.replace("g3 = -8.0", "g3 = 8.0");
     assert!(design(&Scenario::from_toml_str(&homogeneous).unwrap()).is_ok());
 }
+
+#[test]
+fn the_fresh_setting_family_of_the_codegen_tests_still_designs() {
+    // tests/codegen/fresh.rs draws n ∈ 1..5, m ∈ 0..5 with per-axis poles
+    // −2 − 0.5⌊k/n⌋ − 0.01 (k mod n) (near-repeats across axes) and both paper-like models;
+    // the new pole-accuracy check must accept the whole family with both methods.
+    for n in 1..5 {
+        for m in 0..5 {
+            let poles: Vec<f64> = (0..n * (m + 3))
+                .map(|k| -2.0 - 0.5 * (k / n) as f64 - 0.01 * (k % n) as f64)
+                .collect();
+            for gammas in [[5.0, -10.0, 8.0], [2.0, -4.0, 5.0]] {
+                for strategy in ["per-axis", "robust"] {
+                    let text = scenario_text(n, m, gammas, &poles, strategy);
+                    let sc = Scenario::from_toml_str(&text).unwrap();
+                    if let Err(e) = design(&sc) {
+                        panic!("n = {n}, m = {m}, {gammas:?}, {strategy}: {e}");
+                    }
+                }
+            }
+        }
+    }
+}
