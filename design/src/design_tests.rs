@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::linalg::{eigenvalues, sort_complex};
+use crate::place::worst_pole_match;
 use crate::scenario::Scenario;
 
 const PAPER: &str = include_str!("../../specs/paper.toml");
@@ -171,10 +172,169 @@ fn a_given_gain_is_used_as_is_and_its_spectrum_reported() {
     // condition is ~1e5: agreement to ~cond·ε.
     let err = spectrum_error(d.agents[0].achieved_poles.clone(), a.achieved_poles.clone());
     assert!(err <= 1e-10, "{err}");
-    // A destabilizing given gain is reported, not refused.
+    // A destabilizing given gain is refused (finding 9.1; before, it designed "successfully"
+    // and only certification said FAIL). K[0,0] acts on p_1 through v_1' = 5 p_1 + 8 u_1 + …:
+    // K[0,0] = 500 adds 4000 p_1 to v_1', so (p_1, v_1) alone has the char. polynomial
+    // s² + a s − (4005 + …) with a negative constant term, hence a positive real root.
     let bad = text.replace(&format!("{:?}", k[(0, 0)]), "500.0");
-    let bad = design(&Scenario::from_toml_str(&bad).unwrap()).unwrap();
-    assert!(bad.agents[0].nominal_spectral_abscissa() > 0.0);
+    let err = design(&Scenario::from_toml_str(&bad).unwrap()).unwrap_err();
+    match &err {
+        DesignError::GivenGainNotHurwitz {
+            agent, worst_pole, ..
+        } => {
+            assert_eq!(*agent, 1);
+            assert!(worst_pole.re > 0.0, "{err}");
+        }
+        other => panic!("expected GivenGainNotHurwitz, got {other}"),
+    }
+    let msg = err.to_string();
+    assert!(
+        msg.contains("control.gain") && msg.contains("Hurwitz"),
+        "{msg}"
+    );
+}
+
+/// The paper scenario with path order `m` (the path gets `m + 1` coefficient rows, the
+/// sweep of the notes) and the `n(m+3)` distinct poles −5, −5.5, −6, … .
+fn paper_with_order(m: usize, strategy: &str) -> String {
+    let rows: Vec<String> = (0..=m)
+        .map(|j| format!("[{}.0, {}.0, 1.0]", j + 1, 2 * j + 1))
+        .collect();
+    let poles: Vec<String> = (0..3 * (m + 3))
+        .map(|i| format!("{:?}", -5.0 - 0.5 * i as f64))
+        .collect();
+    PAPER
+        .replace(
+            "coefficients = [[-10.0, 5.0, 0.0], [2.0, 4.0, 1.0]]",
+            &format!("coefficients = [{}]", rows.join(", ")),
+        )
+        .replace(
+            "poles = [-5.0, -5.5, -6.0, -6.5, -7.0, -7.5, -8.0, -8.5, -9.0, -9.5, -10.0, -10.5]",
+            &format!("poles = [{}]", poles.join(", ")),
+        )
+        .replace(
+            "placement = \"robust\"",
+            &format!("placement = \"{strategy}\""),
+        )
+}
+
+#[test]
+fn paper_sweep_robust_meets_the_default_tolerance_up_to_order_6() {
+    // Finding 9.1: before the balanced re-design the robust method's relative pole error
+    // was 1.7 at m = 6 (and ≥ 1e-6 from m = 3 on), with design exiting 0. Every design that
+    // now succeeds has passed the check against control.pole_tolerance = 1e-6; the
+    // independent recomputation below (faer's eigensolver on the balanced loop, through
+    // `closed_loop_poles`) confirms it on the shipped original-coordinate gain.
+    for m in 1..=6 {
+        let sc = Scenario::from_toml_str(&paper_with_order(m, "robust")).unwrap();
+        assert_eq!(sc.control.pole_tolerance, 1e-6);
+        let d = design(&sc).unwrap_or_else(|e| panic!("m = {m}: {e}"));
+        for a in &d.agents {
+            let achieved = crate::place::closed_loop_poles(
+                a.augmented_a.as_ref(),
+                a.augmented_b.as_ref(),
+                a.gain.as_ref(),
+            )
+            .unwrap();
+            let w = worst_pole_match(a.requested_poles.as_ref().unwrap(), &achieved).unwrap();
+            assert!(w.relative_error <= 1e-6, "m = {m}: {}", w.relative_error);
+        }
+    }
+}
+
+#[test]
+fn out_of_reach_orders_are_typed_errors_never_unstable_successes() {
+    // Robust from m = 10 and per-axis from m = 9 (the sweep of the notes) miss 1e-6 in f64;
+    // before the fix all of these "succeeded", robust at m = 10 with an unstable loop
+    // (abscissa +0.87) and per-axis at m = 12 too (abscissa +538).
+    for (m, strategy) in [
+        (10, "robust"),
+        (11, "robust"),
+        (9, "per-axis"),
+        (12, "per-axis"),
+    ] {
+        let sc = Scenario::from_toml_str(&paper_with_order(m, strategy)).unwrap();
+        match design(&sc) {
+            Ok(d) => panic!(
+                "m = {m} {strategy}: designed with abscissa {}",
+                d.agents[0].nominal_spectral_abscissa()
+            ),
+            Err(DesignError::PolesMissed {
+                relative_error,
+                tolerance,
+                method,
+                ..
+            }) => {
+                assert!(relative_error > tolerance, "{m} {strategy}");
+                assert_eq!(method, strategy);
+            }
+            // Robust placement may also break down outright (no independent eigenvector
+            // left), which is equally a refusal.
+            Err(DesignError::Placement { agent: 1, .. }) => {}
+            Err(e) => panic!("m = {m} {strategy}: unexpected error {e}"),
+        }
+    }
+}
+
+#[test]
+fn a_pole_at_minus_1e308_is_refused() {
+    // Finding 9.1: a pole at −1e308 designed "successfully". The gain overflows or misses
+    // the pole; either way design must refuse.
+    for strategy in ["robust", "per-axis"] {
+        let text = PAPER.replace("-10.5]", "-1e308]").replace(
+            "placement = \"robust\"",
+            &format!("placement = \"{strategy}\""),
+        );
+        let sc = Scenario::from_toml_str(&text).unwrap();
+        let err = design(&sc).expect_err(strategy);
+        assert!(
+            matches!(
+                err,
+                DesignError::Placement { agent: 1, .. } | DesignError::PolesMissed { agent: 1, .. }
+            ),
+            "{strategy}: {err}"
+        );
+    }
+}
+
+#[test]
+fn a_missed_pole_names_the_pole_the_tolerance_and_the_remedies() {
+    // The m = 6 per-axis design places its poles to ~1e-8 (notes' sweep table): within the
+    // default 1e-6 but not within 1e-10, so asking for 1e-10 must turn it into PolesMissed.
+    let text = paper_with_order(6, "per-axis").replace(
+        "sample_time = 0.001",
+        "sample_time = 0.001\npole_tolerance = 1e-10",
+    );
+    let sc = Scenario::from_toml_str(&text).unwrap();
+    assert_eq!(sc.control.pole_tolerance, 1e-10);
+    let err = design(&sc).unwrap_err();
+    let DesignError::PolesMissed {
+        agent,
+        requested,
+        achieved,
+        relative_error,
+        gain_norm,
+        ..
+    } = &err
+    else {
+        panic!("expected PolesMissed, got {err}");
+    };
+    assert_eq!(*agent, 1);
+    assert!(*relative_error > 1e-10 && *relative_error < 1e-6, "{err}");
+    let recomputed = (achieved - requested).norm() / requested.norm();
+    assert!((recomputed - relative_error).abs() <= 1e-12 * relative_error.max(1.0));
+    assert!(*gain_norm > 0.0);
+    let msg = err.to_string();
+    for needle in [
+        "agent 1",
+        "per-axis",
+        "control.pole_tolerance = 1.000e-10",
+        "cond(X)",
+        "‖K‖₂",
+        "slower",
+    ] {
+        assert!(msg.contains(needle), "{needle:?} missing in: {msg}");
+    }
 }
 
 #[test]
@@ -221,4 +381,106 @@ fn json_has_the_documented_keys() {
     assert_eq!(j["augmented_plant"]["A"].as_array().unwrap().len(), 12);
     assert_eq!(j["internal_model"]["G2"].as_array().unwrap().len(), 2);
     assert_eq!(j["achieved_poles"][0].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn shipped_scenarios_design_within_the_default_tolerance() {
+    for (name, text) in [
+        ("paper", PAPER),
+        ("comparative", include_str!("../../specs/comparative.toml")),
+        ("n3m6", include_str!("../../specs/n3m6.toml")),
+        ("n6m4", include_str!("../../specs/n6m4.toml")),
+        ("n2m3", include_str!("../../codegen/scenarios/n2m3.toml")),
+    ] {
+        let sc = Scenario::from_toml_str(text).unwrap();
+        let d = design(&sc).unwrap_or_else(|e| panic!("{name}: {e}"));
+        for a in &d.agents {
+            let err = a.max_relative_pole_error.unwrap();
+            println!("{name} agent {}: relative pole error {err:.2e}", a.agent);
+            assert!(err <= sc.control.pole_tolerance, "{name}: {err}");
+            assert!(a.nominal_spectral_abscissa() < 0.0);
+        }
+    }
+}
+
+#[test]
+#[ignore = "prints example DesignError messages for the notes; run with --ignored --nocapture"]
+fn print_error_messages() {
+    let cases = [
+        paper_with_order(10, "robust"),
+        paper_with_order(12, "per-axis"),
+        paper_with_order(11, "robust"),
+        PAPER.replace("-10.5]", "-1e308]"),
+        PAPER
+            .replace("-10.5]", "-1e308]")
+            .replace("\"robust\"", "\"per-axis\""),
+    ];
+    for text in cases {
+        match design(&Scenario::from_toml_str(&text).unwrap()) {
+            Ok(_) => println!("OK"),
+            Err(e) => println!("{e}\n"),
+        }
+    }
+}
+
+#[test]
+fn every_agent_model_of_a_heterogeneous_scenario_is_checked() {
+    // The paper's per-axis gain, given to four agents of which the fourth has γ₃ = −8:
+    // for that agent each axis loop is (A_axis + (−b) K_a). A_axis has a zero column (z₀
+    // feeds nothing), so its characteristic polynomial has constant term 0, and the
+    // constant term of det(sI − A_axis − b k) is affine in k: flipping b flips it, from
+    // Π|λ| > 0 (all placed poles real and negative) to −Π|λ| < 0, so the monic polynomial
+    // has a positive real root. Agents 1–3 are fine; design must name agent 4.
+    let per_axis = PAPER.replace("placement = \"robust\"", "placement = \"per-axis\"");
+    let d = design(&Scenario::from_toml_str(&per_axis).unwrap()).unwrap();
+    let k = &d.agents[0].gain;
+    let rows: Vec<String> = (0..k.nrows())
+        .map(|i| {
+            let row: Vec<String> = (0..k.ncols()).map(|j| format!("{:?}", k[(i, j)])).collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    let text = PAPER
+        .replace("placement = \"robust\"\n", "")
+        .replace(
+            "poles = [-5.0, -5.5, -6.0, -6.5, -7.0, -7.5, -8.0, -8.5, -9.0, -9.5, -10.0, -10.5]",
+            &format!("gain = [{}]", rows.join(", ")),
+        )
+        .replace(
+            "nominal = { g1 = 5.0, g2 = -10.0, g3 = 8.0 }",
+            "nominal = [{ g1 = 5.0, g2 = -10.0, g3 = 8.0 }, { g1 = 5.0, g2 = -10.0, g3 = 8.0 }, \
+             { g1 = 5.0, g2 = -10.0, g3 = 8.0 }, { g1 = 5.0, g2 = -10.0, g3 = -8.0 }]",
+        );
+    let sc = Scenario::from_toml_str(&text).unwrap();
+    let err = design(&sc).unwrap_err();
+    assert!(
+        matches!(err, DesignError::GivenGainNotHurwitz { agent: 4, worst_pole, .. } if worst_pole.re > 0.0),
+        "{err}"
+    );
+    // Without the fourth model the same gain designs.
+    let homogeneous = text.replace("g3 = -8.0", "g3 = 8.0");
+    assert!(design(&Scenario::from_toml_str(&homogeneous).unwrap()).is_ok());
+}
+
+#[test]
+fn the_fresh_setting_family_of_the_codegen_tests_still_designs() {
+    // tests/codegen/fresh.rs draws n ∈ 1..5, m ∈ 0..5 with per-axis poles
+    // −2 − 0.5⌊k/n⌋ − 0.01 (k mod n) (near-repeats across axes) and both paper-like models;
+    // the new pole-accuracy check must accept the whole family with both methods.
+    for n in 1..5 {
+        for m in 0..5 {
+            let poles: Vec<f64> = (0..n * (m + 3))
+                .map(|k| -2.0 - 0.5 * (k / n) as f64 - 0.01 * (k % n) as f64)
+                .collect();
+            for gammas in [[5.0, -10.0, 8.0], [2.0, -4.0, 5.0]] {
+                for strategy in ["per-axis", "robust"] {
+                    let text = scenario_text(n, m, gammas, &poles, strategy);
+                    let sc = Scenario::from_toml_str(&text).unwrap();
+                    if let Err(e) = design(&sc) {
+                        panic!("n = {n}, m = {m}, {gammas:?}, {strategy}: {e}");
+                    }
+                }
+            }
+        }
+    }
 }
