@@ -7,7 +7,11 @@
 
 use crate::error::SimError;
 use coreg_design::internal_model::AgentParameters;
-use coreg_design::scenario::{Network, Scenario};
+use coreg_design::scenario::limits::{
+    MAX_DWELL, MAX_HORIZON, MAX_NOISE, MAX_PLANT_STEPS, MAX_PLANT_STEPS_PER_SAMPLE, MAX_SAMPLES,
+    MAX_STATE_MAGNITUDE, MIN_DWELL, MIN_SAMPLE_TIME,
+};
+use coreg_design::scenario::{short, Network, Scenario};
 
 /// Default interval between recorded rows, seconds.
 pub const DEFAULT_RECORD_INTERVAL: f64 = 0.01;
@@ -107,49 +111,88 @@ impl SimConfig {
         (self.record_interval / self.sample_time).round().max(1.0) as usize
     }
 
-    /// Checks every field.
+    /// Checks every field against the supported ranges of
+    /// [`coreg_design::scenario::limits`] (the scenario validator checked the scenario's
+    /// own values already; this guards configs changed by experiments or tests).
     ///
     /// # Errors
     /// [`SimError::Config`] naming the first offending field (`simulation.horizon`, …).
     pub fn validate(&self) -> Result<(), SimError> {
-        let positive = |field: &str, x: f64| {
-            if x.is_finite() && x > 0.0 {
+        let within = |field: &str, x: f64, lo: f64, hi: f64, open: bool| {
+            let above = if open { x > lo } else { x >= lo };
+            if x.is_finite() && above && x <= hi {
                 Ok(())
             } else {
+                let bracket = if open { "(" } else { "[" };
                 Err(SimError::config(
                     field,
-                    format!("must be a positive finite number, got {x}"),
+                    format!(
+                        "is out of range: got {}, supported range {bracket}{}, {}]",
+                        short(x),
+                        short(lo),
+                        short(hi)
+                    ),
                 ))
             }
         };
-        let non_negative = |field: &str, x: f64| {
-            if x.is_finite() && x >= 0.0 {
-                Ok(())
-            } else {
-                Err(SimError::config(
-                    field,
-                    format!("must be a finite number ≥ 0, got {x}"),
-                ))
-            }
-        };
-        positive("control.sample_time", self.sample_time)?;
-        positive("simulation.horizon", self.horizon)?;
-        positive("simulation.record_interval", self.record_interval)?;
-        non_negative("simulation.velocity_noise", self.velocity_noise)?;
-        non_negative(
+        within(
+            "control.sample_time",
+            self.sample_time,
+            MIN_SAMPLE_TIME,
+            f64::MAX,
+            false,
+        )?;
+        within("simulation.horizon", self.horizon, 0.0, MAX_HORIZON, true)?;
+        within(
+            "simulation.record_interval",
+            self.record_interval,
+            0.0,
+            MAX_HORIZON,
+            true,
+        )?;
+        within(
+            "simulation.velocity_noise",
+            self.velocity_noise,
+            0.0,
+            MAX_NOISE,
+            false,
+        )?;
+        within(
             "simulation.relative_position_noise",
             self.relative_position_noise,
+            0.0,
+            MAX_NOISE,
+            false,
         )?;
-        if self.plant_steps_per_sample == 0 {
+        let steps = self.plant_steps_per_sample;
+        if !(1..=MAX_PLANT_STEPS_PER_SAMPLE as usize).contains(&steps) {
             return Err(SimError::config(
                 "simulation.plant_steps_per_sample",
-                "must be at least 1",
+                format!(
+                    "is out of range: got {steps}, supported range 1..={MAX_PLANT_STEPS_PER_SAMPLE}"
+                ),
             ));
         }
-        if self.horizon / self.sample_time > 1e9 {
+        let samples = (self.horizon / self.sample_time).ceil();
+        if samples > MAX_SAMPLES {
             return Err(SimError::config(
                 "simulation.horizon",
-                format!("needs more than 1e9 samples of {} s", self.sample_time),
+                format!(
+                    "needs {} samples of h = {} s, at most {} are supported",
+                    short(samples),
+                    short(self.sample_time),
+                    short(MAX_SAMPLES)
+                ),
+            ));
+        }
+        if samples * steps as f64 > MAX_PLANT_STEPS {
+            return Err(SimError::config(
+                "simulation.plant_steps_per_sample",
+                format!(
+                    "makes {} plant steps, at most {} are supported",
+                    short(samples * steps as f64),
+                    short(MAX_PLANT_STEPS)
+                ),
             ));
         }
         let (n, agents) = (self.dimension, self.agents());
@@ -179,10 +222,17 @@ impl SimConfig {
                         format!("must have n = {n} entries, got {}", r.len()),
                     ));
                 }
-                if let Some(j) = r.iter().position(|x| !x.is_finite()) {
+                if let Some(j) = r
+                    .iter()
+                    .position(|x| !(x.is_finite() && x.abs() <= MAX_STATE_MAGNITUDE))
+                {
                     return Err(SimError::config(
                         format!("{field}[{i}][{j}]"),
-                        "must be finite",
+                        format!(
+                            "must be finite with magnitude ≤ {}, got {}",
+                            short(MAX_STATE_MAGNITUDE),
+                            short(r[j])
+                        ),
                     ));
                 }
             }
@@ -212,7 +262,11 @@ impl SimConfig {
         if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
             return Err(SimError::config(
                 "simulation.controller_initial_range",
-                format!("must be a finite interval [lo, hi], got [{lo}, {hi}]"),
+                format!(
+                    "must be a finite interval [lo, hi], got [{}, {}]",
+                    short(lo),
+                    short(hi)
+                ),
             ));
         }
         if self.network.subgraphs().iter().any(|g| g.agents != agents) {
@@ -222,7 +276,7 @@ impl SimConfig {
             ));
         }
         if let Network::Switching { subgraphs, dwell } = &self.network {
-            positive("network.dwell", *dwell)?;
+            within("network.dwell", *dwell, MIN_DWELL, MAX_DWELL, false)?;
             if subgraphs.is_empty() {
                 return Err(SimError::config(
                     "network.subgraphs",

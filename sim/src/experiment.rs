@@ -28,7 +28,11 @@ use crate::engine::{simulate, Run};
 use crate::error::SimError;
 use crate::schedule::Schedule;
 use coreg_design::design::Design;
-use coreg_design::scenario::{Network, Scenario};
+use coreg_design::scenario::limits::{
+    MAX_DWELL, MAX_GAIN, MAX_HORIZON, MAX_NOISE, MAX_PLANT_STEPS_PER_SAMPLE, MIN_DWELL,
+};
+use coreg_design::scenario::read::{out_of_range, Problems};
+use coreg_design::scenario::{run_size, short, Network, Problem, Scenario, ScenarioError};
 use std::collections::BTreeMap;
 
 /// Which control law an experiment runs.
@@ -113,6 +117,7 @@ const KEYS: [&str; 14] = [
     "kv",
 ];
 
+/// One `[experiments.NAME]` table being read, its problems collected in `p`.
 struct Fields<'a> {
     name: &'a str,
     table: &'a toml::Table,
@@ -123,54 +128,77 @@ impl Fields<'_> {
         format!("experiments.{}.{key}", self.name)
     }
 
-    fn string(&self, key: &str) -> Result<Option<String>, SimError> {
-        match self.table.get(key) {
-            None => Ok(None),
-            Some(toml::Value::String(s)) => Ok(Some(s.clone())),
-            Some(v) => Err(SimError::config(
-                self.field(key),
-                format!("must be a string, got {}", v.type_str()),
-            )),
-        }
+    fn string(&self, p: &mut Problems, key: &str) -> Option<String> {
+        let v = self.table.get(key)?;
+        p.string(&self.field(key), v).map(str::to_owned)
     }
 
-    fn float(&self, key: &str, min: f64, strict: bool) -> Result<Option<f64>, SimError> {
-        let x = match self.table.get(key) {
-            None => return Ok(None),
-            Some(toml::Value::Float(x)) => *x,
-            Some(toml::Value::Integer(i)) => *i as f64,
-            Some(v) => {
-                return Err(SimError::config(
-                    self.field(key),
-                    format!("must be a number, got {}", v.type_str()),
-                ))
-            }
-        };
-        let ok = x.is_finite() && if strict { x > min } else { x >= min };
-        if ok {
-            Ok(Some(x))
+    /// A number in `(0, hi]` (`positive`) or `[0, hi]`.
+    fn number(&self, p: &mut Problems, key: &str, positive: bool, hi: f64) -> Option<f64> {
+        let field = self.field(key);
+        let x = p.number(&field, self.table.get(key)?)?;
+        if positive {
+            p.positive_up_to(&field, x, hi)
         } else {
-            let rel = if strict { ">" } else { "≥" };
-            Err(SimError::config(
-                self.field(key),
-                format!("must be a finite number {rel} {min}, got {x}"),
-            ))
+            p.non_negative_up_to(&field, x, hi)
         }
     }
 
-    fn integer(&self, key: &str, min: i64) -> Result<Option<i64>, SimError> {
-        match self.table.get(key) {
-            None => Ok(None),
-            Some(toml::Value::Integer(i)) if *i >= min => Ok(Some(*i)),
-            Some(toml::Value::Integer(i)) => Err(SimError::config(
-                self.field(key),
-                format!("must be at least {min}, got {i}"),
-            )),
-            Some(v) => Err(SimError::config(
-                self.field(key),
-                format!("must be an integer, got {}", v.type_str()),
-            )),
+    fn integer(&self, p: &mut Problems, key: &str, lo: i64, hi: i64) -> Option<i64> {
+        let field = self.field(key);
+        let i = p.integer(&field, self.table.get(key)?)?;
+        p.integer_within(&field, i, lo, hi)
+    }
+}
+
+/// The problems as one [`SimError::Config`]: the problem itself if there is one, else
+/// every problem listed under the field `experiments`.
+fn sim_error(problems: Vec<Problem>) -> SimError {
+    match problems.as_slice() {
+        [one] => SimError::config(one.field.clone(), one.reason.clone()),
+        many => SimError::config(
+            "experiments",
+            format!(
+                "{} problems:\n{}",
+                many.len(),
+                many.iter()
+                    .map(|p| format!("  - {p}"))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            ),
+        ),
+    }
+}
+
+/// Checks every `[experiments.NAME]` table of `scenario` — names, keys, types, ranges,
+/// and what can be checked against `scenario` itself (a `dwell` on its static network,
+/// the size of the run at its sample time) for the experiments that run on it — and
+/// returns them parsed, in name order. Experiments naming another `scenario` file are
+/// checked against that file only when they are configured ([`Experiment::configure`]).
+///
+/// Call it right after [`Scenario::from_toml_str`], so that every command rejects an
+/// invalid experiment table before doing any work.
+///
+/// # Errors
+/// [`ScenarioError::Invalid`] listing every problem, with field paths
+/// `experiments.NAME.key`.
+pub fn validate_experiments(scenario: &Scenario) -> Result<Vec<Experiment>, ScenarioError> {
+    let mut p = Problems::new();
+    let mut out = Vec::with_capacity(scenario.experiments.len());
+    for (name, value) in &scenario.experiments {
+        if let Some(e) = Experiment::read(&mut p, name, value) {
+            if e.scenario.is_none() {
+                e.check_against(&mut p, scenario);
+            }
+            out.push(e);
         }
+    }
+    if p.is_empty() {
+        Ok(out)
+    } else {
+        Err(ScenarioError::Invalid {
+            problems: p.into_vec(),
+        })
     }
 }
 
@@ -197,94 +225,163 @@ impl Experiment {
     /// Parses one `[experiments.NAME]` table.
     ///
     /// # Errors
-    /// [`SimError::Config`] naming the offending field.
+    /// [`SimError::Config`] naming the offending field (or, with several problems, all
+    /// of them under the field `experiments`).
     pub fn parse(name: &str, value: &toml::Value) -> Result<Self, SimError> {
+        let mut p = Problems::new();
+        match Self::read(&mut p, name, value) {
+            Some(e) if p.is_empty() => Ok(e),
+            _ => Err(sim_error(p.into_vec())),
+        }
+    }
+
+    /// Reads one experiment table, recording every problem in `p`; `None` if it has one.
+    fn read(p: &mut Problems, name: &str, value: &toml::Value) -> Option<Self> {
+        let here = format!("experiments.{name}");
         if name.is_empty()
             || !name
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
             || name.starts_with('.')
         {
-            return Err(SimError::config(
-                format!("experiments.{name}"),
+            p.push(
+                here.as_str(),
                 "names must use only letters, digits, '-', '_' and '.' (they become file names)",
-            ));
+            );
+            return None;
         }
-        let table = value.as_table().ok_or_else(|| {
-            SimError::config(
-                format!("experiments.{name}"),
-                format!("must be a table, got {}", value.type_str()),
-            )
-        })?;
+        let table = p.table(&here, value)?;
+        let before = p.len();
         let f = Fields { name, table };
-        if let Some(k) = table.keys().find(|k| !KEYS.contains(&k.as_str())) {
-            return Err(SimError::config(
-                f.field(k),
-                format!("unknown key; known keys: {}", KEYS.join(", ")),
-            ));
-        }
-        let gains = {
-            let d = BaselineGains::default();
-            BaselineGains {
-                kp: f.float("kp", 0.0, true)?.unwrap_or(d.kp),
-                kv: f.float("kv", 0.0, true)?.unwrap_or(d.kv),
-            }
+        p.known_keys(&here, table, &KEYS);
+        let default = BaselineGains::default();
+        let kp = f.number(p, "kp", true, MAX_GAIN);
+        let kv = f.number(p, "kv", true, MAX_GAIN);
+        let gains = BaselineGains {
+            kp: kp.unwrap_or(default.kp),
+            kv: kv.unwrap_or(default.kv),
         };
-        let law = match f.string("law")?.as_deref() {
-            None | Some("proposed") => Law::Proposed,
-            Some("continuous") => Law::Continuous,
-            Some("baseline") => Law::Baseline(gains),
-            Some("baseline-sampled") => Law::BaselineSampled(gains),
+        let law = match f.string(p, "law").as_deref() {
+            None => (!table.contains_key("law")).then_some(Law::Proposed),
+            Some("proposed") => Some(Law::Proposed),
+            Some("continuous") => Some(Law::Continuous),
+            Some("baseline") => Some(Law::Baseline(gains)),
+            Some("baseline-sampled") => Some(Law::BaselineSampled(gains)),
             Some(other) => {
-                return Err(SimError::config(
+                p.push(
                     f.field("law"),
                     format!(
-                        "must be \"proposed\", \"continuous\", \"baseline\" or \"baseline-sampled\", got \"{other}\""
+                        "must be \"proposed\", \"continuous\", \"baseline\" or \"baseline-sampled\", got {other:?}"
                     ),
-                ))
+                );
+                None
             }
         };
-        if !matches!(law, Law::Baseline(_) | Law::BaselineSampled(_))
-            && (table.contains_key("kp") || table.contains_key("kv"))
-        {
-            return Err(SimError::config(
-                f.field("kp"),
-                "gains kp/kv only apply to law = \"baseline\"",
-            ));
+        if let Some(law) = law {
+            if !matches!(law, Law::Baseline(_) | Law::BaselineSampled(_)) {
+                for key in ["kp", "kv"] {
+                    if table.contains_key(key) {
+                        p.push(
+                            f.field(key),
+                            "gains kp/kv only apply to law = \"baseline\" or \"baseline-sampled\"",
+                        );
+                    }
+                }
+            }
         }
-        let network = match f.string("network")?.as_deref() {
-            None | Some("switching") => NetworkChoice::Scenario,
-            Some("union") => NetworkChoice::Union,
+        let network = match f.string(p, "network").as_deref() {
+            None => (!table.contains_key("network")).then_some(NetworkChoice::Scenario),
+            Some("switching") => Some(NetworkChoice::Scenario),
+            Some("union") => Some(NetworkChoice::Union),
             Some(other) => {
-                return Err(SimError::config(
+                p.push(
                     f.field("network"),
-                    format!("must be \"switching\" or \"union\", got \"{other}\""),
-                ))
+                    format!("must be \"switching\" or \"union\", got {other:?}"),
+                );
+                None
             }
         };
-        Ok(Self {
+        let scenario = f.string(p, "scenario");
+        if scenario.as_deref().is_some_and(|s| s.trim().is_empty()) {
+            p.push(f.field("scenario"), "must name a scenario file, got \"\"");
+        }
+        let dwell = f.number(p, "dwell", true, MAX_DWELL);
+        if let Some(d) = dwell.filter(|&d| d < MIN_DWELL) {
+            p.push(
+                f.field("dwell"),
+                out_of_range(
+                    d,
+                    &format!("[{}, {}] s", short(MIN_DWELL), short(MAX_DWELL)),
+                ),
+            );
+        }
+        let experiment = Self {
             name: name.to_string(),
-            description: f.string("description")?.unwrap_or_default(),
-            figures: f.string("figures")?.unwrap_or_default(),
-            scenario: f.string("scenario")?,
-            law,
-            network,
-            dwell: f.float("dwell", 0.0, true)?,
-            horizon: f.float("horizon", 0.0, true)?,
-            record_interval: f.float("record_interval", 0.0, true)?,
-            seed: f.integer("seed", 0)?.map(|s| s as u64),
-            plant_steps_per_sample: f.integer("plant_steps_per_sample", 1)?.map(|s| s as usize),
-            velocity_noise: f.float("velocity_noise", 0.0, false)?,
-            relative_position_noise: f.float("relative_position_noise", 0.0, false)?,
-        })
+            description: f.string(p, "description").unwrap_or_default(),
+            figures: f.string(p, "figures").unwrap_or_default(),
+            scenario,
+            law: law?,
+            network: network?,
+            dwell,
+            horizon: f.number(p, "horizon", true, MAX_HORIZON),
+            record_interval: f.number(p, "record_interval", true, MAX_HORIZON),
+            seed: f.integer(p, "seed", 0, i64::MAX).map(|s| s as u64),
+            plant_steps_per_sample: f
+                .integer(p, "plant_steps_per_sample", 1, MAX_PLANT_STEPS_PER_SAMPLE)
+                .map(|s| s as usize),
+            velocity_noise: f.number(p, "velocity_noise", false, MAX_NOISE),
+            relative_position_noise: f.number(p, "relative_position_noise", false, MAX_NOISE),
+        };
+        let failed = p.len() > before;
+        (!failed).then_some(experiment)
+    }
+
+    /// The checks of this experiment against the scenario it runs on: `dwell` needs a
+    /// switching network, the run must have a `[simulation]` section and fit the size
+    /// limits at the scenario's sample time.
+    fn check_against(&self, p: &mut Problems, scenario: &Scenario) {
+        let here = format!("experiments.{}", self.name);
+        if self.dwell.is_some()
+            && (self.network == NetworkChoice::Union
+                || matches!(scenario.network, Network::Static(_)))
+        {
+            p.push(
+                format!("{here}.dwell"),
+                "only applies to a switching network (this run's network is static)",
+            );
+        }
+        let Some(sim) = &scenario.simulation else {
+            p.push(
+                here,
+                format!(
+                    "runs scenario `{}`, which has no [simulation] section",
+                    scenario.name
+                ),
+            );
+            return;
+        };
+        let horizon = self.horizon.unwrap_or(sim.horizon);
+        let steps = self
+            .plant_steps_per_sample
+            .unwrap_or(sim.plant_steps_per_sample);
+        run_size(p, &here, horizon, scenario.control.sample_time, steps);
     }
 
     /// Parses every experiment of a scenario, in name order.
     ///
     /// # Errors
-    /// [`SimError::Config`] naming the first offending field.
+    /// [`SimError::Config`] naming the offending field (or, with several problems, all
+    /// of them under the field `experiments`).
     pub fn parse_all(table: &BTreeMap<String, toml::Value>) -> Result<Vec<Self>, SimError> {
-        table.iter().map(|(k, v)| Self::parse(k, v)).collect()
+        let mut p = Problems::new();
+        let all: Vec<Option<Self>> = table
+            .iter()
+            .map(|(k, v)| Self::read(&mut p, k, v))
+            .collect();
+        match all.into_iter().collect::<Option<Vec<_>>>() {
+            Some(all) if p.is_empty() => Ok(all),
+            _ => Err(sim_error(p.into_vec())),
+        }
     }
 
     /// Whether this run drives the sampled-data controller of the scenario's design — the

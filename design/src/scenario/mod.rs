@@ -9,9 +9,15 @@
 //! [`Scenario::from_toml_str`] parses and validates in one go. Validation never stops at
 //! the first problem: [`ScenarioError::Invalid`] carries every [`Problem`] found, each
 //! with the dotted field path (`agents.nominal.g3`, `network.subgraphs[2].edges[0].to`)
-//! and the reason. No input makes it panic.
+//! and the reason. The structural problems (a table expected and an array found, a
+//! string where a number belongs, an unknown key) are found by reading the TOML value
+//! tree strictly ([`read::Problems`]) and land in the same list as the semantic ones
+//! (out of the supported ranges of [`limits`], inconsistent lengths, duplicate links).
+//! No input makes it panic.
 
+pub mod limits;
 mod raw;
+pub mod read;
 mod validate;
 
 use crate::internal_model::AgentParameters;
@@ -20,7 +26,8 @@ use faer::Mat;
 use std::collections::BTreeMap;
 use std::fmt;
 
-pub use raw::RawScenario;
+pub use limits::short;
+pub use validate::run_size;
 
 /// One problem found in a scenario: where (dotted field path) and why.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -40,8 +47,9 @@ impl fmt::Display for Problem {
 /// Why a scenario could not be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
-    /// The text is not TOML of the scenario format (syntax error, wrong type, unknown key).
-    #[error("scenario is not valid TOML of the coreg format: {message}")]
+    /// The text is not TOML (a syntax error). Wrong types and unknown keys are
+    /// [`ScenarioError::Invalid`] problems, all listed at once.
+    #[error("scenario is not valid TOML: {message}")]
     Parse {
         /// The TOML parser's message, with line and column.
         message: String,
@@ -365,13 +373,18 @@ impl Scenario {
     /// Parses and validates a scenario from TOML text.
     ///
     /// # Errors
-    /// [`ScenarioError::Parse`] for malformed TOML, wrong value types or unknown keys;
-    /// [`ScenarioError::Invalid`] listing every semantic problem.
+    /// [`ScenarioError::Parse`] for text that is not TOML; [`ScenarioError::Invalid`]
+    /// listing every problem: wrong value types, unknown keys, values out of the
+    /// supported ranges ([`limits`]), inconsistencies.
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
-        let raw: RawScenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            message: e.to_string(),
-        })?;
-        validate::validate(raw)
+        let root: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ScenarioError::Parse {
+                    message: e.to_string(),
+                })?;
+        let mut problems = read::Problems::new();
+        let raw = raw::read(&mut problems, &root);
+        validate::validate(raw, problems)
     }
 
     /// Path order m.

@@ -228,14 +228,16 @@ fn given_gain_must_have_the_augmented_shape() {
 }
 
 #[test]
-fn syntax_and_unknown_keys_are_parse_errors() {
+fn syntax_errors_are_parse_errors_and_unknown_keys_are_problems() {
     assert!(matches!(
         Scenario::from_toml_str("name = "),
         Err(ScenarioError::Parse { .. })
     ));
-    let e =
-        Scenario::from_toml_str(&paper_with("[observer]", "[observer]\nmuu = 1.0")).unwrap_err();
-    assert!(e.to_string().contains("muu"), "{e}");
+    assert_problem(
+        &paper_with("[observer]", "[observer]\nmuu = 1.0"),
+        "observer.muu",
+        "unknown key (expected one of mu)",
+    );
 }
 
 #[test]
@@ -255,65 +257,194 @@ fn empty_document_lists_required_sections() {
     }
 }
 
-fn number() -> impl Strategy<Value = String> {
-    prop_oneof![
-        (-20.0f64..20.0).prop_map(|x| format!("{x:?}")),
-        Just("0.0".to_string()),
-        Just("nan".to_string()),
-        Just("-inf".to_string()),
-        Just("1e308".to_string()),
-        (-3i64..9).prop_map(|k| k.to_string()),
-    ]
+/// A number slot: `clean` ones are in the usual ranges, others may be anything.
+fn number(clean: bool) -> BoxedStrategy<String> {
+    if clean {
+        (-20.0f64..20.0).prop_map(|x| format!("{x:?}")).boxed()
+    } else {
+        prop_oneof![
+            (-20.0f64..20.0).prop_map(|x| format!("{x:?}")),
+            Just("0.0".to_string()),
+            Just("nan".to_string()),
+            Just("-inf".to_string()),
+            Just("1e308".to_string()),
+            Just("\"x\"".to_string()),
+            Just("[1.0]".to_string()),
+            (-3i64..9).prop_map(|k| k.to_string()),
+        ]
+        .boxed()
+    }
 }
 
-fn vector(max_len: usize) -> impl Strategy<Value = String> {
-    proptest::collection::vec(number(), 0..max_len).prop_map(|v| format!("[{}]", v.join(", ")))
+/// A number in `[lo, hi)` when clean, any number slot otherwise.
+fn number_in(clean: bool, lo: f64, hi: f64) -> BoxedStrategy<String> {
+    if clean {
+        (lo..hi).prop_map(|x| format!("{x:?}")).boxed()
+    } else {
+        number(false)
+    }
 }
 
-fn vectors(max_rows: usize, max_len: usize) -> impl Strategy<Value = String> {
-    proptest::collection::vec(vector(max_len), 0..max_rows)
+/// `len` entries when clean; a length near `len` otherwise.
+fn length(clean: bool, len: usize) -> BoxedStrategy<usize> {
+    if clean {
+        Just(len).boxed()
+    } else {
+        (0..len + 2).boxed()
+    }
+}
+
+fn vector(clean: bool, len: usize) -> BoxedStrategy<String> {
+    length(clean, len)
+        .prop_flat_map(move |l| proptest::collection::vec(number(clean), l))
         .prop_map(|v| format!("[{}]", v.join(", ")))
+        .boxed()
+}
+
+fn vectors(clean: bool, rows: usize, len: usize) -> BoxedStrategy<String> {
+    length(clean, rows)
+        .prop_flat_map(move |r| proptest::collection::vec(vector(clean, len), r))
+        .prop_map(|v| format!("[{}]", v.join(", ")))
+        .boxed()
+}
+
+/// An uncertainty interval: containing 0 when clean.
+fn interval_text(clean: bool) -> BoxedStrategy<String> {
+    if clean {
+        (0.0f64..2.0, 0.0f64..2.0)
+            .prop_map(|(a, b)| format!("[{:?}, {b:?}]", -a))
+            .boxed()
+    } else {
+        vector(false, 2)
+    }
+}
+
+/// A scenario text built around the paper's layout: `clean` cases are valid by
+/// construction (shapes consistent, numbers in range), the others are mutated anywhere.
+fn scenario_text() -> impl Strategy<Value = (bool, String)> {
+    (any::<bool>(), 1usize..5, 1usize..4, 0usize..3).prop_flat_map(|(clean, count, n, m)| {
+        let size = n * (m + 3);
+        let poles = if clean {
+            proptest::collection::vec((-20.0f64..-0.1).prop_map(|x| format!("{x:?}")), size)
+                .prop_map(|v| format!("[{}]", v.join(", ")))
+                .boxed()
+        } else {
+            vector(false, size)
+        };
+        (
+            Just(clean),
+            if clean { Just(count as i64).boxed() } else { (-1i64..6).boxed() },
+            if clean { Just(n as i64).boxed() } else { (-1i64..5).boxed() },
+            (
+                number(clean),
+                number(clean),
+                number_in(clean, 0.5, 10.0),
+            ),
+            proptest::collection::vec(interval_text(clean), 3),
+            vectors(clean, m + 1, n),
+            vectors(clean, count, n),
+            number_in(clean, 0.01, 1.0),
+            if clean { Just((0i64, 1i64)).boxed() } else { (-1i64..7, -1i64..7).boxed() },
+            number_in(clean, 0.1, 20.0),
+            poles,
+            (number_in(clean, 1e-4, 1e-2), vectors(clean, count, n)),
+        )
+            .prop_map(
+                move |(
+                    clean,
+                    count_text,
+                    dimension,
+                    g,
+                    w,
+                    coefficients,
+                    offsets,
+                    dwell,
+                    edge,
+                    mu,
+                    poles,
+                    (sample_time, positions),
+                )| {
+                    // The second subgraph links agents 1 and 2 (or repeats the leader's link
+                    // to agent 1 in a one-agent swarm, a different graph: fine).
+                    let second = if clean && count < 2 {
+                        "{ from = 0, to = 1 }".to_string()
+                    } else if clean {
+                        "{ between = [1, 2] }".to_string()
+                    } else {
+                        format!("{{ between = [{}, {}] }}", edge.0, edge.1)
+                    };
+                    let text = format!(
+                        "name = \"fuzz\"\n[agents]\ncount = {count_text}\ndimension = {dimension}\n\
+                         nominal = {{ g1 = {}, g2 = {}, g3 = {} }}\n\
+                         uncertainty = {{ g1 = {}, g2 = {}, g3 = {} }}\n\
+                         [path]\ncoefficients = {coefficients}\n[formation]\noffsets = {offsets}\n\
+                         [network]\ndwell = {dwell}\n[[network.subgraphs]]\nedges = [{{ from = {}, to = {} }}]\n\
+                         [[network.subgraphs]]\nedges = [{second}]\n\
+                         [observer]\nmu = {mu}\n[estimator]\nmu = {mu}\n\
+                         [control]\npoles = {poles}\nsample_time = {sample_time}\n\
+                         [simulation]\nhorizon = 1.0\ninitial_positions = {positions}\ninitial_velocities = {positions}\n",
+                        g.0,
+                        g.1,
+                        g.2,
+                        w[0],
+                        w[1],
+                        w[2],
+                        edge.0,
+                        if clean { 1 } else { edge.1 },
+                    );
+                    (clean, text)
+                },
+            )
+    })
+}
+
+/// Random values in every slot of a paper-like scenario never panic the validator;
+/// every clean (valid by construction) case is accepted, and whenever the validator
+/// accepts, the invariants of `Scenario` hold.
+///
+/// The accepted count is asserted so that the invariant checks cannot pass vacuously:
+/// half of the 256 cases are clean (a fair coin), so the accepted count is at least the
+/// clean count, Binomial(256, 1/2) with mean 128 and standard deviation 8; 64 is eight
+/// standard deviations below (and the seed is fixed).
+#[test]
+fn validator_never_panics_on_mutated_scenarios() {
+    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    const CASES: u32 = 256;
+    let mut runner = TestRunner::new(Config {
+        cases: CASES,
+        rng_seed: RngSeed::Fixed(1477),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let accepted = std::cell::Cell::new(0usize);
+    runner
+        .run(&scenario_text(), |(clean, text)| {
+            match Scenario::from_toml_str(&text) {
+                Ok(s) => {
+                    accepted.set(accepted.get() + 1);
+                    prop_assert!(s.dimension >= 1 && !s.agents.is_empty());
+                    prop_assert!(s.path.iter().all(|a| a.len() == s.dimension));
+                    prop_assert!(s
+                        .agents
+                        .iter()
+                        .all(|a| a.nominal.g3 != 0.0 && a.nominal.g3.is_finite()));
+                    prop_assert!(s.offsets.len() == s.agents.len());
+                    prop_assert!(s.control.sample_time > 0.0);
+                }
+                Err(e) => prop_assert!(!clean, "a clean case was rejected: {e}\n{text}"),
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        accepted.get() >= 64,
+        "only {} of {CASES} generated scenarios validated",
+        accepted.get()
+    );
 }
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, rng_seed: proptest::test_runner::RngSeed::Fixed(1477), ..ProptestConfig::default() })]
-
-    /// Random values in every numeric slot of the paper scenario never panic the
-    /// validator; whenever it accepts, the invariants of `Scenario` hold.
-    #[test]
-    fn validator_never_panics_on_mutated_scenarios(
-        count in -1i64..6, dimension in -1i64..5,
-        g in proptest::collection::vec(number(), 3),
-        w in proptest::collection::vec(vector(3), 3),
-        coefficients in vectors(5, 4),
-        offsets in vectors(6, 4),
-        dwell in number(),
-        edge in (-1i64..7, -1i64..7),
-        mu in number(),
-        poles in vector(16),
-        sample_time in number(),
-        positions in vectors(6, 4),
-    ) {
-        let text = format!(
-            "name = \"fuzz\"\n[agents]\ncount = {count}\ndimension = {dimension}\n\
-             nominal = {{ g1 = {}, g2 = {}, g3 = {} }}\n\
-             uncertainty = {{ g1 = {}, g2 = {}, g3 = {} }}\n\
-             [path]\ncoefficients = {coefficients}\n[formation]\noffsets = {offsets}\n\
-             [network]\ndwell = {dwell}\n[[network.subgraphs]]\nedges = [{{ from = {}, to = {} }}]\n\
-             [[network.subgraphs]]\nedges = [{{ between = [{}, {}] }}]\n\
-             [observer]\nmu = {mu}\n[estimator]\nmu = {mu}\n\
-             [control]\npoles = {poles}\nsample_time = {sample_time}\n\
-             [simulation]\nhorizon = 1.0\ninitial_positions = {positions}\ninitial_velocities = {positions}\n",
-            g[0], g[1], g[2], w[0], w[1], w[2], edge.0, edge.1, edge.0, edge.1,
-        );
-        if let Ok(s) = Scenario::from_toml_str(&text) {
-            prop_assert!(s.dimension >= 1 && !s.agents.is_empty());
-            prop_assert!(s.path.iter().all(|a| a.len() == s.dimension));
-            prop_assert!(s.agents.iter().all(|a| a.nominal.g3 != 0.0 && a.nominal.g3.is_finite()));
-            prop_assert!(s.offsets.len() == s.agents.len());
-            prop_assert!(s.control.sample_time > 0.0);
-        }
-    }
 
     /// Arbitrary text never panics either.
     #[test]
@@ -342,8 +473,339 @@ fn certification_requirements_default_and_are_validated() {
         "certification.minimum_rate",
         "finite",
     );
-    assert!(matches!(
-        Scenario::from_toml_str(&with("minimum_rat = 1.0")),
-        Err(ScenarioError::Parse { .. })
-    ));
+    assert_problem(
+        &with("minimum_rat = 1.0"),
+        "certification.minimum_rat",
+        "unknown key (expected one of minimum_rate)",
+    );
+}
+
+// ---- issue 9: strict reading (types, tables, unknown keys), ranges, duplicate links ----
+
+/// No message may be serde's untagged-enum fallback.
+fn assert_no_serde_fallback(text: &str) {
+    let shown = match Scenario::from_toml_str(text) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("expected an error"),
+    };
+    assert!(
+        !shown.contains("did not match any variant"),
+        "serde fallback message: {shown}"
+    );
+}
+
+#[test]
+fn an_array_where_a_table_belongs_is_an_error_naming_the_field() {
+    let table = "[observer]\nmu = 10.0\n";
+    for array in ["observer = [1.0]", "observer = [1.0, 2.0]"] {
+        // Top-level keys go before the first table header.
+        let text = format!("{array}\n{}", paper_with(table, ""));
+        let ps = problems(&text);
+        assert!(
+            ps.iter().any(|p| p.field == "observer"
+                && p.reason.starts_with("expected a table, found the array [1")),
+            "{ps:#?}"
+        );
+        // The malformed table is not reported a second time as a missing `observer.mu`.
+        assert!(!ps.iter().any(|p| p.field == "observer.mu"), "{ps:#?}");
+    }
+    let text = paper_with(
+        "nominal = { g1 = 5.0, g2 = -10.0, g3 = 8.0 }",
+        "nominal = [8.0, 5.0, -10.0]",
+    );
+    assert_problem(
+        &text,
+        "agents.nominal",
+        "expected a table { g1, g2, g3 } (every agent) or an array of such tables \
+         (one per agent), found the array [8, 5, -10]",
+    );
+}
+
+#[test]
+fn wrong_types_name_the_field_and_what_was_expected() {
+    let text = paper_with("g1 = 5.0", "g1 = \"x\"");
+    assert_problem(
+        &text,
+        "agents.nominal.g1",
+        "expected a number, found the string \"x\"",
+    );
+    assert_no_serde_fallback(&text);
+    let text = paper_with("[-5.0, 0.0, -3.0]]", "[-5.0, true, -3.0]]");
+    assert_problem(
+        &text,
+        "formation.offsets[3][1]",
+        "expected a number, found the boolean true",
+    );
+    let text = paper_with("count = 4", "count = 4.5");
+    assert_problem(
+        &text,
+        "agents.count",
+        "expected an integer, found the number 4.5",
+    );
+    let text = paper_with("-5.0, -5.5,", "\"fast\", -5.5,");
+    assert_problem(
+        &text,
+        "control.poles[0]",
+        "expected a number (a real pole) or a table { re, im }, found the string \"fast\"",
+    );
+    assert_no_serde_fallback(&text);
+    let text = paper_with("-5.0, -5.5,", "{ re = -5.0 }, -5.5,");
+    assert_problem(&text, "control.poles[0].im", "is required");
+}
+
+#[test]
+fn unknown_keys_list_the_expected_ones() {
+    let text = paper_with("g3 = 8.0 }", "g3 = 8.0, g4 = 1.0 }");
+    assert_problem(
+        &text,
+        "agents.nominal.g4",
+        "unknown key (expected one of g1, g2, g3)",
+    );
+    assert_no_serde_fallback(&text);
+    assert_problem(
+        &paper_with("{ from = 0, to = 3 }", "{ from = 0, to = 3, wieght = 2.0 }"),
+        "network.subgraphs[4].edges[0].wieght",
+        "unknown key (expected one of from, to, between, weight)",
+    );
+    assert_problem(
+        &format!("observerr = 1\n{PAPER}"),
+        "observerr",
+        "unknown key",
+    );
+}
+
+#[test]
+fn two_typos_in_one_file_are_both_reported() {
+    let text = paper_with("g1 = 5.0", "g1 = \"x\"").replace("[observer]\nmu", "[observer]\nmuu");
+    let ps = problems(&text);
+    let fields: Vec<&str> = ps.iter().map(|p| p.field.as_str()).collect();
+    assert!(fields.contains(&"agents.nominal.g1"), "{ps:#?}");
+    assert!(fields.contains(&"observer.muu"), "{ps:#?}");
+    // And the missing `observer.mu` (renamed by the typo) is reported too.
+    assert!(fields.contains(&"observer.mu"), "{ps:#?}");
+}
+
+#[test]
+fn overflowing_values_are_out_of_range_with_the_range() {
+    let text = paper_with("g1 = 5.0", "g1 = 1e308");
+    assert_problem(
+        &text,
+        "agents.nominal.g1",
+        "is out of range: got 1e308, supported range [-1e6, 1e6]",
+    );
+    let shown = Scenario::from_toml_str(&text).unwrap_err().to_string();
+    assert!(!shown.contains("controllable"), "{shown}");
+    // Short numbers everywhere, never a 309-digit decimal.
+    assert!(shown.len() < 400, "{shown}");
+    assert_problem(
+        &paper_with("g3 = 8.0", "g3 = 1e-9"),
+        "agents.nominal.g3",
+        "is too small",
+    );
+    assert_problem(
+        &paper_with("g2 = [-2.0, 2.0]", "g2 = [-2.0, 1e300]"),
+        "agents.uncertainty.g2[1]",
+        "supported range [-1e6, 1e6]",
+    );
+    assert_problem(
+        &paper_with("[2.0, 4.0, 1.0]]", "[2.0, 4.0, 1e20]]"),
+        "path.coefficients[1][2]",
+        "got 1e20, supported range [-1e6, 1e6]",
+    );
+    assert_problem(
+        &paper_with("-10.0, -10.5]", "-10.0, -1e7]"),
+        "control.poles[11]",
+        "|λ| = 1e7, supported |λ| ≤ 1e6",
+    );
+    assert_problem(
+        &paper_with("mu = 10.0\n\n[estimator]", "mu = 1e9\n\n[estimator]"),
+        "observer.mu",
+        "supported range (0, 1e6]",
+    );
+    assert_problem(
+        &paper_with("sample_time = 0.001", "sample_time = 1e-9"),
+        "control.sample_time",
+        "got 1e-9, supported range [1e-6, 10] s",
+    );
+    assert_problem(
+        &paper_with("count = 4", "count = 1000000"),
+        "agents.count",
+        "got 1000000, supported range 1..=10000",
+    );
+    assert_problem(
+        &paper_with("dimension = 3", "dimension = 1000"),
+        "agents.dimension",
+        "supported range 1..=100",
+    );
+    assert_problem(
+        &paper_with("velocity_noise = 0.0", "velocity_noise = 1e10"),
+        "simulation.velocity_noise",
+        "supported range [0, 1e6]",
+    );
+}
+
+#[test]
+fn a_huge_dwell_is_out_of_range() {
+    assert_problem(
+        &paper_with("1 — 4.\ndwell = 0.1", "1 — 4.\ndwell = 1e300"),
+        "network.dwell",
+        "is out of range: got 1e300, supported range (0, 1e4]",
+    );
+    assert_problem(
+        &paper_with("1 — 4.\ndwell = 0.1", "1 — 4.\ndwell = 1e-9"),
+        "network.dwell",
+        "supported range [1e-6, 1e4] s",
+    );
+}
+
+#[test]
+fn run_sizes_are_bounded() {
+    assert_problem(
+        &paper_with("horizon = 30.0", "horizon = 1e6"),
+        "simulation.horizon",
+        "got 1e6, supported range (0, 1e5]",
+    );
+    // 1e5 s at h = 1 ms is 1e8 samples: the largest supported run.
+    Scenario::from_toml_str(&paper_with("horizon = 30.0", "horizon = 1e5")).unwrap();
+    assert_problem(
+        &paper_with("sample_time = 0.001", "sample_time = 0.0001")
+            .replace("horizon = 30.0", "horizon = 1e5"),
+        "simulation.horizon",
+        "needs 1e9 samples of h = 0.0001 s, at most 1e8 are supported",
+    );
+    assert_problem(
+        &paper_with(
+            "plant_steps_per_sample = 1",
+            "plant_steps_per_sample = 100000",
+        ),
+        "simulation.plant_steps_per_sample",
+        "got 100000, supported range 1..=1000",
+    );
+    assert_problem(
+        &paper_with(
+            "plant_steps_per_sample = 1",
+            "plant_steps_per_sample = 1000",
+        )
+        .replace("horizon = 30.0", "horizon = 3000.0"),
+        "simulation.plant_steps_per_sample",
+        "makes 3e9 plant steps (3e6 samples × 1000), at most 1e9 are supported",
+    );
+}
+
+#[test]
+fn a_sample_time_too_long_for_the_model_rates_is_rejected() {
+    // ρ = 1 + |γ1| + 1 + |γ2| + 2 = 1e5 + 14 with γ1 = 1e5: ρ·h = 100.014 at h = 1 ms.
+    assert_problem(
+        &paper_with("g1 = 5.0", "g1 = 1e5"),
+        "control.sample_time",
+        "ρ·h = 100.014 exceeds 100",
+    );
+    Scenario::from_toml_str(&paper_with("g1 = 5.0", "g1 = 9e4")).unwrap();
+}
+
+/// A one-agent, n = 1 scenario with a path of order `m` (m+1 coefficients).
+fn order_m(m: usize) -> String {
+    let coefficients = vec!["[1.0]"; m + 1].join(", ");
+    let poles: Vec<String> = (0..m + 3)
+        .map(|k| format!("{:?}", -1.0 - k as f64))
+        .collect();
+    format!(
+        "name = \"m\"\n[agents]\ncount = 1\ndimension = 1\n\
+         nominal = {{ g1 = 0.0, g2 = 0.0, g3 = 1.0 }}\n\
+         uncertainty = {{ g1 = [0.0, 0.0], g2 = [0.0, 0.0], g3 = [0.0, 0.0] }}\n\
+         [path]\ncoefficients = [{coefficients}]\n[formation]\noffsets = [[0.0]]\n\
+         [network]\nedges = [{{ from = 0, to = 1 }}]\n\
+         [observer]\nmu = 1.0\n[estimator]\nmu = 1.0\n\
+         [control]\npoles = [{}]\nsample_time = 0.01\n",
+        poles.join(", ")
+    )
+}
+
+#[test]
+fn the_path_order_is_bounded_above_twelve() {
+    use super::limits::MAX_PATH_ORDER;
+    assert!(MAX_PATH_ORDER >= 12);
+    for m in [0, 12, MAX_PATH_ORDER] {
+        let s = Scenario::from_toml_str(&order_m(m)).unwrap();
+        assert_eq!(s.order(), m);
+    }
+    assert_problem(
+        &order_m(59),
+        "path.coefficients",
+        "lists 60 coefficients (path order m = 59), the supported path orders are m = 0..=24",
+    );
+}
+
+#[test]
+fn duplicate_links_in_one_subgraph_are_errors() {
+    assert_problem(
+        &paper_with(
+            "edges = [{ from = 0, to = 1 }]",
+            "edges = [{ from = 0, to = 1 }, { from = 0, to = 1, weight = 2.0 }]",
+        ),
+        "network.subgraphs[0].edges[1]",
+        "duplicates the link 0 → 1 of network.subgraphs[0].edges[0] in subgraph 0",
+    );
+    // An undirected link repeats each direction: one problem per repeated edge.
+    let text = paper_with(
+        "edges = [{ between = [2, 3] }]",
+        "edges = [{ between = [2, 3] }, { from = 3, to = 2 }, { between = [3, 2] }]",
+    );
+    let ps = problems(&text);
+    let dup: Vec<&Problem> = ps
+        .iter()
+        .filter(|p| p.reason.starts_with("duplicates"))
+        .collect();
+    assert_eq!(dup.len(), 2, "{ps:#?}");
+    assert_eq!(dup[0].field, "network.subgraphs[2].edges[1]");
+    assert!(dup[0]
+        .reason
+        .contains("the link 3 → 2 of network.subgraphs[2].edges[0] in subgraph 2"));
+    assert_eq!(dup[1].field, "network.subgraphs[2].edges[2]");
+    // The same link in two different subgraphs is fine (the paper's G1 and a copy).
+    Scenario::from_toml_str(&paper_with(
+        "edges = [{ from = 0, to = 3 }]",
+        "edges = [{ from = 0, to = 3 }, { from = 0, to = 1 }]",
+    ))
+    .unwrap();
+}
+
+#[test]
+fn millions_of_bad_entries_give_a_bounded_list() {
+    use super::limits::MAX_PROBLEMS;
+    let edges = vec!["{ from = 0, to = 1 }"; 2000].join(", ");
+    let text = paper_with(
+        "edges = [{ from = 0, to = 1 }]",
+        &format!("edges = [{edges}]"),
+    );
+    let ps = problems(&text);
+    assert_eq!(ps.len(), MAX_PROBLEMS + 1);
+    assert_eq!(ps[MAX_PROBLEMS].field, "(scenario)");
+    assert!(ps[MAX_PROBLEMS]
+        .reason
+        .starts_with("1899 more problem(s) not listed"));
+}
+
+#[test]
+fn experiments_must_be_tables() {
+    assert_problem(
+        &format!("{PAPER}\n[experiments]\nloose = 3\n"),
+        "experiments.loose",
+        "expected a table, found the integer 3",
+    );
+}
+
+#[test]
+fn short_numbers() {
+    use super::limits::short;
+    assert_eq!(short(1e308), "1e308");
+    assert_eq!(short(-1e-9), "-1e-9");
+    assert_eq!(short(2.5e-9), "2.5e-9");
+    assert_eq!(short(0.1), "0.1");
+    assert_eq!(short(-10.0), "-10");
+    assert_eq!(short(12345.5), "12345.5");
+    assert_eq!(short(0.0), "0");
+    assert_eq!(short(f64::NAN), "NaN");
+    assert_eq!(short(f64::NEG_INFINITY), "-inf");
+    assert_eq!(short(f64::MAX), "1.7976931348623157e308");
 }

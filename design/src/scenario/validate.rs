@@ -4,10 +4,18 @@
 //! Values that are needed by later checks (n, N, m) fall back to `None` when invalid,
 //! and the checks that depend on them are skipped rather than reporting noise.
 
+use super::limits::{
+    short, MAX_AGENTS, MAX_DIMENSION, MAX_DWELL, MAX_GAIN, MAX_GAIN_ENTRY, MAX_HORIZON,
+    MAX_MINIMUM_RATE, MAX_MODEL_PARAMETER, MAX_NOISE, MAX_PATH_ORDER, MAX_PLANT_STEPS,
+    MAX_PLANT_STEPS_PER_SAMPLE, MAX_POLE_MAGNITUDE, MAX_RATE_TIME_PRODUCT, MAX_SAMPLES,
+    MAX_SAMPLE_TIME, MAX_STATE_MAGNITUDE, MAX_SUBGRAPHS, MIN_DWELL, MIN_INPUT_GAIN,
+    MIN_SAMPLE_TIME,
+};
 use super::raw::{
     OneOrMany, RawAgents, RawBox, RawControl, RawEdge, RawLimits, RawNetwork, RawParameters,
     RawPole, RawScenario, RawSimulation,
 };
+use super::read::{out_of_range, Problems};
 use super::{
     AgentSpec, CertificationSpec, ControlSpec, ControllerLimits, Edge, GainDesign, Graph, Interval,
     Network, Problem, Scenario, ScenarioError, SimulationSpec, UncertaintyBox,
@@ -15,54 +23,14 @@ use super::{
 use crate::internal_model::AgentParameters;
 use crate::linalg::Complex;
 use faer::Mat;
-
-/// Largest accepted agent count (guards allocations against absurd input).
-const MAX_AGENTS: i64 = 10_000;
-/// Largest accepted position dimension.
-const MAX_DIMENSION: i64 = 1_000;
+use std::collections::HashMap;
 
 /// Relative tolerance used to pair a complex pole with its conjugate.
 const CONJUGATE_TOLERANCE: f64 = 1e-12;
 
-#[derive(Default)]
-struct Problems(Vec<Problem>);
-
-impl Problems {
-    fn push(&mut self, field: impl Into<String>, reason: impl Into<String>) {
-        self.0.push(Problem {
-            field: field.into(),
-            reason: reason.into(),
-        });
-    }
-
-    fn required<'a, T>(&mut self, field: &str, value: &'a Option<T>) -> Option<&'a T> {
-        if value.is_none() {
-            self.push(field, "is required");
-        }
-        value.as_ref()
-    }
-
-    fn finite(&mut self, field: &str, x: f64) -> Option<f64> {
-        if x.is_finite() {
-            Some(x)
-        } else {
-            self.push(field, format!("must be a finite number, got {x}"));
-            None
-        }
-    }
-
-    fn positive(&mut self, field: &str, x: Option<f64>) -> Option<f64> {
-        let x = self.required(field, &x).copied()?;
-        let x = self.finite(field, x)?;
-        if x > 0.0 {
-            Some(x)
-        } else {
-            self.push(field, format!("must be positive, got {x}"));
-            None
-        }
-    }
-
-    /// A list of `count` vectors of length `len`, all finite.
+/// The checks on top of the reader's [`Problems`].
+trait Checks {
+    fn positive(&mut self, field: &str, x: Option<f64>, hi: f64) -> Option<f64>;
     fn vectors(
         &mut self,
         field: &str,
@@ -70,6 +38,26 @@ impl Problems {
         count: Option<usize>,
         len: Option<usize>,
         what: &str,
+        bound: f64,
+    ) -> Option<Vec<Vec<f64>>>;
+}
+
+impl Checks for Problems {
+    /// A required number in `(0, hi]`.
+    fn positive(&mut self, field: &str, x: Option<f64>, hi: f64) -> Option<f64> {
+        let x = self.required(field, &x).copied()?;
+        self.positive_up_to(field, x, hi)
+    }
+
+    /// A list of `count` vectors of length `len`, every entry finite with |x| ≤ `bound`.
+    fn vectors(
+        &mut self,
+        field: &str,
+        value: &Option<Vec<Vec<f64>>>,
+        count: Option<usize>,
+        len: Option<usize>,
+        what: &str,
+        bound: f64,
     ) -> Option<Vec<Vec<f64>>> {
         let rows = self.required(field, value)?;
         let mut ok = true;
@@ -96,7 +84,9 @@ impl Problems {
                 }
             }
             for (j, &x) in row.iter().enumerate() {
-                ok &= self.finite(&format!("{field}[{i}][{j}]"), x).is_some();
+                ok &= self
+                    .within(&format!("{field}[{i}][{j}]"), x, -bound, bound)
+                    .is_some();
             }
         }
         ok.then(|| rows.clone())
@@ -135,17 +125,50 @@ fn per_agent<'a, T>(
     }
 }
 
+/// Checks each agent's entry with `check`; an entry shared by every agent (`!many`) is
+/// checked once, so its problems are reported once.
+fn each_agent<T: Clone, R>(
+    p: &mut Problems,
+    field: &str,
+    entries: &[&R],
+    many: bool,
+    check: fn(&mut Problems, &str, &R) -> Option<T>,
+) -> Vec<Option<T>> {
+    match (many, entries.first()) {
+        (false, Some(first)) => vec![check(p, field, first); entries.len()],
+        _ => entries
+            .iter()
+            .enumerate()
+            .map(|(i, r)| check(p, &index_field(field, many, i), r))
+            .collect(),
+    }
+}
+
 fn parameters(p: &mut Problems, field: &str, raw: &RawParameters) -> Option<AgentParameters> {
     let mut get = |name: &str, v: &Option<f64>| {
         let f = format!("{field}.{name}");
         let x = *p.required(&f, v)?;
-        p.finite(&f, x)
+        p.within(&f, x, -MAX_MODEL_PARAMETER, MAX_MODEL_PARAMETER)
     };
     let (g1, g2, g3) = (get("g1", &raw.g1), get("g2", &raw.g2), get("g3", &raw.g3));
     if g3 == Some(0.0) {
         p.push(
             format!("{field}.g3"),
             "must be non-zero, the agent is not controllable",
+        );
+        return None;
+    }
+    if g3.is_some_and(|g3| g3.abs() < MIN_INPUT_GAIN) {
+        p.push(
+            format!("{field}.g3"),
+            format!(
+                "is too small: |γ3| = {} is below {}, the agent is numerically uncontrollable \
+                 (supported |γ3| range [{}, {}])",
+                short(g3.unwrap_or_default().abs()),
+                short(MIN_INPUT_GAIN),
+                short(MIN_INPUT_GAIN),
+                short(MAX_MODEL_PARAMETER)
+            ),
         );
         return None;
     }
@@ -165,17 +188,25 @@ fn interval(p: &mut Problems, field: &str, raw: &Option<Vec<f64>>) -> Option<Int
         );
         return None;
     }
-    let lo = p.finite(&format!("{field}[0]"), v[0]);
-    let hi = p.finite(&format!("{field}[1]"), v[1]);
+    let bound = MAX_MODEL_PARAMETER;
+    let lo = p.within(&format!("{field}[0]"), v[0], -bound, bound);
+    let hi = p.within(&format!("{field}[1]"), v[1], -bound, bound);
     let (lo, hi) = (lo?, hi?);
     if lo > hi {
-        p.push(field, format!("is empty: lo = {lo} > hi = {hi}"));
+        p.push(
+            field,
+            format!("is empty: lo = {} > hi = {}", short(lo), short(hi)),
+        );
         return None;
     }
     if !(lo <= 0.0 && 0.0 <= hi) {
         p.push(
             field,
-            format!("must contain 0 (the nominal point), got [{lo}, {hi}]"),
+            format!(
+                "must contain 0 (the nominal point), got [{}, {}]",
+                short(lo),
+                short(hi)
+            ),
         );
         return None;
     }
@@ -201,57 +232,24 @@ fn agents(
     let Some(raw) = p.required("agents", raw) else {
         return (None, None, None);
     };
-    let count = match p.required("agents.count", &raw.count) {
-        Some(&c) if (1..=MAX_AGENTS).contains(&c) => Some(c as usize),
-        Some(&c) if c > MAX_AGENTS => {
-            p.push(
-                "agents.count",
-                format!("must be at most {MAX_AGENTS}, got {c}"),
-            );
-            None
-        }
-        Some(&c) => {
-            p.push("agents.count", format!("must be at least 1, got {c}"));
-            None
-        }
-        None => None,
-    };
-    let dimension = match p.required("agents.dimension", &raw.dimension) {
-        Some(&n) if (1..=MAX_DIMENSION).contains(&n) => Some(n as usize),
-        Some(&n) if n > MAX_DIMENSION => {
-            p.push(
-                "agents.dimension",
-                format!("must be at most {MAX_DIMENSION}, got {n}"),
-            );
-            None
-        }
-        Some(&n) => {
-            p.push(
-                "agents.dimension",
-                format!("must be at least 1 (the position dimension n), got {n}"),
-            );
-            None
-        }
-        None => None,
-    };
+    let count = p
+        .required("agents.count", &raw.count)
+        .copied()
+        .and_then(|c| p.integer_within("agents.count", c, 1, MAX_AGENTS))
+        .map(|c| c as usize);
+    let dimension = p
+        .required("agents.dimension", &raw.dimension)
+        .copied()
+        .and_then(|n| p.integer_within("agents.dimension", n, 1, MAX_DIMENSION))
+        .map(|n| n as usize);
     let nominal = p
         .required("agents.nominal", &raw.nominal)
         .and_then(|v| per_agent(p, "agents.nominal", v, count))
-        .map(|(vs, many)| {
-            vs.iter()
-                .enumerate()
-                .map(|(i, r)| parameters(p, &index_field("agents.nominal", many, i), r))
-                .collect::<Vec<_>>()
-        });
+        .map(|(vs, many)| each_agent(p, "agents.nominal", &vs, many, parameters));
     let uncertainty = p
         .required("agents.uncertainty", &raw.uncertainty)
         .and_then(|v| per_agent(p, "agents.uncertainty", v, count))
-        .map(|(vs, many)| {
-            vs.iter()
-                .enumerate()
-                .map(|(i, r)| uncertainty_box(p, &index_field("agents.uncertainty", many, i), r))
-                .collect::<Vec<_>>()
-        });
+        .map(|(vs, many)| each_agent(p, "agents.uncertainty", &vs, many, uncertainty_box));
     let specs = match (count, nominal, uncertainty) {
         (Some(_), Some(nom), Some(unc)) => nom
             .into_iter()
@@ -285,6 +283,97 @@ fn node(p: &mut Problems, field: &str, x: i64, agents: Option<usize>) -> Option<
     Some(x as usize)
 }
 
+/// Checks edge `k` of `field` and appends its directed edges to `out`; `false` if it
+/// has a problem (reported). `duplicate(p, k, from, to)` reports a repeated link.
+fn edge(
+    p: &mut Problems,
+    duplicate: &mut impl FnMut(&mut Problems, usize, usize, usize) -> bool,
+    out: &mut Vec<Edge>,
+    field: &str,
+    k: usize,
+    e: &RawEdge,
+    agents: Option<usize>,
+) -> bool {
+    let f = format!("{field}[{k}]");
+    let weight = match e.weight {
+        None => Some(1.0),
+        Some(w) => p.positive(&format!("{f}.weight"), Some(w), MAX_GAIN),
+    };
+    match (e.from, e.to, &e.between) {
+        (Some(from), Some(to), None) => {
+            let from = node(p, &format!("{f}.from"), from, agents);
+            let to = node(p, &format!("{f}.to"), to, agents);
+            if to == Some(0) {
+                p.push(
+                    format!("{f}.to"),
+                    "points into node 0: the leader never receives",
+                );
+                return false;
+            }
+            if from.is_some() && from == to {
+                p.push(f.as_str(), "is a self-loop");
+                return false;
+            }
+            let (Some(from), Some(to), Some(weight)) = (from, to, weight) else {
+                return false;
+            };
+            if duplicate(p, k, from, to) {
+                return false;
+            }
+            out.push(Edge { from, to, weight });
+            true
+        }
+        (None, None, Some(pair)) => {
+            if pair.len() != 2 {
+                p.push(
+                    format!("{f}.between"),
+                    format!("must name two agents, got {}", pair.len()),
+                );
+                return false;
+            }
+            let a = node(p, &format!("{f}.between[0]"), pair[0], agents);
+            let b = node(p, &format!("{f}.between[1]"), pair[1], agents);
+            if a == Some(0) || b == Some(0) {
+                p.push(
+                    format!("{f}.between"),
+                    "links the leader (node 0) undirected: the leader never receives; \
+                     use { from = 0, to = i }",
+                );
+                return false;
+            }
+            if a.is_some() && a == b {
+                p.push(f.as_str(), "is a self-loop");
+                return false;
+            }
+            let (Some(a), Some(b), Some(weight)) = (a, b, weight) else {
+                return false;
+            };
+            // One problem per repeated edge: b → a is checked only if a → b is new.
+            if duplicate(p, k, a, b) || duplicate(p, k, b, a) {
+                return false;
+            }
+            out.push(Edge {
+                from: a,
+                to: b,
+                weight,
+            });
+            out.push(Edge {
+                from: b,
+                to: a,
+                weight,
+            });
+            true
+        }
+        _ => {
+            p.push(
+                f.as_str(),
+                "must be either { from = j, to = i } or { between = [i, j] }",
+            );
+            false
+        }
+    }
+}
+
 fn edges(
     p: &mut Problems,
     field: &str,
@@ -294,79 +383,26 @@ fn edges(
     let raw = p.required(field, raw)?;
     let mut out = Vec::new();
     let mut ok = true;
-    for (k, e) in raw.iter().enumerate() {
-        let f = format!("{field}[{k}]");
-        let weight = match e.weight {
-            None => Some(1.0),
-            Some(w) => p.positive(&format!("{f}.weight"), Some(w)),
-        };
-        match (e.from, e.to, &e.between) {
-            (Some(from), Some(to), None) => {
-                let from = node(p, &format!("{f}.from"), from, agents);
-                let to = node(p, &format!("{f}.to"), to, agents);
-                if to == Some(0) {
-                    p.push(
-                        format!("{f}.to"),
-                        "points into node 0: the leader never receives",
-                    );
-                    ok = false;
-                } else if from.is_some() && from == to {
-                    p.push(f.as_str(), "is a self-loop");
-                    ok = false;
-                }
-                match (from, to, weight) {
-                    (Some(from), Some(to), Some(weight)) if ok => {
-                        out.push(Edge { from, to, weight })
-                    }
-                    _ => ok = false,
-                }
-            }
-            (None, None, Some(pair)) => {
-                if pair.len() != 2 {
-                    p.push(
-                        format!("{f}.between"),
-                        format!("must name two agents, got {}", pair.len()),
-                    );
-                    ok = false;
-                    continue;
-                }
-                let a = node(p, &format!("{f}.between[0]"), pair[0], agents);
-                let b = node(p, &format!("{f}.between[1]"), pair[1], agents);
-                if a == Some(0) || b == Some(0) {
-                    p.push(
-                        format!("{f}.between"),
-                        "links the leader (node 0) undirected: the leader never receives; \
-                         use { from = 0, to = i }",
-                    );
-                    ok = false;
-                } else if a.is_some() && a == b {
-                    p.push(f.as_str(), "is a self-loop");
-                    ok = false;
-                }
-                match (a, b, weight) {
-                    (Some(a), Some(b), Some(weight)) if ok => {
-                        out.push(Edge {
-                            from: a,
-                            to: b,
-                            weight,
-                        });
-                        out.push(Edge {
-                            from: b,
-                            to: a,
-                            weight,
-                        });
-                    }
-                    _ => ok = false,
-                }
-            }
-            _ => {
+    // The first edge (index) giving each ordered link (from, to) of this graph.
+    let mut seen: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut duplicate =
+        |p: &mut Problems, k: usize, from: usize, to: usize| match seen.insert((from, to), k) {
+            Some(first) => {
+                seen.insert((from, to), first);
                 p.push(
-                    f.as_str(),
-                    "must be either { from = j, to = i } or { between = [i, j] }",
+                    format!("{field}[{k}]"),
+                    format!(
+                        "duplicates the link {from} → {to} of {field}[{first}] in {}: each \
+                     ordered pair may appear once per graph (give one edge with the summed weight)",
+                        graph_name(field)
+                    ),
                 );
-                ok = false;
+                true
             }
-        }
+            None => false,
+        };
+    for (k, e) in raw.iter().enumerate() {
+        ok &= edge(p, &mut duplicate, &mut out, field, k, e, agents);
     }
     match (ok, agents) {
         (true, Some(agents)) => Some(Graph { agents, edges: out }),
@@ -374,13 +410,49 @@ fn edges(
     }
 }
 
+/// `subgraph 2` for `network.subgraphs[2].edges`, `the static network` for `network.edges`.
+fn graph_name(field: &str) -> String {
+    field
+        .strip_prefix("network.subgraphs[")
+        .and_then(|rest| rest.split(']').next())
+        .map_or_else(
+            || "the static network".to_string(),
+            |k| format!("subgraph {k}"),
+        )
+}
+
 fn network(p: &mut Problems, raw: &Option<RawNetwork>, agents: Option<usize>) -> Option<Network> {
     let raw = p.required("network", raw)?;
     match (&raw.subgraphs, &raw.edges) {
         (Some(subgraphs), None) => {
-            let dwell = p.positive("network.dwell", raw.dwell);
+            let dwell = p
+                .positive("network.dwell", raw.dwell, MAX_DWELL)
+                .and_then(|d| {
+                    if d < MIN_DWELL {
+                        p.push(
+                            "network.dwell",
+                            out_of_range(
+                                d,
+                                &format!("[{}, {}] s", short(MIN_DWELL), short(MAX_DWELL)),
+                            ),
+                        );
+                        None
+                    } else {
+                        Some(d)
+                    }
+                });
             if subgraphs.is_empty() {
                 p.push("network.subgraphs", "must list at least one subgraph");
+                return None;
+            }
+            if subgraphs.len() > MAX_SUBGRAPHS {
+                p.push(
+                    "network.subgraphs",
+                    format!(
+                        "lists {} subgraphs, at most {MAX_SUBGRAPHS} are supported",
+                        subgraphs.len()
+                    ),
+                );
                 return None;
             }
             let graphs: Vec<Option<Graph>> = subgraphs
@@ -418,10 +490,12 @@ fn network(p: &mut Problems, raw: &Option<RawNetwork>, agents: Option<usize>) ->
             None
         }
         (None, None) => {
-            p.push(
-                "network",
-                "needs `subgraphs` + `dwell` (switching) or `edges` (static)",
-            );
+            if !p.reported("network.subgraphs") && !p.reported("network.edges") {
+                p.push(
+                    "network",
+                    "needs `subgraphs` + `dwell` (switching) or `edges` (static)",
+                );
+            }
             None
         }
     }
@@ -437,14 +511,33 @@ fn poles(p: &mut Problems, raw: &[RawPole], expected: Option<usize>) -> Option<V
             RawPole::Complex { re, im } => (re, im),
         };
         if !(re.is_finite() && im.is_finite()) {
-            p.push(f, format!("must be finite, got {re} + {im}i"));
+            p.push(
+                f,
+                format!("must be finite, got {} + {}i", short(re), short(im)),
+            );
             ok = false;
             continue;
         }
         if re >= 0.0 {
             p.push(
                 f,
-                format!("must lie strictly in the left half plane, got real part {re}"),
+                format!(
+                    "must lie strictly in the left half plane, got real part {}",
+                    short(re)
+                ),
+            );
+            ok = false;
+            continue;
+        }
+        let magnitude = re.hypot(im);
+        if magnitude > MAX_POLE_MAGNITUDE {
+            p.push(
+                f,
+                format!(
+                    "is out of range: |λ| = {}, supported |λ| ≤ {}",
+                    short(magnitude),
+                    short(MAX_POLE_MAGNITUDE)
+                ),
             );
             ok = false;
             continue;
@@ -484,9 +577,12 @@ fn poles(p: &mut Problems, raw: &[RawPole], expected: Option<usize>) -> Option<V
                 p.push(
                     "control.poles",
                     format!(
-                        "complex pole {} {:+}i has no conjugate partner {} {:+}i: \
+                        "complex pole {} + {}i has no conjugate partner {} + {}i: \
                          complex poles must come in conjugate pairs",
-                        z.re, z.im, z.re, -z.im
+                        short(z.re),
+                        short(z.im),
+                        short(z.re),
+                        short(-z.im)
                     ),
                 );
                 ok = false;
@@ -504,7 +600,22 @@ fn control(
     m: Option<usize>,
 ) -> Option<ControlSpec> {
     let raw = p.required("control", raw)?;
-    let sample_time = p.positive("control.sample_time", raw.sample_time);
+    let sample_time = p
+        .positive("control.sample_time", raw.sample_time, MAX_SAMPLE_TIME)
+        .and_then(|h| {
+            if h < MIN_SAMPLE_TIME {
+                p.push(
+                    "control.sample_time",
+                    out_of_range(
+                        h,
+                        &format!("[{}, {}] s", short(MIN_SAMPLE_TIME), short(MAX_SAMPLE_TIME)),
+                    ),
+                );
+                None
+            } else {
+                Some(h)
+            }
+        });
     let size = n.zip(m).map(|(n, m)| n * (m + 3));
     let design = match (&raw.poles, &raw.gain) {
         (Some(_), Some(_)) => {
@@ -515,7 +626,9 @@ fn control(
             None
         }
         (None, None) => {
-            p.push("control", "needs `poles` (to place) or `gain` (a given K)");
+            if !p.reported("control.poles") && !p.reported("control.gain") {
+                p.push("control", "needs `poles` (to place) or `gain` (a given K)");
+            }
             None
         }
         (Some(raw_poles), None) => {
@@ -539,7 +652,14 @@ fn control(
                     format!("does not apply to a given gain (got {pl:?}); remove it"),
                 );
             }
-            let k = p.vectors("control.gain", &Some(rows.clone()), n, size, "rows");
+            let k = p.vectors(
+                "control.gain",
+                &Some(rows.clone()),
+                n,
+                size,
+                "rows",
+                MAX_GAIN_ENTRY,
+            );
             match k {
                 Some(rows) if !rows.is_empty() => {
                     let cols = rows[0].len();
@@ -553,17 +673,19 @@ fn control(
     };
     let pole_tolerance = match raw.pole_tolerance {
         None => Some(ControlSpec::DEFAULT_POLE_TOLERANCE),
-        Some(t) => p.positive("control.pole_tolerance", Some(t)).and_then(|t| {
-            if t < 1.0 {
-                Some(t)
-            } else {
-                p.push(
-                    "control.pole_tolerance",
-                    format!("must be below 1 (a relative error), got {t}"),
-                );
-                None
-            }
-        }),
+        Some(t) => p
+            .positive("control.pole_tolerance", Some(t), f64::MAX)
+            .and_then(|t| {
+                if t < 1.0 {
+                    Some(t)
+                } else {
+                    p.push(
+                        "control.pole_tolerance",
+                        format!("must be below 1 (a relative error), got {}", short(t)),
+                    );
+                    None
+                }
+            }),
     };
     let limits = limits(p, raw.limits.as_ref());
     Some(ControlSpec {
@@ -582,7 +704,7 @@ fn limits(p: &mut Problems, raw: Option<&RawLimits>) -> Option<ControllerLimits>
     let mut bound = |field: &str, x: Option<f64>| match x {
         None => None,
         Some(x) => {
-            let v = p.positive(field, Some(x));
+            let v = p.positive(field, Some(x), f64::MAX);
             ok &= v.is_some();
             v
         }
@@ -600,19 +722,23 @@ fn simulation(
     raw: &RawSimulation,
     count: Option<usize>,
     n: Option<usize>,
+    sample_time: Option<f64>,
 ) -> Option<SimulationSpec> {
-    let horizon = p.positive("simulation.horizon", raw.horizon);
+    let horizon = p.positive("simulation.horizon", raw.horizon, MAX_HORIZON);
     let steps = match raw.plant_steps_per_sample {
         None => Some(1),
-        Some(k) if k >= 1 => Some(k as usize),
-        Some(k) => {
-            p.push(
+        Some(k) => p
+            .integer_within(
                 "simulation.plant_steps_per_sample",
-                format!("must be at least 1, got {k}"),
-            );
-            None
-        }
+                k,
+                1,
+                MAX_PLANT_STEPS_PER_SAMPLE,
+            )
+            .map(|k| k as usize),
     };
+    if let (Some(horizon), Some(h), Some(steps)) = (horizon, sample_time, steps) {
+        run_size(p, "simulation", horizon, h, steps);
+    }
     let seed = match raw.seed {
         None => Some(0),
         Some(s) if s >= 0 => Some(s as u64),
@@ -627,6 +753,7 @@ fn simulation(
         count,
         n,
         "positions",
+        MAX_STATE_MAGNITUDE,
     );
     let velocities = p.vectors(
         "simulation.initial_velocities",
@@ -634,16 +761,31 @@ fn simulation(
         count,
         n,
         "velocities",
+        MAX_STATE_MAGNITUDE,
     );
     let range = match &raw.controller_initial_range {
         None => Some((0.0, 0.0)),
-        Some(r) if r.len() == 2 && r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] => {
-            Some((r[0], r[1]))
+        Some(r) if r.len() == 2 => {
+            let field = "simulation.controller_initial_range";
+            let b = MAX_STATE_MAGNITUDE;
+            let lo = p.within(&format!("{field}[0]"), r[0], -b, b);
+            let hi = p.within(&format!("{field}[1]"), r[1], -b, b);
+            match (lo, hi) {
+                (Some(lo), Some(hi)) if lo <= hi => Some((lo, hi)),
+                (Some(lo), Some(hi)) => {
+                    p.push(
+                        field,
+                        format!("is empty: lo = {} > hi = {}", short(lo), short(hi)),
+                    );
+                    None
+                }
+                _ => None,
+            }
         }
         Some(r) => {
             p.push(
                 "simulation.controller_initial_range",
-                format!("must be a finite interval [lo, hi] with lo ≤ hi, got {r:?}"),
+                format!("must be an interval [lo, hi], got {} numbers", r.len()),
             );
             None
         }
@@ -657,16 +799,13 @@ fn simulation(
                 count,
                 Some(3),
                 "deviations (Δγ1, Δγ2, Δγ3)",
+                MAX_MODEL_PARAMETER,
             )
             .map(|rows| rows.iter().map(|r| [r[0], r[1], r[2]]).collect()),
     };
     let mut noise = |field: &str, v: Option<f64>| match v {
         None => Some(0.0),
-        Some(x) if x.is_finite() && x >= 0.0 => Some(x),
-        Some(x) => {
-            p.push(field, format!("must be a finite amplitude ≥ 0, got {x}"));
-            None
-        }
+        Some(x) => p.non_negative_up_to(field, x, MAX_NOISE),
     };
     let velocity_noise = noise("simulation.velocity_noise", raw.velocity_noise);
     let relative_position_noise = noise(
@@ -686,59 +825,156 @@ fn simulation(
     })
 }
 
-/// Validates a parsed scenario, collecting every problem.
-pub(super) fn validate(raw: RawScenario) -> Result<Scenario, ScenarioError> {
-    let mut p = Problems::default();
-    let name = match &raw.name {
+/// The size checks of a run of `horizon` seconds at sample time `h` with `steps` plant
+/// steps per sample: at most [`MAX_SAMPLES`] samples and [`MAX_PLANT_STEPS`] plant steps.
+/// Problems are reported on `{table}.horizon` / `{table}.plant_steps_per_sample`.
+pub fn run_size(p: &mut Problems, table: &str, horizon: f64, h: f64, steps: usize) {
+    let samples = (horizon / h).ceil();
+    if samples > MAX_SAMPLES {
+        p.push(
+            format!("{table}.horizon"),
+            format!(
+                "needs {} samples of h = {} s, at most {} are supported (horizon ≤ {} s at this h)",
+                short(samples),
+                short(h),
+                short(MAX_SAMPLES),
+                short(MAX_SAMPLES * h)
+            ),
+        );
+    } else if samples * steps as f64 > MAX_PLANT_STEPS {
+        p.push(
+            format!("{table}.plant_steps_per_sample"),
+            format!(
+                "makes {} plant steps ({} samples × {steps}), at most {} are supported",
+                short(samples * steps as f64),
+                short(samples),
+                short(MAX_PLANT_STEPS)
+            ),
+        );
+    }
+}
+
+/// The fastest rate of the loop against the sample time: ρ·h ≤ [`MAX_RATE_TIME_PRODUCT`]
+/// with ρ the largest row-sum norm 1 + |γ1| + |γ2| of an agent matrix over its box W and
+/// the largest requested |pole|. Reported on `control.sample_time`.
+fn rate_time(p: &mut Problems, agents: &[AgentSpec], control: &ControlSpec) {
+    let extreme = |i: Interval| i.lo.abs().max(i.hi.abs());
+    let plant = agents
+        .iter()
+        .map(|a| {
+            1.0 + a.nominal.g1.abs()
+                + extreme(a.uncertainty.g1)
+                + a.nominal.g2.abs()
+                + extreme(a.uncertainty.g2)
+        })
+        .fold(0.0, f64::max);
+    let poles = match &control.gain_design {
+        GainDesign::Robust { poles } | GainDesign::PerAxis { poles } => {
+            poles.iter().map(|z| z.norm()).fold(0.0, f64::max)
+        }
+        GainDesign::Given { .. } => 0.0,
+    };
+    let rate = plant.max(poles);
+    let h = control.sample_time;
+    if rate * h > MAX_RATE_TIME_PRODUCT {
+        p.push(
+            "control.sample_time",
+            format!(
+                "is too long for the loop's fastest rate ρ = {} 1/s (plant over W and poles): \
+                 ρ·h = {} exceeds {}; the supported sample times are h ≤ {} s here",
+                short(rate),
+                short(rate * h),
+                short(MAX_RATE_TIME_PRODUCT),
+                short(MAX_RATE_TIME_PRODUCT / rate)
+            ),
+        );
+    }
+}
+
+/// Validates a read scenario (`p` holds the reader's structural problems), collecting
+/// every problem.
+pub(super) fn validate(raw: RawScenario, mut p: Problems) -> Result<Scenario, ScenarioError> {
+    let p = &mut p;
+    let name = match p.required("name", &raw.name) {
         Some(s) if !s.trim().is_empty() => Some(s.clone()),
         Some(_) => {
             p.push("name", "must not be empty");
             None
         }
-        None => {
-            p.push("name", "is required");
-            None
-        }
+        None => None,
     };
-    let (count, n, agents) = agents(&mut p, &raw.agents);
-    let path = raw.path.as_ref().and_then(|path| {
-        let coefficients = p.vectors("path.coefficients", &path.coefficients, None, n, "");
-        if coefficients.as_ref().is_some_and(Vec::is_empty) {
-            p.push(
-                "path.coefficients",
-                "must list at least a_0 (the path order m is the count minus one)",
-            );
+    let (count, n, agents) = agents(p, &raw.agents);
+    let path = p.required("path", &raw.path).and_then(|path| {
+        let coefficients = p.vectors(
+            "path.coefficients",
+            &path.coefficients,
+            None,
+            n,
+            "",
+            MAX_STATE_MAGNITUDE,
+        );
+        match coefficients.as_ref().map(Vec::len) {
+            Some(0) => {
+                p.push(
+                    "path.coefficients",
+                    "must list at least a_0 (the path order m is the count minus one)",
+                );
+                None
+            }
+            Some(len) if len - 1 > MAX_PATH_ORDER => {
+                p.push(
+                    "path.coefficients",
+                    format!(
+                        "lists {len} coefficients (path order m = {}), the supported path \
+                         orders are m = 0..={MAX_PATH_ORDER}",
+                        len - 1
+                    ),
+                );
+                None
+            }
+            _ => coefficients,
+        }
+    });
+    let m = path.as_ref().map(|c| c.len() - 1);
+    let offsets = p.required("formation", &raw.formation).and_then(|f| {
+        p.vectors(
+            "formation.offsets",
+            &f.offsets,
+            count,
+            n,
+            "offsets",
+            MAX_STATE_MAGNITUDE,
+        )
+    });
+    let network = network(p, &raw.network, count);
+    let mu = |p: &mut Problems, field: &str, gain: &Option<super::raw::RawGain>| {
+        let table = field.split('.').next().unwrap_or(field);
+        if gain.is_none() && p.reported(table) {
             return None;
         }
-        coefficients
-    });
-    if raw.path.is_none() {
-        p.push("path", "is required");
-    }
-    let m = path.as_ref().map(|c| c.len() - 1);
-    let offsets = match &raw.formation {
-        Some(f) => p.vectors("formation.offsets", &f.offsets, count, n, "offsets"),
-        None => {
-            p.push("formation", "is required");
-            None
-        }
+        p.positive(field, gain.as_ref().and_then(|g| g.mu), MAX_GAIN)
     };
-    let network = network(&mut p, &raw.network, count);
-    let observer_mu = p.positive("observer.mu", raw.observer.as_ref().and_then(|g| g.mu));
-    let estimator_mu = p.positive("estimator.mu", raw.estimator.as_ref().and_then(|g| g.mu));
-    let control = control(&mut p, &raw.control, n, m);
+    let observer_mu = mu(p, "observer.mu", &raw.observer);
+    let estimator_mu = mu(p, "estimator.mu", &raw.estimator);
+    let control = control(p, &raw.control, n, m);
+    if let (Some(agents), Some(control)) = (&agents, &control) {
+        rate_time(p, agents, control);
+    }
+    let sample_time = control.as_ref().map(|c| c.sample_time);
     let simulation = raw
         .simulation
         .as_ref()
-        .map(|s| simulation(&mut p, s, count, n));
+        .map(|s| simulation(p, s, count, n, sample_time));
     let certification = match raw.certification.as_ref().and_then(|c| c.minimum_rate) {
         None => Some(CertificationSpec::default()),
         Some(r) => p
-            .positive("certification.minimum_rate", Some(r))
+            .positive("certification.minimum_rate", Some(r), MAX_MINIMUM_RATE)
             .map(|minimum_rate| CertificationSpec { minimum_rate }),
     };
-    if !p.0.is_empty() {
-        return Err(ScenarioError::Invalid { problems: p.0 });
+    if !p.is_empty() {
+        return Err(ScenarioError::Invalid {
+            problems: std::mem::take(p).into_vec(),
+        });
     }
     let internal = || ScenarioError::Invalid {
         problems: vec![Problem {
