@@ -315,22 +315,31 @@ impl Experiment {
                 ),
             );
         }
+        // Every field is read (and its problems recorded) before any is required.
+        let description = f.string(p, "description").unwrap_or_default();
+        let figures = f.string(p, "figures").unwrap_or_default();
+        let horizon = f.number(p, "horizon", true, MAX_HORIZON);
+        let record_interval = f.number(p, "record_interval", true, MAX_HORIZON);
+        let seed = f.integer(p, "seed", 0, i64::MAX).map(|s| s as u64);
+        let plant_steps_per_sample = f
+            .integer(p, "plant_steps_per_sample", 1, MAX_PLANT_STEPS_PER_SAMPLE)
+            .map(|s| s as usize);
+        let velocity_noise = f.number(p, "velocity_noise", false, MAX_NOISE);
+        let relative_position_noise = f.number(p, "relative_position_noise", false, MAX_NOISE);
         let experiment = Self {
             name: name.to_string(),
-            description: f.string(p, "description").unwrap_or_default(),
-            figures: f.string(p, "figures").unwrap_or_default(),
+            description,
+            figures,
             scenario,
             law: law?,
             network: network?,
             dwell,
-            horizon: f.number(p, "horizon", true, MAX_HORIZON),
-            record_interval: f.number(p, "record_interval", true, MAX_HORIZON),
-            seed: f.integer(p, "seed", 0, i64::MAX).map(|s| s as u64),
-            plant_steps_per_sample: f
-                .integer(p, "plant_steps_per_sample", 1, MAX_PLANT_STEPS_PER_SAMPLE)
-                .map(|s| s as usize),
-            velocity_noise: f.number(p, "velocity_noise", false, MAX_NOISE),
-            relative_position_noise: f.number(p, "relative_position_noise", false, MAX_NOISE),
+            horizon,
+            record_interval,
+            seed,
+            plant_steps_per_sample,
+            velocity_noise,
+            relative_position_noise,
         };
         let failed = p.len() > before;
         (!failed).then_some(experiment)
@@ -485,6 +494,182 @@ impl Experiment {
                 .sampled();
                 simulate(&config, &mut law, progress)
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The `[experiments.*]` tables are read as strictly as the rest of the scenario.
+
+    use super::*;
+
+    const PAPER: &str = include_str!("../../specs/paper.toml");
+
+    /// The paper scenario with `extra` appended (new `[experiments.*]` tables).
+    fn problems_with(extra: &str) -> Vec<Problem> {
+        let scenario = Scenario::from_toml_str(&format!("{PAPER}\n{extra}\n")).unwrap();
+        match validate_experiments(&scenario) {
+            Err(ScenarioError::Invalid { problems }) => problems,
+            other => panic!("expected experiment problems, got {other:?}"),
+        }
+    }
+
+    fn assert_problem(problems: &[Problem], field: &str, reason_part: &str) {
+        assert!(
+            problems
+                .iter()
+                .any(|p| p.field == field && p.reason.contains(reason_part)),
+            "expected `{field}: …{reason_part}…` among {problems:#?}"
+        );
+    }
+
+    #[test]
+    fn the_paper_experiments_validate() {
+        let scenario = Scenario::from_toml_str(PAPER).unwrap();
+        let all = validate_experiments(&scenario).unwrap();
+        assert_eq!(all.len(), 10);
+        assert_eq!(all, Experiment::parse_all(&scenario.experiments).unwrap());
+    }
+
+    #[test]
+    fn unknown_keys_are_named_with_the_known_ones() {
+        let ps = problems_with("[experiments.typo]\ndwel = 0.2\n");
+        assert_problem(
+            &ps,
+            "experiments.typo.dwel",
+            "unknown key (expected one of description, figures, scenario, law",
+        );
+    }
+
+    #[test]
+    fn wrong_types_name_the_field_and_what_was_expected() {
+        let ps = problems_with(
+            "[experiments.types]\ndwell = \"fast\"\nseed = 1.5\nlaw = 3\nfigures = [1]\n",
+        );
+        assert_problem(
+            &ps,
+            "experiments.types.dwell",
+            "expected a number, found the string \"fast\"",
+        );
+        assert_problem(
+            &ps,
+            "experiments.types.seed",
+            "expected an integer, found the number 1.5",
+        );
+        assert_problem(
+            &ps,
+            "experiments.types.law",
+            "expected a string, found the integer 3",
+        );
+        assert_problem(
+            &ps,
+            "experiments.types.figures",
+            "expected a string, found the array [1]",
+        );
+        // A non-table experiment is already a scenario problem.
+        let e = Scenario::from_toml_str(&format!("{PAPER}\n[experiments]\nloose = 3\n"));
+        assert!(e
+            .unwrap_err()
+            .to_string()
+            .contains("experiments.loose: expected a table"));
+    }
+
+    #[test]
+    fn out_of_range_values_report_the_supported_range() {
+        let ps = problems_with(
+            "[experiments.ranges]\nhorizon = 1e9\nplant_steps_per_sample = 100000\nseed = -1\n\
+             dwell = 1e300\nvelocity_noise = -1.0\n",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.horizon",
+            "got 1e9, supported range (0, 1e5]",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.plant_steps_per_sample",
+            "got 100000, supported range 1..=1000",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.seed",
+            "got -1, supported range 0..=",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.dwell",
+            "got 1e300, supported range (0, 1e4]",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.velocity_noise",
+            "must be ≥ 0, got -1",
+        );
+        // A run too large at the scenario's sample time (1 ms): 1e8 samples × 1000 steps.
+        let ps =
+            problems_with("[experiments.long]\nhorizon = 1e5\nplant_steps_per_sample = 1000\n");
+        assert_problem(
+            &ps,
+            "experiments.long.plant_steps_per_sample",
+            "makes 1e11 plant steps (1e8 samples × 1000), at most 1e9 are supported",
+        );
+    }
+
+    #[test]
+    fn every_problem_of_every_experiment_is_reported_at_once() {
+        let ps = problems_with(
+            "[experiments.a]\nlaw = \"fastest\"\nkp = 2.0\n[experiments.b]\nnetwork = \"mesh\"\n\
+             [experiments.c]\nnetwork = \"union\"\ndwell = 0.2\n",
+        );
+        assert_problem(
+            &ps,
+            "experiments.a.law",
+            "must be \"proposed\", \"continuous\"",
+        );
+        assert_problem(
+            &ps,
+            "experiments.b.network",
+            "must be \"switching\" or \"union\", got \"mesh\"",
+        );
+        assert_problem(
+            &ps,
+            "experiments.c.dwell",
+            "only applies to a switching network",
+        );
+        let ps = problems_with("[experiments.gains]\nkp = 2.0\nkv = 0.0\n");
+        assert_problem(
+            &ps,
+            "experiments.gains.kp",
+            "only apply to law = \"baseline\"",
+        );
+        assert_problem(&ps, "experiments.gains.kv", "must be positive, got 0");
+    }
+
+    #[test]
+    fn parse_keeps_its_single_field_error_and_lists_several() {
+        let table: toml::Value = toml::from_str("dwell = -1.0").unwrap();
+        match Experiment::parse("x", &table) {
+            Err(SimError::Config { field, reason }) => {
+                assert_eq!(field, "experiments.x.dwell");
+                assert_eq!(reason, "must be positive, got -1");
+            }
+            other => panic!("{other:?}"),
+        }
+        let table: toml::Value = toml::from_str("dwell = -1.0\nhorizon = \"long\"").unwrap();
+        match Experiment::parse("x", &table) {
+            Err(SimError::Config { field, reason }) => {
+                assert_eq!(field, "experiments");
+                assert!(
+                    reason.contains("experiments.x.dwell: must be positive"),
+                    "{reason}"
+                );
+                assert!(
+                    reason.contains("experiments.x.horizon: expected a number"),
+                    "{reason}"
+                );
+            }
+            other => panic!("{other:?}"),
         }
     }
 }
