@@ -365,7 +365,8 @@ pub struct Scenario {
     pub simulation: Option<SimulationSpec>,
     /// Certification requirements (defaults when the table is absent).
     pub certification: CertificationSpec,
-    /// Named experiments (free-form, interpreted by the simulator).
+    /// Named experiments: each a table (checked here); their keys are interpreted and
+    /// checked by the simulator (`coreg_sim::experiment::validate_experiments`).
     pub experiments: BTreeMap<String, toml::Value>,
 }
 

@@ -724,7 +724,7 @@ fn order_m(m: usize) -> String {
 #[test]
 fn the_path_order_is_bounded_above_twelve() {
     use super::limits::MAX_PATH_ORDER;
-    assert!(MAX_PATH_ORDER >= 12);
+    const { assert!(MAX_PATH_ORDER >= 12) };
     for m in [0, 12, MAX_PATH_ORDER] {
         let s = Scenario::from_toml_str(&order_m(m)).unwrap();
         assert_eq!(s.order(), m);
