@@ -28,7 +28,11 @@ use crate::engine::{simulate, Run};
 use crate::error::SimError;
 use crate::schedule::Schedule;
 use coreg_design::design::Design;
-use coreg_design::scenario::{Network, Scenario};
+use coreg_design::scenario::limits::{
+    MAX_DWELL, MAX_GAIN, MAX_HORIZON, MAX_NOISE, MAX_PLANT_STEPS_PER_SAMPLE, MIN_DWELL,
+};
+use coreg_design::scenario::read::{out_of_range, Problems};
+use coreg_design::scenario::{run_size, short, Network, Problem, Scenario, ScenarioError};
 use std::collections::BTreeMap;
 
 /// Which control law an experiment runs.
@@ -113,6 +117,7 @@ const KEYS: [&str; 14] = [
     "kv",
 ];
 
+/// One `[experiments.NAME]` table being read, its problems collected in `p`.
 struct Fields<'a> {
     name: &'a str,
     table: &'a toml::Table,
@@ -123,54 +128,77 @@ impl Fields<'_> {
         format!("experiments.{}.{key}", self.name)
     }
 
-    fn string(&self, key: &str) -> Result<Option<String>, SimError> {
-        match self.table.get(key) {
-            None => Ok(None),
-            Some(toml::Value::String(s)) => Ok(Some(s.clone())),
-            Some(v) => Err(SimError::config(
-                self.field(key),
-                format!("must be a string, got {}", v.type_str()),
-            )),
-        }
+    fn string(&self, p: &mut Problems, key: &str) -> Option<String> {
+        let v = self.table.get(key)?;
+        p.string(&self.field(key), v).map(str::to_owned)
     }
 
-    fn float(&self, key: &str, min: f64, strict: bool) -> Result<Option<f64>, SimError> {
-        let x = match self.table.get(key) {
-            None => return Ok(None),
-            Some(toml::Value::Float(x)) => *x,
-            Some(toml::Value::Integer(i)) => *i as f64,
-            Some(v) => {
-                return Err(SimError::config(
-                    self.field(key),
-                    format!("must be a number, got {}", v.type_str()),
-                ))
-            }
-        };
-        let ok = x.is_finite() && if strict { x > min } else { x >= min };
-        if ok {
-            Ok(Some(x))
+    /// A number in `(0, hi]` (`positive`) or `[0, hi]`.
+    fn number(&self, p: &mut Problems, key: &str, positive: bool, hi: f64) -> Option<f64> {
+        let field = self.field(key);
+        let x = p.number(&field, self.table.get(key)?)?;
+        if positive {
+            p.positive_up_to(&field, x, hi)
         } else {
-            let rel = if strict { ">" } else { "≥" };
-            Err(SimError::config(
-                self.field(key),
-                format!("must be a finite number {rel} {min}, got {x}"),
-            ))
+            p.non_negative_up_to(&field, x, hi)
         }
     }
 
-    fn integer(&self, key: &str, min: i64) -> Result<Option<i64>, SimError> {
-        match self.table.get(key) {
-            None => Ok(None),
-            Some(toml::Value::Integer(i)) if *i >= min => Ok(Some(*i)),
-            Some(toml::Value::Integer(i)) => Err(SimError::config(
-                self.field(key),
-                format!("must be at least {min}, got {i}"),
-            )),
-            Some(v) => Err(SimError::config(
-                self.field(key),
-                format!("must be an integer, got {}", v.type_str()),
-            )),
+    fn integer(&self, p: &mut Problems, key: &str, lo: i64, hi: i64) -> Option<i64> {
+        let field = self.field(key);
+        let i = p.integer(&field, self.table.get(key)?)?;
+        p.integer_within(&field, i, lo, hi)
+    }
+}
+
+/// The problems as one [`SimError::Config`]: the problem itself if there is one, else
+/// every problem listed under the field `experiments`.
+fn sim_error(problems: Vec<Problem>) -> SimError {
+    match problems.as_slice() {
+        [one] => SimError::config(one.field.clone(), one.reason.clone()),
+        many => SimError::config(
+            "experiments",
+            format!(
+                "{} problems:\n{}",
+                many.len(),
+                many.iter()
+                    .map(|p| format!("  - {p}"))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            ),
+        ),
+    }
+}
+
+/// Checks every `[experiments.NAME]` table of `scenario` — names, keys, types, ranges,
+/// and what can be checked against `scenario` itself (a `dwell` on its static network,
+/// the size of the run at its sample time) for the experiments that run on it — and
+/// returns them parsed, in name order. Experiments naming another `scenario` file are
+/// checked against that file only when they are configured ([`Experiment::configure`]).
+///
+/// Call it right after [`Scenario::from_toml_str`], so that every command rejects an
+/// invalid experiment table before doing any work.
+///
+/// # Errors
+/// [`ScenarioError::Invalid`] listing every problem, with field paths
+/// `experiments.NAME.key`.
+pub fn validate_experiments(scenario: &Scenario) -> Result<Vec<Experiment>, ScenarioError> {
+    let mut p = Problems::new();
+    let mut out = Vec::with_capacity(scenario.experiments.len());
+    for (name, value) in &scenario.experiments {
+        if let Some(e) = Experiment::read(&mut p, name, value) {
+            if e.scenario.is_none() {
+                e.check_against(&mut p, scenario);
+            }
+            out.push(e);
         }
+    }
+    if p.is_empty() {
+        Ok(out)
+    } else {
+        Err(ScenarioError::Invalid {
+            problems: p.into_vec(),
+        })
     }
 }
 
@@ -197,94 +225,172 @@ impl Experiment {
     /// Parses one `[experiments.NAME]` table.
     ///
     /// # Errors
-    /// [`SimError::Config`] naming the offending field.
+    /// [`SimError::Config`] naming the offending field (or, with several problems, all
+    /// of them under the field `experiments`).
     pub fn parse(name: &str, value: &toml::Value) -> Result<Self, SimError> {
+        let mut p = Problems::new();
+        match Self::read(&mut p, name, value) {
+            Some(e) if p.is_empty() => Ok(e),
+            _ => Err(sim_error(p.into_vec())),
+        }
+    }
+
+    /// Reads one experiment table, recording every problem in `p`; `None` if it has one.
+    fn read(p: &mut Problems, name: &str, value: &toml::Value) -> Option<Self> {
+        let here = format!("experiments.{name}");
         if name.is_empty()
             || !name
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
             || name.starts_with('.')
         {
-            return Err(SimError::config(
-                format!("experiments.{name}"),
+            p.push(
+                here.as_str(),
                 "names must use only letters, digits, '-', '_' and '.' (they become file names)",
-            ));
+            );
+            return None;
         }
-        let table = value.as_table().ok_or_else(|| {
-            SimError::config(
-                format!("experiments.{name}"),
-                format!("must be a table, got {}", value.type_str()),
-            )
-        })?;
+        let table = p.table(&here, value)?;
+        let before = p.len();
         let f = Fields { name, table };
-        if let Some(k) = table.keys().find(|k| !KEYS.contains(&k.as_str())) {
-            return Err(SimError::config(
-                f.field(k),
-                format!("unknown key; known keys: {}", KEYS.join(", ")),
-            ));
-        }
-        let gains = {
-            let d = BaselineGains::default();
-            BaselineGains {
-                kp: f.float("kp", 0.0, true)?.unwrap_or(d.kp),
-                kv: f.float("kv", 0.0, true)?.unwrap_or(d.kv),
-            }
+        p.known_keys(&here, table, &KEYS);
+        let default = BaselineGains::default();
+        let kp = f.number(p, "kp", true, MAX_GAIN);
+        let kv = f.number(p, "kv", true, MAX_GAIN);
+        let gains = BaselineGains {
+            kp: kp.unwrap_or(default.kp),
+            kv: kv.unwrap_or(default.kv),
         };
-        let law = match f.string("law")?.as_deref() {
-            None | Some("proposed") => Law::Proposed,
-            Some("continuous") => Law::Continuous,
-            Some("baseline") => Law::Baseline(gains),
-            Some("baseline-sampled") => Law::BaselineSampled(gains),
+        let law = match f.string(p, "law").as_deref() {
+            None => (!table.contains_key("law")).then_some(Law::Proposed),
+            Some("proposed") => Some(Law::Proposed),
+            Some("continuous") => Some(Law::Continuous),
+            Some("baseline") => Some(Law::Baseline(gains)),
+            Some("baseline-sampled") => Some(Law::BaselineSampled(gains)),
             Some(other) => {
-                return Err(SimError::config(
+                p.push(
                     f.field("law"),
                     format!(
-                        "must be \"proposed\", \"continuous\", \"baseline\" or \"baseline-sampled\", got \"{other}\""
+                        "must be \"proposed\", \"continuous\", \"baseline\" or \"baseline-sampled\", got {other:?}"
                     ),
-                ))
+                );
+                None
             }
         };
-        if !matches!(law, Law::Baseline(_) | Law::BaselineSampled(_))
-            && (table.contains_key("kp") || table.contains_key("kv"))
-        {
-            return Err(SimError::config(
-                f.field("kp"),
-                "gains kp/kv only apply to law = \"baseline\"",
-            ));
+        if let Some(law) = law {
+            if !matches!(law, Law::Baseline(_) | Law::BaselineSampled(_)) {
+                for key in ["kp", "kv"] {
+                    if table.contains_key(key) {
+                        p.push(
+                            f.field(key),
+                            "gains kp/kv only apply to law = \"baseline\" or \"baseline-sampled\"",
+                        );
+                    }
+                }
+            }
         }
-        let network = match f.string("network")?.as_deref() {
-            None | Some("switching") => NetworkChoice::Scenario,
-            Some("union") => NetworkChoice::Union,
+        let network = match f.string(p, "network").as_deref() {
+            None => (!table.contains_key("network")).then_some(NetworkChoice::Scenario),
+            Some("switching") => Some(NetworkChoice::Scenario),
+            Some("union") => Some(NetworkChoice::Union),
             Some(other) => {
-                return Err(SimError::config(
+                p.push(
                     f.field("network"),
-                    format!("must be \"switching\" or \"union\", got \"{other}\""),
-                ))
+                    format!("must be \"switching\" or \"union\", got {other:?}"),
+                );
+                None
             }
         };
-        Ok(Self {
+        let scenario = f.string(p, "scenario");
+        if scenario.as_deref().is_some_and(|s| s.trim().is_empty()) {
+            p.push(f.field("scenario"), "must name a scenario file, got \"\"");
+        }
+        let dwell = f.number(p, "dwell", true, MAX_DWELL);
+        if let Some(d) = dwell.filter(|&d| d < MIN_DWELL) {
+            p.push(
+                f.field("dwell"),
+                out_of_range(
+                    d,
+                    &format!("[{}, {}] s", short(MIN_DWELL), short(MAX_DWELL)),
+                ),
+            );
+        }
+        // Every field is read (and its problems recorded) before any is required.
+        let description = f.string(p, "description").unwrap_or_default();
+        let figures = f.string(p, "figures").unwrap_or_default();
+        let horizon = f.number(p, "horizon", true, MAX_HORIZON);
+        let record_interval = f.number(p, "record_interval", true, MAX_HORIZON);
+        let seed = f.integer(p, "seed", 0, i64::MAX).map(|s| s as u64);
+        let plant_steps_per_sample = f
+            .integer(p, "plant_steps_per_sample", 1, MAX_PLANT_STEPS_PER_SAMPLE)
+            .map(|s| s as usize);
+        let velocity_noise = f.number(p, "velocity_noise", false, MAX_NOISE);
+        let relative_position_noise = f.number(p, "relative_position_noise", false, MAX_NOISE);
+        let experiment = Self {
             name: name.to_string(),
-            description: f.string("description")?.unwrap_or_default(),
-            figures: f.string("figures")?.unwrap_or_default(),
-            scenario: f.string("scenario")?,
-            law,
-            network,
-            dwell: f.float("dwell", 0.0, true)?,
-            horizon: f.float("horizon", 0.0, true)?,
-            record_interval: f.float("record_interval", 0.0, true)?,
-            seed: f.integer("seed", 0)?.map(|s| s as u64),
-            plant_steps_per_sample: f.integer("plant_steps_per_sample", 1)?.map(|s| s as usize),
-            velocity_noise: f.float("velocity_noise", 0.0, false)?,
-            relative_position_noise: f.float("relative_position_noise", 0.0, false)?,
-        })
+            description,
+            figures,
+            scenario,
+            law: law?,
+            network: network?,
+            dwell,
+            horizon,
+            record_interval,
+            seed,
+            plant_steps_per_sample,
+            velocity_noise,
+            relative_position_noise,
+        };
+        let failed = p.len() > before;
+        (!failed).then_some(experiment)
+    }
+
+    /// The checks of this experiment against the scenario it runs on: `dwell` needs a
+    /// switching network, the run must have a `[simulation]` section and fit the size
+    /// limits at the scenario's sample time.
+    fn check_against(&self, p: &mut Problems, scenario: &Scenario) {
+        let here = format!("experiments.{}", self.name);
+        if self.dwell.is_some()
+            && (self.network == NetworkChoice::Union
+                || matches!(scenario.network, Network::Static(_)))
+        {
+            p.push(
+                format!("{here}.dwell"),
+                "only applies to a switching network (this run's network is static)",
+            );
+        }
+        let Some(sim) = &scenario.simulation else {
+            p.push(
+                here,
+                format!(
+                    "runs scenario `{}`, which has no [simulation] section",
+                    scenario.name
+                ),
+            );
+            return;
+        };
+        let horizon = self.horizon.unwrap_or(sim.horizon);
+        let steps = self
+            .plant_steps_per_sample
+            .unwrap_or(sim.plant_steps_per_sample);
+        run_size(p, &here, horizon, scenario.control.sample_time, steps);
     }
 
     /// Parses every experiment of a scenario, in name order.
     ///
     /// # Errors
-    /// [`SimError::Config`] naming the first offending field.
+    /// [`SimError::Config`] naming the offending field (or, with several problems, all
+    /// of them under the field `experiments`).
     pub fn parse_all(table: &BTreeMap<String, toml::Value>) -> Result<Vec<Self>, SimError> {
-        table.iter().map(|(k, v)| Self::parse(k, v)).collect()
+        let mut p = Problems::new();
+        let all: Vec<Option<Self>> = table
+            .iter()
+            .map(|(k, v)| Self::read(&mut p, k, v))
+            .collect();
+        match all.into_iter().collect::<Option<Vec<_>>>() {
+            Some(all) if p.is_empty() => Ok(all),
+            _ => Err(sim_error(p.into_vec())),
+        }
     }
 
     /// Whether this run drives the sampled-data controller of the scenario's design — the
@@ -388,6 +494,182 @@ impl Experiment {
                 .sampled();
                 simulate(&config, &mut law, progress)
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The `[experiments.*]` tables are read as strictly as the rest of the scenario.
+
+    use super::*;
+
+    const PAPER: &str = include_str!("../../specs/paper.toml");
+
+    /// The paper scenario with `extra` appended (new `[experiments.*]` tables).
+    fn problems_with(extra: &str) -> Vec<Problem> {
+        let scenario = Scenario::from_toml_str(&format!("{PAPER}\n{extra}\n")).unwrap();
+        match validate_experiments(&scenario) {
+            Err(ScenarioError::Invalid { problems }) => problems,
+            other => panic!("expected experiment problems, got {other:?}"),
+        }
+    }
+
+    fn assert_problem(problems: &[Problem], field: &str, reason_part: &str) {
+        assert!(
+            problems
+                .iter()
+                .any(|p| p.field == field && p.reason.contains(reason_part)),
+            "expected `{field}: …{reason_part}…` among {problems:#?}"
+        );
+    }
+
+    #[test]
+    fn the_paper_experiments_validate() {
+        let scenario = Scenario::from_toml_str(PAPER).unwrap();
+        let all = validate_experiments(&scenario).unwrap();
+        assert_eq!(all.len(), 10);
+        assert_eq!(all, Experiment::parse_all(&scenario.experiments).unwrap());
+    }
+
+    #[test]
+    fn unknown_keys_are_named_with_the_known_ones() {
+        let ps = problems_with("[experiments.typo]\ndwel = 0.2\n");
+        assert_problem(
+            &ps,
+            "experiments.typo.dwel",
+            "unknown key (expected one of description, figures, scenario, law",
+        );
+    }
+
+    #[test]
+    fn wrong_types_name_the_field_and_what_was_expected() {
+        let ps = problems_with(
+            "[experiments.types]\ndwell = \"fast\"\nseed = 1.5\nlaw = 3\nfigures = [1]\n",
+        );
+        assert_problem(
+            &ps,
+            "experiments.types.dwell",
+            "expected a number, found the string \"fast\"",
+        );
+        assert_problem(
+            &ps,
+            "experiments.types.seed",
+            "expected an integer, found the number 1.5",
+        );
+        assert_problem(
+            &ps,
+            "experiments.types.law",
+            "expected a string, found the integer 3",
+        );
+        assert_problem(
+            &ps,
+            "experiments.types.figures",
+            "expected a string, found the array [1]",
+        );
+        // A non-table experiment is already a scenario problem.
+        let e = Scenario::from_toml_str(&format!("{PAPER}\n[experiments]\nloose = 3\n"));
+        assert!(e
+            .unwrap_err()
+            .to_string()
+            .contains("experiments.loose: expected a table"));
+    }
+
+    #[test]
+    fn out_of_range_values_report_the_supported_range() {
+        let ps = problems_with(
+            "[experiments.ranges]\nhorizon = 1e9\nplant_steps_per_sample = 100000\nseed = -1\n\
+             dwell = 1e300\nvelocity_noise = -1.0\n",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.horizon",
+            "got 1e9, supported range (0, 1e5]",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.plant_steps_per_sample",
+            "got 100000, supported range 1..=1000",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.seed",
+            "got -1, supported range 0..=",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.dwell",
+            "got 1e300, supported range (0, 1e4]",
+        );
+        assert_problem(
+            &ps,
+            "experiments.ranges.velocity_noise",
+            "must be ≥ 0, got -1",
+        );
+        // A run too large at the scenario's sample time (1 ms): 1e8 samples × 1000 steps.
+        let ps =
+            problems_with("[experiments.long]\nhorizon = 1e5\nplant_steps_per_sample = 1000\n");
+        assert_problem(
+            &ps,
+            "experiments.long.plant_steps_per_sample",
+            "makes 1e11 plant steps (1e8 samples × 1000), at most 1e9 are supported",
+        );
+    }
+
+    #[test]
+    fn every_problem_of_every_experiment_is_reported_at_once() {
+        let ps = problems_with(
+            "[experiments.a]\nlaw = \"fastest\"\nkp = 2.0\n[experiments.b]\nnetwork = \"mesh\"\n\
+             [experiments.c]\nnetwork = \"union\"\ndwell = 0.2\n",
+        );
+        assert_problem(
+            &ps,
+            "experiments.a.law",
+            "must be \"proposed\", \"continuous\"",
+        );
+        assert_problem(
+            &ps,
+            "experiments.b.network",
+            "must be \"switching\" or \"union\", got \"mesh\"",
+        );
+        assert_problem(
+            &ps,
+            "experiments.c.dwell",
+            "only applies to a switching network",
+        );
+        let ps = problems_with("[experiments.gains]\nkp = 2.0\nkv = 0.0\n");
+        assert_problem(
+            &ps,
+            "experiments.gains.kp",
+            "only apply to law = \"baseline\"",
+        );
+        assert_problem(&ps, "experiments.gains.kv", "must be positive, got 0");
+    }
+
+    #[test]
+    fn parse_keeps_its_single_field_error_and_lists_several() {
+        let table: toml::Value = toml::from_str("dwell = -1.0").unwrap();
+        match Experiment::parse("x", &table) {
+            Err(SimError::Config { field, reason }) => {
+                assert_eq!(field, "experiments.x.dwell");
+                assert_eq!(reason, "must be positive, got -1");
+            }
+            other => panic!("{other:?}"),
+        }
+        let table: toml::Value = toml::from_str("dwell = -1.0\nhorizon = \"long\"").unwrap();
+        match Experiment::parse("x", &table) {
+            Err(SimError::Config { field, reason }) => {
+                assert_eq!(field, "experiments");
+                assert!(
+                    reason.contains("experiments.x.dwell: must be positive"),
+                    "{reason}"
+                );
+                assert!(
+                    reason.contains("experiments.x.horizon: expected a number"),
+                    "{reason}"
+                );
+            }
+            other => panic!("{other:?}"),
         }
     }
 }
