@@ -1,16 +1,210 @@
-//! Output helpers of the CLI: readable rendering of matrices and designs, and atomic
-//! file writes (a temporary file in the same directory, then a rename), so that an
-//! interrupted or failed run never leaves a half-written file behind.
+//! Output helpers of the CLI: readable rendering of matrices and designs, and the safe
+//! writing of output files.
+//!
+//! Output policy (one for every command; `README` section "Output files"):
+//!
+//! - every file is written atomically (a temporary `.<name>.coreg-tmp-<pid>` in the same
+//!   directory, then a rename), so an interrupted or failed run never leaves a
+//!   half-written file; a temporary left by a killed run is removed by the next write of
+//!   the same file;
+//! - an existing path is replaced only if coreg wrote it: a single output file
+//!   (`design --out`, `certify --report`) carries [`GENERATED_MARKER`] (the Markdown
+//!   report on its first line, the JSON document in its `generated_by` key); a
+//!   `simulate --out` directory keeps a manifest [`MANIFEST`] listing each file coreg
+//!   wrote there with the hash of its contents, and a file is replaced only if it is
+//!   listed with its current contents' hash (so a hand-edited file is kept too);
+//! - an output that exists and is not a regular file (directory, FIFO, device, symlink)
+//!   is refused, and so is an output that is the same file as an input scenario (same
+//!   device and inode, so also through a symlink or hard link);
+//! - file names made from scenario text go through [`file_stem`], so nothing is written
+//!   outside the output directory.
+//!
+//! Every refusal is [`CliError::Refused`] (exit status 2), naming the file.
 
 use crate::commands::CliError;
+use coreg_codegen::hash::fnv1a64;
+use coreg_codegen::write::{process_running, temporary_owner};
+pub use coreg_codegen::GENERATED_MARKER;
 use coreg_design::design::Design;
 use coreg_design::linalg::Complex;
 use faer::MatRef;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::io::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// Writes `bytes` to `path` atomically (temp file + rename in the same directory).
+/// File name of the manifest of a `simulate --out` directory.
+pub const MANIFEST: &str = ".coreg-manifest";
+
+/// Longest file stem [`file_stem`] returns (bytes), leaving room for the longest suffix
+/// (`-trajectories.svg`) within the usual 255-byte file-name limit.
+pub const MAX_STEM: usize = 200;
+
+fn refused(path: &Path, reason: impl Into<String>) -> CliError {
+    CliError::Refused {
+        path: path.to_owned(),
+        reason: reason.into(),
+    }
+}
+
+/// A file name stem made from scenario text (a scenario or experiment name): ASCII
+/// letters, digits, `-`, `_` and `.` are kept, every other character (path separators,
+/// NUL and other control characters, spaces, non-ASCII) becomes `_`, a leading `.`
+/// becomes `_` (no hidden files, no `..`), the result is cut to [`MAX_STEM`] bytes, and
+/// an empty name becomes `run`. The stem never contains a path separator.
+pub fn file_stem(name: &str) -> String {
+    let mut stem: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if stem.starts_with('.') {
+        stem.replace_range(0..1, "_");
+    }
+    stem.truncate(MAX_STEM);
+    if stem.is_empty() {
+        stem.push_str("run");
+    }
+    stem
+}
+
+/// Whether `a` and `b` are the same existing file (same device and inode; compared by
+/// canonical path where inodes are not available).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        match (std::fs::metadata(a), std::fs::metadata(b)) {
+            (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        }
+    }
+}
+
+/// Checks that `path` may be written: it is not one of `inputs`, and if it exists it is
+/// a regular file (not a symlink) that `ours` recognizes as coreg's. `what` names the
+/// option, for the messages.
+///
+/// # Errors
+/// [`CliError::Refused`] naming the file and the reason.
+pub fn check_replaceable(
+    path: &Path,
+    inputs: &[PathBuf],
+    what: &str,
+    ours: impl Fn(&Path) -> bool,
+) -> Result<(), CliError> {
+    if let Some(input) = inputs.iter().find(|i| same_file(path, i)) {
+        return Err(refused(
+            path,
+            format!(
+                "{what} is the scenario file {} (it would be replaced)",
+                input.display()
+            ),
+        ));
+    }
+    match std::fs::symlink_metadata(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(source) => Err(CliError::Write {
+            path: path.to_owned(),
+            source,
+        }),
+        Ok(m) if m.file_type().is_symlink() => Err(refused(
+            path,
+            format!("{what} is a symlink; coreg writes only regular files it created"),
+        )),
+        Ok(m) if !m.is_file() => Err(refused(
+            path,
+            format!(
+                "{what} exists and is not a regular file ({}); choose another path",
+                kind_of(&m)
+            ),
+        )),
+        Ok(_) if !ours(path) => Err(refused(
+            path,
+            format!(
+                "{what} exists and was not written by coreg (no \"{GENERATED_MARKER}\" marker); \
+                 move it away or choose another path"
+            ),
+        )),
+        Ok(_) => Ok(()),
+    }
+}
+
+fn kind_of(m: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        let t = m.file_type();
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_block_device() || t.is_char_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if m.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Whether the file's first line carries [`GENERATED_MARKER`] (Markdown outputs).
+pub fn first_line_marked(path: &Path) -> bool {
+    use std::io::{BufRead as _, Read as _};
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut first = String::new();
+    std::io::BufReader::new(file.take(4096))
+        .read_line(&mut first)
+        .is_ok_and(|_| first.contains(GENERATED_MARKER))
+}
+
+/// Whether the file is a JSON object whose `generated_by` string carries
+/// [`GENERATED_MARKER`] (JSON outputs).
+pub fn json_marked(path: &Path) -> bool {
+    std::fs::read(path)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .and_then(|v| v.get("generated_by")?.as_str().map(str::to_owned))
+        .is_some_and(|s| s.contains(GENERATED_MARKER))
+}
+
+/// Removes temporaries `.<name>.coreg-tmp-<pid>` next to `path` left by killed runs.
+fn remove_stale_temporaries(dir: &Path, name: &str) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file_name = entry.file_name().to_string_lossy().into_owned();
+        let stale = temporary_owner(&file_name, name, "tmp").is_some_and(|p| !process_running(p));
+        if stale && entry.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Writes `bytes` to `path` atomically (temp file + rename in the same directory). The
+/// caller has checked that `path` may be replaced.
+///
+/// # Errors
+/// [`CliError::Write`].
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
     let err = |source| CliError::Write {
         path: path.to_owned(),
@@ -24,6 +218,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
+    remove_stale_temporaries(dir, &name);
     let tmp = dir.join(format!(".{name}.coreg-tmp-{}", std::process::id()));
     let result = std::fs::File::create(&tmp)
         .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
@@ -32,6 +227,162 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(err)
+}
+
+/// The `simulate --out` directory and its manifest of the files coreg wrote there.
+#[derive(Debug)]
+pub struct OutputDir {
+    dir: PathBuf,
+    /// File name → hashes of contents coreg wrote (more than one only while a write is
+    /// in progress: the old and the new contents).
+    listed: BTreeMap<String, BTreeSet<u64>>,
+    inputs: Vec<PathBuf>,
+}
+
+impl OutputDir {
+    /// Opens (creating if missing) the output directory and reads its manifest.
+    /// `inputs` are the scenario files the run reads, never to be replaced.
+    ///
+    /// # Errors
+    /// [`CliError::Refused`] if `dir` exists and is not a directory or its manifest is not
+    /// coreg's; [`CliError::Write`] if it cannot be created or read.
+    pub fn open(dir: &Path, inputs: Vec<PathBuf>) -> Result<Self, CliError> {
+        match std::fs::metadata(dir) {
+            Ok(m) if !m.is_dir() => {
+                return Err(refused(
+                    dir,
+                    format!("--out exists and is not a directory ({})", kind_of(&m)),
+                ))
+            }
+            Ok(_) => {}
+            Err(_) => std::fs::create_dir_all(dir).map_err(|source| CliError::Write {
+                path: dir.to_owned(),
+                source,
+            })?,
+        }
+        let manifest = dir.join(MANIFEST);
+        let mut listed: BTreeMap<String, BTreeSet<u64>> = BTreeMap::new();
+        match std::fs::symlink_metadata(&manifest) {
+            Err(_) => {}
+            Ok(m) if !m.is_file() => {
+                return Err(refused(&manifest, "the manifest is not a regular file"))
+            }
+            Ok(_) => {
+                let text = std::fs::read_to_string(&manifest).map_err(|source| CliError::Read {
+                    path: manifest.clone(),
+                    source,
+                })?;
+                let mut lines = text.lines();
+                if !lines.next().is_some_and(|l| l.contains(GENERATED_MARKER)) {
+                    return Err(refused(
+                        &manifest,
+                        format!("exists and was not written by coreg (its first line lacks \"{GENERATED_MARKER}\")"),
+                    ));
+                }
+                for (k, line) in lines.enumerate() {
+                    let entry = line
+                        .split_once(' ')
+                        .and_then(|(h, n)| Some((u64::from_str_radix(h, 16).ok()?, n)));
+                    match entry {
+                        Some((hash, name)) if file_stem(name) == name => {
+                            listed.entry(name.to_owned()).or_default().insert(hash);
+                        }
+                        _ => {
+                            return Err(refused(
+                                &manifest,
+                                format!("line {} is not `<hash> <file name>`", k + 2),
+                            ))
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            dir: dir.to_owned(),
+            listed,
+            inputs,
+        })
+    }
+
+    /// Checks that the file `name` in the directory may be written (see the module docs).
+    ///
+    /// # Errors
+    /// [`CliError::Refused`] naming the file.
+    pub fn check(&self, name: &str) -> Result<(), CliError> {
+        let path = self.dir.join(name);
+        check_replaceable(&path, &self.inputs, "the output file", |p| {
+            self.listed
+                .get(name)
+                .zip(std::fs::read(p).ok())
+                .is_some_and(|(hashes, bytes)| hashes.contains(&fnv1a64(&bytes)))
+        })
+        .map_err(|e| match e {
+            CliError::Refused { path, reason } if reason.contains("not written by coreg") => {
+                CliError::Refused {
+                    path,
+                    reason: format!(
+                        "exists and is not a file coreg wrote there with these contents (not in \
+                         {MANIFEST}); move it away or choose another --out directory"
+                    ),
+                }
+            }
+            other => other,
+        })
+    }
+
+    fn write_manifest(&self) -> Result<(), CliError> {
+        let mut text = format!(
+            "# {GENERATED_MARKER} simulate: the files coreg wrote in this directory (FNV-1a 64 \
+             hash of their contents); coreg replaces only these\n"
+        );
+        for (name, hashes) in &self.listed {
+            for h in hashes {
+                let _ = writeln!(text, "{h:016x} {name}");
+            }
+        }
+        write_atomically(&self.dir.join(MANIFEST), text.as_bytes())
+    }
+
+    /// Writes `files` (name, contents): checks every one first (nothing is written if one
+    /// is refused), records old and new hashes in the manifest, writes each file
+    /// atomically, then records only the new hashes. A run killed at any moment leaves
+    /// every file with contents the manifest lists.
+    ///
+    /// # Errors
+    /// [`CliError::Refused`] (nothing written), [`CliError::Write`].
+    pub fn write_all(&mut self, files: &[(String, Vec<u8>)]) -> Result<(), CliError> {
+        for (name, _) in files {
+            self.check(name)?;
+        }
+        // Forget entries whose file is gone or was changed by someone else.
+        let dir = self.dir.clone();
+        self.listed.retain(|name, hashes| {
+            let now = std::fs::read(dir.join(name)).ok().map(|b| fnv1a64(&b));
+            match now {
+                Some(h) if hashes.contains(&h) => {
+                    hashes.retain(|x| *x == h);
+                    true
+                }
+                _ => false,
+            }
+        });
+        for (name, bytes) in files {
+            self.listed
+                .entry(name.clone())
+                .or_default()
+                .insert(fnv1a64(bytes));
+        }
+        self.write_manifest()?;
+        for (name, bytes) in files {
+            write_atomically(&self.dir.join(name), bytes)?;
+        }
+        for (name, bytes) in files {
+            if let Some(h) = self.listed.get_mut(name) {
+                h.retain(|x| *x == fnv1a64(bytes));
+            }
+        }
+        self.write_manifest()
+    }
 }
 
 /// A labelled matrix, one row per line, aligned columns.

@@ -1,18 +1,34 @@
-//! Writing a [`GeneratedCrate`] to disk without ever destroying someone's work.
+//! Writing a [`GeneratedCrate`] to disk without ever destroying someone's work, and so
+//! that a run killed at any moment leaves either the old crate or the new one, complete.
 //!
 //! Rules of [`write_crate`]:
 //!
 //! - every file already in the output directory must be one coreg generated (its first
 //!   line carries [`GENERATED_MARKER`]); any other file, symlink or unreadable entry makes
 //!   it refuse, naming the file, before anything is written. Two entries are ignored and
-//!   left alone: a top-level `target/` directory and `Cargo.lock` (Cargo's, when the crate
-//!   was built on its own);
-//! - if the directory does not exist, the crate is written into a fresh sibling
-//!   directory which is then renamed into place: the crate appears whole or not at all;
-//! - if it exists, each file is written to a temporary file in its own directory and
-//!   renamed over the old one, so no file is ever half-written; files whose contents are
-//!   unchanged are not touched (their modification time stays, so Cargo does not rebuild);
-//! - generated files that the new crate no longer has are removed.
+//!   kept: a top-level `target/` directory and `Cargo.lock` (Cargo's, when the crate was
+//!   built on its own);
+//! - the complete new crate is first written into a sibling staging directory
+//!   `.<dir>.coreg-staging-<pid>` (holding a `.coreg-staging` marker file while it is
+//!   being filled), then swapped in with two renames: old crate → sibling backup
+//!   `.<dir>.coreg-backup-<pid>`, staging → `<dir>`; `target/` and `Cargo.lock` are moved
+//!   from the backup into the new crate and the backup is removed. If the second rename
+//!   fails the first is undone, so a failed update leaves the old crate in place;
+//! - files whose contents are unchanged are hard-linked into the staging directory (a
+//!   copy with the old modification time where hard links are not supported), so their
+//!   modification time stays and Cargo does not rebuild; if nothing changed at all,
+//!   nothing is touched;
+//! - generated files that the new crate no longer has are not carried over (reported as
+//!   removed).
+//!
+//! Recovery of a killed run (done first by every call): a sibling staging, backup or
+//! legacy temporary directory (`.<dir>.coreg-tmp-<pid>`) and, inside `<dir>`, legacy
+//! per-file temporaries (`.<file>.coreg-tmp-<pid>`) are coreg's own when their name has
+//! that form, the process `<pid>` no longer runs (checked through `/proc` where it
+//! exists), and their contents fit what coreg puts there (see [`recover`]). A backup
+//! whose crate directory is missing (a kill between the two renames) is renamed back into
+//! place; any other backup or staging directory is removed. Entries that do not fit are
+//! left alone.
 
 use crate::{GeneratedCrate, GENERATED_MARKER};
 use std::collections::BTreeSet;
@@ -59,6 +75,22 @@ pub struct WriteSummary {
     pub unchanged: Vec<String>,
     /// Stale generated files removed.
     pub removed: Vec<String>,
+    /// Leftovers of an interrupted earlier run that were cleaned up or restored, in
+    /// words (e.g. `removed stale staging directory /x/.crate.coreg-staging-41`).
+    pub recovered: Vec<String>,
+}
+
+/// One step of [`write_crate_observed`], reported just before it is taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WriteStep<'a> {
+    /// A file (relative path) is about to be put into the staging directory.
+    Stage(&'a str),
+    /// The old crate directory is about to be renamed to the backup.
+    MoveOldAside,
+    /// The staging directory is about to be renamed into place.
+    MoveNewIn,
+    /// The backup is about to be removed.
+    RemoveBackup,
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ {
@@ -67,6 +99,9 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ {
         source,
     }
 }
+
+/// Name of the marker file inside a staging directory that is still being filled.
+const STAGING_MARKER_FILE: &str = ".coreg-staging";
 
 /// Whether the file's first line carries the marker.
 fn is_generated(path: &Path) -> bool {
@@ -79,8 +114,44 @@ fn is_generated(path: &Path) -> bool {
         .is_ok_and(|_| first.contains(GENERATED_MARKER))
 }
 
+/// Whether process `pid` still runs. Where `/proc` is not mounted every other process
+/// counts as gone (a concurrent coreg writing the same crate may then be disturbed).
+pub fn process_running(pid: u32) -> bool {
+    if pid == std::process::id() {
+        return true;
+    }
+    Path::new("/proc/self").exists() && Path::new("/proc").join(pid.to_string()).exists()
+}
+
+/// If `file_name` is `.<base>.coreg-<kind>-<pid>`, the pid.
+pub fn temporary_owner(file_name: &str, base: &str, kind: &str) -> Option<u32> {
+    let rest = file_name
+        .strip_prefix('.')?
+        .strip_prefix(base)?
+        .strip_prefix(".coreg-")?
+        .strip_prefix(kind)?
+        .strip_prefix('-')?;
+    if rest.is_empty() || !rest.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    rest.parse().ok()
+}
+
+/// If `file_name` is a legacy per-file temporary `.<file>.coreg-tmp-<pid>` of a process
+/// that no longer runs.
+fn is_stale_file_temporary(file_name: &str) -> bool {
+    let Some(stem) = file_name.strip_prefix('.') else {
+        return false;
+    };
+    let Some((base, _)) = stem.rsplit_once(".coreg-tmp-") else {
+        return false;
+    };
+    temporary_owner(file_name, base, "tmp").is_some_and(|pid| !process_running(pid))
+}
+
 /// Every file under `dir` (relative `/`-separated paths), refusing foreign entries.
-fn existing_files(dir: &Path) -> Result<BTreeSet<String>, WriteError> {
+/// Stale legacy per-file temporaries are removed (and reported in `recovered`).
+fn existing_files(dir: &Path, recovered: &mut Vec<String>) -> Result<BTreeSet<String>, WriteError> {
     let mut found = BTreeSet::new();
     let mut pending = vec![(dir.to_owned(), String::new())];
     while let Some((path, rel)) = pending.pop() {
@@ -105,6 +176,9 @@ fn existing_files(dir: &Path) -> Result<BTreeSet<String>, WriteError> {
                 pending.push((child, child_rel));
             } else if kind.is_file() && is_generated(&child) {
                 found.insert(child_rel);
+            } else if kind.is_file() && is_stale_file_temporary(&name) {
+                fs::remove_file(&child).map_err(io(&child))?;
+                recovered.push(format!("removed stale temporary file {}", child.display()));
             } else {
                 return Err(WriteError::ForeignFile {
                     dir: dir.to_owned(),
@@ -116,21 +190,131 @@ fn existing_files(dir: &Path) -> Result<BTreeSet<String>, WriteError> {
     Ok(found)
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory.
-fn replace_file(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.coreg-tmp-{}", std::process::id()));
-    let result = fs::File::create(&tmp)
-        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
-        .and_then(|()| fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+/// Whether every entry under `dir` is a directory or a regular file (no symlinks, no
+/// special files), and, if `marked`, every regular file except the top-level `target/`,
+/// `Cargo.lock` and staging marker carries [`GENERATED_MARKER`].
+fn only_coreg_content(dir: &Path, marked: bool) -> bool {
+    let mut pending = vec![(dir.to_owned(), true)];
+    while let Some((path, top)) = pending.pop() {
+        let Ok(entries) = fs::read_dir(&path) else {
+            return false;
+        };
+        for entry in entries {
+            let Ok(entry) = entry else { return false };
+            let Ok(kind) = entry.file_type() else {
+                return false;
+            };
+            let name = entry.file_name();
+            let cargo_own =
+                top && (name == "Cargo.lock" || name == STAGING_MARKER_FILE || name == "target");
+            if kind.is_dir() {
+                if !(top && name == "target") {
+                    pending.push((entry.path(), false));
+                }
+            } else if !kind.is_file() || (marked && !cargo_own && !is_generated(&entry.path())) {
+                return false;
+            }
+        }
     }
-    result.map_err(io(path))
+    true
+}
+
+/// Moves `target/` and `Cargo.lock` from `from` into `to` where `to` lacks them.
+fn carry_cargo_outputs(from: &Path, to: &Path) -> Result<(), WriteError> {
+    for name in ["target", "Cargo.lock"] {
+        let src = from.join(name);
+        let dst = to.join(name);
+        if fs::symlink_metadata(&src).is_ok() && fs::symlink_metadata(&dst).is_err() {
+            fs::rename(&src, &dst).map_err(io(&dst))?;
+        }
+    }
+    Ok(())
+}
+
+/// Cleans up after an interrupted earlier run writing `parent/name`: restores a backup
+/// whose crate directory is missing, removes stale backups, staging and legacy temporary
+/// directories (see the module docs for how they are recognized). Returns what it did.
+///
+/// # Errors
+/// [`WriteError::Io`] if `parent` cannot be listed or a restore fails.
+pub fn recover(parent: &Path, name: &str) -> Result<Vec<String>, WriteError> {
+    let mut done = Vec::new();
+    let mut backups = Vec::new();
+    let mut staging = Vec::new();
+    let entries = match fs::read_dir(parent) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(done),
+        Err(e) => return Err(io(parent)(e)),
+    };
+    for entry in entries {
+        let entry = entry.map_err(io(parent))?;
+        let file_name = entry.file_name().to_string_lossy().into_owned();
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        let stale =
+            |kind| temporary_owner(&file_name, name, kind).is_some_and(|pid| !process_running(pid));
+        if is_dir && stale("backup") {
+            backups.push(entry.path());
+        } else if is_dir && (stale("staging") || stale("tmp")) {
+            staging.push(entry.path());
+        }
+    }
+    backups.sort();
+    staging.sort();
+    let dir = parent.join(name);
+    for backup in backups {
+        if !only_coreg_content(&backup, true) {
+            continue;
+        }
+        if fs::symlink_metadata(&dir).is_err() {
+            fs::rename(&backup, &dir).map_err(io(&dir))?;
+            done.push(format!(
+                "restored {} from the backup of an interrupted run",
+                dir.display()
+            ));
+        } else {
+            if fs::symlink_metadata(&dir).is_ok_and(|m| m.is_dir()) {
+                let _ = carry_cargo_outputs(&backup, &dir);
+            }
+            if fs::remove_dir_all(&backup).is_ok() {
+                done.push(format!("removed stale backup {}", backup.display()));
+            }
+        }
+    }
+    for dir in staging {
+        // A staging directory still being filled has its marker file and may hold a
+        // partly written file; a complete one holds only generated files.
+        let fits = if dir.join(STAGING_MARKER_FILE).is_file() {
+            only_coreg_content(&dir, false)
+        } else {
+            only_coreg_content(&dir, true)
+        };
+        if fits && fs::remove_dir_all(&dir).is_ok() {
+            done.push(format!("removed stale staging directory {}", dir.display()));
+        }
+    }
+    Ok(done)
+}
+
+fn write_new_file(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    fs::File::create(path)
+        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
+        .map_err(io(path))
+}
+
+/// Puts the unchanged file `old` at `new`: a hard link, or a copy keeping the old
+/// modification time.
+fn link_unchanged(old: &Path, new: &Path) -> Result<(), WriteError> {
+    if fs::hard_link(old, new).is_ok() {
+        return Ok(());
+    }
+    fs::copy(old, new).map_err(io(new))?;
+    if let Ok(modified) = fs::metadata(old).and_then(|m| m.modified()) {
+        let _ = fs::File::options()
+            .write(true)
+            .open(new)
+            .and_then(|f| f.set_modified(modified));
+    }
+    Ok(())
 }
 
 fn checked_relative(path: &str) -> Result<PathBuf, WriteError> {
@@ -145,49 +329,71 @@ fn checked_relative(path: &str) -> Result<PathBuf, WriteError> {
     }
 }
 
-fn write_files(
-    root: &Path,
+/// Fills `staging` with the crate; `old` is the existing crate directory (unchanged
+/// files are linked from it).
+fn stage(
+    staging: &Path,
+    old: Option<&Path>,
     krate: &GeneratedCrate,
     summary: &mut WriteSummary,
+    observer: &mut dyn FnMut(WriteStep<'_>),
 ) -> Result<(), WriteError> {
+    fs::create_dir(staging).map_err(io(staging))?;
+    write_new_file(
+        &staging.join(STAGING_MARKER_FILE),
+        b"coreg staging directory of an unfinished crate update\n",
+    )?;
     for file in &krate.files {
-        let path = root.join(checked_relative(&file.path)?);
+        observer(WriteStep::Stage(&file.path));
+        let rel = checked_relative(&file.path)?;
+        let path = staging.join(&rel);
         if let Some(parent) = path.parent() {
             fs::create_dir_all(parent).map_err(io(parent))?;
         }
-        if fs::read(&path).is_ok_and(|old| old == file.contents.as_bytes()) {
-            summary.unchanged.push(file.path.clone());
-        } else {
-            replace_file(&path, file.contents.as_bytes())?;
-            summary.written.push(file.path.clone());
+        let old_path = old.map(|o| o.join(&rel));
+        match old_path {
+            Some(o) if fs::read(&o).is_ok_and(|b| b == file.contents.as_bytes()) => {
+                link_unchanged(&o, &path)?;
+                summary.unchanged.push(file.path.clone());
+            }
+            _ => {
+                write_new_file(&path, file.contents.as_bytes())?;
+                summary.written.push(file.path.clone());
+            }
         }
     }
-    Ok(())
+    let marker = staging.join(STAGING_MARKER_FILE);
+    fs::remove_file(&marker).map_err(io(&marker))
 }
 
 /// Writes `krate` into `dir` (see the module docs for the rules).
 ///
 /// # Errors
 /// [`WriteError::ForeignFile`] if `dir` holds a file coreg did not generate (nothing is
-/// written then), [`WriteError::NotADirectory`], [`WriteError::Io`].
+/// written then), [`WriteError::NotADirectory`], [`WriteError::BadPath`] for a file path
+/// that is not plain relative, [`WriteError::Io`]. After an error the old crate (or no
+/// crate) is in place.
 pub fn write_crate(dir: &Path, krate: &GeneratedCrate) -> Result<WriteSummary, WriteError> {
+    write_crate_observed(dir, krate, &mut |_| {})
+}
+
+/// [`write_crate`], calling `observer` before each step of the update (for progress
+/// reports, or to slow the update down in tests that interrupt it).
+///
+/// # Errors
+/// As [`write_crate`].
+pub fn write_crate_observed(
+    dir: &Path,
+    krate: &GeneratedCrate,
+    observer: &mut dyn FnMut(WriteStep<'_>),
+) -> Result<WriteSummary, WriteError> {
     for file in &krate.files {
         checked_relative(&file.path)?;
     }
-    let mut summary = WriteSummary::default();
-    match fs::symlink_metadata(dir) {
-        Ok(meta) if meta.is_dir() => {
-            let existing = existing_files(dir)?;
-            write_files(dir, krate, &mut summary)?;
-            let wanted: BTreeSet<&str> = krate.files.iter().map(|f| f.path.as_str()).collect();
-            for stale in existing.iter().filter(|p| !wanted.contains(p.as_str())) {
-                let path = dir.join(stale);
-                fs::remove_file(&path).map_err(io(&path))?;
-                summary.removed.push(stale.clone());
-            }
-            Ok(summary)
-        }
-        Ok(_) => Err(WriteError::NotADirectory(dir.to_owned())),
+    // Work on an absolute path whose last component is a real name (`--out .` too).
+    let dir = match fs::symlink_metadata(dir) {
+        Ok(m) if m.is_dir() => fs::canonicalize(dir).map_err(io(dir))?,
+        Ok(_) => return Err(WriteError::NotADirectory(dir.to_owned())),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             let parent = dir
                 .parent()
@@ -196,22 +402,253 @@ pub fn write_crate(dir: &Path, krate: &GeneratedCrate) -> Result<WriteSummary, W
             fs::create_dir_all(parent).map_err(io(parent))?;
             let name = dir
                 .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "crate".into());
-            let staging = parent.join(format!(".{name}.coreg-tmp-{}", std::process::id()));
-            let _ = fs::remove_dir_all(&staging);
-            let result = fs::create_dir(&staging)
-                .map_err(io(&staging))
-                .and_then(|()| write_files(&staging, krate, &mut summary))
-                .and_then(|()| fs::rename(&staging, dir).map_err(io(dir)));
-            if result.is_err() {
-                let _ = fs::remove_dir_all(&staging);
-            }
-            result.map(|()| summary)
+                .ok_or_else(|| WriteError::BadPath(dir.display().to_string()))?;
+            fs::canonicalize(parent).map_err(io(parent))?.join(name)
         }
-        Err(e) => Err(WriteError::Io {
-            path: dir.to_owned(),
-            source: e,
-        }),
+        Err(e) => return Err(io(dir)(e)),
+    };
+    let (Some(parent), Some(name)) = (dir.parent(), dir.file_name()) else {
+        return Err(WriteError::BadPath(dir.display().to_string()));
+    };
+    let name = name.to_string_lossy().into_owned();
+    let mut summary = WriteSummary {
+        recovered: recover(parent, &name)?,
+        ..WriteSummary::default()
+    };
+    let pid = std::process::id();
+    let staging = parent.join(format!(".{name}.coreg-staging-{pid}"));
+    let backup = parent.join(format!(".{name}.coreg-backup-{pid}"));
+    let existing = match fs::symlink_metadata(&dir) {
+        Ok(m) if m.is_dir() => Some(existing_files(&dir, &mut summary.recovered)?),
+        Ok(_) => return Err(WriteError::NotADirectory(dir.clone())),
+        Err(_) => None,
+    };
+    let wanted: BTreeSet<&str> = krate.files.iter().map(|f| f.path.as_str()).collect();
+    if let Some(existing) = &existing {
+        summary.removed = existing
+            .iter()
+            .filter(|p| !wanted.contains(p.as_str()))
+            .cloned()
+            .collect();
+        let all_same = summary.removed.is_empty()
+            && krate
+                .files
+                .iter()
+                .all(|f| fs::read(dir.join(&f.path)).is_ok_and(|b| b == f.contents.as_bytes()));
+        if all_same {
+            summary.unchanged = krate.files.iter().map(|f| f.path.clone()).collect();
+            return Ok(summary);
+        }
+    }
+    let old = existing.as_ref().map(|_| dir.as_path());
+    if let Err(e) = stage(&staging, old, krate, &mut summary, observer) {
+        let _ = fs::remove_dir_all(&staging);
+        return Err(e);
+    }
+    if existing.is_none() {
+        observer(WriteStep::MoveNewIn);
+        return match fs::rename(&staging, &dir) {
+            Ok(()) => Ok(summary),
+            Err(e) => {
+                let _ = fs::remove_dir_all(&staging);
+                Err(io(&dir)(e))
+            }
+        };
+    }
+    observer(WriteStep::MoveOldAside);
+    if let Err(e) = fs::rename(&dir, &backup) {
+        let _ = fs::remove_dir_all(&staging);
+        return Err(io(&dir)(e));
+    }
+    observer(WriteStep::MoveNewIn);
+    if let Err(e) = fs::rename(&staging, &dir) {
+        // Roll back: the old crate returns; the staging directory goes.
+        let restored = fs::rename(&backup, &dir);
+        let _ = fs::remove_dir_all(&staging);
+        return Err(match restored {
+            Ok(()) => io(&dir)(e),
+            Err(r) => WriteError::Io {
+                path: backup.clone(),
+                source: std::io::Error::new(
+                    r.kind(),
+                    format!(
+                        "{e}; the old crate is kept in {} (rename it back: {r})",
+                        backup.display()
+                    ),
+                ),
+            },
+        });
+    }
+    // Cargo's build outputs stay with the crate. If this fails the backup keeps them and
+    // the next run carries them over.
+    if carry_cargo_outputs(&backup, &dir).is_ok() {
+        observer(WriteStep::RemoveBackup);
+        let _ = fs::remove_dir_all(&backup);
+    }
+    Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    //! Recovery after interrupted runs and the all-or-nothing update, on a small crate.
+
+    use super::*;
+    use crate::GeneratedFile;
+
+    /// A process id that cannot be running: Linux's `pid_max` is at most 2^22.
+    const DEAD_PID: u32 = 999_999_999;
+
+    fn krate(version: &str, extra: bool) -> GeneratedCrate {
+        let file = |path: &str| GeneratedFile {
+            path: path.into(),
+            contents: format!("// {GENERATED_MARKER} {version}\n// {path}\n"),
+        };
+        let mut files = vec![file("Cargo.toml"), file("src/lib.rs")];
+        if extra {
+            files.push(file("src/extra.rs"));
+        }
+        GeneratedCrate {
+            name: "c".into(),
+            files,
+        }
+    }
+
+    fn scratch(label: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("coreg-write-unit-{label}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).expect("scratch directory");
+        dir
+    }
+
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .expect("list")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_stale_per_file_temporary_of_a_killed_run_is_removed_not_refused() {
+        let root = scratch("tmpfile");
+        let dir = root.join("crate");
+        write_crate(&dir, &krate("1", false)).expect("first write");
+        // What the old per-file scheme left behind when killed: an empty temporary.
+        fs::write(dir.join(format!("src/.lib.rs.coreg-tmp-{DEAD_PID}")), "").expect("temp");
+        let s = write_crate(&dir, &krate("2", false)).expect("the temporary is not foreign");
+        assert_eq!(s.recovered.len(), 1, "{s:?}");
+        assert_eq!(entries(&dir.join("src")), ["lib.rs"]);
+        // One of a running process (this one) is not coreg's to remove.
+        let live = format!(".lib.rs.coreg-tmp-{}", std::process::id());
+        fs::write(dir.join("src").join(&live), "").expect("temp");
+        assert!(matches!(
+            write_crate(&dir, &krate("3", false)),
+            Err(WriteError::ForeignFile { .. })
+        ));
+        let _ = fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn stale_staging_directories_are_removed_and_a_foreign_lookalike_is_kept() {
+        let root = scratch("staging");
+        let dir = root.join("crate");
+        write_crate(&dir, &krate("1", false)).expect("first write");
+        // Killed while filling the staging directory: marker and a partial file.
+        let filling = root.join(format!(".crate.coreg-staging-{DEAD_PID}"));
+        fs::create_dir_all(filling.join("src")).expect("staging");
+        fs::write(filling.join(STAGING_MARKER_FILE), "").expect("marker");
+        fs::write(filling.join("src/lib.rs"), "// @gener").expect("partial");
+        // Killed after filling it: complete generated files, marker removed.
+        let complete = root.join(format!(".crate.coreg-staging-{}", DEAD_PID - 1));
+        fs::create_dir_all(&complete).expect("staging");
+        fs::write(
+            complete.join("Cargo.toml"),
+            format!("# {GENERATED_MARKER}\n"),
+        )
+        .expect("file");
+        // The legacy staging directory of a new crate.
+        let legacy = root.join(format!(".crate.coreg-tmp-{DEAD_PID}"));
+        fs::create_dir_all(&legacy).expect("legacy");
+        // A directory with the name but someone's file in it is not coreg's.
+        let lookalike = root.join(format!(".crate.coreg-staging-{}", DEAD_PID - 2));
+        fs::create_dir_all(&lookalike).expect("lookalike");
+        fs::write(lookalike.join("notes.txt"), "mine").expect("file");
+        let s = write_crate(&dir, &krate("2", false)).expect("writes");
+        assert_eq!(s.recovered.len(), 3, "{s:?}");
+        assert_eq!(
+            entries(&root),
+            [
+                lookalike
+                    .file_name()
+                    .expect("name")
+                    .to_string_lossy()
+                    .into_owned(),
+                "crate".to_owned()
+            ]
+        );
+        let _ = fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn a_backup_left_between_the_two_renames_is_restored_and_cargo_outputs_survive() {
+        let root = scratch("backup");
+        let dir = root.join("crate");
+        write_crate(&dir, &krate("1", true)).expect("first write");
+        fs::create_dir_all(dir.join("target/debug")).expect("target");
+        fs::write(dir.join("target/debug/x"), "build").expect("build output");
+        fs::write(dir.join("Cargo.lock"), "# lock").expect("lock");
+        // Killed after `old → backup`, before `staging → crate`.
+        let backup = root.join(format!(".crate.coreg-backup-{DEAD_PID}"));
+        fs::rename(&dir, &backup).expect("move aside");
+        let s = write_crate(&dir, &krate("2", false)).expect("restores, then updates");
+        assert!(s.recovered[0].starts_with("restored"), "{s:?}");
+        assert_eq!(s.removed, ["src/extra.rs"]);
+        assert_eq!(entries(&root), ["crate"]);
+        assert_eq!(entries(&dir), ["Cargo.lock", "Cargo.toml", "src", "target"]);
+        assert_eq!(
+            fs::read_to_string(dir.join("target/debug/x")).expect("kept"),
+            "build"
+        );
+        assert!(fs::read_to_string(dir.join("src/lib.rs"))
+            .expect("new")
+            .contains(" 2\n"));
+        let _ = fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn a_failed_update_leaves_the_old_crate_and_no_staging() {
+        let root = scratch("failed");
+        let dir = root.join("crate");
+        write_crate(&dir, &krate("1", false)).expect("first write");
+        let before = fs::read_to_string(dir.join("src/lib.rs")).expect("old");
+        // The staging path is taken (by a file), so the update cannot stage.
+        let staging = root.join(format!(".crate.coreg-staging-{}", std::process::id()));
+        fs::write(&staging, "blocker").expect("blocker");
+        assert!(matches!(
+            write_crate(&dir, &krate("2", false)),
+            Err(WriteError::Io { .. })
+        ));
+        assert_eq!(
+            fs::read_to_string(dir.join("src/lib.rs")).expect("old"),
+            before
+        );
+        fs::remove_file(&staging).expect("unblock");
+        // Unchanged files keep their inode (hard link), so Cargo sees no change.
+        let inode = |p: &Path| {
+            use std::os::unix::fs::MetadataExt as _;
+            fs::metadata(p).expect("metadata").ino()
+        };
+        let old_inode = inode(&dir.join("src/lib.rs"));
+        let s = write_crate(&dir, &krate("1", true)).expect("adds a file");
+        assert_eq!((s.written.len(), s.unchanged.len()), (1, 2));
+        assert_eq!(inode(&dir.join("src/lib.rs")), old_inode);
+        assert_eq!(
+            fs::read_to_string(dir.join("src/lib.rs")).expect("old"),
+            before
+        );
+        assert_eq!(entries(&root), ["crate"]);
+        let _ = fs::remove_dir_all(&root);
     }
 }

@@ -3,10 +3,14 @@
 //! Markdown report. With `--experiment NAME|all` the configurations the scenario's
 //! experiments run (another scenario file, the union graph, another dwell) are
 //! certified too, one section each.
+//!
+//! The report's first line is an HTML comment carrying `GENERATED_MARKER`, by which a
+//! later run recognizes the file as its own; any other existing file, a scenario file
+//! the run reads or a non-regular file is refused (`crate::output`).
 
 use super::configurations::{configurations, Configuration};
 use super::{load_scenario, CliError, EXIT_CLAIM_FAILED};
-use crate::output::write_atomically;
+use crate::output::{check_replaceable, first_line_marked, write_atomically, GENERATED_MARKER};
 use coreg_design::certify::{certify, Certification, CertifyOptions};
 use coreg_design::design::design;
 use coreg_design::scenario::Scenario;
@@ -48,12 +52,20 @@ pub fn run(
 ) -> Result<ExitCode, CliError> {
     let (scenario, _) = load_scenario(scenario_path)?;
     let configs = configurations(scenario_path, &scenario, experiment)?;
+    let inputs: Vec<std::path::PathBuf> = configs.iter().map(|c| c.file.clone()).collect();
+    if let Some(path) = report {
+        check_replaceable(path, &inputs, "--report", first_line_marked)?;
+    }
     let mut results = Vec::with_capacity(configs.len());
     for c in &configs {
         results.push(certify_configuration(c)?);
     }
     let sectioned = results.len() > 1;
-    let mut markdown = String::new();
+    let mut markdown = format!(
+        "<!-- {GENERATED_MARKER} certify {}: coreg replaces this file only while this line \
+         stays first -->\n",
+        env!("CARGO_PKG_VERSION")
+    );
     for (c, r) in configs.iter().zip(&results) {
         if sectioned {
             markdown.push_str(&format!("<!-- configuration: {} -->\n", c.label()));
@@ -62,12 +74,7 @@ pub fn run(
         markdown.push('\n');
     }
     if let Some(path) = report {
-        if path == scenario_path {
-            return Err(CliError::Usage(format!(
-                "--report {} would replace the scenario file",
-                path.display()
-            )));
-        }
+        check_replaceable(path, &inputs, "--report", first_line_marked)?;
         write_atomically(path, markdown.as_bytes())?;
     }
     if json {

@@ -67,6 +67,15 @@ pub enum CliError {
     /// The command line asks for something that does not exist.
     #[error("{0}")]
     Usage(String),
+    /// An output would replace something coreg did not write, an input, or a
+    /// non-regular file (see `crate::output`).
+    #[error("refusing to write {path}: {reason}")]
+    Refused {
+        /// The output path.
+        path: PathBuf,
+        /// Why it is refused.
+        reason: String,
+    },
 }
 
 impl CliError {
@@ -82,7 +91,7 @@ impl CliError {
                 _ => EXIT_NUMERICAL,
             },
             CliError::CodegenWrite(_) => EXIT_BAD_INPUT,
-            CliError::Usage(_) => EXIT_BAD_INPUT,
+            CliError::Usage(_) | CliError::Refused { .. } => EXIT_BAD_INPUT,
             CliError::Simulation(e) => match e {
                 SimError::MissingSimulation { .. } | SimError::Config { .. } => EXIT_BAD_INPUT,
                 _ => EXIT_NUMERICAL,

@@ -3,13 +3,18 @@
 //! summary table.
 //!
 //! Every file is written atomically (temporary file + rename), so an error never leaves a
-//! half-written file. A progress bar is drawn on stderr for runs that take longer than a
+//! half-written file. The output directory keeps a manifest (`crate::output::OutputDir`)
+//! of the files coreg wrote there: any other existing file of the same name, a scenario
+//! file the run reads or a non-regular file is refused before any simulation runs, and
+//! checked again (all of them) before anything is written. File names are the runs'
+//! names through `crate::output::file_stem` (so a scenario named `../x` writes `_.._x.csv`
+//! inside the directory); two runs whose file names would collide are refused. A progress bar is drawn on stderr for runs that take longer than a
 //! second, only when stderr is a terminal.
 
 use super::certify::certify_configuration;
 use super::configurations::{add_distinct, configuration_of, Configuration};
 use super::{load_scenario, CliError};
-use crate::output::write_atomically;
+use crate::output::{file_stem, OutputDir};
 use coreg_design::certify::Verdict;
 use coreg_design::design::{design, Design};
 use coreg_design::scenario::{Network, Scenario};
@@ -112,6 +117,24 @@ fn warn_uncertified(
     Ok(())
 }
 
+/// Refuses two output files whose names are equal, ignoring case (as on case-insensitive
+/// file systems).
+fn refuse_collisions(out: &Path, names: &[String]) -> Result<(), CliError> {
+    let mut seen: BTreeMap<String, &str> = BTreeMap::new();
+    for name in names {
+        if let Some(first) = seen.insert(name.to_ascii_lowercase(), name) {
+            return Err(CliError::Refused {
+                path: out.join(name),
+                reason: format!(
+                    "two outputs of this run would have the same file name ({first} and {name}, \
+                     after making names file-name safe); rename a run"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Runs `coreg simulate <scenario> [--experiment NAME|all] --out DIR`.
 ///
 /// Without `--experiment` the scenario's `[simulation]` section is run as is.
@@ -152,14 +175,35 @@ pub fn run(
         }
     };
     let base_dir = scenario_path.parent().unwrap_or(Path::new("."));
+    let stems: Vec<String> = experiments.iter().map(|e| file_stem(&e.name)).collect();
+    for (e, stem) in experiments.iter().zip(&stems) {
+        if *stem != e.name {
+            eprintln!(
+                "note: run {:?} is written under the file name {stem}.csv (names become file \
+                 names: only letters, digits, '-', '_' and '.' are kept)",
+                e.name
+            );
+        }
+    }
+    let mut inputs = vec![scenario_path.to_owned()];
+    inputs.extend(
+        experiments
+            .iter()
+            .filter_map(|e| e.scenario.as_ref().map(|rel| base_dir.join(rel))),
+    );
+    let mut out_dir = OutputDir::open(out, inputs)?;
+    // Fail fast, before the (long) certification and simulations, on the names known now.
+    let mut known: Vec<String> = stems.iter().map(|s| format!("{s}.csv")).collect();
+    known.push("summary.md".into());
+    refuse_collisions(out, &known)?;
+    for name in &known {
+        out_dir.check(name)?;
+    }
     warn_uncertified(scenario_path, &scenario, &experiments)?;
     let mut cache: BTreeMap<PathBuf, (Scenario, Design)> = BTreeMap::new();
     let mut runs: Vec<(Experiment, String, Run, Vec<Vec<f64>>)> = Vec::new();
-    std::fs::create_dir_all(out).map_err(|source| CliError::Write {
-        path: out.to_owned(),
-        source,
-    })?;
-    for e in experiments {
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    for (e, stem) in experiments.into_iter().zip(&stems) {
         let key = match &e.scenario {
             None => scenario_path.to_owned(),
             Some(rel) => base_dir.join(rel),
@@ -185,12 +229,9 @@ pub fn run(
         } else {
             format!("{} ({})", e.name, e.figures)
         };
-        write_atomically(
-            &out.join(format!("{}.csv", e.name)),
-            csv::to_csv(&run.trace).as_bytes(),
-        )?;
+        files.push((format!("{stem}.csv"), csv::to_csv(&run.trace).into_bytes()));
         for (fig, svg) in figures::figures(&run, &label, &s.offsets) {
-            write_atomically(&out.join(format!("{}-{fig}.svg", e.name)), svg.as_bytes())?;
+            files.push((format!("{stem}-{}.svg", file_stem(&fig)), svg.into_bytes()));
         }
         let network = network_name(&e, s);
         runs.push((e, network, run, s.offsets.clone()));
@@ -210,7 +251,10 @@ pub fn run(
         scenario_path.display(),
         summary::markdown(&entries)
     );
-    write_atomically(&out.join("summary.md"), md.as_bytes())?;
+    files.push(("summary.md".into(), md.into_bytes()));
+    let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
+    refuse_collisions(out, &names)?;
+    out_dir.write_all(&files)?;
     print!("{}", summary::plain(&entries));
     println!("wrote {} run(s) to {}", entries.len(), out.display());
     Ok(ExitCode::SUCCESS)
