@@ -8,11 +8,15 @@
 //!   crate builds for a bare-metal target when one is installed;
 //! - [`cli`]: `coreg codegen` end to end, including its refusal to overwrite files it did
 //!   not generate;
+//! - [`output_safety`]: no command replaces a file it did not write, an input or a
+//!   non-regular file; names stay inside `--out`; a killed crate update leaves the old
+//!   or the new crate;
 //! - [`readme`]: the usage snippet of `codegen/README.md` is the compiled example.
 
 mod cli;
 mod equivalence;
 mod fresh;
+mod output_safety;
 mod readme;
 mod staleness;
 mod support;
