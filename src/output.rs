@@ -502,3 +502,34 @@ pub fn render_design(d: &Design) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    //! File names from scenario text.
+
+    use super::*;
+
+    #[test]
+    fn file_stems_never_leave_the_directory_or_hide() {
+        for (name, stem) in [
+            ("paper", "paper"),
+            ("proposed-switching-0.3", "proposed-switching-0.3"),
+            ("../escaped", "_._escaped"),
+            ("/etc/passwd", "_etc_passwd"),
+            ("C:\\x", "C__x"),
+            ("a\0b\n\u{1b}c", "a_b__c"),
+            ("..", "_."),
+            (".hidden", "_hidden"),
+            ("", "run"),
+            ("naïve run", "na_ve_run"),
+        ] {
+            assert_eq!(file_stem(name), stem, "{name:?}");
+        }
+        let long = "x".repeat(1000);
+        assert_eq!(file_stem(&long).len(), MAX_STEM);
+        for stem in ["../escaped", "/abs", "a/../../b", "\0"].map(file_stem) {
+            assert!(!stem.contains('/') && !stem.contains('\0') && !stem.starts_with('.'));
+            assert_eq!(Path::new(&stem).components().count(), 1);
+        }
+    }
+}
