@@ -25,7 +25,7 @@ use coreg_design::certify::{
 };
 use coreg_design::design::{design, DesignError};
 use coreg_design::discrete::ControllerTables;
-use coreg_design::scenario::{Scenario, ScenarioError};
+use coreg_design::scenario::{ControllerLimits, Scenario, ScenarioError};
 use layout::{const_item, f64_literal, Node};
 use std::fmt::Write as _;
 
@@ -91,6 +91,97 @@ pub struct CodegenOptions {
     pub standalone: bool,
 }
 
+/// Where the value of a [`Bound`] came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoundSource {
+    /// The scenario's `[control.limits]`.
+    Scenario,
+    /// The documented default ([`Limits::for_scenario`]).
+    Default,
+}
+
+/// One plausibility bound compiled into a generated controller, with its origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bound {
+    /// The bound (finite, > 0).
+    pub value: f64,
+    /// Whether the scenario gave it or the default applies.
+    pub source: BoundSource,
+}
+
+/// The limits a generated controller enforces in `Controller::step`: the constants
+/// `MAX_LINK_WEIGHT`, `MAX_PATH_MAGNITUDE` and `INPUT_SATURATION` of the crate.
+///
+/// A message whose link weight exceeds `max_link_weight`, or a leader path sample with a
+/// component above `max_path_magnitude` in magnitude, is refused with a typed
+/// `StepError` (state unchanged); the control is clamped componentwise to
+/// `±input_saturation` when that is set (the certificate does not cover saturation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// The largest link weight `a_ij` accepted.
+    pub max_link_weight: Bound,
+    /// The largest `|component|` of the leader's path sample accepted.
+    pub max_path_magnitude: Bound,
+    /// The componentwise bound on the control output, if any.
+    pub input_saturation: Option<f64>,
+}
+
+impl Limits {
+    /// 2^512 = √(2^1024), the default path bound: the square root of the f64 range, so a
+    /// path value times any factor up to the same size (gains, weights, step powers, the
+    /// internal model's integration over time) stays finite, and no admitted path can
+    /// drive the compensator state to where its products overflow.
+    pub const DEFAULT_MAX_PATH_MAGNITUDE: f64 = 1.3407807929942597e154;
+
+    /// 1: the default link-weight bound of a scenario whose network has no link (the
+    /// scenario format's default weight).
+    pub const DEFAULT_LINK_WEIGHT_WITHOUT_LINKS: f64 = 1.0;
+
+    /// The limits of `scenario`: each `[control.limits]` value where given, else the
+    /// default. Defaults: `max_link_weight` is the largest link weight of the scenario's
+    /// network (the largest adjacency entry `a_ij` over its subgraphs, a plain selection:
+    /// the certificate covers no larger weight), or
+    /// [`Limits::DEFAULT_LINK_WEIGHT_WITHOUT_LINKS`] if it has no link;
+    /// `max_path_magnitude` is [`Limits::DEFAULT_MAX_PATH_MAGNITUDE`]; no saturation.
+    pub fn for_scenario(scenario: &Scenario) -> Self {
+        let mut largest = 0.0f64;
+        for graph in scenario.network.subgraphs() {
+            let a = graph.adjacency();
+            for i in 0..a.nrows() {
+                for j in 0..a.ncols() {
+                    largest = largest.max(a[(i, j)]);
+                }
+            }
+        }
+        let default_weight = if largest > 0.0 {
+            largest
+        } else {
+            Self::DEFAULT_LINK_WEIGHT_WITHOUT_LINKS
+        };
+        Self::resolve(&scenario.control.limits, default_weight)
+    }
+
+    /// `given` where set, else the defaults with `default_link_weight` as the link-weight
+    /// bound.
+    pub fn resolve(given: &ControllerLimits, default_link_weight: f64) -> Self {
+        let bound = |x: Option<f64>, default: f64| match x {
+            Some(value) => Bound {
+                value,
+                source: BoundSource::Scenario,
+            },
+            None => Bound {
+                value: default,
+                source: BoundSource::Default,
+            },
+        };
+        Self {
+            max_link_weight: bound(given.max_link_weight, default_link_weight),
+            max_path_magnitude: bound(given.max_path_magnitude, Self::DEFAULT_MAX_PATH_MAGNITUDE),
+            input_saturation: given.input_saturation,
+        }
+    }
+}
+
 /// One rendered file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct GeneratedFile {
@@ -128,6 +219,14 @@ pub enum CodegenError {
     NonFinite {
         /// Which entry.
         what: String,
+    },
+    /// A limit is not a finite number greater than 0.
+    #[error("controller limit {what} must be finite and > 0, got {value:e}")]
+    InvalidLimit {
+        /// Which limit.
+        what: String,
+        /// Its value.
+        value: f64,
     },
     /// A template failed to render (a bug of the templates, reported with tera's chain).
     #[error("template {template}: {message}")]
@@ -512,13 +611,88 @@ pub fn certificate_items(deployment: Option<&Deployment>) -> Result<String, Code
     Ok(out)
 }
 
-/// Renders the crate of `tables`.
+/// The template variables of the limits: each bound's literal and where it came from.
+fn insert_limits(ctx: &mut tera::Context, limits: &Limits) -> Result<(), CodegenError> {
+    let check = |what: &str, value: f64| {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(CodegenError::InvalidLimit {
+                what: what.to_owned(),
+                value,
+            })
+        }
+    };
+    check("max_link_weight", limits.max_link_weight.value)?;
+    check("max_path_magnitude", limits.max_path_magnitude.value)?;
+    if let Some(s) = limits.input_saturation {
+        check("input_saturation", s)?;
+    }
+    let weight = literal(limits.max_link_weight.value, || "max_link_weight".into())?;
+    let path = literal(limits.max_path_magnitude.value, || {
+        "max_path_magnitude".into()
+    })?;
+    ctx.insert(
+        "max_link_weight_origin",
+        match limits.max_link_weight.source {
+            BoundSource::Scenario => "`control.limits.max_link_weight` of the scenario",
+            BoundSource::Default => {
+                "the default: the largest link weight of the scenario's network (1 if it has no \
+                 link), the largest the certificate covers"
+            }
+        },
+    );
+    ctx.insert(
+        "max_path_magnitude_origin",
+        match limits.max_path_magnitude.source {
+            BoundSource::Scenario => "`control.limits.max_path_magnitude` of the scenario",
+            BoundSource::Default => {
+                "the default 2^512 = √(2^1024): a path value times any factor up to the same \
+                 size stays finite, so no admitted path drives the state to overflow"
+            }
+        },
+    );
+    // The examples' link weight: 1, or the bound if that is smaller (a selection).
+    let example_weight = if limits.max_link_weight.value < 1.0 {
+        weight.clone()
+    } else {
+        "1.0".to_owned()
+    };
+    ctx.insert("example_weight", &example_weight);
+    ctx.insert("max_link_weight", &weight);
+    ctx.insert("max_path_magnitude", &path);
+    match limits.input_saturation {
+        Some(s) => {
+            let s = literal(s, || "input_saturation".into())?;
+            ctx.insert("input_saturation_const", &format!("Some({s})"));
+            ctx.insert(
+                "saturation_text",
+                &format!(
+                    "active: each component of `u_i` is clamped to ±{s} \
+                     (`control.limits.input_saturation` of the scenario)"
+                ),
+            );
+        }
+        None => {
+            ctx.insert("input_saturation_const", "None");
+            ctx.insert(
+                "saturation_text",
+                "not active (the scenario sets no `control.limits.input_saturation`)",
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Renders the crate of `tables` with the plausibility `limits`.
 ///
 /// # Errors
 /// [`CodegenError::InvalidCrateName`], [`CodegenError::InconsistentTables`],
-/// [`CodegenError::NonFinite`]; [`CodegenError::Template`] only for a broken template.
+/// [`CodegenError::NonFinite`], [`CodegenError::InvalidLimit`];
+/// [`CodegenError::Template`] only for a broken template.
 pub fn generate(
     tables: &ControllerTables,
+    limits: &Limits,
     provenance: &Provenance,
     options: &CodegenOptions,
 ) -> Result<GeneratedCrate, CodegenError> {
@@ -574,6 +748,7 @@ pub fn generate(
         "certificate_items",
         &certificate_items(provenance.deployment.as_ref())?,
     );
+    insert_limits(&mut ctx, limits)?;
     ctx.insert("taylor_degree", &coreg_design::discrete::TAYLOR_DEGREE);
     ctx.insert("max_halvings", &coreg_design::discrete::MAX_HALVINGS);
     ctx.insert("dimension", &t.dimension);
@@ -799,7 +974,11 @@ pub fn generate_for_scenario(
         crate_name: crate_name.map_or_else(|| default_crate_name(&scenario.name), str::to_owned),
         standalone,
     };
-    Ok((generate(&tables, &provenance, &options)?, certification))
+    let limits = Limits::for_scenario(scenario);
+    Ok((
+        generate(&tables, &limits, &provenance, &options)?,
+        certification,
+    ))
 }
 
 /// [`generate_for_scenario`] from the scenario's TOML text, with `policy`.

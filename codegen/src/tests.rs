@@ -57,6 +57,11 @@ pub(crate) fn synthetic_tables(
     }
 }
 
+/// The default limits with link-weight bound 1 (a scenario of unit weights).
+pub(crate) fn limits() -> Limits {
+    Limits::resolve(&ControllerLimits::default(), 1.0)
+}
+
 pub(crate) fn options(name: &str) -> CodegenOptions {
     CodegenOptions {
         crate_name: name.into(),
@@ -88,7 +93,7 @@ fn file<'a>(c: &'a GeneratedCrate, path: &str) -> &'a str {
 fn renders_every_file_with_the_marker() {
     let t = synthetic_tables(3, 1, 4, 1, 1);
     let p = Provenance::new("paper", "text", None);
-    let c = generate(&t, &p, &options("coreg-controller-x")).expect("renders");
+    let c = generate(&t, &limits(), &p, &options("coreg-controller-x")).expect("renders");
     let paths: Vec<_> = c.files.iter().map(|f| f.path.as_str()).collect();
     assert_eq!(
         paths,
@@ -113,11 +118,17 @@ fn renders_every_file_with_the_marker() {
 fn output_is_a_pure_function_of_the_inputs() {
     let t = synthetic_tables(2, 3, 3, 2, 9);
     let p = Provenance::new("s", "scenario text", Some("all 7 claims PASS".into()));
-    let a = generate(&t, &p, &options("coreg-controller-s")).expect("renders");
-    let b = generate(&t.clone(), &p.clone(), &options("coreg-controller-s")).expect("renders");
+    let a = generate(&t, &limits(), &p, &options("coreg-controller-s")).expect("renders");
+    let b = generate(
+        &t.clone(),
+        &limits(),
+        &p.clone(),
+        &options("coreg-controller-s"),
+    )
+    .expect("renders");
     assert_eq!(a, b);
     let other = Provenance::new("s", "scenario text.", None);
-    let c = generate(&t, &other, &options("coreg-controller-s")).expect("renders");
+    let c = generate(&t, &limits(), &other, &options("coreg-controller-s")).expect("renders");
     assert_ne!(file(&a, "src/lib.rs"), file(&c, "src/lib.rs"));
     assert!(file(&a, "src/lib.rs").contains("Some(VERDICT)"));
     assert!(file(&c, "src/lib.rs").contains("CERTIFICATION: Option<&str> = None;"));
@@ -128,6 +139,7 @@ fn every_table_entry_is_written_bit_for_bit() {
     let t = synthetic_tables(2, 2, 3, 2, 4);
     let c = generate(
         &t,
+        &limits(),
         &Provenance::new("s", "", None),
         &options("coreg-controller-s"),
     )
@@ -151,7 +163,7 @@ fn standalone_crates_declare_an_empty_workspace() {
     let t = synthetic_tables(1, 0, 1, 1, 2);
     let mut o = options("coreg-controller-one");
     o.standalone = true;
-    let c = generate(&t, &Provenance::new("one", "", None), &o).expect("renders");
+    let c = generate(&t, &limits(), &Provenance::new("one", "", None), &o).expect("renders");
     assert!(file(&c, "Cargo.toml").ends_with("\n[workspace]\n"));
 }
 
@@ -179,8 +191,26 @@ fn generated_code_is_rustfmt_clean_for_many_shapes() {
             } else {
                 default_crate_name(&format!("n{n}m{m}"))
             };
-            let c = generate(&t, &Provenance::new(scenario, "", verdict), &options(&name))
-                .expect("renders");
+            // Long literals in the limits (and a weight bound below 1, which the examples use).
+            let limits = if k % 4 == 1 {
+                Limits::resolve(
+                    &ControllerLimits {
+                        max_link_weight: Some(0.30000000000000004),
+                        max_path_magnitude: Some(1.2345678901234567e-300),
+                        input_saturation: Some(1.7976931348623157e308),
+                    },
+                    1.0,
+                )
+            } else {
+                limits()
+            };
+            let c = generate(
+                &t,
+                &limits,
+                &Provenance::new(scenario, "", verdict),
+                &options(&name),
+            )
+            .expect("renders");
             for f in c.files.iter().filter(|f| f.path.ends_with(".rs")) {
                 let path = dir.join(format!("{k}-{}", f.path.replace('/', "-")));
                 std::fs::create_dir_all(&dir).expect("temp dir");
@@ -211,43 +241,43 @@ fn inconsistent_or_non_finite_tables_are_typed_errors() {
     let mut t = good.clone();
     t.agent_gain[1] = 5;
     assert!(matches!(
-        generate(&t, &p, &o),
+        generate(&t, &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.gains[0].compensator_gain[1].pop();
     assert!(matches!(
-        generate(&t, &p, &o),
+        generate(&t, &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.inverse_factorials.push(0.0);
     assert!(matches!(
-        generate(&t, &p, &o),
+        generate(&t, &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.offsets.pop();
     assert!(matches!(
-        generate(&t, &p, &o),
+        generate(&t, &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.sample_time = 0.0;
     assert!(matches!(
-        generate(&t, &p, &o),
+        generate(&t, &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.gains[0].state_gain[1][2] = f64::NAN;
-    match generate(&t, &p, &o) {
+    match generate(&t, &limits(), &p, &o) {
         Err(CodegenError::NonFinite { what }) => assert_eq!(what, "K1[1][2] of gain set 0"),
         other => panic!("{other:?}"),
     }
     let mut t = good;
     t.offsets[1][0] = f64::INFINITY;
     assert!(matches!(
-        generate(&t, &p, &o),
+        generate(&t, &limits(), &p, &o),
         Err(CodegenError::NonFinite { .. })
     ));
 }
@@ -277,7 +307,12 @@ fn crate_names_are_checked_and_defaulted() {
     assert!(default_crate_name(&"x".repeat(100)).len() <= 64);
     let t = synthetic_tables(1, 0, 1, 1, 1);
     assert!(matches!(
-        generate(&t, &Provenance::new("s", "", None), &options("bad name")),
+        generate(
+            &t,
+            &limits(),
+            &Provenance::new("s", "", None),
+            &options("bad name")
+        ),
         Err(CodegenError::InvalidCrateName { .. })
     ));
 }
@@ -287,6 +322,7 @@ fn write_crate_protects_foreign_files_and_removes_stale_generated_ones() {
     let t = synthetic_tables(2, 1, 2, 1, 8);
     let c = generate(
         &t,
+        &limits(),
         &Provenance::new("s", "", None),
         &options("coreg-controller-s"),
     )
@@ -360,4 +396,139 @@ fn certification_summaries_name_what_did_not_pass() {
         summary_of_claims(&claims[..1]),
         "all 1 claims PASS (coreg certify, default options)"
     );
+}
+
+/// The rendered constant `name` of `lib`: the text between `name: TYPE = ` and `;`.
+fn constant<'a>(lib: &'a str, decl: &str) -> &'a str {
+    let start = lib.find(decl).unwrap_or_else(|| panic!("no {decl}")) + decl.len();
+    let end = start + lib[start..].find(';').expect("the item ends");
+    &lib[start..end]
+}
+
+#[test]
+fn scenario_limits_are_compiled_in_and_documented() {
+    let t = synthetic_tables(2, 1, 2, 1, 9);
+    let given = ControllerLimits {
+        max_link_weight: Some(2.5),
+        max_path_magnitude: Some(1e4),
+        input_saturation: Some(30.0),
+    };
+    let c = generate(
+        &t,
+        &Limits::resolve(&given, 1.0),
+        &Provenance::new("s", "", None),
+        &options("coreg-controller-s"),
+    )
+    .expect("renders");
+    let lib = file(&c, "src/lib.rs");
+    assert_eq!(constant(lib, "pub const MAX_LINK_WEIGHT: f64 = "), "2.5");
+    assert_eq!(
+        constant(lib, "pub const MAX_PATH_MAGNITUDE: f64 = "),
+        "10000.0"
+    );
+    assert_eq!(
+        constant(lib, "pub const INPUT_SATURATION: Option<f64> = "),
+        "Some(30.0)"
+    );
+    assert!(lib.contains("`control.limits.max_link_weight` of the scenario"));
+    let readme = file(&c, "README.md");
+    assert!(readme.contains("| input saturation (`INPUT_SATURATION`) | `Some(30.0)` | active"));
+    assert!(readme.contains("The certificate does not cover saturation"));
+}
+
+#[test]
+fn default_limits_refuse_the_issue_9_inputs() {
+    // specs/paper.toml gives no [control.limits]: every link weight of its network is 1.
+    let scenario = Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("paper");
+    let limits = Limits::for_scenario(&scenario);
+    assert_eq!(
+        limits.max_link_weight,
+        Bound {
+            value: 1.0,
+            source: BoundSource::Default
+        }
+    );
+    assert_eq!(limits.max_path_magnitude.source, BoundSource::Default);
+    assert_eq!(limits.max_path_magnitude.value, 2f64.powi(512));
+    assert_eq!(limits.input_saturation, None);
+    // Issue 9: a weight of 1e300 and a path of f64::MAX are above the defaults.
+    assert!(1e300 > limits.max_link_weight.value);
+    assert!(f64::MAX > limits.max_path_magnitude.value);
+    let c = generate(
+        &synthetic_tables(3, 1, 4, 1, 1),
+        &limits,
+        &Provenance::new("paper", "", None),
+        &options("coreg-controller-paper"),
+    )
+    .expect("renders");
+    let lib = file(&c, "src/lib.rs");
+    assert_eq!(constant(lib, "pub const MAX_LINK_WEIGHT: f64 = "), "1.0");
+    assert_eq!(
+        constant(lib, "pub const MAX_PATH_MAGNITUDE: f64 = "),
+        "1.3407807929942597e154"
+    );
+    assert_eq!(
+        constant(lib, "pub const INPUT_SATURATION: Option<f64> = "),
+        "None"
+    );
+    assert!(file(&c, "README.md")
+        .contains("| input saturation (`INPUT_SATURATION`) | `None` | not active"));
+}
+
+#[test]
+fn the_default_link_weight_bound_is_the_largest_link_of_the_network() {
+    let text = include_str!("../../specs/paper.toml").replace(
+        "edges = [{ between = [2, 3] }]",
+        "edges = [{ between = [2, 3], weight = 2.5 }, { between = [2, 3], weight = 0.5 }]",
+    );
+    let scenario = Scenario::from_toml_str(&text).expect("valid scenario");
+    // The repeated link 2 — 3 has weight 2.5 + 0.5 = 3 in the adjacency the agents use.
+    assert_eq!(Limits::for_scenario(&scenario).max_link_weight.value, 3.0);
+    let given = text.replace(
+        "sample_time = 0.001",
+        "sample_time = 0.001\n[control.limits]\nmax_link_weight = 7.0",
+    );
+    let scenario = Scenario::from_toml_str(&given).expect("valid scenario");
+    assert_eq!(
+        Limits::for_scenario(&scenario).max_link_weight,
+        Bound {
+            value: 7.0,
+            source: BoundSource::Scenario
+        }
+    );
+}
+
+#[test]
+fn invalid_limits_are_typed_errors() {
+    let t = synthetic_tables(2, 1, 2, 1, 3);
+    let p = Provenance::new("s", "", None);
+    let o = options("coreg-controller-s");
+    for (given, what) in [
+        (
+            ControllerLimits {
+                max_link_weight: Some(0.0),
+                ..ControllerLimits::default()
+            },
+            "max_link_weight",
+        ),
+        (
+            ControllerLimits {
+                max_path_magnitude: Some(f64::INFINITY),
+                ..ControllerLimits::default()
+            },
+            "max_path_magnitude",
+        ),
+        (
+            ControllerLimits {
+                input_saturation: Some(f64::NAN),
+                ..ControllerLimits::default()
+            },
+            "input_saturation",
+        ),
+    ] {
+        match generate(&t, &Limits::resolve(&given, 1.0), &p, &o) {
+            Err(CodegenError::InvalidLimit { what: w, .. }) => assert_eq!(w, what),
+            other => panic!("{what}: {other:?}"),
+        }
+    }
 }
