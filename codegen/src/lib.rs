@@ -3,7 +3,9 @@
 //!
 //! Input: the [`ControllerTables`] of a design (every constant of the discrete law of
 //! [`coreg_design::discrete`]) and its [`Provenance`] (scenario name, a hash of the
-//! scenario text, toolkit version, certification verdict). Output: a
+//! scenario text, toolkit version, certification verdict) and the plausibility
+//! [`Limits`] the controller enforces (the scenario's `[control.limits]` or documented
+//! defaults, [`Limits::for_scenario`]). Output: a
 //! [`GeneratedCrate`], the files `Cargo.toml`, `README.md`, `src/lib.rs` and
 //! `examples/usage.rs` in memory; [`write::write_crate`] puts them on disk without ever
 //! overwriting a file coreg did not generate.
@@ -13,7 +15,8 @@
 //! numerics: it only formats numbers, every one with a shortest round-trip literal
 //! ([`layout::f64_literal`]), in rustfmt's own layout ([`layout::const_item`]), so the
 //! output is `rustfmt --check` clean without running rustfmt. The output is a pure
-//! function of the inputs: no timestamps, no paths, no hash-map order.
+//! function of the inputs: no timestamps, no paths, no hash-map order. The one default it
+//! picks, the link-weight bound, is a selection (the largest link weight of the network).
 
 pub mod hash;
 pub mod layout;

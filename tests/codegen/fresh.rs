@@ -56,6 +56,15 @@ fn scenario_text(rng: &mut Rng, n: usize, m: usize) -> String {
         .collect();
     s += &poles.join(", ");
     s += "]\nsample_time = 0.001\n";
+    // Scenario-given limits, so the crate's own tests check that they are enforced (a
+    // link-weight bound below or above the network's weight 1, a path bound, and the
+    // saturation clamp).
+    let weight = [0.5, 2.5][rng.range(0, 2)];
+    let _ = write!(
+        s,
+        "\n[control.limits]\nmax_link_weight = {weight:?}\nmax_path_magnitude = 1e4\n\
+         input_saturation = 50.0\n"
+    );
     s
 }
 
@@ -92,6 +101,18 @@ fn a_random_new_setting_generates_a_crate_whose_tests_pass() {
     let text = scenario_text(&mut rng, n, m);
     let krate = generate_from_scenario(&text, None, true, CertificationPolicy::Skip)
         .unwrap_or_else(|e| panic!("seed {seed}: {e}\nscenario:\n{text}"));
+    let lib = krate
+        .files
+        .iter()
+        .find(|f| f.path == "src/lib.rs")
+        .expect("lib.rs");
+    // The scenario's limits are compiled in; the crate's own tests enforce them.
+    for item in [
+        "pub const MAX_PATH_MAGNITUDE: f64 = 10000.0;",
+        "pub const INPUT_SATURATION: Option<f64> = Some(50.0);",
+    ] {
+        assert!(lib.contents.contains(item), "lib.rs lacks `{item}`");
+    }
     let tmp = TempDir::new("fresh");
     let dir = tmp.path().join("crate");
     write_crate(&dir, &krate).expect("writes the crate");

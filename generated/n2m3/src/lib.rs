@@ -43,6 +43,21 @@
 //! certified about the observer and each agent's loop at the design's sample time is
 //! recorded in [`CERTIFICATE`].
 //!
+//! # Limits and recovery
+//!
+//! [`Controller::step`] refuses implausible inputs before changing anything: a message
+//! whose link weight exceeds [`MAX_LINK_WEIGHT`] ([`StepError::WeightAboveLimit`]) and a
+//! leader path sample with a component above [`MAX_PATH_MAGNITUDE`] in magnitude
+//! ([`StepError::PathAboveLimit`]). When [`INPUT_SATURATION`] is set, each component of the
+//! control is clamped to `±INPUT_SATURATION`; the certificate does not cover saturation.
+//! Input saturation in this crate: not active (the scenario sets no `control.limits.input_saturation`).
+//!
+//! A rejected step leaves the state exactly as it was. A state that inputs of extreme
+//! magnitude have driven close to the f64 range makes every later step overflow
+//! ([`StepError::NonFiniteResult`] whatever the inputs, since the control and the
+//! internal model are computed from the state); [`Controller::reset`] puts the controller
+//! back to a chosen finite state, after which it steps exactly like a new one.
+//!
 //! # Example
 //!
 //! ```
@@ -166,6 +181,17 @@ pub const COMPENSATOR_GAINS: [[[f64; STATES]; DIMENSION]; GAIN_SETS] = [
 pub const TAYLOR_DEGREE: usize = 16;
 /// Largest number of halvings of the scaling-and-squaring evaluation of ψ and φ.
 pub const MAX_HALVINGS: usize = 1100;
+
+/// The largest link weight `a_ij` [`Controller::step`] accepts
+/// ([`StepError::WeightAboveLimit`] above it); the default: the largest link weight of the scenario's network (1 if it has no link), the largest the certificate covers.
+pub const MAX_LINK_WEIGHT: f64 = 1.0;
+/// The largest `|component|` of the leader's path sample [`Controller::step`] accepts
+/// ([`StepError::PathAboveLimit`] above it); the default 2^512 = √(2^1024): a path value times any factor up to the same size stays finite, so no admitted path drives the state to overflow.
+pub const MAX_PATH_MAGNITUDE: f64 = 1.3407807929942597e154;
+/// The componentwise bound of the control output: `Some(s)` clamps each component of
+/// `u_i` to `[−s, s]`, `None` leaves it unclamped. The certificate does not cover
+/// saturation. In this crate: not active (the scenario sets no `control.limits.input_saturation`).
+pub const INPUT_SATURATION: Option<f64> = None;
 
 /// The gain set of each agent (index 0 is agent 1).
 pub const AGENT_GAIN_SET: [usize; AGENT_COUNT] = [0, 0, 1];
@@ -308,7 +334,20 @@ pub enum StepError {
         /// Position of the message in the `neighbours` slice.
         index: usize,
     },
-    /// The inputs are finite but the update overflowed to a non-finite value.
+    /// Message `index` has a link weight above [`MAX_LINK_WEIGHT`].
+    WeightAboveLimit {
+        /// Position of the message in the `neighbours` slice.
+        index: usize,
+    },
+    /// The leader's path sample in message `index` has a component above
+    /// [`MAX_PATH_MAGNITUDE`] in magnitude.
+    PathAboveLimit {
+        /// Position of the message in the `neighbours` slice.
+        index: usize,
+    },
+    /// The inputs are finite but the update overflowed to a non-finite value. If it
+    /// repeats whatever the inputs, the state itself is too large for the law's products:
+    /// [`Controller::reset`] it.
     NonFiniteResult,
 }
 
@@ -323,7 +362,19 @@ impl fmt::Display for StepError {
             StepError::NegativeWeight { index } => {
                 write!(f, "message {index} has a negative link weight")
             }
-            StepError::NonFiniteResult => write!(f, "the update overflowed"),
+            StepError::WeightAboveLimit { index } => write!(
+                f,
+                "message {index} has a link weight above MAX_LINK_WEIGHT = {MAX_LINK_WEIGHT:e}"
+            ),
+            StepError::PathAboveLimit { index } => write!(
+                f,
+                "message {index} has a path component above MAX_PATH_MAGNITUDE = \
+                 {MAX_PATH_MAGNITUDE:e}"
+            ),
+            StepError::NonFiniteResult => write!(
+                f,
+                "the update overflowed (if it repeats, reset the controller's state)"
+            ),
         }
     }
 }
@@ -505,8 +556,21 @@ fn check_weight(weight: f64, index: usize) -> Result<(), StepError> {
         Err(StepError::NonFiniteMessage { index })
     } else if weight < 0.0 {
         Err(StepError::NegativeWeight { index })
+    } else if weight > MAX_LINK_WEIGHT {
+        Err(StepError::WeightAboveLimit { index })
     } else {
         Ok(())
+    }
+}
+
+/// `u` clamped to `[−limit, limit]` (`limit > 0`; comparisons only, no panic).
+fn saturate(u: f64, limit: f64) -> f64 {
+    if u > limit {
+        limit
+    } else if u < -limit {
+        -limit
+    } else {
+        u
     }
 }
 
@@ -557,6 +621,31 @@ impl Controller {
         })
     }
 
+    /// Puts the controller back to the compensator state `(eta, zeta, z)`: afterwards it
+    /// is equal to `Controller::with_state(self.agent(), eta, zeta, z)` and steps exactly
+    /// like it. The way back after [`StepError::NonFiniteResult`] repeats whatever the
+    /// inputs (a state driven to the edge of the f64 range); any finite state will do,
+    /// e.g. zeros, or `η_i` from the leader's current path and derivatives.
+    ///
+    /// # Errors
+    /// [`ConfigError::NonFiniteState`] if a state entry is NaN or infinite; the
+    /// controller is then unchanged.
+    pub fn reset(
+        &mut self,
+        eta: StateVector,
+        zeta: Vector,
+        z: StateVector,
+    ) -> Result<(), ConfigError> {
+        if !(all_finite(&eta) && all_finite(&zeta) && all_finite(&z)) {
+            return Err(ConfigError::NonFiniteState);
+        }
+        self.eta = eta;
+        self.zeta = zeta;
+        self.z = z;
+        self.coupling = Coupling::EMPTY;
+        Ok(())
+    }
+
     /// The agent number (1-based).
     pub fn agent(&self) -> usize {
         self.agent
@@ -591,7 +680,9 @@ impl Controller {
     ///
     /// # Errors
     /// [`StepError`] for `dt ≤ 0` or non-finite, a non-finite velocity or message field,
-    /// a negative weight, or an update that would overflow; the state is then unchanged.
+    /// a negative weight or one above [`MAX_LINK_WEIGHT`], a leader path component above
+    /// [`MAX_PATH_MAGNITUDE`], or an update that would overflow; the state is then
+    /// unchanged. The control is clamped to `±INPUT_SATURATION` when that is set.
     #[allow(clippy::needless_range_loop)] // the index arithmetic mirrors the equations
     pub fn step(
         &mut self,
@@ -619,6 +710,9 @@ impl Controller {
                     check_weight(*weight, index)?;
                     if !all_finite(path) {
                         return Err(StepError::NonFiniteMessage { index });
+                    }
+                    if path.iter().any(|x| x.abs() > MAX_PATH_MAGNITUDE) {
+                        return Err(StepError::PathAboveLimit { index });
                     }
                     observer_degree += weight;
                     for a in 0..DIMENSION {
@@ -704,6 +798,11 @@ impl Controller {
         if !(all_finite(&control) && all_finite(&eta) && all_finite(&zeta) && all_finite(&z)) {
             return Err(StepError::NonFiniteResult);
         }
+        if let Some(limit) = INPUT_SATURATION {
+            for u in &mut control {
+                *u = saturate(*u, limit);
+            }
+        }
         self.eta = eta;
         self.zeta = zeta;
         self.z = z;
@@ -720,6 +819,26 @@ mod tests {
     use super::*;
 
     const ZERO: Vector = [0.0; DIMENSION];
+    /// The link weight of the tests: 1, or [`MAX_LINK_WEIGHT`] if that is smaller.
+    const WEIGHT: f64 = if MAX_LINK_WEIGHT < 1.0 {
+        MAX_LINK_WEIGHT
+    } else {
+        1.0
+    };
+
+    /// The control `raw` as [`Controller::step`] returns it: clamped when
+    /// [`INPUT_SATURATION`] is set.
+    fn emitted(raw: f64) -> f64 {
+        match INPUT_SATURATION {
+            Some(limit) => saturate(raw, limit),
+            None => raw,
+        }
+    }
+
+    /// The next f64 above a finite positive `x` (infinite above `f64::MAX`).
+    fn just_above(x: f64) -> f64 {
+        f64::from_bits(x.to_bits() + 1)
+    }
 
     /// `e^{ξ t} η(0)` per axis: slot k is `Σ_{d ≥ k} η_d(0) t^{d−k} / (d−k)!`.
     fn free_motion(initial: &StateVector, t: f64) -> StateVector {
@@ -818,7 +937,7 @@ mod tests {
                 let mut controller = Controller::new(agent).expect("agent exists");
                 let output = controller.step(&velocity, &[], SAMPLE_TIME).expect("valid");
                 for (row, u) in output.control.iter().enumerate() {
-                    assert_eq!(*u, STATE_GAINS[set][row][DIMENSION + b]);
+                    assert_eq!(*u, emitted(STATE_GAINS[set][row][DIMENSION + b]));
                 }
             }
             for c in 0..STATES {
@@ -828,7 +947,7 @@ mod tests {
                     Controller::with_state(agent, [0.0; STATES], ZERO, z).expect("valid");
                 let output = controller.step(&ZERO, &[], SAMPLE_TIME).expect("valid");
                 for (row, u) in output.control.iter().enumerate() {
-                    assert_eq!(*u, COMPENSATOR_GAINS[set][row][c]);
+                    assert_eq!(*u, emitted(COMPENSATOR_GAINS[set][row][c]));
                 }
             }
         }
@@ -842,7 +961,7 @@ mod tests {
         let mut agent = Controller::with_state(1, eta, zeta, z).expect("agent 1");
         let before = agent.clone();
         let good = Neighbour::Leader {
-            weight: 1.0,
+            weight: WEIGHT,
             path: ZERO,
         };
         let mut bad_velocity = ZERO;
@@ -853,6 +972,8 @@ mod tests {
             weight: f64::MAX,
             path: [f64::MAX; DIMENSION],
         };
+        // ζ + h v overflows for h = f64::MAX (and, for m ≥ 1, so does h²).
+        let fast = [2.0; DIMENSION];
         let cases = [
             (ZERO, good, 0.0, StepError::InvalidSampleTime),
             (ZERO, good, -SAMPLE_TIME, StepError::InvalidSampleTime),
@@ -885,7 +1006,7 @@ mod tests {
             (
                 ZERO,
                 Neighbour::Leader {
-                    weight: 1.0,
+                    weight: WEIGHT,
                     path: bad_vector,
                 },
                 SAMPLE_TIME,
@@ -894,7 +1015,7 @@ mod tests {
             (
                 ZERO,
                 Neighbour::Agent {
-                    weight: 1.0,
+                    weight: WEIGHT,
                     path_estimate: ZERO,
                     pseudo_position: ZERO,
                     relative_position: bad_vector,
@@ -902,7 +1023,13 @@ mod tests {
                 SAMPLE_TIME,
                 StepError::NonFiniteMessage { index: 1 },
             ),
-            (ZERO, huge, SAMPLE_TIME, StepError::NonFiniteResult),
+            (
+                ZERO,
+                huge,
+                SAMPLE_TIME,
+                StepError::WeightAboveLimit { index: 1 },
+            ),
+            (fast, good, f64::MAX, StepError::NonFiniteResult),
         ];
         for (velocity, message, dt, expected) in cases {
             assert_eq!(agent.step(&velocity, &[good, message], dt), Err(expected));
@@ -912,13 +1039,32 @@ mod tests {
 
     #[test]
     fn a_leader_only_agent_estimate_converges_to_the_path() {
-        let leader: StateVector = core::array::from_fn(|k| 1.0 + (k % AXIS_STATES) as f64);
+        const STEPS: usize = 2_000_000;
+        // The leader polynomial with slot d = 1 + d, scaled so that its path stays within
+        // MAX_PATH_MAGNITUDE over the longest run (`Σ_d (1 + d) T^d / d!` at T = STEPS h);
+        // the observer is linear, so the relative criterion below does not change.
+        let horizon = STEPS as f64 * SAMPLE_TIME;
+        let (mut reach, mut power) = (0.0, 1.0);
+        for d in 0..AXIS_STATES {
+            reach += (1 + d) as f64 * power;
+            power *= horizon / (d + 1) as f64;
+        }
+        let scale = if reach > MAX_PATH_MAGNITUDE {
+            MAX_PATH_MAGNITUDE / reach
+        } else {
+            1.0
+        };
+        let leader: StateVector =
+            core::array::from_fn(|k| scale * (1.0 + (k % AXIS_STATES) as f64));
         let mut agent = Controller::new(1).expect("agent 1");
         let initial_error = max_abs(&leader);
         let mut t = 0.0;
-        for _ in 0..2_000_000 {
+        for _ in 0..STEPS {
             let path: Vector = core::array::from_fn(|a| free_motion(&leader, t)[a * AXIS_STATES]);
-            let message = Neighbour::Leader { weight: 1.0, path };
+            let message = Neighbour::Leader {
+                weight: WEIGHT,
+                path,
+            };
             agent
                 .step(&ZERO, &[message], SAMPLE_TIME)
                 .expect("valid step");
@@ -942,11 +1088,11 @@ mod tests {
         let mut second =
             Controller::with_state(AGENT_COUNT, [0.0; STATES], [3.0; DIMENSION], [0.0; STATES])
                 .expect("agent N");
-        // The disagreement contracts by 1 − 2 h μ' per step: e^{−40} after this many.
-        let steps = (20.0 / (ESTIMATOR_MU * SAMPLE_TIME)) as usize;
+        // The disagreement contracts by 1 − 2 h μ' a per step: e^{−40} after this many.
+        let steps = (20.0 / (ESTIMATOR_MU * SAMPLE_TIME * WEIGHT)) as usize;
         for _ in 0..steps {
-            let to_first = second.broadcast().to_neighbour(1.0, relative);
-            let to_second = first.broadcast().to_neighbour(1.0, back);
+            let to_first = second.broadcast().to_neighbour(WEIGHT, relative);
+            let to_second = first.broadcast().to_neighbour(WEIGHT, back);
             first.step(&ZERO, &[to_first], SAMPLE_TIME).expect("valid");
             second
                 .step(&ZERO, &[to_second], SAMPLE_TIME)
@@ -958,6 +1104,156 @@ mod tests {
             let offset1 = zeta1[a] - p1[a];
             let offset2 = zeta2[a] - p2[a];
             assert!((offset1 - offset2).abs() <= 1e-9);
+        }
+    }
+
+    #[test]
+    fn link_weights_above_the_limit_are_refused_and_leave_the_state_untouched() {
+        let eta: StateVector = core::array::from_fn(|k| 0.25 * k as f64);
+        let mut agent = Controller::with_state(1, eta, [0.5; DIMENSION], eta).expect("agent 1");
+        let before = agent.clone();
+        let good = Neighbour::Leader {
+            weight: WEIGHT,
+            path: ZERO,
+        };
+        // Just above the bound, and the weight of issue 9 (1e300, refused by default).
+        for weight in [just_above(MAX_LINK_WEIGHT), 1e300, f64::MAX] {
+            if !(weight.is_finite() && weight > MAX_LINK_WEIGHT) {
+                continue;
+            }
+            let leader = Neighbour::Leader { weight, path: ZERO };
+            let other = agent.broadcast().to_neighbour(weight, ZERO);
+            for message in [leader, other] {
+                assert_eq!(
+                    agent.step(&ZERO, &[good, message], SAMPLE_TIME),
+                    Err(StepError::WeightAboveLimit { index: 1 })
+                );
+                assert_eq!(agent, before);
+            }
+        }
+        // At the bound the weight is admitted.
+        let at = Neighbour::Leader {
+            weight: MAX_LINK_WEIGHT,
+            path: ZERO,
+        };
+        assert_ne!(
+            agent.step(&ZERO, &[at], SAMPLE_TIME).map(|_| ()),
+            Err(StepError::WeightAboveLimit { index: 0 })
+        );
+    }
+
+    #[test]
+    fn path_samples_above_the_limit_are_refused_and_leave_the_state_untouched() {
+        let mut agent = Controller::new(1).expect("agent 1");
+        let before = agent.clone();
+        let above = just_above(MAX_PATH_MAGNITUDE);
+        // Just above the bound either way, and the path of issue 9 (f64::MAX).
+        for value in [above, -above, f64::MAX, -f64::MAX] {
+            if !(value.is_finite() && value.abs() > MAX_PATH_MAGNITUDE) {
+                continue;
+            }
+            for axis in 0..DIMENSION {
+                let mut path = ZERO;
+                path[axis] = value;
+                let message = Neighbour::Leader {
+                    weight: WEIGHT,
+                    path,
+                };
+                assert_eq!(
+                    agent.step(&ZERO, &[message], SAMPLE_TIME),
+                    Err(StepError::PathAboveLimit { index: 0 })
+                );
+                assert_eq!(agent, before);
+            }
+        }
+        let at = Neighbour::Leader {
+            weight: WEIGHT,
+            path: [MAX_PATH_MAGNITUDE; DIMENSION],
+        };
+        assert_ne!(
+            agent.step(&ZERO, &[at], SAMPLE_TIME).map(|_| ()),
+            Err(StepError::PathAboveLimit { index: 0 })
+        );
+    }
+
+    #[test]
+    fn the_control_is_clamped_exactly_at_the_saturation_bound() {
+        if let Some(limit) = INPUT_SATURATION {
+            assert_eq!(saturate(limit, limit), limit);
+            assert_eq!(saturate(-limit, limit), -limit);
+            assert_eq!(saturate(just_above(limit), limit), limit);
+            assert_eq!(saturate(-just_above(limit), limit), -limit);
+            assert_eq!(saturate(f64::MAX, limit), limit);
+            assert_eq!(saturate(0.5 * limit, limit), 0.5 * limit);
+        }
+        for agent in 1..=AGENT_COUNT {
+            let set = AGENT_GAIN_SET[agent - 1];
+            for b in 0..DIMENSION {
+                let column = |row: usize| STATE_GAINS[set][row][DIMENSION + b];
+                let largest = (0..DIMENSION).map(|r| column(r).abs()).fold(0.0, f64::max);
+                if largest == 0.0 {
+                    continue;
+                }
+                // A velocity whose largest control component is twice the bound (or 1e200).
+                let speed = INPUT_SATURATION.map_or(1e200, |limit| 2.0 * limit) / largest;
+                let mut velocity = ZERO;
+                velocity[b] = speed;
+                let mut controller = Controller::new(agent).expect("agent exists");
+                let output = controller.step(&velocity, &[], SAMPLE_TIME).expect("valid");
+                // u_i = K1 col(0, v): the one non-zero product is exact.
+                for (row, u) in output.control.iter().enumerate() {
+                    let raw = column(row) * speed;
+                    match INPUT_SATURATION {
+                        Some(limit) if raw.abs() > limit => assert_eq!(*u, limit.copysign(raw)),
+                        _ => assert_eq!(*u, raw),
+                    }
+                }
+                if let Some(limit) = INPUT_SATURATION {
+                    assert!(output.control.iter().any(|u| u.abs() == limit));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn after_an_overflowing_state_reset_brings_the_controller_back() {
+        // A state at the edge of the f64 range, where steady inputs of extreme magnitude
+        // lead: ê = ζ − r − r_f overflows whatever the inputs, so every step is refused.
+        let mut agent =
+            Controller::with_state(1, [f64::MAX; STATES], [-f64::MAX; DIMENSION], [0.0; STATES])
+                .expect("a finite state");
+        let stuck = agent.clone();
+        let leader = Neighbour::Leader {
+            weight: WEIGHT,
+            path: ZERO,
+        };
+        for dt in [SAMPLE_TIME, 0.5 * SAMPLE_TIME, 1.0] {
+            for neighbours in [&[][..], &[leader][..]] {
+                assert_eq!(
+                    agent.step(&ZERO, neighbours, dt),
+                    Err(StepError::NonFiniteResult)
+                );
+                assert_eq!(agent, stuck);
+            }
+        }
+        // A non-finite state is refused and changes nothing.
+        let mut bad = [0.0; STATES];
+        bad[0] = f64::NAN;
+        assert_eq!(
+            agent.reset(bad, ZERO, [0.0; STATES]),
+            Err(ConfigError::NonFiniteState)
+        );
+        assert_eq!(agent, stuck);
+        let eta: StateVector = core::array::from_fn(|k| 0.25 * k as f64);
+        let zeta: Vector = core::array::from_fn(|a| 1.0 - a as f64);
+        let z: StateVector = core::array::from_fn(|k| -0.5 * k as f64);
+        agent.reset(eta, zeta, z).expect("a finite state");
+        let mut fresh = Controller::with_state(1, eta, zeta, z).expect("a finite state");
+        assert_eq!(agent, fresh);
+        for _ in 0..10 {
+            let ours = agent.step(&ZERO, &[leader], SAMPLE_TIME);
+            assert!(ours.is_ok());
+            assert_eq!(ours, fresh.step(&ZERO, &[leader], SAMPLE_TIME));
         }
     }
 }

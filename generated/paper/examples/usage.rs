@@ -8,6 +8,8 @@ use coreg_controller_paper::{Controller, Neighbour, Vector, AGENT_COUNT, DIMENSI
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut first = Controller::new(1)?;
     let mut second = Controller::new(AGENT_COUNT.min(2))?;
+    // The link weight a_ij of every message (at most MAX_LINK_WEIGHT).
+    let weight = 1.0;
     // Sensor readings; on a vehicle they come from the navigation system each sample.
     let velocity: Vector = [0.0; DIMENSION];
     let first_to_second: Vector = [1.0; DIMENSION]; // p_2 − p_1, measured by agent 1
@@ -20,10 +22,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let path: Vector = [t; DIMENSION];
         // Messages are built from the broadcasts of the previous sample.
         let heard_by_first = [
-            Neighbour::Leader { weight: 1.0, path },
-            second.broadcast().to_neighbour(1.0, first_to_second),
+            Neighbour::Leader { weight, path },
+            second.broadcast().to_neighbour(weight, first_to_second),
         ];
-        let heard_by_second = [first.broadcast().to_neighbour(1.0, second_to_first)];
+        let heard_by_second = [first.broadcast().to_neighbour(weight, second_to_first)];
         let first_output = first.step(&velocity, &heard_by_first, SAMPLE_TIME)?;
         let second_output = second.step(&velocity, &heard_by_second, SAMPLE_TIME)?;
         // Each control input is held by its vehicle's actuators until the next sample.
