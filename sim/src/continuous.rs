@@ -234,13 +234,16 @@ fn draw_noise(
 ///
 /// # Errors
 /// [`SimError::Config`] for an invalid config or a design that does not fit it,
-/// [`SimError::Diverged`] if the state becomes non-finite.
+/// [`SimError::Budget`] for a run above the budget ([`crate::budget::check`]; every RK4
+/// stage evaluates the compensators), [`SimError::Diverged`] if the state becomes
+/// non-finite.
 pub fn simulate_continuous(
     config: &SimConfig,
     design: &Design,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Run, SimError> {
     config.validate()?;
+    crate::budget::check(config, true, true)?;
     check_design(design, config)?;
     let started = Instant::now();
     let (n, agents) = (config.dimension, config.agents());

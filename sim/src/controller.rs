@@ -73,9 +73,12 @@ pub struct StepRejected(pub String);
 
 /// A per-agent controller the simulator can drive.
 ///
+/// Controllers are `Send`: large swarms are stepped on several threads (each agent on
+/// one thread per sample, see [`crate::distributed::Distributed`]).
+///
 /// The hot-path methods write into caller-provided slices of length n so that a
 /// simulation loop allocates nothing per sample.
-pub trait AgentController {
+pub trait AgentController: Send {
     /// Writes the current broadcast `(r_i, ζ_i)` into `path_estimate` and `pseudo_position`.
     fn broadcast_into(&self, path_estimate: &mut [f64], pseudo_position: &mut [f64]);
     /// The current compensator state (allocates; for inspection, not the hot path).

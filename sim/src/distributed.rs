@@ -107,17 +107,35 @@ pub fn check_design(design: &Design, config: &SimConfig) -> Result<(), SimError>
     Ok(())
 }
 
+/// Swarms of at least this many agents are stepped on several threads.
+pub const PARALLEL_MIN_AGENTS: usize = 128;
+
+/// Largest number of threads the agents are stepped on.
+pub const MAX_THREADS: usize = 8;
+
 /// Per-agent controllers behind the proposed scheme's sensors and network.
+///
+/// **Parallel stepping.** Each sample, the noise of every agent is drawn first, agent
+/// by agent in the order a sequential loop would draw it (so the random streams do not
+/// depend on the thread count); then the agents step, on up to [`MAX_THREADS`] threads
+/// for swarms of at least [`PARALLEL_MIN_AGENTS`] agents, each thread taking a
+/// contiguous range of agents. An agent's step reads only the broadcasts of the
+/// sample's start and its own buffers, so the results are bit-for-bit the same for any
+/// thread count. If several agents reject the sample, the error names the first.
 #[derive(Debug)]
 pub struct Distributed<C> {
     n: usize,
     controllers: Vec<C>,
     /// Broadcast of agent j at `[2n j, 2n j + n)` (r_j) and `[2n j + n, 2n (j+1))` (ζ_j).
     broadcasts: Vec<f64>,
-    /// Measured relative positions of the current agent's links, n per link.
+    /// Measured relative positions, `degree · n` per agent (n per incoming link).
     relative: Vec<f64>,
+    /// Slots per agent in `relative` (the largest in-degree, at least 1).
+    degree: usize,
+    /// Measured velocities, n per agent.
     velocity: Vec<f64>,
-    storage: Vec<Neighbour<'static>>,
+    /// One reusable message list per thread.
+    storage: Vec<Vec<Neighbour<'static>>>,
     velocity_noise: f64,
     relative_noise: f64,
     velocity_rng: Rng,
@@ -146,19 +164,32 @@ impl<C: AgentController> Distributed<C> {
             ));
         }
         let n = config.dimension;
-        let degree = schedule.max_in_degree();
+        let agents = controllers.len();
+        let degree = schedule.max_in_degree().max(1);
+        let threads = thread_count(agents);
         Ok(Self {
             n,
-            broadcasts: vec![0.0; 2 * n * controllers.len()],
-            relative: vec![0.0; n * degree.max(1)],
-            velocity: vec![0.0; n],
-            storage: Vec::with_capacity(degree.max(1)),
+            broadcasts: vec![0.0; 2 * n * agents],
+            relative: vec![0.0; n * degree * agents],
+            degree,
+            velocity: vec![0.0; n * agents],
+            storage: (0..threads).map(|_| Vec::with_capacity(degree)).collect(),
             controllers,
             velocity_noise: config.velocity_noise,
             relative_noise: config.relative_position_noise,
             velocity_rng: Rng::stream(config.seed, streams::VELOCITY_NOISE),
             relative_rng: Rng::stream(config.seed, streams::RELATIVE_POSITION_NOISE),
         })
+    }
+
+    /// The same law stepped on `threads` threads (at least 1) whatever the swarm's size;
+    /// the results do not depend on it (see the type's docs).
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        let degree = self.degree;
+        self.storage = (0..threads.max(1))
+            .map(|_| Vec::with_capacity(degree))
+            .collect();
+        self
     }
 
     /// The controllers (agent 1 first).
@@ -177,6 +208,120 @@ impl<C: AgentController> Distributed<C> {
             c.broadcast_into(r, zeta);
         }
     }
+
+    /// The measured relative positions and velocities of every agent at this sample,
+    /// noise drawn agent by agent (links in order, then the velocity).
+    fn measure(&mut self, ctx: &SampleContext<'_>) {
+        let (n, degree) = (self.n, self.degree);
+        for i in 0..self.controllers.len() {
+            let (sources, _) = ctx.graph.incoming(i + 1);
+            let p_i = &ctx.positions[i * n..(i + 1) * n];
+            let relative = &mut self.relative[i * degree * n..(i + 1) * degree * n];
+            for (k, &j) in sources.iter().enumerate() {
+                if j == 0 {
+                    continue;
+                }
+                let p_j = &ctx.positions[(j - 1) * n..j * n];
+                for a in 0..n {
+                    let noise = if self.relative_noise > 0.0 {
+                        self.relative_rng
+                            .uniform(-self.relative_noise, self.relative_noise)
+                    } else {
+                        0.0
+                    };
+                    relative[k * n + a] = p_j[a] - p_i[a] + noise;
+                }
+            }
+            for a in 0..n {
+                let noise = if self.velocity_noise > 0.0 {
+                    self.velocity_rng
+                        .uniform(-self.velocity_noise, self.velocity_noise)
+                } else {
+                    0.0
+                };
+                self.velocity[i * n + a] = ctx.velocities[i * n + a] + noise;
+            }
+        }
+    }
+}
+
+/// Threads used for a swarm of `agents` (see [`Distributed`]).
+fn thread_count(agents: usize) -> usize {
+    if agents < PARALLEL_MIN_AGENTS {
+        return 1;
+    }
+    std::thread::available_parallelism()
+        .map_or(1, usize::from)
+        .clamp(1, MAX_THREADS)
+}
+
+/// What every agent's step reads: the sample's context, the broadcasts and the
+/// measurements.
+struct Shared<'s, 'c> {
+    ctx: &'s SampleContext<'c>,
+    n: usize,
+    degree: usize,
+    broadcasts: &'s [f64],
+    relative: &'s [f64],
+    velocity: &'s [f64],
+}
+
+/// Steps agents `first..first + controllers.len()` (0-based), writing their inputs
+/// into `controls` (n per agent); stops at the first rejection.
+fn step_agents<C: AgentController>(
+    shared: &Shared<'_, '_>,
+    first: usize,
+    controllers: &mut [C],
+    controls: &mut [f64],
+    storage: &mut Vec<Neighbour<'static>>,
+) -> Result<(), SimError> {
+    let Shared {
+        ctx,
+        n,
+        degree,
+        broadcasts,
+        relative,
+        velocity,
+    } = *shared;
+    for (offset, (controller, control)) in controllers
+        .iter_mut()
+        .zip(controls.chunks_exact_mut(n))
+        .enumerate()
+    {
+        let i = first + offset;
+        let (sources, weights) = ctx.graph.incoming(i + 1);
+        let relative = &relative[i * degree * n..(i + 1) * degree * n];
+        let mut messages: Vec<Neighbour<'_>> = recycle(std::mem::take(storage));
+        for (k, (&j, &weight)) in sources.iter().zip(weights).enumerate() {
+            messages.push(if j == 0 {
+                Neighbour::Leader {
+                    weight,
+                    path: ctx.path,
+                }
+            } else {
+                let b = &broadcasts[2 * n * (j - 1)..2 * n * j];
+                Neighbour::Agent {
+                    weight,
+                    path_estimate: &b[..n],
+                    pseudo_position: &b[n..],
+                    relative_position: &relative[k * n..(k + 1) * n],
+                }
+            });
+        }
+        let result = controller.step(
+            &velocity[i * n..(i + 1) * n],
+            &messages,
+            ctx.sample_time,
+            control,
+        );
+        *storage = recycle(messages);
+        result.map_err(|e| SimError::Controller {
+            agent: i + 1,
+            time: ctx.time,
+            reason: e.0,
+        })?;
+    }
+    Ok(())
 }
 
 impl<C: AgentController> SampledLaw for Distributed<C> {
@@ -196,74 +341,105 @@ impl<C: AgentController> SampledLaw for Distributed<C> {
 
     fn sample(&mut self, ctx: &SampleContext<'_>, controls: &mut [f64]) -> Result<(), SimError> {
         self.refresh_broadcasts();
-        let n = self.n;
+        self.measure(ctx);
         let Self {
+            n,
             controllers,
             broadcasts,
             relative,
+            degree,
             velocity,
             storage,
-            velocity_noise,
-            relative_noise,
-            velocity_rng,
-            relative_rng,
             ..
         } = self;
-        for (i, controller) in controllers.iter_mut().enumerate() {
-            let (sources, weights) = ctx.graph.incoming(i + 1);
-            let p_i = &ctx.positions[i * n..(i + 1) * n];
-            for (k, &j) in sources.iter().enumerate() {
-                if j == 0 {
-                    continue;
-                }
-                let p_j = &ctx.positions[(j - 1) * n..j * n];
-                for a in 0..n {
-                    let noise = if *relative_noise > 0.0 {
-                        relative_rng.uniform(-*relative_noise, *relative_noise)
-                    } else {
-                        0.0
-                    };
-                    relative[k * n + a] = p_j[a] - p_i[a] + noise;
-                }
-            }
-            for a in 0..n {
-                let noise = if *velocity_noise > 0.0 {
-                    velocity_rng.uniform(-*velocity_noise, *velocity_noise)
-                } else {
-                    0.0
-                };
-                velocity[a] = ctx.velocities[i * n + a] + noise;
-            }
-            let mut messages: Vec<Neighbour<'_>> = recycle(std::mem::take(storage));
-            for (k, (&j, &weight)) in sources.iter().zip(weights).enumerate() {
-                messages.push(if j == 0 {
-                    Neighbour::Leader {
-                        weight,
-                        path: ctx.path,
-                    }
-                } else {
-                    let b = &broadcasts[2 * n * (j - 1)..2 * n * j];
-                    Neighbour::Agent {
-                        weight,
-                        path_estimate: &b[..n],
-                        pseudo_position: &b[n..],
-                        relative_position: &relative[k * n..(k + 1) * n],
-                    }
-                });
-            }
-            let result = controller.step(
-                velocity,
-                &messages,
-                ctx.sample_time,
-                &mut controls[i * n..(i + 1) * n],
-            );
-            *storage = recycle(messages);
-            result.map_err(|e| SimError::Controller {
-                agent: i + 1,
-                time: ctx.time,
-                reason: e.0,
-            })?;
+        let n = *n;
+        let shared = Shared {
+            ctx,
+            n,
+            degree: *degree,
+            broadcasts,
+            relative,
+            velocity,
+        };
+        let threads = storage.len();
+        if threads <= 1 {
+            let Some(list) = storage.first_mut() else {
+                return Ok(());
+            };
+            return step_agents(&shared, 0, controllers, controls, list);
         }
-        Ok(())
+        let per_thread = controllers.len().div_ceil(threads).max(1);
+        let results: Vec<Result<(), SimError>> = std::thread::scope(|scope| {
+            let shared = &shared;
+            let mut handles = Vec::with_capacity(threads);
+            let mut work = controllers
+                .chunks_mut(per_thread)
+                .zip(controls.chunks_mut(per_thread * n))
+                .zip(storage.iter_mut())
+                .enumerate();
+            // The calling thread takes the first range; the others get one thread each.
+            let own = work.next();
+            for (t, ((cs, us), list)) in work {
+                handles
+                    .push(scope.spawn(move || step_agents(shared, t * per_thread, cs, us, list)));
+            }
+            let mut results = Vec::with_capacity(threads);
+            if let Some((_, ((cs, us), list))) = own {
+                results.push(step_agents(shared, 0, cs, us, list));
+            }
+            for h in handles {
+                results.push(h.join().unwrap_or_else(|_| {
+                    Err(SimError::Controller {
+                        agent: 0,
+                        time: ctx.time,
+                        reason: "a controller panicked".into(),
+                    })
+                }));
+            }
+            results
+        });
+        results.into_iter().collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::{no_progress, simulate};
+    use coreg_design::design::design;
+    use coreg_design::scenario::Scenario;
+
+    #[test]
+    fn results_do_not_depend_on_the_thread_count() {
+        let scenario =
+            Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("paper");
+        let design = design(&scenario).expect("design");
+        let mut config = SimConfig::from_scenario(&scenario).expect("config");
+        config.horizon = 0.5;
+        config.velocity_noise = 0.01;
+        config.relative_position_noise = 0.02;
+        let schedule = Schedule::new(&config.network, config.sample_time);
+        let run = |threads: usize| {
+            let controllers = reference_controllers(&design, &config).expect("controllers");
+            let mut law = Distributed::new(controllers, &config, &schedule)
+                .expect("law")
+                .with_threads(threads);
+            simulate(&config, &mut law, &mut no_progress).expect("run")
+        };
+        let bits = |r: &crate::Run| -> Vec<u64> {
+            (0..r.trace.rows())
+                .flat_map(|i| {
+                    r.trace
+                        .row(i)
+                        .iter()
+                        .map(|x| x.to_bits())
+                        .collect::<Vec<_>>()
+                })
+                .collect()
+        };
+        let one = bits(&run(1));
+        for threads in [2, 3, 4] {
+            assert_eq!(bits(&run(threads)), one, "{threads} threads");
+        }
     }
 }

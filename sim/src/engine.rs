@@ -14,13 +14,17 @@
 //! instead evaluated at every RK4 stage, i.e. applied in continuous time; the recorded
 //! input is the one at the sample instant.
 //!
-//! All buffers are allocated before the loop; the loop itself allocates nothing
-//! (checked by the `no_alloc` test of this crate).
+//! Before anything is allocated the run is checked against the resource budget
+//! ([`crate::budget`]): the trace is sized to the rows recorded (one every
+//! `record_every` samples), never to the horizon, so a long horizon with a coarse
+//! record interval runs in constant memory. All buffers are allocated before the loop;
+//! the loop itself allocates nothing (except the per-sample scoped threads of a large
+//! swarm, [`crate::distributed::Distributed`]).
 
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::law::{SampleContext, SampledLaw};
-use crate::metrics::{fill_metrics, Summary};
+use crate::metrics::{fill_metrics_with, MetricsScratch, Summary};
 use crate::path::Path;
 use crate::plant::Plant;
 use crate::schedule::Schedule;
@@ -62,6 +66,7 @@ pub(crate) struct Workspace {
     pub estimates_r: Vec<f64>,
     pub estimates_zeta: Vec<f64>,
     pub trace: Trace,
+    pub metrics: MetricsScratch,
 }
 
 impl Workspace {
@@ -72,7 +77,7 @@ impl Workspace {
             agents,
             estimates,
         };
-        let rows = config.samples() / config.record_every() + 2;
+        let rows = crate::budget::trace_rows(config);
         Self {
             layout,
             schedule: Schedule::new(&config.network, config.sample_time),
@@ -84,6 +89,7 @@ impl Workspace {
             estimates_r: vec![0.0; n * agents],
             estimates_zeta: vec![0.0; n * agents],
             trace: Trace::with_capacity(layout, rows),
+            metrics: MetricsScratch::default(),
         }
     }
 
@@ -126,7 +132,7 @@ impl Workspace {
             let what = layout.headers().get(bad).cloned().unwrap_or_default();
             return Err(SimError::Diverged { time: t, what });
         }
-        fill_metrics(&layout, &self.offsets, row);
+        fill_metrics_with(&layout, &self.offsets, row, &mut self.metrics);
         Ok(())
     }
 }
@@ -212,14 +218,17 @@ impl Feedback {
 /// `progress` is called with the completed fraction about a hundred times per run.
 ///
 /// # Errors
-/// [`SimError::Config`] for an invalid config, [`SimError::Controller`] if a controller
-/// rejects a sample, [`SimError::Diverged`] if the state becomes non-finite.
+/// [`SimError::Config`] for an invalid config, [`SimError::Budget`] for a run whose
+/// trace or work exceeds the budget ([`crate::budget::check`]), [`SimError::Controller`]
+/// if a controller rejects a sample, [`SimError::Diverged`] if the state becomes
+/// non-finite.
 pub fn simulate<L: SampledLaw + ?Sized>(
     config: &SimConfig,
     law: &mut L,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Run, SimError> {
     config.validate()?;
+    crate::budget::check(config, law.has_estimates(), law.continuous_feedback())?;
     let started = Instant::now();
     let (n, agents) = (config.dimension, config.agents());
     let mut ws = Workspace::new(config, law.has_estimates());

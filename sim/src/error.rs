@@ -19,6 +19,15 @@ pub enum SimError {
         /// What is wrong.
         reason: String,
     },
+    /// The run would need more memory or work than the budget allows
+    /// ([`crate::budget`]); checked before anything is allocated.
+    #[error("{field}: {reason}")]
+    Budget {
+        /// The setting to change (e.g. `simulation.record_interval`).
+        field: String,
+        /// The figure, the limit and what to change.
+        reason: String,
+    },
     /// A controller refused a sample.
     #[error("agent {agent} rejected the sample at t = {time} s: {reason}")]
     Controller {

@@ -14,13 +14,15 @@
 //! - [`experiment`]: named experiments of a scenario's `[experiments]` table;
 //! - [`output`]: CSV, SVG figures and the Markdown summary (text only; writing files is
 //!   the caller's job);
-//! - [`rng`]: the seeded PRNG behind every random draw.
+//! - [`rng`]: the seeded PRNG behind every random draw;
+//! - [`budget`]: the memory and work a run needs, checked before it starts.
 
 // The per-axis loops index several arrays with the same axis index, as the equations
 // they implement do; iterator chains over zipped slices would hide that.
 #![allow(clippy::needless_range_loop)]
 
 pub mod baseline;
+pub mod budget;
 pub mod config;
 pub mod continuous;
 pub mod controller;

@@ -18,31 +18,144 @@
 
 use crate::trace::{Layout, Trace};
 
+/// Reusable buffers of [`fill_metrics_with`]: N points of n coordinates, their distances
+/// from a centre, and an ordering.
+#[derive(Debug, Clone, Default)]
+pub struct MetricsScratch {
+    points: Vec<f64>,
+    radii: Vec<f64>,
+    order: Vec<usize>,
+}
+
+/// Relative slack of the pruning bound of [`diameter`]: the computed distance of two
+/// points exceeds the true one, and the computed distances from the centre fall short
+/// of theirs, by at most (n/2 + 2) units of rounding (2.2e-16) each, so a pair whose
+/// computed bound `(r_i + r_j)(1 + 1e-9)` is below the best distance found cannot beat
+/// it for any n up to 10⁶.
+const PRUNE_SLACK: f64 = 1e-9;
+
+/// Euclidean distance of points `i` and `j` (n coordinates each) of `points`, summed
+/// over the axes in order — the same expression for every pair and both orders.
+fn distance(points: &[f64], n: usize, i: usize, j: usize) -> f64 {
+    (0..n)
+        .map(|a| (points[i * n + a] - points[j * n + a]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// `max_{i<j} |x_i − x_j|` over the `points` (N × n, agent-major), exactly as the
+/// full pairwise scan computes it (0 for fewer than two points).
+///
+/// Pairs are visited by decreasing distance from the centre c of the bounding box and
+/// skipped once `|x_i − c| + |x_j − c|` (an upper bound of their distance, the
+/// triangle inequality) is below the best distance found, with the slack of
+/// [`PRUNE_SLACK`]. A skipped pair cannot change the maximum, so the result is the full
+/// scan's to the bit (the maximum of a set does not depend on the visiting order);
+/// for a converging swarm almost every pair is skipped. Non-finite coordinates fall
+/// back to the full scan.
+fn diameter(points: &[f64], n: usize, radii: &mut Vec<f64>, order: &mut Vec<usize>) -> f64 {
+    let agents = if n == 0 { 0 } else { points.len() / n };
+    let full = || {
+        let mut best: f64 = 0.0;
+        for i in 0..agents {
+            for j in i + 1..agents {
+                best = best.max(distance(points, n, i, j));
+            }
+        }
+        best
+    };
+    if !points.iter().all(|x| x.is_finite()) {
+        return full();
+    }
+    radii.clear();
+    order.clear();
+    let centre = |a: usize| {
+        let (lo, hi) = (0..agents).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| {
+            let x = points[i * n + a];
+            (lo.min(x), hi.max(x))
+        });
+        0.5 * lo + 0.5 * hi
+    };
+    let mut c = [0.0f64; 8];
+    if n > c.len() {
+        return full();
+    }
+    for a in 0..n {
+        c[a] = centre(a);
+    }
+    for i in 0..agents {
+        let r = (0..n)
+            .map(|a| (points[i * n + a] - c[a]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        radii.push(r);
+        order.push(i);
+    }
+    if !radii.iter().all(|r| r.is_finite()) {
+        return full();
+    }
+    order.sort_unstable_by(|&x, &y| radii[y].total_cmp(&radii[x]));
+    let bound = |x: usize, y: usize| (radii[x] + radii[y]) * (1.0 + PRUNE_SLACK);
+    let mut best: f64 = 0.0;
+    for p in 0..agents {
+        let i = order[p];
+        if p + 1 < agents && bound(i, order[p + 1]) < best {
+            break;
+        }
+        for &j in &order[p + 1..] {
+            if bound(i, j) < best {
+                break;
+            }
+            best = best.max(distance(points, n, i, j));
+        }
+    }
+    best
+}
+
 /// Fills the metric columns of `row` from the state columns already in it, given the
-/// offsets (agent-major, N·n).
+/// offsets (agent-major, N·n). Allocates its scratch; the engine uses
+/// [`fill_metrics_with`].
 pub fn fill_metrics(layout: &Layout, offsets: &[f64], row: &mut [f64]) {
+    fill_metrics_with(layout, offsets, row, &mut MetricsScratch::default());
+}
+
+/// [`fill_metrics`] with reusable buffers (no allocation once they have grown to N·n).
+///
+/// The spreads are maxima over all pairs of agents, computed by [`diameter`]: the same
+/// values as the full O(N²) scan, in far fewer distance evaluations for a swarm that
+/// is converging.
+pub fn fill_metrics_with(
+    layout: &Layout,
+    offsets: &[f64],
+    row: &mut [f64],
+    scratch: &mut MetricsScratch,
+) {
     let (n, agents) = (layout.n, layout.agents);
     let inv = 1.0 / agents as f64;
-    let dist = |row: &[f64], f: &dyn Fn(&[f64], usize, usize) -> f64, i: usize, j: usize| {
-        (0..n)
-            .map(|a| (f(row, i, a) - f(row, j, a)).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
     let error = |row: &[f64], i: usize, a: usize| {
         row[layout.position(i, a)] - row[layout.path(a)] - offsets[i * n + a]
     };
     let formation =
         |row: &[f64], i: usize, a: usize| row[layout.position(i, a)] - offsets[i * n + a];
-    let mut e_spread: f64 = 0.0;
-    let mut f_err: f64 = 0.0;
+    let MetricsScratch {
+        points,
+        radii,
+        order,
+    } = scratch;
+    let mut spread = |f: &dyn Fn(&[f64], usize, usize) -> f64, row: &[f64]| {
+        points.clear();
+        for i in 0..agents {
+            for a in 0..n {
+                points.push(f(row, i, a));
+            }
+        }
+        diameter(points, n, radii, order)
+    };
+    let e_spread = spread(&error, row);
+    let f_err = spread(&formation, row);
     let mut e_max: f64 = 0.0;
     for i in 0..agents {
         e_max = e_max.max((0..n).map(|a| error(row, i, a).powi(2)).sum::<f64>().sqrt());
-        for j in i + 1..agents {
-            e_spread = e_spread.max(dist(row, &error, i, j));
-            f_err = f_err.max(dist(row, &formation, i, j));
-        }
     }
     for a in 0..n {
         let mean = (0..agents).map(|i| error(row, i, a)).sum::<f64>() * inv;
@@ -63,13 +176,10 @@ pub fn fill_metrics(layout: &Layout, offsets: &[f64], row: &mut [f64]) {
                 .sum::<f64>()
                 .sqrt()
         };
-        let mut z_spread: f64 = 0.0;
+        let z_spread = spread(&tilde, row);
         let mut o_err: f64 = 0.0;
         for i in 0..agents {
             o_err = o_err.max(obs(row, i));
-            for j in i + 1..agents {
-                z_spread = z_spread.max(dist(row, &tilde, i, j));
-            }
         }
         for a in 0..n {
             row[layout.common_offset(a)] = (0..agents).map(|i| tilde(row, i, a)).sum::<f64>() * inv;
@@ -190,5 +300,58 @@ pub fn envelope_decay_rate(trace: &Trace, column: usize, t1: f64, t2: f64, windo
         (a / b).ln() / (t2 - t1)
     } else {
         f64::NAN
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// The full O(N²) scan the pruned [`diameter`] must reproduce to the bit.
+    fn full_scan(points: &[f64], n: usize) -> f64 {
+        let agents = points.len() / n;
+        let mut best: f64 = 0.0;
+        for i in 0..agents {
+            for j in i + 1..agents {
+                best = best.max(distance(points, n, i, j));
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn pruned_diameter_is_the_full_scan_to_the_bit() {
+        let mut rng = Rng::new(7);
+        let (mut radii, mut order) = (Vec::new(), Vec::new());
+        for case in 0..200 {
+            let n = 1 + case % 4;
+            let agents = case % 37;
+            // Clustered (a converging swarm), spread, and with duplicate points.
+            let scale = [1e-9, 1.0, 1e6][case % 3];
+            let points: Vec<f64> = (0..agents * n)
+                .map(|q| {
+                    if case % 5 == 0 && q >= n {
+                        0.25
+                    } else {
+                        3.0 + scale * rng.uniform(-1.0, 1.0)
+                    }
+                })
+                .collect();
+            let fast = diameter(&points, n, &mut radii, &mut order);
+            assert_eq!(
+                fast.to_bits(),
+                full_scan(&points, n).to_bits(),
+                "case {case}"
+            );
+        }
+    }
+
+    #[test]
+    fn non_finite_points_fall_back_to_the_full_scan() {
+        let points = [0.0, f64::INFINITY, 1.0, 2.0];
+        let (mut radii, mut order) = (Vec::new(), Vec::new());
+        let fast = diameter(&points, 1, &mut radii, &mut order);
+        assert_eq!(fast.to_bits(), full_scan(&points, 1).to_bits());
     }
 }

@@ -1,7 +1,8 @@
 //! The recorded time series of a run ([`Trace`]) and its column layout ([`Layout`]).
 //!
-//! Rows are recorded every `record_every` samples (10 ms by default) into one
-//! preallocated flat buffer, so recording allocates nothing during a run. Columns: time,
+//! Rows are recorded every `record_every` samples (10 ms by default) into one flat
+//! buffer preallocated to the rows recorded (never to the horizon;
+//! [`crate::budget::trace_rows`]), so recording allocates nothing during a run. Columns: time,
 //! the metrics of [`crate::metrics`], the leader path, then per agent position, velocity,
 //! path estimate and pseudo position (when the law has them), and held input.
 
@@ -141,6 +142,11 @@ impl Trace {
             layout,
             data: Vec::with_capacity(rows * layout.width()),
         }
+    }
+
+    /// Bytes reserved for rows (what the run's budget estimates).
+    pub fn capacity_bytes(&self) -> usize {
+        self.data.capacity() * std::mem::size_of::<f64>()
     }
 
     /// The layout.

@@ -232,6 +232,13 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
     }
 }
 
+/// The sizes of the solver's largest buffers for a k×k LMI: the kernel tables are
+/// `entries × entries` with `entries = k²`, the Hessian `nvar × nvar` with
+/// `nvar = k(k+1)/2 + 1` (the resource budget, `super::budget`, estimates from these).
+pub(crate) fn work_sizes(k: usize) -> (usize, usize) {
+    (k * k, k * (k + 1) / 2 + 1)
+}
+
 /// Buffers of the Hessian kernel tables, reused across Newton steps.
 struct HessianWork {
     left: Mat<f64>,

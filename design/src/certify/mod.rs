@@ -20,6 +20,7 @@
 //! infeasible although every vertex is Hurwitz, or the solver gave no verified answer).
 
 pub mod barrier;
+pub mod budget;
 pub mod deployed;
 pub mod lmi;
 pub mod network;
@@ -206,6 +207,10 @@ pub enum CertifyError {
     /// An eigenvalue iteration did not converge.
     #[error("certification: {0}")]
     Eigen(#[from] EigenError),
+    /// A part of the certificate would need more memory or work than the budget allows
+    /// (checked from the sizes before anything large is allocated).
+    #[error("certification refused: {0}")]
+    Budget(#[from] budget::BudgetExceeded),
 }
 
 /// The largest scale the scale at which γ3 could reach 0 (loss of control authority),
@@ -526,13 +531,22 @@ fn swarm_claim(
 /// time `opts.sample_time` (default: the design's).
 ///
 /// # Errors
-/// [`CertifyError`] only when an eigenvalue iteration fails; every verdict, including
-/// solver trouble, is reported in the claims.
+/// [`CertifyError::Eigen`] when an eigenvalue iteration fails;
+/// [`CertifyError::Budget`] (before any part runs) when a part would need more than
+/// [`budget::MEMORY_LIMIT_BYTES`] or [`budget::WORK_LIMIT_FLOPS`]. Every verdict,
+/// including solver trouble and a swarm check too large to run, is reported in the
+/// claims.
 pub fn certify(
     design: &Design,
     network: &Network,
     opts: &CertifyOptions,
 ) -> Result<Certification, CertifyError> {
+    budget::check(&budget::CertifySizes::of(
+        design,
+        network,
+        &opts.sampled,
+        &opts.swarm,
+    ))?;
     let h = opts.sample_time.unwrap_or(design.sample_time);
     // Distinct agent designs (same nominal, box and gain → same closed loops).
     let mut groups: Vec<(&AgentDesign, Vec<usize>)> = Vec::new();

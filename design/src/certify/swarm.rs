@@ -150,6 +150,10 @@ pub enum SwarmError {
     /// `h = τ/q` scanning needs a dwell time, and a static network has none.
     #[error("scanning h = τ/q needs a switching network")]
     NoDwell,
+    /// The swarm's dense monodromy would exceed the resource budget
+    /// ([`super::budget::swarm_fits`]); the check is skipped.
+    #[error("{0}")]
+    TooLarge(super::budget::BudgetExceeded),
 }
 
 /// The figures of one swarm check at one sample time.
@@ -661,6 +665,13 @@ pub fn check_swarm(
 ) -> Result<SwarmOutcome, SwarmError> {
     check_sample_time(h)?;
     check_network(design, network)?;
+    super::budget::swarm_fits(&super::budget::CertifySizes::of(
+        design,
+        network,
+        &super::sampled::SampledOptions::default(),
+        opts,
+    ))
+    .map_err(SwarmError::TooLarge)?;
     let Some((graphs, q, period)) = schedule(network, h) else {
         let dwell = match network {
             Network::Switching { dwell, .. } => *dwell,

@@ -1,0 +1,453 @@
+//! Resource budget of a certification: memory and work estimated from the sizes alone,
+//! checked before anything large is allocated.
+//!
+//! Every part of the certificate works on dense matrices whose sizes follow from the
+//! position dimension n, the path order m, the number of agents N and the network's
+//! components. [`estimate`] turns those sizes into bytes and floating-point operations
+//! per part ([`PartEstimate`]); [`check`] refuses a certification whose part would need
+//! more than [`MEMORY_LIMIT_BYTES`] or [`WORK_LIMIT_FLOPS`] with a
+//! [`BudgetExceeded`] that names the part, the figure and the limit, instead of letting
+//! the allocator abort or the run go on for hours. The swarm check, a necessary check
+//! that is simply skipped when too large, has its own guard ([`swarm_fits`]): it becomes
+//! a NOT CERTIFIED verdict, not an error.
+//!
+//! The estimates are upper bounds of the largest simultaneous allocation (bytes) and
+//! of the arithmetic (flops, counted as multiply-adds × 2) of each part; the unit tests
+//! compare them with the sizes the code actually allocates.
+
+use crate::design::Design;
+use crate::scenario::{Graph, Network};
+use std::fmt;
+
+/// Largest memory one part of a certification may need: 2 GiB.
+pub const MEMORY_LIMIT_BYTES: f64 = 2.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// Largest work one part of a certification may need: 2e12 flops (a few minutes on one
+/// core of the 2-core build machine, which runs dense kernels at ≈ 10 GFLOP/s).
+pub const WORK_LIMIT_FLOPS: f64 = 2e12;
+
+/// Newton steps budgeted for one barrier LMI solve (the solver's own cap is 400; the
+/// shipped scenarios need 20–60).
+const NEWTON_STEPS_PER_SOLVE: f64 = 60.0;
+/// LMI solves budgeted for α* and s* (bisections to 1e-3 and 1e-2).
+const LMI_SOLVES: f64 = 20.0;
+/// Eigenvalue problems of the vertex and s_H searches: 8 vertices × (64 grid points +
+/// ≈ 20 bisection steps + the certificates' checks).
+const VERTEX_EIGENPROBLEMS: f64 = 8.0 * 100.0;
+/// Flops of a dense n×n eigenvalue problem (Hessenberg + QR iterations), per n³.
+const EIG_FLOPS_PER_CUBE: f64 = 25.0;
+/// Flops of a dense n×n matrix exponential (scaling and squaring, ≈ 20 products), per n³.
+const EXPM_FLOPS_PER_CUBE: f64 = 40.0;
+/// Times the network and swarm parts are evaluated at most: once at h, then in the
+/// sample-time searches of `deployed` (a switching network: 4 refutation + 16
+/// certification candidates; a static one: h_max and up to 40 bisection steps).
+const SAMPLE_TIME_EVALUATIONS: f64 = 42.0;
+/// Live dense matrices of the largest size in the swarm check (step matrix, power
+/// accumulator and base, period product, deflated copy, eigenvalue workspace).
+const SWARM_LIVE_MATRICES: f64 = 6.0;
+
+/// Bytes of an `r × c` matrix of f64.
+fn matrix_bytes(r: usize, c: usize) -> f64 {
+    8.0 * r as f64 * c as f64
+}
+
+/// A part of the certification, as its budget names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BudgetPart {
+    /// Vertex spectra and the s_H search (dense eigenvalues of the k×k loop).
+    VertexSpectra,
+    /// The continuous-time common-Lyapunov LMI (dense barrier, Hessian of k(k+1)/2).
+    ContinuousLmi,
+    /// The sampled-data loop's exact discrete map at ≥ 10⁴ points of W.
+    SampledLoop,
+    /// Observer and estimator monodromies (dense blocks per subgraph component).
+    Network,
+    /// The whole swarm's interconnected monodromy (necessary check).
+    Swarm,
+}
+
+impl BudgetPart {
+    /// The part in words.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BudgetPart::VertexSpectra => "vertex spectra over W",
+            BudgetPart::ContinuousLmi => "continuous-time common-Lyapunov LMI",
+            BudgetPart::SampledLoop => "sampled-data loop (exact discrete map over W)",
+            BudgetPart::Network => "observer and estimator monodromies",
+            BudgetPart::Swarm => "swarm interconnection check",
+        }
+    }
+
+    /// What lowers this part's cost.
+    fn advice(self) -> &'static str {
+        match self {
+            BudgetPart::VertexSpectra | BudgetPart::ContinuousLmi | BudgetPart::SampledLoop => {
+                "lower the dimension n or the path order m (the loop has n(m+3) states)"
+            }
+            BudgetPart::Network => {
+                "split the network into smaller connected subgraphs or use fewer agents"
+            }
+            BudgetPart::Swarm => "use fewer agents or lower n (the swarm has N(4n + nm) states)",
+        }
+    }
+}
+
+/// Memory and work of one part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PartEstimate {
+    /// Which part.
+    pub part: BudgetPart,
+    /// Largest simultaneous allocation, bytes.
+    pub bytes: f64,
+    /// Floating-point operations of the whole part.
+    pub flops: f64,
+}
+
+/// Why a certification was refused before it started.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BudgetExceeded {
+    /// The estimate that does not fit.
+    pub estimate: PartEstimate,
+    /// Whether memory (else work) is what exceeds its limit.
+    pub memory: bool,
+}
+
+/// `1.5 GB`, `60 GB`, `512 MB`, … (decimal units, two significant digits).
+pub fn bytes_in_words(bytes: f64) -> String {
+    let units = [(1e12, "TB"), (1e9, "GB"), (1e6, "MB"), (1e3, "kB")];
+    for (scale, unit) in units {
+        if bytes >= scale {
+            return format!("{} {unit}", short(bytes / scale));
+        }
+    }
+    format!("{} B", short(bytes))
+}
+
+/// A number with two significant digits in short form (`4.5`, `60`, `1.2e3`).
+fn short(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x >= 1000.0 {
+        format!("{x:.1e}")
+    } else if x >= 10.0 {
+        format!("{x:.0}")
+    } else {
+        format!("{x:.1}")
+    }
+}
+
+impl fmt::Display for BudgetExceeded {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let e = &self.estimate;
+        if self.memory {
+            write!(
+                f,
+                "the {} would need {} of memory (limit {}); {}",
+                e.part.as_str(),
+                bytes_in_words(e.bytes),
+                bytes_in_words(MEMORY_LIMIT_BYTES),
+                e.part.advice()
+            )
+        } else {
+            write!(
+                f,
+                "the {} would need {:.1e} floating-point operations (limit {:.0e}); {}",
+                e.part.as_str(),
+                e.flops,
+                WORK_LIMIT_FLOPS,
+                e.part.advice()
+            )
+        }
+    }
+}
+
+impl std::error::Error for BudgetExceeded {}
+
+impl PartEstimate {
+    /// `Err` if this part exceeds a limit (memory first).
+    pub fn fits(self) -> Result<(), BudgetExceeded> {
+        if !(self.bytes <= MEMORY_LIMIT_BYTES) {
+            Err(BudgetExceeded {
+                estimate: self,
+                memory: true,
+            })
+        } else if !(self.flops <= WORK_LIMIT_FLOPS) {
+            Err(BudgetExceeded {
+                estimate: self,
+                memory: false,
+            })
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// The sizes a certification's cost follows from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CertifySizes {
+    /// Position dimension n.
+    pub dimension: usize,
+    /// Path order m.
+    pub order: usize,
+    /// Number of agents N.
+    pub agents: usize,
+    /// Distinct agent designs (each gets its own LMI and sampled-loop certificate).
+    pub distinct_designs: usize,
+    /// Per subgraph: the sizes (agents) of its agent–agent components.
+    pub subgraph_components: Vec<Vec<usize>>,
+    /// Sizes of the components of the union (the period product stays inside them).
+    pub union_components: Vec<usize>,
+    /// Points of W of the sampled loop's necessary check (vertices included; the
+    /// sampled-data LMI itself is bounded by `SampledOptions::max_lmi_states`).
+    pub sampled_points: usize,
+    /// Points of the swarm check.
+    pub swarm_points: usize,
+}
+
+/// Component sizes of the agent–agent links of `g` (direction ignored).
+fn component_sizes(g: &Graph) -> Vec<usize> {
+    super::network::agent_components(g)
+        .iter()
+        .map(Vec::len)
+        .collect()
+}
+
+impl CertifySizes {
+    /// The sizes of certifying `design` on `network` with the sampled-loop and swarm
+    /// options `sampled` and `swarm`.
+    pub fn of(
+        design: &Design,
+        network: &Network,
+        sampled: &super::sampled::SampledOptions,
+        swarm: &super::swarm::SwarmOptions,
+    ) -> Self {
+        let mut distinct: Vec<&crate::design::AgentDesign> = Vec::new();
+        for a in &design.agents {
+            if !distinct.iter().any(|g| {
+                g.nominal == a.nominal && g.uncertainty == a.uncertainty && g.gain == a.gain
+            }) {
+                distinct.push(a);
+            }
+        }
+        Self {
+            dimension: design.dimension,
+            order: design.order,
+            agents: design.agents.len(),
+            distinct_designs: distinct.len(),
+            subgraph_components: network.subgraphs().iter().map(component_sizes).collect(),
+            union_components: component_sizes(&network.union()),
+            sampled_points: sampled.samples + 8,
+            swarm_points: swarm.points.max(1),
+        }
+    }
+
+    /// States of one agent loop, `k = n(m+3)`.
+    pub fn loop_states(&self) -> usize {
+        self.dimension * (self.order + 3)
+    }
+
+    /// States of the whole swarm, `N(3n + n(m+1))`.
+    pub fn swarm_states(&self) -> usize {
+        self.agents * self.dimension * (self.order + 4)
+    }
+}
+
+/// Per part, the memory and work of certifying a design of these sizes.
+pub fn estimate(sizes: &CertifySizes) -> Vec<PartEstimate> {
+    let k = sizes.loop_states();
+    let kf = k as f64;
+    let designs = sizes.distinct_designs.max(1) as f64;
+    // Barrier LMI (barrier.rs): two k²×k² kernel tables, two k²×(3·8+2) tables, the
+    // Hessian of the unknowns, and the 10 cone matrices; per Newton step the tables
+    // (2 k⁴ (3·8+2) flops) and the Hessian's Cholesky (d³/3).
+    let (entries, d) = super::barrier::work_sizes(k);
+    let lmi_bytes = 2.0 * matrix_bytes(entries, entries)
+        + 2.0 * matrix_bytes(k * k, 26)
+        + matrix_bytes(k * k, 8)
+        + matrix_bytes(d, d)
+        + 20.0 * matrix_bytes(k, k);
+    let lmi_step = 2.0 * kf.powi(4) * 26.0 + (d as f64).powi(3) / 3.0;
+    let lmi = PartEstimate {
+        part: BudgetPart::ContinuousLmi,
+        bytes: lmi_bytes,
+        flops: designs * LMI_SOLVES * NEWTON_STEPS_PER_SOLVE * lmi_step,
+    };
+    let vertex = PartEstimate {
+        part: BudgetPart::VertexSpectra,
+        bytes: 16.0 * matrix_bytes(k, k),
+        flops: designs * VERTEX_EIGENPROBLEMS * EIG_FLOPS_PER_CUBE * kf.powi(3),
+    };
+    // Sampled loop: per point a 2k×2k block exponential and a k×k eigenvalue problem;
+    // the LMI side (when attempted) is bounded by `max_lmi_states`.
+    let per_point = EXPM_FLOPS_PER_CUBE * (2.0 * kf).powi(3) + EIG_FLOPS_PER_CUBE * kf.powi(3);
+    let sampled = PartEstimate {
+        part: BudgetPart::SampledLoop,
+        bytes: 8.0 * matrix_bytes(2 * k, 2 * k),
+        flops: designs * sizes.sampled_points as f64 * per_point,
+    };
+    // Network: per subgraph and component c a dense block of c(m+1) (observer) or c
+    // (estimator) states, exponentiated or powered (≈ 6 live copies); the period
+    // product is sparse inside the union's components (value + index per entry, three
+    // live products), evaluated once at h, once in continuous time and in the scans.
+    let per_agent = sizes.order + 1;
+    let largest_block = sizes
+        .subgraph_components
+        .iter()
+        .flatten()
+        .map(|c| c * per_agent)
+        .max()
+        .unwrap_or(0);
+    let product_entries: f64 = sizes
+        .union_components
+        .iter()
+        .map(|&c| ((c * per_agent) as f64).powi(2))
+        .sum();
+    let block_flops: f64 = sizes
+        .subgraph_components
+        .iter()
+        .flatten()
+        .map(|&c| EXPM_FLOPS_PER_CUBE * (((c * per_agent) as f64).powi(3) + (c as f64).powi(3)))
+        .sum();
+    // The assumption checks read each subgraph's dense (N+1)×(N+1) adjacency.
+    let adjacency = matrix_bytes(sizes.agents + 1, sizes.agents + 1);
+    let network = PartEstimate {
+        part: BudgetPart::Network,
+        bytes: (6.0 * matrix_bytes(largest_block, largest_block))
+            .max(3.0 * 16.0 * product_entries)
+            .max(adjacency),
+        flops: (SAMPLE_TIME_EVALUATIONS + 1.0) * block_flops,
+    };
+    let swarm = swarm_estimate(sizes);
+    vec![vertex, lmi, sampled, network, swarm]
+}
+
+/// Memory and work of the swarm check (`swarm::check_swarm`) at all its evaluations:
+/// per point and subgraph a dense step matrix of the whole swarm raised to the samples
+/// per dwell (≈ 2 log2(q) products, budgeted as 20), the period product and one dense
+/// eigenvalue problem.
+pub fn swarm_estimate(sizes: &CertifySizes) -> PartEstimate {
+    let s = sizes.swarm_states();
+    let sf = s as f64;
+    let graphs = sizes.subgraph_components.len().max(1) as f64;
+    let per_point = graphs * 21.0 * 2.0 * sf.powi(3) + EIG_FLOPS_PER_CUBE * sf.powi(3);
+    PartEstimate {
+        part: BudgetPart::Swarm,
+        bytes: SWARM_LIVE_MATRICES * matrix_bytes(s, s),
+        flops: SAMPLE_TIME_EVALUATIONS * sizes.swarm_points as f64 * per_point,
+    }
+}
+
+/// Whether the swarm check fits the budget (else it is skipped: NOT CERTIFIED).
+///
+/// # Errors
+/// [`BudgetExceeded`] naming the swarm's memory or work.
+pub fn swarm_fits(sizes: &CertifySizes) -> Result<(), BudgetExceeded> {
+    swarm_estimate(sizes).fits()
+}
+
+/// Checks every part except the swarm (which [`swarm_fits`] guards separately).
+///
+/// # Errors
+/// The first [`BudgetExceeded`] in the order of [`estimate`].
+pub fn check(sizes: &CertifySizes) -> Result<(), BudgetExceeded> {
+    estimate(sizes)
+        .into_iter()
+        .filter(|e| e.part != BudgetPart::Swarm)
+        .try_for_each(PartEstimate::fits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sizes(n: usize, m: usize, agents: usize, component: usize) -> CertifySizes {
+        CertifySizes {
+            dimension: n,
+            order: m,
+            agents,
+            distinct_designs: 1,
+            subgraph_components: vec![vec![component]],
+            union_components: vec![agents],
+            sampled_points: 10_008,
+            swarm_points: 64,
+        }
+    }
+
+    #[test]
+    fn paper_sizes_fit() {
+        let s = sizes(3, 1, 4, 2);
+        check(&s).expect("paper fits");
+        swarm_fits(&s).expect("paper swarm fits");
+    }
+
+    #[test]
+    fn n40_lmi_is_refused_on_memory_with_the_figure() {
+        // k = 160: the barrier's two k²×k² tables alone are 2 · 25600² · 8 B = 10.5 GB
+        // (the 5.2 GB allocation of issue 9 is one of them).
+        let e = check(&sizes(40, 1, 4, 2)).expect_err("too large");
+        assert_eq!(e.estimate.part, BudgetPart::ContinuousLmi);
+        assert!(e.memory);
+        let text = e.to_string();
+        assert!(
+            text.contains("GB") && text.contains("limit 2.1 GB"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn n1000_is_refused_before_any_part_runs() {
+        let e = check(&sizes(1000, 1, 4, 2)).expect_err("too large");
+        assert_eq!(e.estimate.part, BudgetPart::VertexSpectra);
+    }
+
+    #[test]
+    fn ten_thousand_agents_on_one_component_are_refused_by_the_network() {
+        // One component of 10⁴ agents: observer block 2·10⁴ states, 3.2 GB each.
+        let e = check(&sizes(1, 1, 10_000, 10_000)).expect_err("too large");
+        assert_eq!(e.estimate.part, BudgetPart::Network);
+        assert!(swarm_fits(&sizes(1, 1, 10_000, 10_000)).is_err());
+    }
+
+    #[test]
+    fn lmi_estimate_covers_the_barrier_tables() {
+        // The barrier's kernel tables are `k·k × k·k` (HessianWork::resize with
+        // entries = k²) and its Hessian is `nvar × nvar`, nvar = k(k+1)/2 + 1.
+        let s = sizes(3, 1, 4, 2);
+        let k = s.loop_states();
+        let (entries, nvar) = super::super::barrier::work_sizes(k);
+        let actual = 2.0 * matrix_bytes(entries, entries) + matrix_bytes(nvar, nvar);
+        let lmi = estimate(&s)[1];
+        assert_eq!(lmi.part, BudgetPart::ContinuousLmi);
+        assert!(lmi.bytes >= actual, "{} < {actual}", lmi.bytes);
+        // …and by no more than the small tables and cone matrices it also counts.
+        assert!(lmi.bytes <= 1.5 * actual, "{} vs {actual}", lmi.bytes);
+    }
+
+    #[test]
+    fn many_small_components_are_refused_on_the_adjacency() {
+        // 2e4 agents in pairs: blocks are tiny, but the dense adjacency of a subgraph
+        // is (2e4 + 1)² · 8 B = 3.2 GB.
+        let mut s = sizes(1, 1, 20_000, 2);
+        s.union_components = vec![2; 10_000];
+        let e = check(&s).expect_err("too large");
+        assert_eq!(e.estimate.part, BudgetPart::Network);
+        assert!(e.memory);
+    }
+
+    #[test]
+    fn swarm_estimate_covers_the_monodromy_size() {
+        let s = sizes(3, 1, 4, 2);
+        // The swarm monodromy is N(3n + n(m+1)) square (swarm::swarm_step_matrix).
+        assert_eq!(s.swarm_states(), 4 * (9 + 6));
+        let e = swarm_estimate(&s);
+        assert_eq!(e.bytes, SWARM_LIVE_MATRICES * matrix_bytes(60, 60));
+    }
+
+    #[test]
+    fn byte_counts_read_in_short_form() {
+        assert_eq!(bytes_in_words(5.24288e9), "5.2 GB");
+        assert_eq!(bytes_in_words(6.0e10), "60 GB");
+        assert_eq!(bytes_in_words(512.0), "512 B");
+    }
+}

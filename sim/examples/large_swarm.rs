@@ -1,0 +1,38 @@
+//! Peak-memory driver of the large-swarm workload (`benches/support/large_swarm.rs`):
+//! designs and simulates N agents (default 1000) for 10 s and prints the wall time of
+//! the run and the size of its trace. Measure peak memory with
+//! `/usr/bin/time -v target/release/examples/large_swarm [N]`.
+
+use coreg_sim::distributed::{reference_controllers, Distributed};
+use coreg_sim::engine::{no_progress, simulate};
+use coreg_sim::schedule::Schedule;
+use std::time::Instant;
+
+#[path = "../../benches/support/large_swarm.rs"]
+mod workload;
+
+fn main() {
+    let agents = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(1000);
+    let started = Instant::now();
+    let (design, config) = workload::large_swarm(agents);
+    let designed = started.elapsed();
+    let schedule = Schedule::new(&config.network, config.sample_time);
+    let started = Instant::now();
+    let controllers = reference_controllers(&design, &config).expect("controllers");
+    let mut law = Distributed::new(controllers, &config, &schedule).expect("law");
+    let run = simulate(&config, &mut law, &mut no_progress).expect("run");
+    let total = started.elapsed();
+    println!(
+        "{agents} agents, {} s: design {:.2} s, run {:.3} s (loop {:.3} s), {} rows, trace {:.1} MB, final spread of e {:.3e}",
+        config.horizon,
+        designed.as_secs_f64(),
+        total.as_secs_f64(),
+        run.wall_time.as_secs_f64(),
+        run.trace.rows(),
+        run.trace.capacity_bytes() as f64 / 1e6,
+        run.summary.metric("spread of e").map_or(f64::NAN, |m| m.final_value)
+    );
+}
