@@ -110,6 +110,14 @@ pub fn load_scenario(path: &Path) -> Result<(Scenario, String), CliError> {
         path: path.to_owned(),
         source,
     })?;
+    // The experiment tables are user input too: every subcommand refuses a bad one
+    // before doing any work.
+    coreg_sim::experiment::validate_experiments(&scenario).map_err(|source| {
+        CliError::Scenario {
+            path: path.to_owned(),
+            source,
+        }
+    })?;
     Ok((scenario, text))
 }
 
