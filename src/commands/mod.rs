@@ -84,16 +84,22 @@ impl CliError {
         ExitCode::from(match self {
             CliError::Read { .. } | CliError::Scenario { .. } => EXIT_BAD_INPUT,
             CliError::Write { .. } => EXIT_BAD_INPUT,
+            // A problem too large to process is the input's fault, not a numerical failure.
+            CliError::Certify(CertifyError::Budget(_)) => EXIT_BAD_INPUT,
             CliError::Design(_) | CliError::Certify(_) => EXIT_NUMERICAL,
             CliError::Codegen(e) => match e {
-                CodegenError::InvalidCrateName { .. } | CodegenError::Scenario(_) => EXIT_BAD_INPUT,
+                CodegenError::InvalidCrateName { .. }
+                | CodegenError::Scenario(_)
+                | CodegenError::Certify(CertifyError::Budget(_)) => EXIT_BAD_INPUT,
                 CodegenError::Uncertified { .. } => EXIT_CLAIM_FAILED,
                 _ => EXIT_NUMERICAL,
             },
             CliError::CodegenWrite(_) => EXIT_BAD_INPUT,
             CliError::Usage(_) | CliError::Refused { .. } => EXIT_BAD_INPUT,
             CliError::Simulation(e) => match e {
-                SimError::MissingSimulation { .. } | SimError::Config { .. } => EXIT_BAD_INPUT,
+                SimError::MissingSimulation { .. }
+                | SimError::Config { .. }
+                | SimError::Budget { .. } => EXIT_BAD_INPUT,
                 _ => EXIT_NUMERICAL,
             },
         })
