@@ -4,8 +4,8 @@
 //! A value outside its range is reported by the validator as out of range, with the
 //! range, instead of surfacing later as a misleading numerical failure (an overflowing
 //! exponential reported as "not controllable", an absurd horizon as an allocation abort).
-//! The derivation of each limit is on its constant; the README table of the same ranges
-//! is in the issue-9 notes (`notes/h9-parse.md`).
+//! The derivation of each limit is on its constant; the README's "Supported input ranges"
+//! table lists the same ranges by field.
 
 /// Largest agent count N. Guards the per-agent allocations (controllers, traces) and the
 /// N(N+1) possible links of a subgraph against absurd input.
@@ -43,8 +43,9 @@ pub const MAX_POLE_MAGNITUDE: f64 = 1e6;
 pub const MAX_GAIN_ENTRY: f64 = 1e12;
 
 /// Largest observer / estimator gain μ, μ' and link weight a_ij (1/s, dimensionless).
-/// The observer matrix −μ H_σ has rates up to μ·N·max a_ij; with the sample time and
-/// dwell limits below the exponentials e^{−μ H h} stay well inside f64.
+/// The observer and estimator matrices −μ H_σ are stable, so a large μ costs accuracy
+/// (stiffness of e^{−μ H h}), not overflow; the bound matches [`MAX_MODEL_PARAMETER`], the
+/// scale beyond which the design's relative errors exceed the default pole tolerance.
 pub const MAX_GAIN: f64 = 1e6;
 
 /// Smallest controller sample time h, seconds: 1 µs. The discrete law's exact ZOH
@@ -75,20 +76,24 @@ pub const MAX_DWELL: f64 = 1e4;
 /// Largest simulated horizon, seconds (about 28 hours of swarm time).
 pub const MAX_HORIZON: f64 = 1e5;
 
-/// Largest number of controller samples in a run, horizon / h. 1e8 samples of the paper
-/// swarm take minutes; a trace recorded every sample would need tens of GB beyond it.
+/// Largest number of controller samples in a run, horizon / h: 3 300 times the paper's
+/// 30 s run at h = 1 ms (3e4 samples). It bounds the controller work of a run; the memory
+/// of its trace is the simulator's budget (the recorded rows, `record_interval`).
 pub const MAX_SAMPLES: f64 = 1e8;
 
 /// Largest RK4 plant steps per controller sample. The plant model is smooth between
 /// samples; 1000 steps make the RK4 error (∝ step⁴) 1e-12 times that of one step.
 pub const MAX_PLANT_STEPS_PER_SAMPLE: i64 = 1_000;
 
-/// Largest total number of RK4 plant steps of a run, samples × plant steps per sample.
-/// 1e9 steps is about the longest run the simulator finishes in tens of minutes.
+/// Largest total number of RK4 plant steps of a run, samples × plant steps per sample:
+/// ten plant steps per sample at the largest sample count. It bounds the plant work of a
+/// run however it is split (the finding: 1e5 steps per sample on the paper run, 3e9 steps,
+/// never finished).
 pub const MAX_PLANT_STEPS: f64 = 1e9;
 
 /// Largest |component| of a path coefficient, formation offset, initial position or
-/// velocity, controller initial value and true parameter deviation. With t ≤
+/// velocity and controller initial value (true parameter deviations use
+/// [`MAX_MODEL_PARAMETER`]). With t ≤
 /// [`MAX_HORIZON`] and m ≤ [`MAX_PATH_ORDER`], |a_k t^k| ≤ 1e6·1e120 stays finite.
 pub const MAX_STATE_MAGNITUDE: f64 = 1e6;
 

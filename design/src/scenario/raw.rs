@@ -208,7 +208,7 @@ impl<'a> At<'a> {
     }
 }
 
-/// Checks the keys of `at` against `known`, then reads it.
+/// Reports every key of `at` that is not in `known`.
 fn keys(p: &mut Problems, at: &At<'_>, known: &[&str]) {
     p.known_keys(at.path, at.table, known);
 }
