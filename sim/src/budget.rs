@@ -110,7 +110,7 @@ pub fn check(
     continuous_feedback: bool,
 ) -> Result<RunEstimate, SimError> {
     let e = estimate(config, estimates, continuous_feedback);
-    if !(e.trace_bytes <= TRACE_LIMIT_BYTES) {
+    if e.trace_bytes.is_nan() || e.trace_bytes > TRACE_LIMIT_BYTES {
         return Err(SimError::Budget {
             field: "simulation.record_interval".into(),
             reason: format!(
@@ -122,7 +122,7 @@ pub fn check(
             ),
         });
     }
-    if !(e.operations <= WORK_LIMIT_OPERATIONS) {
+    if e.operations.is_nan() || e.operations > WORK_LIMIT_OPERATIONS {
         return Err(SimError::Budget {
             field: "simulation.horizon".into(),
             reason: format!(
@@ -161,6 +161,23 @@ mod tests {
         assert!(matches!(e, SimError::Budget { .. }), "{e:?}");
         assert!(text.contains("60 GB of trace"), "{text}");
         assert!(text.contains("raise record_interval"), "{text}");
+    }
+
+    #[test]
+    fn simulate_refuses_the_long_horizon_before_allocating() {
+        use crate::distributed::{reference_controllers, Distributed};
+        use crate::engine::{no_progress, simulate};
+        use crate::schedule::Schedule;
+        let scenario =
+            Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("paper");
+        let design = coreg_design::design::design(&scenario).expect("design");
+        let mut c = paper();
+        c.horizon = 1e6;
+        let schedule = Schedule::new(&c.network, c.sample_time);
+        let controllers = reference_controllers(&design, &c).expect("controllers");
+        let mut law = Distributed::new(controllers, &c, &schedule).expect("law");
+        let e = simulate(&c, &mut law, &mut no_progress).expect_err("refused");
+        assert!(matches!(e, SimError::Budget { .. }), "{e}");
     }
 
     #[test]

@@ -54,7 +54,7 @@ fn distance(points: &[f64], n: usize, i: usize, j: usize) -> f64 {
 /// for a converging swarm almost every pair is skipped. Non-finite coordinates fall
 /// back to the full scan.
 fn diameter(points: &[f64], n: usize, radii: &mut Vec<f64>, order: &mut Vec<usize>) -> f64 {
-    let agents = if n == 0 { 0 } else { points.len() / n };
+    let agents = points.len().checked_div(n).unwrap_or(0);
     let full = || {
         let mut best: f64 = 0.0;
         for i in 0..agents {

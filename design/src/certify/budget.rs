@@ -167,12 +167,12 @@ impl std::error::Error for BudgetExceeded {}
 impl PartEstimate {
     /// `Err` if this part exceeds a limit (memory first).
     pub fn fits(self) -> Result<(), BudgetExceeded> {
-        if !(self.bytes <= MEMORY_LIMIT_BYTES) {
+        if self.bytes.is_nan() || self.bytes > MEMORY_LIMIT_BYTES {
             Err(BudgetExceeded {
                 estimate: self,
                 memory: true,
             })
-        } else if !(self.flops <= WORK_LIMIT_FLOPS) {
+        } else if self.flops.is_nan() || self.flops > WORK_LIMIT_FLOPS {
             Err(BudgetExceeded {
                 estimate: self,
                 memory: false,
@@ -442,6 +442,43 @@ mod tests {
         assert_eq!(s.swarm_states(), 4 * (9 + 6));
         let e = swarm_estimate(&s);
         assert_eq!(e.bytes, SWARM_LIVE_MATRICES * matrix_bytes(60, 60));
+    }
+
+    #[test]
+    fn certify_refuses_an_n40_design_instead_of_aborting() {
+        // Issue 9: n = 40 panicked on a 5.2 GB allocation in the barrier LMI.
+        let n = 40;
+        let row = |v: f64| format!("[{}]", vec![format!("{v:.1}"); n].join(", "));
+        let poles: Vec<String> = (0..n)
+            .flat_map(|_| ["-5.0", "-5.5", "-6.0", "-6.5"])
+            .map(String::from)
+            .collect();
+        let text = format!(
+            "name = \"n40\"\n[agents]\ncount = 2\ndimension = {n}\n\
+             nominal = {{ g1 = 5.0, g2 = -10.0, g3 = 8.0 }}\n\
+             uncertainty = {{ g1 = [-1.0, 1.0], g2 = [-2.0, 2.0], g3 = [-1.0, 1.0] }}\n\
+             [path]\ncoefficients = [{}, {}]\n[formation]\noffsets = [{}, {}]\n\
+             [network]\nedges = [{{ from = 0, to = 1 }}, {{ between = [1, 2] }}]\n\
+             [observer]\nmu = 10.0\n[estimator]\nmu = 10.0\n\
+             [control]\nplacement = \"per-axis\"\npoles = [{}]\nsample_time = 0.001\n",
+            row(0.0),
+            row(1.0),
+            row(0.0),
+            row(1.0),
+            poles.join(", ")
+        );
+        let scenario = crate::scenario::Scenario::from_toml_str(&text).expect("scenario");
+        let design = crate::design::design(&scenario).expect("design");
+        let e = super::super::certify(
+            &design,
+            &scenario.network,
+            &super::super::CertifyOptions::default(),
+        )
+        .expect_err("refused");
+        let super::super::CertifyError::Budget(b) = e else {
+            panic!("expected a budget refusal, got {e}")
+        };
+        assert_eq!(b.estimate.part, BudgetPart::ContinuousLmi);
     }
 
     #[test]
