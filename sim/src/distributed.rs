@@ -20,7 +20,9 @@
 //! j its broadcast and the measured relative position, from the leader `r_0(t_k)`.
 //!
 //! **No allocation per sample.** Broadcasts and measurements live in preallocated
-//! buffers; the message list reuses one allocation across samples ([`recycle`]).
+//! buffers (sparse: `N × max in-degree × n` relative positions, nothing N×N); each
+//! thread's message list reuses one allocation across samples ([`recycle`]). Large
+//! swarms are stepped on scoped threads started each sample ([`Distributed`]).
 
 use crate::config::SimConfig;
 use crate::controller::{AgentController, CompensatorState, Neighbour, ReferenceController};
