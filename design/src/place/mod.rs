@@ -521,6 +521,9 @@ where
         }
         let sa = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
         let sb = Mat::from_fn(n, m, |i, j| b[(i, j)] / d[i]);
+        if !(sa.is_all_finite() && sb.is_all_finite()) {
+            break;
+        }
         let Ok((sk, cond, iterations)) = solve(sa.as_ref(), sb.as_ref()) else {
             break;
         };
