@@ -12,6 +12,7 @@ use coreg_design::certify::CertifyError;
 use coreg_design::design::DesignError;
 use coreg_design::scenario::{Network, Scenario, ScenarioError};
 use coreg_sim::SimError;
+use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -108,10 +109,16 @@ impl CliError {
 
 /// Reads and validates a scenario file.
 pub fn load_scenario(path: &Path) -> Result<(Scenario, String), CliError> {
-    let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
-        path: path.to_owned(),
-        source,
-    })?;
+    // Never read more than the supported maximum (plus one byte, to tell a file that is
+    // too long), whatever the file is: a huge file or an endless stream is refused.
+    let limit = coreg_design::scenario::limits::MAX_SCENARIO_BYTES;
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(limit as u64 + 1).read_to_string(&mut text))
+        .map_err(|source| CliError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
     let scenario = Scenario::from_toml_str(&text).map_err(|source| CliError::Scenario {
         path: path.to_owned(),
         source,

@@ -112,6 +112,12 @@ pub const MAX_SUBGRAPHS: usize = 10_000;
 /// that a file with millions of bad entries still gets a readable, bounded message.
 pub const MAX_PROBLEMS: usize = 100;
 
+/// Largest scenario text accepted, in bytes (8 MiB). Reading a TOML tree costs about 90
+/// bytes of memory per byte of text (measured: 16 MiB of edges → 1.2–1.5 GB resident), so
+/// this keeps the parse under ~0.8 GB; a 10,000-agent scenario with every per-agent vector
+/// and tens of ring subgraphs is well below it.
+pub const MAX_SCENARIO_BYTES: usize = 8 * 1024 * 1024;
+
 /// A number in short form for messages: the shortest round-trip decimal for ordinary
 /// magnitudes 1e-4 ≤ |x| < 1e3 (`0.1`, `-10`, `100.014`); otherwise whichever of the
 /// shortest round-trip decimal and exponent forms is shorter, the decimal on a tie

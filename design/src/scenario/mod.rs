@@ -47,6 +47,16 @@ impl fmt::Display for Problem {
 /// Why a scenario could not be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
+    /// The text is longer than [`limits::MAX_SCENARIO_BYTES`] (refused before parsing).
+    #[error(
+        "scenario text exceeds the supported maximum of {} bytes (8 MiB): got at least {bytes} \
+         bytes",
+        limits::MAX_SCENARIO_BYTES
+    )]
+    TooLarge {
+        /// The length of the text, bytes.
+        bytes: usize,
+    },
     /// The text is not TOML (a syntax error). Wrong types and unknown keys are
     /// [`ScenarioError::Invalid`] problems, all listed at once.
     #[error("scenario is not valid TOML: {message}")]
@@ -374,10 +384,14 @@ impl Scenario {
     /// Parses and validates a scenario from TOML text.
     ///
     /// # Errors
+    /// [`ScenarioError::TooLarge`] above [`limits::MAX_SCENARIO_BYTES`];
     /// [`ScenarioError::Parse`] for text that is not TOML; [`ScenarioError::Invalid`]
     /// listing every problem: wrong value types, unknown keys, values out of the
     /// supported ranges ([`limits`]), inconsistencies.
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        if text.len() > limits::MAX_SCENARIO_BYTES {
+            return Err(ScenarioError::TooLarge { bytes: text.len() });
+        }
         let root: toml::Table =
             text.parse()
                 .map_err(|e: toml::de::Error| ScenarioError::Parse {

@@ -809,3 +809,28 @@ fn short_numbers() {
     assert_eq!(short(f64::NEG_INFINITY), "-inf");
     assert_eq!(short(f64::MAX), "1.7976931348623157e308");
 }
+
+/// A text above the supported size is refused before it is parsed (a 44 MB file of
+/// duplicate edges needed 4 GB to parse).
+#[test]
+fn a_scenario_text_above_the_size_limit_is_refused_unparsed() {
+    let mut text = String::from(PAPER);
+    text.push('\n');
+    while text.len() <= super::limits::MAX_SCENARIO_BYTES {
+        text.push_str("# padding padding padding padding padding padding padding padding\n");
+    }
+    let err = Scenario::from_toml_str(&text).unwrap_err();
+    assert!(
+        matches!(err, ScenarioError::TooLarge { bytes } if bytes == text.len()),
+        "{err}"
+    );
+    assert!(err.to_string().contains("8388608"), "{err}");
+    // The limit itself is accepted (the same file, cut to exactly the limit).
+    let mut at_limit = String::from(PAPER);
+    at_limit.push('\n');
+    while at_limit.len() < super::limits::MAX_SCENARIO_BYTES {
+        at_limit.push('#');
+    }
+    at_limit.truncate(super::limits::MAX_SCENARIO_BYTES);
+    assert!(Scenario::from_toml_str(&at_limit).is_ok());
+}
