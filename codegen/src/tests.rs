@@ -479,11 +479,12 @@ fn default_limits_refuse_the_issue_9_inputs() {
 fn the_default_link_weight_bound_is_the_largest_link_of_the_network() {
     let text = include_str!("../../specs/paper.toml").replace(
         "edges = [{ between = [2, 3] }]",
-        "edges = [{ between = [2, 3], weight = 2.5 }, { between = [2, 3], weight = 0.5 }]",
+        "edges = [{ between = [2, 3], weight = 2.5 }, { from = 0, to = 2, weight = 0.5 }]",
     );
     let scenario = Scenario::from_toml_str(&text).expect("valid scenario");
-    // The repeated link 2 — 3 has weight 2.5 + 0.5 = 3 in the adjacency the agents use.
-    assert_eq!(Limits::for_scenario(&scenario).max_link_weight.value, 3.0);
+    // The heaviest link of any subgraph (2 — 3, weight 2.5; every other link weighs 1 or
+    // 0.5). A link may appear once per graph, so no weights add up.
+    assert_eq!(Limits::for_scenario(&scenario).max_link_weight.value, 2.5);
     let given = text.replace(
         "sample_time = 0.001",
         "sample_time = 0.001\n[control.limits]\nmax_link_weight = 7.0",

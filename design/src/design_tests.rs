@@ -278,14 +278,27 @@ fn out_of_reach_orders_are_typed_errors_never_unstable_successes() {
 
 #[test]
 fn a_pole_at_minus_1e308_is_refused() {
-    // Finding 9.1: a pole at −1e308 designed "successfully". The gain overflows or misses
-    // the pole; either way design must refuse.
+    // Finding 9.1: a pole at −1e308 designed "successfully". The scenario reader now
+    // refuses it as out of range; design itself must refuse it too (a Scenario can be
+    // built in code): the gain overflows or misses the pole.
+    let text = PAPER.replace("-10.5]", "-1e308]");
+    let refused = Scenario::from_toml_str(&text).expect_err("out of range");
+    assert!(
+        refused.to_string().contains("control.poles[11]"),
+        "{refused}"
+    );
     for strategy in ["robust", "per-axis"] {
-        let text = PAPER.replace("-10.5]", "-1e308]").replace(
-            "placement = \"robust\"",
-            &format!("placement = \"{strategy}\""),
-        );
-        let sc = Scenario::from_toml_str(&text).unwrap();
+        let mut sc = Scenario::from_toml_str(PAPER).unwrap();
+        let mut poles = match &sc.control.gain_design {
+            crate::scenario::GainDesign::Robust { poles } => poles.clone(),
+            other => panic!("paper places poles: {other:?}"),
+        };
+        poles[11] = crate::linalg::Complex::new(-1e308, 0.0);
+        sc.control.gain_design = if strategy == "robust" {
+            crate::scenario::GainDesign::Robust { poles }
+        } else {
+            crate::scenario::GainDesign::PerAxis { poles }
+        };
         let err = design(&sc).expect_err(strategy);
         assert!(
             matches!(

@@ -171,8 +171,11 @@ mod tests {
         let scenario =
             Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("paper");
         let design = coreg_design::design::design(&scenario).expect("design");
+        // The longest horizon the input ranges admit (1e5 s), recorded every sample:
+        // 1e8 rows of 75 numbers, 60 GB — valid input that only the budget can refuse.
         let mut c = paper();
-        c.horizon = 1e6;
+        c.horizon = 1e5;
+        c.record_interval = c.sample_time;
         let schedule = Schedule::new(&c.network, c.sample_time);
         let controllers = reference_controllers(&design, &c).expect("controllers");
         let mut law = Distributed::new(controllers, &c, &schedule).expect("law");
