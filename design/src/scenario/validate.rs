@@ -31,6 +31,7 @@ const CONJUGATE_TOLERANCE: f64 = 1e-12;
 /// The checks on top of the reader's [`Problems`].
 trait Checks {
     fn positive(&mut self, field: &str, x: Option<f64>, hi: f64) -> Option<f64>;
+    fn seconds(&mut self, field: &str, x: Option<f64>, lo: f64, hi: f64) -> Option<f64>;
     fn vectors(
         &mut self,
         field: &str,
@@ -47,6 +48,19 @@ impl Checks for Problems {
     fn positive(&mut self, field: &str, x: Option<f64>, hi: f64) -> Option<f64> {
         let x = self.required(field, &x).copied()?;
         self.positive_up_to(field, x, hi)
+    }
+
+    /// A required duration in `[lo, hi]` seconds (`lo > 0`).
+    fn seconds(&mut self, field: &str, x: Option<f64>, lo: f64, hi: f64) -> Option<f64> {
+        let t = self.positive(field, x, hi)?;
+        if t < lo {
+            self.push(
+                field,
+                out_of_range(t, &format!("[{}, {}] s", short(lo), short(hi))),
+            );
+            return None;
+        }
+        Some(t)
     }
 
     /// A list of `count` vectors of length `len`, every entry finite with |x| ≤ `bound`.
@@ -425,22 +439,7 @@ fn network(p: &mut Problems, raw: &Option<RawNetwork>, agents: Option<usize>) ->
     let raw = p.required("network", raw)?;
     match (&raw.subgraphs, &raw.edges) {
         (Some(subgraphs), None) => {
-            let dwell = p
-                .positive("network.dwell", raw.dwell, MAX_DWELL)
-                .and_then(|d| {
-                    if d < MIN_DWELL {
-                        p.push(
-                            "network.dwell",
-                            out_of_range(
-                                d,
-                                &format!("[{}, {}] s", short(MIN_DWELL), short(MAX_DWELL)),
-                            ),
-                        );
-                        None
-                    } else {
-                        Some(d)
-                    }
-                });
+            let dwell = p.seconds("network.dwell", raw.dwell, MIN_DWELL, MAX_DWELL);
             if subgraphs.is_empty() {
                 p.push("network.subgraphs", "must list at least one subgraph");
                 return None;
@@ -600,22 +599,12 @@ fn control(
     m: Option<usize>,
 ) -> Option<ControlSpec> {
     let raw = p.required("control", raw)?;
-    let sample_time = p
-        .positive("control.sample_time", raw.sample_time, MAX_SAMPLE_TIME)
-        .and_then(|h| {
-            if h < MIN_SAMPLE_TIME {
-                p.push(
-                    "control.sample_time",
-                    out_of_range(
-                        h,
-                        &format!("[{}, {}] s", short(MIN_SAMPLE_TIME), short(MAX_SAMPLE_TIME)),
-                    ),
-                );
-                None
-            } else {
-                Some(h)
-            }
-        });
+    let sample_time = p.seconds(
+        "control.sample_time",
+        raw.sample_time,
+        MIN_SAMPLE_TIME,
+        MAX_SAMPLE_TIME,
+    );
     let size = n.zip(m).map(|(n, m)| n * (m + 3));
     let design = match (&raw.poles, &raw.gain) {
         (Some(_), Some(_)) => {
