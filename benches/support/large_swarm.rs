@@ -52,9 +52,15 @@ pub fn scenario_text(agents: usize, seed: u64) -> String {
             edges.push(format!("{{ between = [{i}, {j}] }}"));
         }
     }
+    // Each unordered pair at most once (the scenario validator rejects duplicates).
+    let mut chords = std::collections::BTreeSet::new();
     for i in 1..=agents {
         let j = (next() % agents as u64) as usize + 1;
-        if j != i && j != i % agents + 1 && i != j % agents + 1 {
+        if j != i
+            && j != i % agents + 1
+            && i != j % agents + 1
+            && chords.insert((i.min(j), i.max(j)))
+        {
             edges.push(format!("{{ between = [{i}, {j}] }}"));
         }
     }

@@ -2,6 +2,10 @@
 //! designs and simulates N agents (default 1000) for 10 s and prints the wall time of
 //! the run and the size of its trace. Measure peak memory with
 //! `/usr/bin/time -v target/release/examples/large_swarm [N]`.
+//!
+//! Also prints an FNV-1a digest of every recorded number's bits, so two builds can be
+//! checked for bit-identical results; `LARGE_SWARM_NOISE=1` adds velocity and
+//! relative-position noise (0.01, 0.02) to exercise the noise streams.
 
 use coreg_sim::distributed::{reference_controllers, Distributed};
 use coreg_sim::engine::{no_progress, simulate};
@@ -17,7 +21,11 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(1000);
     let started = Instant::now();
-    let (design, config) = workload::large_swarm(agents);
+    let (design, mut config) = workload::large_swarm(agents);
+    if std::env::var_os("LARGE_SWARM_NOISE").is_some() {
+        config.velocity_noise = 0.01;
+        config.relative_position_noise = 0.02;
+    }
     let designed = started.elapsed();
     let schedule = Schedule::new(&config.network, config.sample_time);
     let started = Instant::now();
@@ -25,8 +33,16 @@ fn main() {
     let mut law = Distributed::new(controllers, &config, &schedule).expect("law");
     let run = simulate(&config, &mut law, &mut no_progress).expect("run");
     let total = started.elapsed();
+    let mut digest: u64 = 0xcbf2_9ce4_8422_2325;
+    for i in 0..run.trace.rows() {
+        for x in run.trace.row(i) {
+            for byte in x.to_bits().to_le_bytes() {
+                digest = (digest ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
     println!(
-        "{agents} agents, {} s: design {:.2} s, run {:.3} s (loop {:.3} s), {} rows, trace {:.1} MB, final spread of e {:.3e}",
+        "{agents} agents, {} s: design {:.2} s, run {:.3} s (loop {:.3} s), {} rows, trace {:.1} MB, final spread of e {:.3e}, digest {digest:016x}",
         config.horizon,
         designed.as_secs_f64(),
         total.as_secs_f64(),

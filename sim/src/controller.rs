@@ -23,6 +23,7 @@ use crate::dense::Dense;
 use coreg_design::design::Design;
 use coreg_design::linalg::expm;
 use faer::Mat;
+use std::sync::Arc;
 
 /// One message heard this sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -184,30 +185,30 @@ fn estimator_coupling(mu_prime: f64, degree: f64, h: f64) -> f64 {
 #[derive(Debug, Clone)]
 pub struct ReferenceController {
     n: usize,
-    big_xi: Mat<f64>,
-    observer_gain: Mat<f64>,
-    stacked_g1: Mat<f64>,
-    stacked_g2: Mat<f64>,
-    big_pi: Dense,
+    // Read-only tables are behind `Arc`s so that agents with bit-identical tables can
+    // share one copy ([`ReferenceController::share_tables`]): a swarm's working set
+    // then fits the caches.
+    big_xi: Arc<Mat<f64>>,
+    observer_gain: Arc<Mat<f64>>,
+    stacked_g1: Arc<Mat<f64>>,
+    stacked_g2: Arc<Mat<f64>>,
+    big_pi: Arc<Dense>,
     /// `L Π`, the direction of the agent's own observer coupling.
-    own_coupling: Mat<f64>,
-    k1: Dense,
-    k2: Dense,
+    own_coupling: Arc<Mat<f64>>,
+    k1: Arc<Dense>,
+    k2: Arc<Dense>,
     mu: f64,
     mu_prime: f64,
-    offset: Vec<f64>,
-    eta: Vec<f64>,
-    zeta: Vec<f64>,
-    z: Vec<f64>,
-    transitions: Transitions,
-    coupling: ObserverCoupling,
-    /// Scratch: `r_i`, observer sum, estimator sum, `x̂_i`, `ê_i`, and a state copy.
-    r: Vec<f64>,
-    obs: Vec<f64>,
-    est: Vec<f64>,
-    x_hat: Vec<f64>,
-    e_hat: Vec<f64>,
-    tmp: Vec<f64>,
+    /// n(m + 1).
+    nz: usize,
+    /// The agent's state, offset and scratch in one allocation (so a step touches a
+    /// few adjacent cache lines), in the order of [`AgentBuffers`].
+    buffers: Vec<f64>,
+    transitions: Arc<Transitions>,
+    coupling: Arc<ObserverCoupling>,
+    /// `(dt, d'_i, μ' φ)` of the last step: φ needs an `expm1`, recomputed only when
+    /// the sample time or the agent-link degree changes (same function, same bits).
+    estimator: (f64, f64, f64),
 }
 
 /// `(e^{A h}, ∫_0^h e^{A s} ds)` from the Van Loan block exponential.
@@ -278,45 +279,168 @@ impl ReferenceController {
         );
         Some(Self {
             n,
-            big_xi: design.exosystem.big_xi.clone(),
-            observer_gain: design.observer_gain.clone(),
-            stacked_g1: design.internal_model.stacked_g1.clone(),
-            stacked_g2: design.internal_model.stacked_g2.clone(),
-            big_pi: Dense::from_mat(&design.exosystem.big_pi),
-            own_coupling,
-            k1: Dense::from_mat(&d.state_gain()),
-            k2: Dense::from_mat(&d.compensator_gain()),
+            big_xi: Arc::new(design.exosystem.big_xi.clone()),
+            observer_gain: Arc::new(design.observer_gain.clone()),
+            stacked_g1: Arc::new(design.internal_model.stacked_g1.clone()),
+            stacked_g2: Arc::new(design.internal_model.stacked_g2.clone()),
+            big_pi: Arc::new(Dense::from_mat(&design.exosystem.big_pi)),
+            own_coupling: Arc::new(own_coupling),
+            k1: Arc::new(Dense::from_mat(&d.state_gain())),
+            k2: Arc::new(Dense::from_mat(&d.compensator_gain())),
             mu: design.observer_mu,
             mu_prime: design.estimator_mu,
-            offset,
-            eta: initial.eta.clone(),
-            zeta: initial.zeta.clone(),
-            z: initial.z.clone(),
-            transitions,
-            coupling,
-            r: vec![0.0; n],
-            obs: vec![0.0; n],
-            est: vec![0.0; n],
-            x_hat: vec![0.0; 2 * n],
-            e_hat: vec![0.0; n],
-            tmp: vec![0.0; nz],
+            nz,
+            buffers: AgentBuffers::initial(initial, &offset),
+            transitions: Arc::new(transitions),
+            coupling: Arc::new(coupling),
+            estimator: (f64::NAN, f64::NAN, f64::NAN),
         })
+    }
+}
+
+/// The slices of [`ReferenceController`]'s single buffer, in storage order.
+struct AgentBuffers<'a> {
+    eta: &'a mut [f64],
+    zeta: &'a mut [f64],
+    z: &'a mut [f64],
+    r: &'a mut [f64],
+    obs: &'a mut [f64],
+    est: &'a mut [f64],
+    x_hat: &'a mut [f64],
+    e_hat: &'a mut [f64],
+    tmp: &'a mut [f64],
+    offset: &'a mut [f64],
+}
+
+impl<'a> AgentBuffers<'a> {
+    /// Entries of the buffer for dimension n and `nz` = n(m + 1).
+    fn len(n: usize, nz: usize) -> usize {
+        3 * nz + 8 * n
+    }
+
+    /// The buffer with the initial state and the formation offset, scratch zeroed
+    /// (lengths checked by the caller).
+    fn initial(initial: &CompensatorState, offset: &[f64]) -> Vec<f64> {
+        let (n, nz) = (initial.zeta.len(), initial.eta.len());
+        let mut buffers = vec![0.0; Self::len(n, nz)];
+        let parts = AgentBuffers::split(&mut buffers, n, nz);
+        parts.eta.copy_from_slice(&initial.eta);
+        parts.zeta.copy_from_slice(&initial.zeta);
+        parts.z.copy_from_slice(&initial.z);
+        parts.offset.copy_from_slice(offset);
+        buffers
+    }
+
+    /// Splits a buffer of [`AgentBuffers::len`] entries.
+    fn split(buffers: &'a mut [f64], n: usize, nz: usize) -> Self {
+        let (eta, rest) = buffers.split_at_mut(nz);
+        let (zeta, rest) = rest.split_at_mut(n);
+        let (z, rest) = rest.split_at_mut(nz);
+        let (r, rest) = rest.split_at_mut(n);
+        let (obs, rest) = rest.split_at_mut(n);
+        let (est, rest) = rest.split_at_mut(n);
+        let (x_hat, rest) = rest.split_at_mut(2 * n);
+        let (e_hat, rest) = rest.split_at_mut(n);
+        let (tmp, offset) = rest.split_at_mut(nz);
+        Self {
+            eta,
+            zeta,
+            z,
+            r,
+            obs,
+            est,
+            x_hat,
+            e_hat,
+            tmp,
+            offset,
+        }
+    }
+}
+
+/// Distinct tables kept per kind by [`ReferenceController::share_tables`] (bounds its
+/// comparisons to `N × SHARED_TABLES_MAX` per kind).
+const SHARED_TABLES_MAX: usize = 64;
+
+/// Replaces `item` by an earlier bit-identical entry of `pool`, or adds it to `pool`.
+fn intern<T>(pool: &mut Vec<Arc<T>>, item: &mut Arc<T>, same: impl Fn(&T, &T) -> bool) {
+    if let Some(found) = pool.iter().find(|p| same(p, item)) {
+        *item = Arc::clone(found);
+    } else if pool.len() < SHARED_TABLES_MAX {
+        pool.push(Arc::clone(item));
+    }
+}
+
+/// Same shape and the same bits in every entry.
+fn same_mat(a: &Mat<f64>, b: &Mat<f64>) -> bool {
+    a.nrows() == b.nrows()
+        && a.ncols() == b.ncols()
+        && (0..a.nrows())
+            .all(|i| (0..a.ncols()).all(|j| a[(i, j)].to_bits() == b[(i, j)].to_bits()))
+}
+
+impl ReferenceController {
+    /// Makes the controllers share one copy of every read-only table (design matrices,
+    /// gains, transition and coupling matrices) that is bit-identical between them.
+    ///
+    /// Results do not change (a shared table has the same bits as the copy it
+    /// replaces, and a controller that recomputes a table gets its own); only the
+    /// memory the swarm's steps touch shrinks, so that a large swarm's tables stay in
+    /// the caches.
+    /// `(η, ζ, z)`, read-only.
+    fn state_parts(&self) -> (&[f64], &[f64], &[f64]) {
+        let (n, nz) = (self.n, self.nz);
+        let (eta, rest) = self.buffers.split_at(nz);
+        let (zeta, rest) = rest.split_at(n);
+        (eta, zeta, &rest[..nz])
+    }
+
+    pub fn share_tables(controllers: &mut [ReferenceController]) {
+        let (mut mats, mut dense, mut transitions, mut couplings) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let same_t = |a: &Transitions, b: &Transitions| {
+            a.dt.to_bits() == b.dt.to_bits()
+                && a.e_obs.same_bits(&b.e_obs)
+                && a.e_im.same_bits(&b.e_im)
+                && a.g_im.same_bits(&b.g_im)
+        };
+        let same_c = |a: &ObserverCoupling, b: &ObserverCoupling| {
+            a.dt.to_bits() == b.dt.to_bits()
+                && a.degree.to_bits() == b.degree.to_bits()
+                && a.gain.same_bits(&b.gain)
+        };
+        for c in controllers {
+            for m in [
+                &mut c.big_xi,
+                &mut c.observer_gain,
+                &mut c.stacked_g1,
+                &mut c.stacked_g2,
+                &mut c.own_coupling,
+            ] {
+                intern(&mut mats, m, same_mat);
+            }
+            for d in [&mut c.big_pi, &mut c.k1, &mut c.k2] {
+                intern(&mut dense, d, Dense::same_bits);
+            }
+            intern(&mut transitions, &mut c.transitions, same_t);
+            intern(&mut couplings, &mut c.coupling, same_c);
+        }
     }
 }
 
 impl AgentController for ReferenceController {
     fn broadcast_into(&self, path_estimate: &mut [f64], pseudo_position: &mut [f64]) {
-        self.big_pi.apply(&self.eta, path_estimate, true);
-        for (p, z) in pseudo_position.iter_mut().zip(&self.zeta) {
+        let (eta, zeta, _) = self.state_parts();
+        self.big_pi.apply(eta, path_estimate, true);
+        for (p, z) in pseudo_position.iter_mut().zip(zeta) {
             *p = *z;
         }
     }
 
     fn state(&self) -> CompensatorState {
         CompensatorState {
-            eta: self.eta.clone(),
-            zeta: self.zeta.clone(),
-            z: self.z.clone(),
+            eta: self.state_parts().0.to_vec(),
+            zeta: self.state_parts().1.to_vec(),
+            z: self.state_parts().2.to_vec(),
         }
     }
 
@@ -363,11 +487,28 @@ impl AgentController for ReferenceController {
             }
         }
         if self.transitions.dt != dt {
-            self.transitions = transitions(&self.big_xi, &self.stacked_g1, &self.stacked_g2, dt);
+            self.transitions = Arc::new(transitions(
+                &self.big_xi,
+                &self.stacked_g1,
+                &self.stacked_g2,
+                dt,
+            ));
         }
-        self.big_pi.apply(&self.eta, &mut self.r, true);
-        self.obs.iter_mut().for_each(|x| *x = 0.0);
-        self.est.iter_mut().for_each(|x| *x = 0.0);
+        let AgentBuffers {
+            eta,
+            zeta,
+            z,
+            r,
+            obs,
+            est,
+            x_hat,
+            e_hat,
+            tmp,
+            offset,
+        } = AgentBuffers::split(&mut self.buffers, n, self.nz);
+        self.big_pi.apply(eta, r, true);
+        obs.iter_mut().for_each(|x| *x = 0.0);
+        est.iter_mut().for_each(|x| *x = 0.0);
         // d_i (every link, leader included) and d'_i (agent links) of this sample.
         let mut observer_degree = 0.0;
         let mut estimator_degree = 0.0;
@@ -376,7 +517,7 @@ impl AgentController for ReferenceController {
                 Neighbour::Leader { weight, path } => {
                     observer_degree += weight;
                     for a in 0..n {
-                        self.obs[a] += weight * (path[a] - self.r[a]);
+                        obs[a] += weight * (path[a] - r[a]);
                     }
                 }
                 Neighbour::Agent {
@@ -388,45 +529,51 @@ impl AgentController for ReferenceController {
                     observer_degree += weight;
                     estimator_degree += weight;
                     for a in 0..n {
-                        self.obs[a] += weight * (path_estimate[a] - self.r[a]);
-                        self.est[a] +=
-                            weight * (pseudo_position[a] - self.zeta[a] - relative_position[a]);
+                        obs[a] += weight * (path_estimate[a] - r[a]);
+                        est[a] += weight * (pseudo_position[a] - zeta[a] - relative_position[a]);
                     }
                 }
             }
         }
         for a in 0..n {
-            self.e_hat[a] = self.zeta[a] - self.r[a] - self.offset[a];
-            self.x_hat[a] = self.zeta[a];
-            self.x_hat[n + a] = velocity[a];
+            e_hat[a] = zeta[a] - r[a] - offset[a];
+            x_hat[a] = zeta[a];
+            x_hat[n + a] = velocity[a];
         }
         // u = K1 col(ζ, v) + K2 z, from the state at t_k.
-        self.k1.apply(&self.x_hat, control, true);
-        self.k2.apply(&self.z, control, false);
+        self.k1.apply(x_hat, control, true);
+        self.k2.apply(z, control, false);
         if self.coupling.dt != dt || self.coupling.degree != observer_degree {
-            self.coupling = observer_coupling(
+            self.coupling = Arc::new(observer_coupling(
                 &self.big_xi,
                 &self.observer_gain,
                 &self.own_coupling,
                 self.mu,
                 observer_degree,
                 dt,
+            ));
+        }
+        if self.estimator.0 != dt || self.estimator.1 != estimator_degree {
+            self.estimator = (
+                dt,
+                estimator_degree,
+                estimator_coupling(self.mu_prime, estimator_degree, dt),
             );
         }
-        let estimator_gain = estimator_coupling(self.mu_prime, estimator_degree, dt);
+        let estimator_gain = self.estimator.2;
         let t = &self.transitions;
         // η ← E η + μ Ψ_i L Σ a_ij (r_j − r_i)
-        self.tmp.copy_from_slice(&self.eta);
-        t.e_obs.apply(&self.tmp, &mut self.eta, true);
-        self.coupling.gain.apply(&self.obs, &mut self.eta, false);
+        tmp.copy_from_slice(eta);
+        t.e_obs.apply(tmp, eta, true);
+        self.coupling.gain.apply(obs, eta, false);
         // ζ ← ζ + h v + μ' φ Σ a_ij (ζ_j − ζ_i − p_ji)
         for a in 0..n {
-            self.zeta[a] += dt * velocity[a] + estimator_gain * self.est[a];
+            zeta[a] += dt * velocity[a] + estimator_gain * est[a];
         }
         // z ← E z + g ê
-        self.tmp.copy_from_slice(&self.z);
-        t.e_im.apply(&self.tmp, &mut self.z, true);
-        t.g_im.apply(&self.e_hat, &mut self.z, false);
+        tmp.copy_from_slice(z);
+        t.e_im.apply(tmp, z, true);
+        t.g_im.apply(e_hat, z, false);
         Ok(())
     }
 }

@@ -64,7 +64,8 @@ pub fn initial_compensator_states(config: &SimConfig) -> Vec<CompensatorState> {
         .collect()
 }
 
-/// One [`ReferenceController`] per agent, from the seeded initial states.
+/// One [`ReferenceController`] per agent, from the seeded initial states, sharing
+/// their bit-identical tables ([`ReferenceController::share_tables`]).
 ///
 /// # Errors
 /// [`SimError::Config`] if the design does not match the config (agent count, n, m).
@@ -73,7 +74,7 @@ pub fn reference_controllers(
     config: &SimConfig,
 ) -> Result<Vec<ReferenceController>, SimError> {
     check_design(design, config)?;
-    initial_compensator_states(config)
+    let mut controllers = initial_compensator_states(config)
         .iter()
         .enumerate()
         .map(|(i, s)| {
@@ -81,7 +82,9 @@ pub fn reference_controllers(
                 SimError::config("design", format!("no controller for agent {}", i + 1))
             })
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    ReferenceController::share_tables(&mut controllers);
+    Ok(controllers)
 }
 
 /// Checks that `design` fits `config` (same N, n, m).
@@ -285,6 +288,9 @@ fn step_agents<C: AgentController>(
         relative,
         velocity,
     } = *shared;
+    // One message list for the whole range (its allocation is kept in `storage`).
+    let mut messages: Vec<Neighbour<'_>> = recycle(std::mem::take(storage));
+    let mut outcome = Ok(());
     for (offset, (controller, control)) in controllers
         .iter_mut()
         .zip(controls.chunks_exact_mut(n))
@@ -293,7 +299,7 @@ fn step_agents<C: AgentController>(
         let i = first + offset;
         let (sources, weights) = ctx.graph.incoming(i + 1);
         let relative = &relative[i * degree * n..(i + 1) * degree * n];
-        let mut messages: Vec<Neighbour<'_>> = recycle(std::mem::take(storage));
+        messages.clear();
         for (k, (&j, &weight)) in sources.iter().zip(weights).enumerate() {
             messages.push(if j == 0 {
                 Neighbour::Leader {
@@ -316,14 +322,17 @@ fn step_agents<C: AgentController>(
             ctx.sample_time,
             control,
         );
-        *storage = recycle(messages);
-        result.map_err(|e| SimError::Controller {
-            agent: i + 1,
-            time: ctx.time,
-            reason: e.0,
-        })?;
+        if let Err(e) = result {
+            outcome = Err(SimError::Controller {
+                agent: i + 1,
+                time: ctx.time,
+                reason: e.0,
+            });
+            break;
+        }
     }
-    Ok(())
+    *storage = recycle(messages);
+    outcome
 }
 
 impl<C: AgentController> SampledLaw for Distributed<C> {
