@@ -5,7 +5,8 @@
 //!
 //! Also prints an FNV-1a digest of every recorded number's bits, so two builds can be
 //! checked for bit-identical results; `LARGE_SWARM_NOISE=1` adds velocity and
-//! relative-position noise (0.01, 0.02) to exercise the noise streams.
+//! relative-position noise (0.01, 0.02) to exercise the noise streams, and
+//! `LARGE_SWARM_THREADS=t` steps the agents on t threads.
 
 use coreg_sim::distributed::{reference_controllers, Distributed};
 use coreg_sim::engine::{no_progress, simulate};
@@ -31,6 +32,12 @@ fn main() {
     let started = Instant::now();
     let controllers = reference_controllers(&design, &config).expect("controllers");
     let mut law = Distributed::new(controllers, &config, &schedule).expect("law");
+    if let Some(threads) = std::env::var("LARGE_SWARM_THREADS")
+        .ok()
+        .and_then(|t| t.parse().ok())
+    {
+        law = law.with_threads(threads);
+    }
     let run = simulate(&config, &mut law, &mut no_progress).expect("run");
     let total = started.elapsed();
     let mut digest: u64 = 0xcbf2_9ce4_8422_2325;

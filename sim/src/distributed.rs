@@ -22,7 +22,8 @@
 //! **No allocation per sample.** Broadcasts and measurements live in preallocated
 //! buffers (sparse: `N × max in-degree × n` relative positions, nothing N×N); each
 //! thread's message list reuses one allocation across samples ([`recycle`]). Large
-//! swarms are stepped on scoped threads started each sample ([`Distributed`]).
+//! swarms (from [`PARALLEL_MIN_AGENTS`]) are stepped on scoped threads started each
+//! sample ([`Distributed`]).
 
 use crate::config::SimConfig;
 use crate::controller::{AgentController, CompensatorState, Neighbour, ReferenceController};
@@ -113,7 +114,14 @@ pub fn check_design(design: &Design, config: &SimConfig) -> Result<(), SimError>
 }
 
 /// Swarms of at least this many agents are stepped on several threads.
-pub const PARALLEL_MIN_AGENTS: usize = 128;
+///
+/// Starting and joining the threads costs about 0.3 ms per sample on a loaded 2-core
+/// machine (measured: the 1000-agent, 10⁴-sample `large_swarm` run took 1.9 s of CPU
+/// and wall on one thread, 3.5–3.9 s wall on two), while one agent's step costs
+/// about 0.19 µs; a second thread saves `N × 0.19 µs / 2` per sample, which pays for
+/// the 0.3 ms from N ≈ 3000. Below that, one thread is faster whenever the machine is
+/// not idle, so parallel stepping starts at 4096 agents.
+pub const PARALLEL_MIN_AGENTS: usize = 4096;
 
 /// Largest number of threads the agents are stepped on.
 pub const MAX_THREADS: usize = 8;
