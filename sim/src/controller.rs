@@ -332,6 +332,7 @@ impl<'a> AgentBuffers<'a> {
     }
 
     /// Splits a buffer of [`AgentBuffers::len`] entries.
+    #[inline]
     fn split(buffers: &'a mut [f64], n: usize, nz: usize) -> Self {
         let (eta, rest) = buffers.split_at_mut(nz);
         let (zeta, rest) = rest.split_at_mut(n);

@@ -56,6 +56,7 @@ impl Dense {
 
     /// `y = A x` (`overwrite`) or `y += A x`; uses the first `cols` entries of `x` and
     /// the first `rows` of `y` (a shorter `x` or `y` truncates the product, as a zip).
+    #[inline]
     pub fn apply(&self, x: &[f64], y: &mut [f64], overwrite: bool) {
         match self.cols {
             c if c > FIXED_MAX_COLS => self.apply_general(x, y, overwrite),
@@ -72,11 +73,16 @@ impl Dense {
     }
 
     /// [`Dense::apply`] for `C == self.cols`, unrolled.
+    #[inline]
     fn apply_fixed<const C: usize>(&self, x: &[f64], y: &mut [f64], overwrite: bool) {
         let Some(x) = x.first_chunk::<C>() else {
             return self.apply_general(x, y, overwrite);
         };
-        let (rows, _) = self.data.as_chunks::<C>();
+        // Every chunk has exactly C entries, so `first_chunk` never drops one.
+        let rows = self
+            .data
+            .chunks_exact(C)
+            .filter_map(|row| row.first_chunk::<C>());
         let pairs = y.iter_mut().zip(rows).take(self.rows);
         if overwrite {
             for (yi, row) in pairs {
@@ -125,7 +131,7 @@ mod tests {
         for cols in 1..=FIXED_MAX_COLS + 2 {
             for rows in 1..=5 {
                 for _ in 0..50 {
-                    let mut entry = |rng: &mut Rng| {
+                    let entry = |rng: &mut Rng| {
                         let scale = 10f64.powi((rng.uniform(-8.0, 8.0)) as i32);
                         match (rng.uniform(0.0, 10.0)) as u32 {
                             0 => -0.0,
