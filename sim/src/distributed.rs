@@ -22,7 +22,8 @@
 //! **No allocation per sample.** Broadcasts and measurements live in preallocated
 //! buffers (sparse: `N × max in-degree × n` relative positions, nothing N×N); each
 //! thread's message list reuses one allocation across samples ([`recycle`]). Large
-//! swarms are stepped on scoped threads started each sample ([`Distributed`]).
+//! swarms (from [`PARALLEL_MIN_AGENTS`]) are stepped on scoped threads started each
+//! sample ([`Distributed`]).
 
 use crate::config::SimConfig;
 use crate::controller::{AgentController, CompensatorState, Neighbour, ReferenceController};
@@ -64,7 +65,8 @@ pub fn initial_compensator_states(config: &SimConfig) -> Vec<CompensatorState> {
         .collect()
 }
 
-/// One [`ReferenceController`] per agent, from the seeded initial states.
+/// One [`ReferenceController`] per agent, from the seeded initial states, sharing
+/// their bit-identical tables ([`ReferenceController::share_tables`]).
 ///
 /// # Errors
 /// [`SimError::Config`] if the design does not match the config (agent count, n, m).
@@ -73,7 +75,7 @@ pub fn reference_controllers(
     config: &SimConfig,
 ) -> Result<Vec<ReferenceController>, SimError> {
     check_design(design, config)?;
-    initial_compensator_states(config)
+    let mut controllers = initial_compensator_states(config)
         .iter()
         .enumerate()
         .map(|(i, s)| {
@@ -81,7 +83,9 @@ pub fn reference_controllers(
                 SimError::config("design", format!("no controller for agent {}", i + 1))
             })
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    ReferenceController::share_tables(&mut controllers);
+    Ok(controllers)
 }
 
 /// Checks that `design` fits `config` (same N, n, m).
@@ -110,7 +114,14 @@ pub fn check_design(design: &Design, config: &SimConfig) -> Result<(), SimError>
 }
 
 /// Swarms of at least this many agents are stepped on several threads.
-pub const PARALLEL_MIN_AGENTS: usize = 128;
+///
+/// Starting and joining the threads costs about 0.3 ms per sample on a loaded 2-core
+/// machine (measured: the 1000-agent, 10⁴-sample `large_swarm` run took 1.9 s of CPU
+/// and wall on one thread, 3.5–3.9 s wall on two), while one agent's step costs
+/// about 0.19 µs; a second thread saves `N × 0.19 µs / 2` per sample, which pays for
+/// the 0.3 ms from N ≈ 3000. Below that, one thread is faster whenever the machine is
+/// not idle, so parallel stepping starts at 4096 agents.
+pub const PARALLEL_MIN_AGENTS: usize = 4096;
 
 /// Largest number of threads the agents are stepped on.
 pub const MAX_THREADS: usize = 8;
@@ -285,6 +296,9 @@ fn step_agents<C: AgentController>(
         relative,
         velocity,
     } = *shared;
+    // One message list for the whole range (its allocation is kept in `storage`).
+    let mut messages: Vec<Neighbour<'_>> = recycle(std::mem::take(storage));
+    let mut outcome = Ok(());
     for (offset, (controller, control)) in controllers
         .iter_mut()
         .zip(controls.chunks_exact_mut(n))
@@ -293,7 +307,7 @@ fn step_agents<C: AgentController>(
         let i = first + offset;
         let (sources, weights) = ctx.graph.incoming(i + 1);
         let relative = &relative[i * degree * n..(i + 1) * degree * n];
-        let mut messages: Vec<Neighbour<'_>> = recycle(std::mem::take(storage));
+        messages.clear();
         for (k, (&j, &weight)) in sources.iter().zip(weights).enumerate() {
             messages.push(if j == 0 {
                 Neighbour::Leader {
@@ -316,14 +330,17 @@ fn step_agents<C: AgentController>(
             ctx.sample_time,
             control,
         );
-        *storage = recycle(messages);
-        result.map_err(|e| SimError::Controller {
-            agent: i + 1,
-            time: ctx.time,
-            reason: e.0,
-        })?;
+        if let Err(e) = result {
+            outcome = Err(SimError::Controller {
+                agent: i + 1,
+                time: ctx.time,
+                reason: e.0,
+            });
+            break;
+        }
     }
-    Ok(())
+    *storage = recycle(messages);
+    outcome
 }
 
 impl<C: AgentController> SampledLaw for Distributed<C> {
