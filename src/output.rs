@@ -200,6 +200,31 @@ fn remove_stale_temporaries(dir: &Path, name: &str) {
     }
 }
 
+/// Creates the temporary `tmp` as a new file, never through an existing entry: whatever
+/// sits at that name (a symlink planted to redirect the write, a leftover) is removed —
+/// the entry itself, never what a link points to — and the creation is exclusive
+/// (`O_CREAT | O_EXCL`, which does not follow a symlink), so no other file can receive
+/// the bytes.
+fn create_temporary(tmp: &Path) -> std::io::Result<std::fs::File> {
+    let open = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(tmp)
+    };
+    match open() {
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            let meta = std::fs::symlink_metadata(tmp)?;
+            if meta.is_dir() {
+                return Err(e);
+            }
+            std::fs::remove_file(tmp)?;
+            open()
+        }
+        other => other,
+    }
+}
+
 /// Writes `bytes` to `path` atomically (temp file + rename in the same directory). The
 /// caller has checked that `path` may be replaced.
 ///
@@ -220,7 +245,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
         .unwrap_or_else(|| "out".into());
     remove_stale_temporaries(dir, &name);
     let tmp = dir.join(format!(".{name}.coreg-tmp-{}", std::process::id()));
-    let result = std::fs::File::create(&tmp)
+    let result = create_temporary(&tmp)
         .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
         .and_then(|()| std::fs::rename(&tmp, path));
     if result.is_err() {
@@ -356,8 +381,14 @@ impl OutputDir {
         }
         // Forget entries whose file is gone or was changed by someone else.
         let dir = self.dir.clone();
+        // Only regular files are read (never opened through a symlink, and a FIFO that
+        // replaced a listed file would block the open forever): anything else is forgotten.
         self.listed.retain(|name, hashes| {
-            let now = std::fs::read(dir.join(name)).ok().map(|b| fnv1a64(&b));
+            let path = dir.join(name);
+            let regular = std::fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_file());
+            let now = regular
+                .then(|| std::fs::read(&path).ok().map(|b| fnv1a64(&b)))
+                .flatten();
             match now {
                 Some(h) if hashes.contains(&h) => {
                     hashes.retain(|x| *x == h);
@@ -508,6 +539,31 @@ mod tests {
     //! File names from scenario text.
 
     use super::*;
+
+    /// A symlink planted at the temporary's name (to redirect the write to another
+    /// file) is removed, not followed: the target keeps its contents and the output is a
+    /// regular file.
+    #[test]
+    fn a_planted_symlink_at_the_temporary_name_is_not_followed() {
+        let dir = std::env::temp_dir().join(format!("coreg-planted-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("scratch");
+        let victim = dir.join("victim.txt");
+        std::fs::write(&victim, "precious").expect("victim");
+        let out = dir.join("out.json");
+        let planted = dir.join(format!(".out.json.coreg-tmp-{}", std::process::id()));
+        std::os::unix::fs::symlink(&victim, &planted).expect("symlink");
+        write_atomically(&out, b"coreg output").expect("written");
+        assert_eq!(
+            std::fs::read_to_string(&victim).expect("victim"),
+            "precious"
+        );
+        let meta = std::fs::symlink_metadata(&out).expect("out");
+        assert!(meta.file_type().is_file(), "out is {:?}", meta.file_type());
+        assert_eq!(std::fs::read(&out).expect("out"), b"coreg output");
+        assert!(!planted.exists() && std::fs::symlink_metadata(&planted).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn file_stems_never_leave_the_directory_or_hide() {

@@ -445,6 +445,15 @@ pub fn write_crate_observed(
         let _ = fs::remove_dir_all(&staging);
         return Err(e);
     }
+    // The new directory takes the old one's permissions (a private crate stays private).
+    if existing.is_some() {
+        let carried =
+            fs::metadata(&dir).and_then(|m| fs::set_permissions(&staging, m.permissions()));
+        if let Err(e) = carried {
+            let _ = fs::remove_dir_all(&staging);
+            return Err(io(&staging)(e));
+        }
+    }
     if existing.is_none() {
         observer(WriteStep::MoveNewIn);
         return match fs::rename(&staging, &dir) {
@@ -528,6 +537,22 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    /// The swapped-in crate keeps the old directory's permissions (a private crate is not
+    /// made world-readable by an update).
+    #[test]
+    fn an_update_keeps_the_crate_directory_permissions() {
+        use std::os::unix::fs::PermissionsExt as _;
+        let root = scratch("perms");
+        let dir = root.join("crate");
+        write_crate(&dir, &krate("1", false)).expect("first write");
+        fs::set_permissions(&dir, fs::Permissions::from_mode(0o700)).expect("chmod");
+        write_crate(&dir, &krate("2", true)).expect("update");
+        let mode = fs::metadata(&dir).expect("crate").permissions().mode() & 0o777;
+        assert_eq!(mode, 0o700, "mode {mode:o}");
+        assert!(dir.join("src/extra.rs").exists(), "the update was applied");
+        let _ = fs::remove_dir_all(&root);
     }
 
     #[test]

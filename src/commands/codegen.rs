@@ -31,6 +31,7 @@ pub fn run(
     standalone: bool,
     allow_uncertified: bool,
 ) -> Result<ExitCode, CliError> {
+    refuse_input_inside(scenario_path, out)?;
     let (scenario, text) = load_scenario(scenario_path)?;
     let policy = if allow_uncertified {
         CertificationPolicy::Record
@@ -81,4 +82,23 @@ pub fn run(
         }
         None => Ok(ExitCode::SUCCESS),
     }
+}
+
+/// The crate directory is replaced as a whole: a scenario kept inside it could be removed
+/// as a stale file or replaced, so it is refused before anything runs.
+fn refuse_input_inside(scenario_path: &Path, out: &Path) -> Result<(), CliError> {
+    let (Ok(input), Ok(dir)) = (scenario_path.canonicalize(), out.canonicalize()) else {
+        return Ok(()); // a missing input is reported by load_scenario; a missing DIR is new
+    };
+    if input.starts_with(&dir) {
+        return Err(CliError::Refused {
+            path: out.to_owned(),
+            reason: format!(
+                "the scenario {} is inside the crate directory, which codegen replaces as a \
+                 whole; keep the scenario outside --out",
+                scenario_path.display()
+            ),
+        });
+    }
+    Ok(())
 }

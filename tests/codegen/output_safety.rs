@@ -551,3 +551,75 @@ fn writes_killed_at_any_moment_leave_the_old_or_the_new_crate() {
         );
     }
 }
+
+/// A file the manifest lists that was since replaced by a FIFO is forgotten, not opened
+/// (opening a FIFO blocks until a writer comes): a run writing other names finishes.
+#[test]
+fn simulate_forgets_a_listed_file_replaced_by_a_fifo() {
+    let tmp = TempDir::new("safe-fifo-listed");
+    let out = tmp.path().join("out");
+    let first = quick_paper(&tmp.path().join("a"), "paper");
+    let run = |scenario: &Path| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_coreg"))
+            .current_dir(repo())
+            .args([
+                "simulate".as_ref(),
+                scenario.as_os_str(),
+                "--out".as_ref(),
+                out.as_os_str(),
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("coreg runs");
+        let start = std::time::Instant::now();
+        loop {
+            if let Some(status) = child.try_wait().expect("wait") {
+                return status;
+            }
+            if start.elapsed() > Duration::from_secs(120) {
+                let _ = child.kill();
+                panic!("coreg simulate did not finish within 120 s (blocked on the FIFO?)");
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    };
+    assert!(run(&first).success());
+    std::fs::remove_file(out.join("paper.csv")).expect("listed file");
+    if mkfifo(&out.join("paper.csv")).is_none() {
+        return;
+    }
+    let second = quick_paper(&tmp.path().join("b"), "other");
+    assert!(run(&second).success());
+    assert!(is_fifo(&out.join("paper.csv")), "the FIFO is left alone");
+    assert!(out.join("other.csv").is_file());
+}
+
+/// `codegen` replaces its crate directory as a whole, so a scenario kept inside it is
+/// refused before anything runs (it would be removed as a stale file).
+#[test]
+fn codegen_refuses_a_scenario_inside_its_crate_directory() {
+    let tmp = TempDir::new("safe-codegen-input");
+    let dir = tmp.path().join("crate");
+    let scenario = quick_paper(&dir, "paper");
+    let mut text = format!("# {GENERATED_MARKER} (a copied header)\n");
+    text.push_str(&std::fs::read_to_string(&scenario).expect("scenario"));
+    std::fs::write(&scenario, &text).expect("scenario with a marker");
+    let out = coreg(&[
+        "codegen".as_ref(),
+        scenario.as_os_str(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", text_of(&out));
+    assert!(
+        text_of(&out).contains("inside the crate directory"),
+        "{}",
+        text_of(&out)
+    );
+    assert_eq!(std::fs::read_to_string(&scenario).expect("kept"), text);
+}
+
+fn text_of(out: &Output) -> String {
+    text(&out.stderr)
+}
