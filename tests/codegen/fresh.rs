@@ -57,9 +57,9 @@ fn scenario_text(rng: &mut Rng, n: usize, m: usize) -> String {
     s += &poles.join(", ");
     s += "]\nsample_time = 0.001\n";
     // Scenario-given limits, so the crate's own tests check that they are enforced (a
-    // link-weight bound below or above the network's weight 1, a path bound, and the
-    // saturation clamp).
-    let weight = [0.5, 2.5][rng.range(0, 2)];
+    // link-weight bound at or above the network's weight 1 — below it the scenario is
+    // refused — a path bound, and the saturation clamp).
+    let weight = [1.0, 2.5][rng.range(0, 2)];
     let _ = write!(
         s,
         "\n[control.limits]\nmax_link_weight = {weight:?}\nmax_path_magnitude = 1e4\n\

@@ -834,3 +834,27 @@ fn a_scenario_text_above_the_size_limit_is_refused_unparsed() {
     at_limit.truncate(super::limits::MAX_SCENARIO_BYTES);
     assert!(Scenario::from_toml_str(&at_limit).is_ok());
 }
+
+/// A link-weight bound for the generated controller below the scenario's own heaviest
+/// link is refused (every step on that link would be refused); at the weight it is fine.
+#[test]
+fn a_link_weight_bound_below_the_networks_own_links_is_refused() {
+    let with_bound = |bound: &str| {
+        paper_with(
+            "edges = [{ between = [1, 2] }]",
+            "edges = [{ between = [1, 2], weight = 2.5 }]",
+        )
+        .replace(
+            "sample_time = 0.001",
+            &format!("sample_time = 0.001\n[control.limits]\nmax_link_weight = {bound}"),
+        )
+    };
+    let err = Scenario::from_toml_str(&with_bound("2.0")).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("control.limits.max_link_weight") && text.contains("2.5"),
+        "{text}"
+    );
+    let ok = Scenario::from_toml_str(&with_bound("2.5")).expect("at the heaviest link");
+    assert_eq!(ok.control.limits.max_link_weight, Some(2.5));
+}

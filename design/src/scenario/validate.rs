@@ -706,6 +706,30 @@ fn limits(p: &mut Problems, raw: Option<&RawLimits>) -> Option<ControllerLimits>
     ok.then_some(limits)
 }
 
+/// `control.limits.max_link_weight` below the heaviest link of the scenario's own network
+/// would make the generated controller refuse every step on that link.
+fn link_weight_bound(p: &mut Problems, network: &Network, control: &ControlSpec) {
+    let Some(bound) = control.limits.max_link_weight else {
+        return;
+    };
+    let heaviest = network
+        .subgraphs()
+        .iter()
+        .flat_map(|g| g.edges.iter().map(|e| e.weight))
+        .fold(0.0f64, f64::max);
+    if heaviest > bound {
+        p.push(
+            "control.limits.max_link_weight",
+            format!(
+                "is {}, below the heaviest link of the scenario's network (weight {}): the \
+                 generated controller would refuse every step on that link",
+                short(bound),
+                short(heaviest)
+            ),
+        );
+    }
+}
+
 fn simulation(
     p: &mut Problems,
     raw: &RawSimulation,
@@ -948,6 +972,9 @@ pub(super) fn validate(raw: RawScenario, mut p: Problems) -> Result<Scenario, Sc
     let control = control(p, &raw.control, n, m);
     if let (Some(agents), Some(control)) = (&agents, &control) {
         rate_time(p, agents, control);
+    }
+    if let (Some(network), Some(control)) = (&network, &control) {
+        link_weight_bound(p, network, control);
     }
     let sample_time = control.as_ref().map(|c| c.sample_time);
     let simulation = raw
