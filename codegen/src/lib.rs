@@ -147,15 +147,9 @@ impl Limits {
     /// [`Limits::DEFAULT_LINK_WEIGHT_WITHOUT_LINKS`] if it has no link;
     /// `max_path_magnitude` is [`Limits::DEFAULT_MAX_PATH_MAGNITUDE`]; no saturation.
     pub fn for_scenario(scenario: &Scenario) -> Self {
-        let mut largest = 0.0f64;
-        for graph in scenario.network.subgraphs() {
-            let a = graph.adjacency();
-            for i in 0..a.nrows() {
-                for j in 0..a.ncols() {
-                    largest = largest.max(a[(i, j)]);
-                }
-            }
-        }
+        // A selection, not arithmetic: the heaviest link the scenario lists (no dense
+        // (N+1)² adjacency per subgraph).
+        let largest = scenario.network.heaviest_link();
         let default_weight = if largest > 0.0 {
             largest
         } else {

@@ -115,8 +115,8 @@ pub fn candidates(repo: &std::path::Path) -> Vec<Case> {
         }
         for field in REQUIRED {
             let path: Vec<Step> = field.split('.').map(|k| Step::Key(k.into())).collect();
-            if get(&tree, &path).is_some() {
-                let mut t = tree.clone();
+            let mut t = tree.clone();
+            if get_mut(&mut t, &path).is_some() {
                 remove(&mut t, &path);
                 out.push(case(
                     base,
@@ -407,20 +407,6 @@ fn render(path: &[Step]) -> String {
         }
     }
     s
-}
-
-fn get<'a>(t: &'a Table, path: &[Step]) -> Option<&'a Value> {
-    let (first, rest) = path.split_first()?;
-    let Step::Key(k) = first else { return None };
-    let mut v = t.get(k)?;
-    for step in rest {
-        v = match (step, v) {
-            (Step::Key(k), Value::Table(t)) => t.get(k)?,
-            (Step::Index(i), Value::Array(a)) => a.get(*i)?,
-            _ => return None,
-        };
-    }
-    Some(v)
 }
 
 fn get_mut<'a>(t: &'a mut Table, path: &[Step]) -> Option<&'a mut Value> {

@@ -232,6 +232,15 @@ impl Network {
         }
     }
 
+    /// The heaviest link weight of any subgraph (0 without links). A validated graph lists
+    /// each ordered link once, so this is the largest entry of any subgraph's adjacency.
+    pub fn heaviest_link(&self) -> f64 {
+        self.subgraphs()
+            .iter()
+            .flat_map(|g| g.edges.iter().map(|e| e.weight))
+            .fold(0.0, f64::max)
+    }
+
     /// The union of all subgraphs.
     pub fn union(&self) -> Graph {
         let agents = self.subgraphs().first().map_or(0, |g| g.agents);

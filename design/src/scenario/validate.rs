@@ -712,11 +712,7 @@ fn link_weight_bound(p: &mut Problems, network: &Network, control: &ControlSpec)
     let Some(bound) = control.limits.max_link_weight else {
         return;
     };
-    let heaviest = network
-        .subgraphs()
-        .iter()
-        .flat_map(|g| g.edges.iter().map(|e| e.weight))
-        .fold(0.0f64, f64::max);
+    let heaviest = network.heaviest_link();
     if heaviest > bound {
         p.push(
             "control.limits.max_link_weight",
