@@ -715,16 +715,24 @@ pub fn certify(
         }
         why
     };
+    // The verdict is the report's own (one definition of Assumption 2); the reasons are
+    // spelled out from the same lists, so both must agree.
+    let a2_holds = net.assumption_2();
+    debug_assert_eq!(
+        a2_holds,
+        a2.is_empty(),
+        "Assumption 2 verdict and its reasons disagree: {a2:?}"
+    );
     claims.push(
         claim(
             "Assumption 2: agent links undirected, agents' union connected",
             "symmetry of agent–agent weights per subgraph; connectivity of the union",
-            if a2.is_empty() {
+            if a2_holds {
                 Verdict::Pass
             } else {
                 Verdict::Fail
             },
-            if a2.is_empty() {
+            if a2_holds {
                 "holds".into()
             } else {
                 a2.join("; ")

@@ -460,3 +460,118 @@ fn a_static_network_has_one_step_per_period() {
         }
     }
 }
+
+/// A graph on `agents` agents with unit-weight directed edges `from → to`.
+fn graph(agents: usize, edges: &[(usize, usize)]) -> Graph {
+    Graph {
+        agents,
+        edges: edges
+            .iter()
+            .map(|&(from, to)| Edge {
+                from,
+                to,
+                weight: 1.0,
+            })
+            .collect(),
+    }
+}
+
+#[test]
+fn reachability_follows_the_edge_direction() {
+    // Each expected set is read off the drawing: an agent is reachable iff a directed
+    // path 0 → … → i exists.
+    // (a) 0 → 1, 0 → 2, 1 — 2, 3 — 4: agents 3 and 4 both have incoming edges (from each
+    // other), but no path from the leader enters {3, 4}.
+    let a = graph(4, &[(0, 1), (0, 2), (1, 2), (2, 1), (3, 4), (4, 3)]);
+    assert_eq!(unreachable_from_leader(&a), vec![3, 4]);
+    assert_eq!(agent_components(&a), vec![vec![1, 2], vec![3, 4]]);
+    assert_eq!(components_text(&agent_components(&a)), "{1, 2} {3, 4}");
+    // (b) a reversed leader edge 1 → 0 (the scenario reader refuses it, see
+    // `certify::tests::a_reversed_leader_edge_is_refused_by_the_reader`), plus 0 → 2:
+    // agent 1 talks to the leader but hears no one, agent 2 hears the leader.
+    assert_eq!(
+        unreachable_from_leader(&graph(2, &[(1, 0), (0, 2)])),
+        vec![1]
+    );
+    // The reversed edge alone reaches nobody.
+    assert_eq!(unreachable_from_leader(&graph(2, &[(1, 0)])), vec![1, 2]);
+    // (c) the directed chain 0 → 1 → 2 → 3 → 4: only agent 1 hears the leader, yet every
+    // agent is reachable (through 1, 2, 3 in turn) — and not along the reversed chain.
+    assert!(unreachable_from_leader(&graph(4, &[(0, 1), (1, 2), (2, 3), (3, 4)])).is_empty());
+    assert_eq!(
+        unreachable_from_leader(&graph(4, &[(0, 1), (2, 1), (3, 2), (4, 3)])),
+        vec![2, 3, 4]
+    );
+    // (d) 0 → 1, 4 → 3, 3 → 2: agent 2's only incoming edge comes from 3, whose only
+    // incoming edge comes from 4, which hears no one: 2, 3, 4 unreachable.
+    let d = graph(4, &[(0, 1), (4, 3), (3, 2)]);
+    assert_eq!(unreachable_from_leader(&d), vec![2, 3, 4]);
+    assert_eq!(components_text(&agent_components(&d)), "{1} {2, 3, 4}");
+    // No edges: nobody is reachable; no agents: nothing to report.
+    assert_eq!(unreachable_from_leader(&graph(3, &[])), vec![1, 2, 3]);
+    assert!(unreachable_from_leader(&graph(0, &[])).is_empty());
+}
+
+/// The paper text with the `[network]` section's subgraphs replaced by one subgraph per
+/// entry of `subgraphs` (each an `edges = [...]` line), dwell 0.1 s.
+fn paper_with_subgraphs(subgraphs: &[&str]) -> String {
+    let start = PAPER.find("[network]").expect("paper has a network");
+    let end = PAPER.find("[observer]").expect("paper has an observer");
+    let mut net = String::from("[network]\ndwell = 0.1\n");
+    for s in subgraphs {
+        net.push_str("[[network.subgraphs]]\n");
+        net.push_str(s);
+        net.push('\n');
+    }
+    net.push('\n');
+    format!("{}{net}{}", &PAPER[..start], &PAPER[end..])
+}
+
+/// Union 0 → 1, 0 → 2, 1 — 2, 3 — 4 (case (a) of
+/// [`reachability_follows_the_edge_direction`]) as a scenario.
+fn agents_3_4_cut_off() -> String {
+    paper_with_subgraphs(&[
+        "edges = [{ from = 0, to = 1 }]",
+        "edges = [{ between = [1, 2] }]",
+        "edges = [{ from = 0, to = 2 }]",
+        "edges = [{ between = [3, 4] }]",
+    ])
+}
+
+#[test]
+fn assumption_2_needs_undirected_links_and_a_connected_union() {
+    // Paper: every agent link two-way, union 1 — 2 — 3 — 4 — 1 connected.
+    let (d, net) = design_of(PAPER);
+    let r = certify_network(&d, &net).expect("eigenvalues converge");
+    assert!(r.directed_links.is_empty() && r.agent_components.len() == 1);
+    assert!(r.assumption_2());
+    assert!(r.assumption_1());
+    assert_eq!(r.agent_components_text(), "{1, 2, 3, 4}");
+    // A directed link 3 → 4 (subgraph 4, index 3) in a union that stays connected
+    // (1 — 2 — 3 → 4 — 1): only the direction condition fails.
+    let (d, net) = design_of(&PAPER.replace(
+        "edges = [{ between = [3, 4] }]",
+        "edges = [{ from = 3, to = 4 }]",
+    ));
+    let r = certify_network(&d, &net).expect("eigenvalues converge");
+    assert_eq!(
+        r.directed_links,
+        vec![DirectedLink {
+            subgraph: 3,
+            from: 3,
+            to: 4
+        }]
+    );
+    assert_eq!(r.agent_components.len(), 1);
+    assert!(!r.assumption_2());
+    // Every link two-way but the union split into {1, 2} and {3, 4}: only the
+    // connectivity condition fails.
+    let (d, net) = design_of(&agents_3_4_cut_off());
+    let r = certify_network(&d, &net).expect("eigenvalues converge");
+    assert!(r.directed_links.is_empty());
+    assert_eq!(r.agent_components, vec![vec![1, 2], vec![3, 4]]);
+    assert_eq!(r.agent_components_text(), "{1, 2} {3, 4}");
+    assert!(!r.assumption_2());
+    assert_eq!(r.unreachable_agents, vec![3, 4]);
+    assert!(!r.assumption_1());
+}
