@@ -94,8 +94,16 @@ fn paper_scenario_certifies() {
     let cert = r.certificate.as_ref().unwrap();
     assert!(cert.decay_rate > 0.0 && cert.decay_rate <= r.rate_upper_bound);
     assert!(r.certified_scale >= 1.0 && r.certified_scale <= r.hurwitz_scale);
-    // The issue quotes ≈ 0.72 per 0.6 s period for the observer.
-    assert!((c.network.observer.spectral_radius - 0.72).abs() < 0.01);
+    // The observer radius against an independent dense monodromy, to its rounding bound
+    // (the issue quotes ≈ 0.72 per 0.6 s period).
+    let s = Scenario::from_toml_str(PAPER).unwrap();
+    let d = design(&s).unwrap();
+    let (rho, tolerance) = independent_observer_radius(&d, &s.network);
+    assert!(
+        (c.network.observer.spectral_radius - rho).abs() <= tolerance,
+        "{} vs {rho} ± {tolerance:.2e}",
+        c.network.observer.spectral_radius
+    );
     assert!(c.network.estimator.spectral_radius < 1.0);
 }
 
@@ -384,4 +392,400 @@ fn fixed_p_rate_agrees_with_a_bisection_on_that_p() {
         lmi::fixed_p_rate(&v, &c.p).unwrap()
     };
     assert!(at(s_max * (1.0 - 1e-6)) >= 1e-4 * (1.0 - 1e-6) && at(s_max * (1.0 + 1e-3)) < 1e-4);
+}
+
+// ---------------------------------------------------------------------------------------
+// s_H and s* pinned from both sides, and the observer radius against an independent
+// monodromy. Everything independent is built here from the design's matrices and eq. 2
+// with nalgebra (the code under test uses faer's eigensolvers and vertex.rs).
+// ---------------------------------------------------------------------------------------
+
+use nalgebra::DMatrix;
+use std::sync::OnceLock;
+
+/// The paper scenario's design and its certification with [`light`] options (the scale
+/// searches use the default tolerances), computed once for the tests that read them.
+fn paper_light() -> &'static (Scenario, Design, Certification) {
+    static CELL: OnceLock<(Scenario, Design, Certification)> = OnceLock::new();
+    CELL.get_or_init(|| {
+        let s = Scenario::from_toml_str(PAPER).unwrap();
+        let d = design(&s).unwrap();
+        let c = certify(&d, &s.network, &light()).unwrap();
+        (s, d, c)
+    })
+}
+
+/// `M(w) = Ā(γ° + w) + B̄(γ° + w) K` built from the design's nominal matrices and eq. 2,
+/// independently of `vertex::closed_loop_at`: only the velocity rows `n..2n` depend on γ
+/// (`v_i' = γ1 p_i + γ2 v_i + γ3 u_i`, `u = K x`), so the deviation adds Δγ1 at
+/// `(n+i, i)`, Δγ2 at `(n+i, n+i)` and `Δγ3 K_i` (row i of K) to row `n+i`.
+fn independent_closed_loop(a: &AgentDesign, w: [f64; 3]) -> DMatrix<f64> {
+    let n = a.gain.nrows();
+    let k = a.gain.ncols();
+    let nominal = &a.augmented_a + &a.augmented_b * &a.gain;
+    let mut m = DMatrix::from_fn(k, k, |i, j| nominal[(i, j)]);
+    for i in 0..n {
+        m[(n + i, i)] += w[0];
+        m[(n + i, n + i)] += w[1];
+        for j in 0..k {
+            m[(n + i, j)] += w[2] * a.gain[(i, j)];
+        }
+    }
+    m
+}
+
+/// The 8 corners of `s·W`, each parameter at `s·lo` or `s·hi` (order irrelevant here).
+fn independent_vertices(a: &AgentDesign, s: f64) -> Vec<DMatrix<f64>> {
+    let iv = [a.uncertainty.g1, a.uncertainty.g2, a.uncertainty.g3];
+    (0..8)
+        .map(|corner: usize| {
+            let w: [f64; 3] = std::array::from_fn(|j| {
+                s * if corner >> j & 1 == 1 {
+                    iv[j].hi
+                } else {
+                    iv[j].lo
+                }
+            });
+            independent_closed_loop(a, w)
+        })
+        .collect()
+}
+
+fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+/// The largest vertex spectral abscissa of `s·W`, from nalgebra's Schur form.
+fn worst_vertex_abscissa(a: &AgentDesign, s: f64) -> f64 {
+    independent_vertices(a, s)
+        .into_iter()
+        .flat_map(|m| {
+            m.complex_eigenvalues()
+                .iter()
+                .map(|z| z.re)
+                .collect::<Vec<_>>()
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Bound on the rounding error of a computed eigenvalue of M: a backward-stable Francis
+/// iteration returns the exact eigenvalues of `M + E`, `‖E‖₂ ≤ c·k·ε·‖M‖_F` (c = 10
+/// covers the Householder and Givens constants for k ≤ 24), moved by at most κ(λ)‖E‖.
+/// The vertex loops here are well conditioned (the paper's cond(X) is below 1e3 at the
+/// nominal point, see `place::tests::paper_plant_knv`), so κ ≤ 1e3 is assumed, and any
+/// abscissa further from 0 than this has a certain sign.
+fn abscissa_rounding(a: &AgentDesign, s: f64) -> f64 {
+    independent_vertices(a, s)
+        .iter()
+        .map(|m| 10.0 * m.nrows() as f64 * f64::EPSILON * m.norm() * 1e3)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn hurwitz_scale_is_pinned_from_both_sides_by_independent_eigenvalues() {
+    let (_, d, c) = paper_light();
+    let opts = light();
+    let a = &d.agents[0];
+    let s_h = c.robustness[0].hurwitz_scale;
+    // The search returns the lower end `lo` of a bracket [lo, hi] with a Hurwitz `lo`, a
+    // non-Hurwitz `hi` and `hi − lo ≤ τ·hi`, so `hi ≤ lo/(1 − τ) < lo·(1 + 2τ)` for τ ≤ ½:
+    // s_H(1 − 2τ) must be Hurwitz and s_H(1 + 2τ) past the boundary.
+    let tau = opts.scale_tolerance;
+    let below = s_h * (1.0 - 2.0 * tau);
+    let above = s_h * (1.0 + 2.0 * tau);
+    let (lo_abs, hi_abs) = (
+        worst_vertex_abscissa(a, below),
+        worst_vertex_abscissa(a, above),
+    );
+    assert!(
+        lo_abs < -abscissa_rounding(a, below),
+        "s_H = {s_h}: a vertex of {below}·W is not Hurwitz ({lo_abs})"
+    );
+    assert!(
+        hi_abs > abscissa_rounding(a, above),
+        "s_H = {s_h}: every vertex of {above}·W is Hurwitz ({hi_abs})"
+    );
+    // An independent search for the first loss of stability along t·W, t ∈ [0, 8]
+    // (8 = γ3°/|min Δγ3|, where γ3 reaches 0): a scan of 800 points (spacing 0.01, finer
+    // than the 0.125 of the code's 64-point grid) and a bisection to the last bit.
+    let limit = a.nominal.g3 / -a.uncertainty.g3.lo;
+    assert_eq!(limit, 8.0);
+    let hurwitz = |t: f64| worst_vertex_abscissa(a, t) < 0.0;
+    let first_bad = (1..=800)
+        .map(|k| limit * k as f64 / 800.0)
+        .find(|&t| !hurwitz(t))
+        .expect("the paper loop loses stability before γ3 reaches 0");
+    let (mut lo, mut hi) = (first_bad - limit / 800.0, first_bad);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if hurwitz(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let reference = lo;
+    // The code's s_H is the lower end of a bracket of relative width τ around the same
+    // boundary: reference·(1 − τ) ≤ s_H ≤ reference (the boundary itself is located to
+    // the rounding of the abscissa divided by its slope, ≪ τ).
+    assert!(
+        s_h <= reference * (1.0 + 1e-9) && s_h >= reference * (1.0 - tau),
+        "s_H = {s_h} vs independent {reference}"
+    );
+    // The figure quoted in the docs, s_H ≈ 5.33, to its two decimals (±0.005 rounding);
+    // the independent boundary is exact to far better than that.
+    assert!((reference - 5.33).abs() <= 0.005, "{reference}");
+}
+
+/// `true` if `Q` is positive definite by a successful Cholesky factorization (which, in
+/// f64, proves `Q + E ≻ 0` for a tiny E; the margins asserted below exceed it).
+fn cholesky_ok(q: &DMatrix<f64>) -> bool {
+    let sym = (q + q.transpose()) * 0.5;
+    sym.cholesky().is_some()
+}
+
+#[test]
+fn certified_scale_is_pinned_from_both_sides_by_the_lmi() {
+    let (_, d, c) = paper_light();
+    let opts = light();
+    let a = &d.agents[0];
+    let r = &c.robustness[0];
+    let s_star = r.certified_scale;
+    // The s* bisection stops with a certified `lo` and an uncertified `hi`,
+    // `hi − lo ≤ τ*·hi`, so as for s_H the LMI must be feasible at s*(1 − 2τ*) and not at
+    // s*(1 + 2τ*) (> hi).
+    let tau = opts.certified_scale_tolerance;
+    let below = independent_vertices(a, s_star * (1.0 - 2.0 * tau));
+    let lmi::LmiOutcome::Certified(cert) = lmi::common_lyapunov(
+        &below.iter().map(to_faer).collect::<Vec<_>>(),
+        opts.strictness,
+    )
+    .unwrap() else {
+        panic!(
+            "s* = {s_star}: the LMI is not certified at {}·W",
+            s_star * (1.0 - 2.0 * tau)
+        )
+    };
+    // Independent f64 check of the returned P (nalgebra's Cholesky, vertex matrices built
+    // here): P ≻ 0 and −(MᵀP + PM) ≻ 0 at every vertex.
+    let p = DMatrix::from_fn(cert.p.nrows(), cert.p.ncols(), |i, j| cert.p[(i, j)]);
+    assert!(cholesky_ok(&p), "P is not positive definite");
+    for m in &below {
+        let lyap = m.transpose() * &p + &p * m;
+        assert!(cholesky_ok(&(-lyap)), "MᵀP + PM is not negative definite");
+    }
+    let above = independent_vertices(a, s_star * (1.0 + 2.0 * tau));
+    let outcome = lmi::common_lyapunov(
+        &above.iter().map(to_faer).collect::<Vec<_>>(),
+        opts.strictness,
+    )
+    .expect("an infeasible LMI is a status, not an error");
+    assert!(
+        !matches!(outcome, lmi::LmiOutcome::Certified(_)),
+        "s* = {s_star}: the LMI is still certified at {}·W: {outcome:?}",
+        s_star * (1.0 + 2.0 * tau)
+    );
+    // The figure quoted in the docs, s* ≈ 4.46 (±0.005 rounding), lies in the bracket the
+    // bisection justifies, [s*, s*/(1 − τ*)].
+    assert!(
+        s_star - 0.005 <= 4.46 && 4.46 <= s_star / (1.0 - tau) + 0.005,
+        "{s_star}"
+    );
+    assert!(s_star <= r.hurwitz_scale);
+}
+
+/// The paper text with the `[network]` section's subgraphs replaced by one subgraph per
+/// entry of `subgraphs` (each an `edges = [...]` line), dwell 0.1 s.
+fn paper_with_subgraphs(subgraphs: &[&str]) -> String {
+    let start = PAPER.find("[network]").unwrap();
+    let end = PAPER.find("[observer]").unwrap();
+    let mut net = String::from("[network]\ndwell = 0.1\n");
+    for s in subgraphs {
+        net.push_str("[[network.subgraphs]]\n");
+        net.push_str(s);
+        net.push('\n');
+    }
+    net.push('\n');
+    format!("{}{net}{}", &PAPER[..start], &PAPER[end..])
+}
+
+#[test]
+fn agents_hearing_only_each_other_fail_both_assumptions_by_name() {
+    // Union 0 → 1, 0 → 2, 1 — 2, 3 — 4: agents 3 and 4 have incoming edges, but only
+    // from each other; the agents' union has the components {1, 2} and {3, 4}.
+    let c = certify_text(&paper_with_subgraphs(&[
+        "edges = [{ from = 0, to = 1 }]",
+        "edges = [{ between = [1, 2] }]",
+        "edges = [{ from = 0, to = 2 }]",
+        "edges = [{ between = [3, 4] }]",
+    ]));
+    assert_eq!(c.network.unreachable_agents, vec![3, 4]);
+    let (v, evidence) = verdict(&c, "Assumption 1");
+    assert_eq!(v, Verdict::Fail);
+    assert_eq!(evidence, "not reachable from the leader: agents 3, 4");
+    assert_eq!(c.network.agent_components_text(), "{1, 2} {3, 4}");
+    let (v, evidence) = verdict(&c, "Assumption 2");
+    assert_eq!(v, Verdict::Fail);
+    assert_eq!(
+        evidence,
+        "agents' union is disconnected: components {1, 2} {3, 4}"
+    );
+}
+
+#[test]
+fn a_reversed_leader_edge_is_refused_by_the_reader() {
+    // An agent → leader edge cannot reach certification: the leader never receives.
+    let text = PAPER.replace(
+        "edges = [{ from = 0, to = 1 }]",
+        "edges = [{ from = 1, to = 0 }]",
+    );
+    match Scenario::from_toml_str(&text) {
+        Err(crate::scenario::ScenarioError::Invalid { problems }) => {
+            assert_eq!(problems.len(), 1, "{problems:?}");
+            assert_eq!(
+                problems[0].to_string(),
+                "network.subgraphs[0].edges[0].to: points into node 0: the leader never receives"
+            );
+        }
+        other => panic!("a reversed leader edge was not refused: {other:?}"),
+    }
+}
+
+#[test]
+fn a_directed_chain_reaches_every_agent_but_fails_assumption_2() {
+    // 0 → 1 → 2 → 3 → 4, one directed edge per subgraph: only agent 1 hears the leader,
+    // every agent is reachable, and each agent link lacks its reverse.
+    let c = certify_text(&paper_with_subgraphs(&[
+        "edges = [{ from = 0, to = 1 }]",
+        "edges = [{ from = 1, to = 2 }]",
+        "edges = [{ from = 2, to = 3 }]",
+        "edges = [{ from = 3, to = 4 }]",
+    ]));
+    assert!(c.network.unreachable_agents.is_empty());
+    assert_eq!(
+        verdict(&c, "Assumption 1"),
+        (Verdict::Pass, "every agent is reachable".to_owned())
+    );
+    let (v, evidence) = verdict(&c, "Assumption 2");
+    assert_eq!(v, Verdict::Fail);
+    assert_eq!(
+        evidence,
+        "subgraph 2 has directed agent link 1 → 2 without its reverse; \
+         subgraph 3 has directed agent link 2 → 3 without its reverse; \
+         subgraph 4 has directed agent link 3 → 4 without its reverse"
+    );
+}
+
+#[test]
+fn an_agent_hearing_only_an_unreachable_agent_is_unreachable() {
+    // 0 → 1, 4 → 3, 3 → 2: agent 2 hears only 3, 3 hears only 4, 4 hears no one.
+    let c = certify_text(&paper_with_subgraphs(&[
+        "edges = [{ from = 0, to = 1 }]",
+        "edges = [{ from = 4, to = 3 }]",
+        "edges = [{ from = 3, to = 2 }]",
+    ]));
+    assert_eq!(c.network.unreachable_agents, vec![2, 3, 4]);
+    let (v, evidence) = verdict(&c, "Assumption 1");
+    assert_eq!(v, Verdict::Fail);
+    assert_eq!(evidence, "not reachable from the leader: agents 2, 3, 4");
+    let (v, evidence) = verdict(&c, "Assumption 2");
+    assert_eq!(v, Verdict::Fail);
+    assert_eq!(
+        evidence,
+        "subgraph 2 has directed agent link 4 → 3 without its reverse; \
+         subgraph 3 has directed agent link 3 → 2 without its reverse; \
+         agents' union is disconnected: components {1} {2, 3, 4}"
+    );
+}
+
+/// The continuous observer-error monodromy radius of `network`, computed densely and
+/// independently of `network::monodromy` (which multiplies per-component blocks), with
+/// a bound on the difference of two f64 evaluations of it. Per axis the error matrix of
+/// subgraph g is `M_g = I_N ⊗ ξ − μ H_g ⊗ (ℓ e₁ᵀ)`, `ℓ = χ e₁`, `H_g = L_g + diag(a_i0)`
+/// assembled here from the edge list; `Φ = e^{M_K τ} ⋯ e^{M_1 τ}`.
+fn independent_observer_radius(d: &Design, network: &crate::scenario::Network) -> (f64, f64) {
+    let crate::scenario::Network::Switching { subgraphs, dwell } = network else {
+        panic!("a switching network is expected")
+    };
+    let n_agents = d.agents.len();
+    let k = d.order + 1;
+    let size = n_agents * k;
+    let xi = &d.exosystem.xi;
+    let ell: Vec<f64> = (0..k).map(|r| d.chi[(r, 0)]).collect();
+    let u = f64::EPSILON / 2.0;
+    let mut phi = DMatrix::<f64>::identity(size, size);
+    let mut factor_norms = Vec::new();
+    let mut exponent_norms = Vec::new();
+    for g in subgraphs {
+        let mut h = DMatrix::<f64>::zeros(n_agents, n_agents);
+        for e in &g.edges {
+            h[(e.to - 1, e.to - 1)] += e.weight;
+            if e.from > 0 {
+                h[(e.to - 1, e.from - 1)] -= e.weight;
+            }
+        }
+        let m = DMatrix::from_fn(size, size, |row, col| {
+            let (i, r) = (row / k, row % k);
+            let (j, c) = (col / k, col % k);
+            let own = if i == j { xi[(r, c)] } else { 0.0 };
+            let coupling = if c == 0 {
+                d.observer_mu * h[(i, j)] * ell[r]
+            } else {
+                0.0
+            };
+            own - coupling
+        }) * *dwell;
+        exponent_norms.push(m.norm());
+        let e = m.exp();
+        factor_norms.push(e.norm());
+        phi = e * phi;
+    }
+    let ev = phi.complex_eigenvalues();
+    let lambda = ev
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap();
+    let rho = lambda.norm();
+    // Condition number κ(λ) = ‖x‖‖y‖/|yᴴx| of the dominant eigenvalue, from the right and
+    // left null vectors of Φ − λI (the singular vectors of its smallest singular value).
+    let shifted = phi.map(|x| nalgebra::Complex::new(x, 0.0))
+        - DMatrix::<nalgebra::Complex<f64>>::identity(size, size) * lambda;
+    let svd = shifted.svd(true, true);
+    let smallest = svd.singular_values.argmin().0;
+    let x = svd.v_t.as_ref().unwrap().row(smallest).adjoint();
+    let y = svd.u.as_ref().unwrap().column(smallest).into_owned();
+    let kappa = x.norm() * y.norm() / y.dotc(&x).norm();
+    // Rounding of one evaluation of Φ (Frobenius norms): a scaling-and-squaring Padé
+    // exponential has forward error ≲ c·n·u·‖Mτ‖·‖e^{Mτ}‖, a matrix product adds
+    // c·n·u·‖A‖‖B‖, propagated through the other factors; c = 10 covers the constants for
+    // n ≤ 24. The computed eigenvalue then moves by ≤ κ(λ)·(‖δΦ‖ + c·n·u·‖Φ‖) (the
+    // Francis iteration's backward error). The code under test and this function make
+    // independent errors of this size, hence the factor 2.
+    let c = 10.0 * size as f64 * u;
+    let product: f64 = factor_norms.iter().product();
+    let delta_phi: f64 = exponent_norms
+        .iter()
+        .map(|mn| c * (1.0 + mn) * product)
+        .sum();
+    let tolerance = 2.0 * kappa * (delta_phi + c * phi.norm());
+    (rho, tolerance)
+}
+
+#[test]
+fn the_observer_radius_equals_an_independent_dense_monodromy() {
+    let (s, d, c) = paper_light();
+    let (rho, tolerance) = independent_observer_radius(d, &s.network);
+    let reported = &c.network.observer;
+    assert_eq!(reported.radius.method, network::RadiusMethod::ExactDense);
+    assert!(
+        (reported.spectral_radius - rho).abs() <= tolerance,
+        "reported {} vs independent {rho} (tolerance {tolerance:.2e})",
+        reported.spectral_radius
+    );
+    // The tolerance is a rounding bound, not a band: it is far below the third decimal
+    // of the issue's ≈ 0.72 per 0.6 s period, which the value also matches.
+    assert!(tolerance < 1e-9, "{tolerance}");
+    assert!((rho - 0.72).abs() < 0.005, "{rho}");
+    assert!((reported.period - 0.6).abs() <= 4.0 * f64::EPSILON);
 }
