@@ -937,3 +937,84 @@ fn accuracy_sweep_print() {
         );
     }
 }
+
+#[test]
+fn companion_plant_with_a_perturbed_gain_misses_by_the_closed_form_error() {
+    // Single-input companion plant ẋ = A x + B u with characteristic polynomial
+    // s² + a1 s + a0 (a0 = −3, a1 = 1: unstable), B = e₂. For K = [k0, k1] the loop
+    // A + B K is again companion with polynomial s² + (a1 − k1) s + (a0 − k0), so
+    // K = [a0 − 2, a1 − 3] = [−5, −2] places s² + 3s + 2 = (s + 1)(s + 2). Perturbing k0
+    // by δ gives s² + 3s + (2 − δ), with roots (−3 ± √(1 + 4δ))/2: −1 moves by
+    // (√(1 + 4δ) − 1)/2 (relative error the same, |λ| = 1) and −2 by half as much
+    // relative to |λ| = 2, so the worst relative error is
+    //   e(δ) = (√(1 + 4δ) − 1)/2 = 2δ/(√(1 + 4δ) + 1)   (the second form has no cancellation),
+    // at the requested pole −1, achieved (−3 + √(1 + 4δ))/2 = −1 + e(δ).
+    let (a0, a1) = (-3.0, 1.0);
+    let a = Mat::from_fn(2, 2, |i, j| [[0.0, 1.0], [-a0, -a1]][i][j]);
+    let b = Mat::from_fn(2, 1, |i, _| if i == 1 { 1.0 } else { 0.0 });
+    let requested = [c(-1.0, 0.0), c(-2.0, 0.0)];
+    let items = poles::classify(&requested).unwrap();
+    let exact_error = |delta: f64| 2.0 * delta / ((1.0 + 4.0 * delta).sqrt() + 1.0);
+    // Rounding: the computed poles are the exact eigenvalues of A + BK + E with
+    // ‖E‖₂ ≤ c·n·u·‖A + BK‖_F (backward-stable Schur iteration, c = 10 for n = 2) plus
+    // the rounding of the entries −a0 + (k0 + δ) (≤ 2u·‖A + BK‖_F), each moved by at most
+    // κ(λ)‖E‖. The eigenvectors of the companion matrix are x = (1, λ) and the left ones
+    // y = (λ + 3, 1), so κ(−1) = ‖(1, −1)‖‖(2, 1)‖/|yᵀx| = √10 and κ(−2) = √10 too. The
+    // relative error figure divides by |λ| ≥ 1, and the closed form itself carries a few
+    // u relative (≪ the above for δ ≤ 0.1).
+    let u = f64::EPSILON / 2.0;
+    let kappa = 10f64.sqrt();
+    let tolerance_for = |k: &Mat<f64>| {
+        let cl = &a + &b * k;
+        kappa * (10.0 * 2.0 * u + 2.0 * u) * cl.norm_l2() + 8.0 * u
+    };
+    let pole_tolerance = crate::scenario::ControlSpec::DEFAULT_POLE_TOLERANCE;
+    // δ = 5e-7 → e ≈ 5e-7 (below the default pole_tolerance 1e-6); δ = 2e-6 → e ≈ 2e-6
+    // (above it); δ = 0.1 → e = (√1.4 − 1)/2 ≈ 0.0916 (far from linear in δ).
+    for (delta, missed) in [(5e-7, false), (2e-6, true), (0.1, true)] {
+        let k = Mat::from_fn(1, 2, |_, j| [a0 - 2.0 + delta, a1 - 3.0][j]);
+        let want = exact_error(delta);
+        let tolerance = tolerance_for(&k);
+        assert!(
+            (want - pole_tolerance).abs() > tolerance,
+            "δ = {delta}: the case must lie clearly on one side of pole_tolerance"
+        );
+        let achieved = closed_loop_poles(a.as_ref(), b.as_ref(), k.as_ref()).unwrap();
+        let got = poles::max_relative_error(&requested, &achieved);
+        assert!(
+            (got - want).abs() <= tolerance,
+            "δ = {delta}: max_relative_error {got} vs closed form {want} (± {tolerance:.1e})"
+        );
+        assert_eq!(got > pole_tolerance, missed, "δ = {delta}: {got}");
+        let worst = worst_pole_match(&requested, &achieved).unwrap();
+        assert_eq!(worst.requested, c(-1.0, 0.0));
+        assert!((worst.achieved - c(-1.0 + want, 0.0)).norm() <= tolerance);
+        assert_eq!(worst.relative_error, got);
+        // The placement bookkeeping reports the same figure for this gain.
+        let pl = finish(a.as_ref(), b.as_ref(), k.clone(), &items, 1.0, 0).unwrap();
+        assert!(
+            (pl.max_relative_pole_error - want).abs() <= tolerance,
+            "δ = {delta}: placement reports {} vs {want}",
+            pl.max_relative_pole_error
+        );
+    }
+    // The unperturbed gain is what placement computes for this plant (a single-input gain
+    // is unique), and it places both poles to rounding.
+    let placed = place(a.as_ref(), b.as_ref(), &requested).unwrap();
+    let exact = Mat::from_fn(1, 2, |_, j| [a0 - 2.0, a1 - 3.0][j]);
+    let tolerance = tolerance_for(&exact);
+    assert!(
+        placed.max_relative_pole_error <= tolerance,
+        "{}",
+        placed.max_relative_pole_error
+    );
+    // K = [a0 − λ1λ2, a1 + λ1 + λ2]: poles off by Δλ (|Δλ_i| ≤ |λ_i|·tolerance ≤
+    // 2·tolerance, doubled for the measurement's own error) move K by
+    // |Δk0| ≤ (|λ1| + |λ2|)·max|Δλ| = 3·max|Δλ| and |Δk1| ≤ 2·max|Δλ|, so
+    // ‖ΔK‖₂ ≤ √13 · 4 · tolerance < 15 · tolerance.
+    assert!(
+        (&placed.gain - &exact).norm_l2() <= 15.0 * tolerance,
+        "{:?}",
+        placed.gain
+    );
+}
