@@ -127,6 +127,12 @@ fn a_random_new_setting_generates_a_crate_whose_tests_pass() {
     assert!(stdout.matches("test result: ok.").count() >= 2, "{stdout}");
 }
 
+/// Whether a missing tool must fail the test instead of skipping it
+/// (`COREG_REQUIRE_TOOLS=1`, set by `.ci/run`).
+fn tools_required() -> bool {
+    std::env::var_os("COREG_REQUIRE_TOOLS").is_some_and(|v| v == "1")
+}
+
 /// Whether the standard library for `target` is installed in the active toolchain.
 fn target_installed(target: &str) -> bool {
     let Ok(out) = Command::new("rustc").args(["--print", "sysroot"]).output() else {
@@ -162,7 +168,17 @@ fn a_generated_crate_builds_for_a_bare_metal_target() {
     assert!(lib.contents.contains("\n#![no_std]\n"));
     assert!(lib.contents.contains("\n#![forbid(unsafe_code)]\n"));
     if !target_installed(BARE_METAL) {
-        eprintln!("{BARE_METAL} is not installed: checked the #![no_std] attribute only");
+        // `.ci/run` installs the target and sets COREG_REQUIRE_TOOLS=1: there a missing
+        // target is a failure, not a skip.
+        assert!(
+            !tools_required(),
+            "the rustup target {BARE_METAL} is not installed and COREG_REQUIRE_TOOLS=1 is set: \
+             install it with `rustup target add {BARE_METAL}`"
+        );
+        eprintln!(
+            "SKIPPED the bare-metal build: the rustup target {BARE_METAL} is not installed \
+             (`rustup target add {BARE_METAL}`); checked the #![no_std] attribute only"
+        );
         return;
     }
     let tmp = TempDir::new("bare-metal");

@@ -139,40 +139,73 @@ fn random_true_parameters_in_the_certified_box_converge_at_the_certified_rate() 
     );
 }
 
+/// The largest absolute difference between the agents' positions in two runs of the
+/// same config, over their common rows (panics on a non-finite position).
+fn worst_position_difference(a: &Run, b: &Run) -> f64 {
+    let l = *a.trace.layout();
+    let mut worst: f64 = 0.0;
+    for r in 0..a.trace.rows().min(b.trace.rows()) {
+        for i in 0..l.agents {
+            for axis in 0..l.n {
+                let c = l.position(i, axis);
+                let d = (a.trace.row(r)[c] - b.trace.row(r)[c]).abs();
+                assert!(d.is_finite(), "non-finite position at row {r}");
+                worst = worst.max(d);
+            }
+        }
+    }
+    worst
+}
+
+/// Observed orders of a quantity `f(h) = C h^p (1 + a h + O(h²))` measured at h, h/2
+/// and h/4: `p₁ = log₂ f(h)/f(h/2)`, `p₂ = log₂ f(h/2)/f(h/4)` and the Richardson
+/// extrapolation `2 p₂ − p₁ = p + O(h²)`.
+fn observed_orders(at_h: f64, at_half: f64, at_quarter: f64) -> (f64, f64, f64) {
+    for f in [at_h, at_half, at_quarter] {
+        assert!(f.is_finite() && f > 0.0, "measured value {f}");
+    }
+    let (p1, p2) = ((at_h / at_half).log2(), (at_half / at_quarter).log2());
+    (p1, p2, 2.0 * p2 - p1)
+}
+
 #[test]
 fn continuous_reference_converges_and_agrees_with_the_sampled_one() {
     let case = paper();
     let config = case.config(PAPER_HORIZON);
-    let sampled = run_reference(&case.design, &config);
     let continuous = simulate_continuous(&config, &case.design, &mut no_progress).expect("runs");
     assert_case_converges(case, &continuous, "paper, continuous");
-    // Sampling changes the trajectories by O(h) (the observer update is first order in
-    // its coupling): positions agree to within 10 h times the peak tracking error.
-    let l = *sampled.trace.layout();
-    let peak = sampled
-        .summary
-        .metrics
+    let differences: Vec<f64> = [1.0, 2.0, 4.0]
         .iter()
-        .map(|m| m.peak)
-        .fold(0.0, f64::max);
-    let mut worst: f64 = 0.0;
-    for r in 0..sampled.trace.rows().min(continuous.trace.rows()) {
-        for i in 0..l.agents {
-            for a in 0..l.n {
-                let c = l.position(i, a);
-                worst = worst.max((sampled.trace.row(r)[c] - continuous.trace.row(r)[c]).abs());
+        .map(|divisor| {
+            let mut c = config.clone();
+            c.sample_time /= divisor;
+            let sampled = run_reference(&case.design, &c);
+            if *divisor == 1.0 {
+                assert!(sampled
+                    .trace
+                    .last()
+                    .is_some_and(|r| r[Layout::ERROR_SPREAD] < CONVERGED));
             }
-        }
-    }
-    let bound = 10.0 * config.sample_time * peak;
+            worst_position_difference(&sampled, &continuous)
+        })
+        .collect();
+    // The sampled law is the continuous one plus O(h) perturbations: the zero-order hold
+    // (u held over a sample differs from u(t) by −(t − t_k) u̇, mean −h/2 u̇: a delay of
+    // h/2), and the observer's and estimator's neighbour terms held over the step
+    // (docs/model.md §M9: O(h) globally). So the worst position difference is
+    // d(h) = C h (1 + a h + O(h²)), the next term one order higher. Measured at h, h/2
+    // and h/4, the observed orders p₁, p₂ differ from 1 by a h/(2 ln 2) and a h/(4 ln 2),
+    // and Richardson's 2 p₂ − p₁ cancels that term: it is 1 + O(h²), and in the
+    // asymptotic range its error is smaller than the cancelled term |p₁ − p₂|. A law
+    // whose error were O(h²) (or O(1), a wrong hold) gives an order of 2 (or 0), far
+    // outside; the first-order term must also shrink from h to h/2 (predicted: by 2).
+    let (p1, p2, order) = observed_orders(differences[0], differences[1], differences[2]);
     assert!(
-        worst < bound,
-        "sampled and continuous positions differ by {worst} (bound {bound})"
+        (order - 1.0).abs() <= (p1 - p2).abs() && (p2 - 1.0).abs() < (p1 - 1.0).abs(),
+        "sampled − continuous positions {differences:?} at h, h/2, h/4: observed orders \
+         {p1:.5}, {p2:.5}, extrapolated {order:.6} (expected 1 ± {:.2e})",
+        (p1 - p2).abs()
     );
-    assert!(sampled
-        .trace
-        .last()
-        .is_some_and(|r| r[Layout::ERROR_SPREAD] < CONVERGED));
 }
 
 #[test]
@@ -181,19 +214,28 @@ fn sampling_floor_scales_with_h_squared() {
     // ∫v = h v_k − γ_i1 v h³/12 + … per sample (intersample acceleration ripple under
     // the held input); the γ_i1 differences leave a disagreement floor ∝ h².
     let case = paper();
-    let floor = |h: f64| {
+    let floor = |divisor: f64| {
         let mut config = case.config(PAPER_HORIZON);
-        config.sample_time = h;
+        config.sample_time /= divisor;
         let run = run_reference(&case.design, &config);
         run.summary
             .metric("spread of ζ − p")
             .expect("metric")
             .worst_last_second
     };
-    let (coarse, fine) = (floor(1e-3), floor(5e-4));
-    let ratio = coarse / fine;
+    // Per sample the residual is O(h³), accumulated over 1/h samples per second and
+    // balanced by the loop's contraction: a floor f(h) = C h² (1 + a h + O(h²)) (the next
+    // term of the per-sample expansion is O(h⁴)). As in
+    // `continuous_reference_converges_and_agrees_with_the_sampled_one`, the Richardson
+    // extrapolation of the observed orders at h, h/2, h/4 is 2 + O(h²), within the
+    // cancelled term |p₁ − p₂| of 2, and the first-order correction shrinks. An h¹ or h³
+    // law gives an extrapolated order of 1 or 3.
+    let (f1, f2, f4) = (floor(1.0), floor(2.0), floor(4.0));
+    let (p1, p2, order) = observed_orders(f1, f2, f4);
     assert!(
-        (3.0..5.3).contains(&ratio),
-        "floor {coarse:.3e} at h = 1 ms, {fine:.3e} at 0.5 ms: ratio {ratio:.2}, expected ≈ 4"
+        (order - 2.0).abs() <= (p1 - p2).abs() && (p2 - 2.0).abs() < (p1 - 2.0).abs(),
+        "floor {f1:.3e}, {f2:.3e}, {f4:.3e} at h, h/2, h/4: observed orders {p1:.5}, {p2:.5}, \
+         extrapolated {order:.6} (expected 2 ± {:.2e})",
+        (p1 - p2).abs()
     );
 }

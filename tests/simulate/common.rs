@@ -123,14 +123,28 @@ pub fn run_controllers<C: AgentController>(controllers: Vec<C>, config: &SimConf
 }
 
 /// The envelope (maximum over the window `[t − window, t]`) of column `column`.
+/// Panics on an empty window or a non-finite value in it: `f64::max` would drop a NaN
+/// and an empty fold would return 0, both reading as "converged to round-off".
 pub fn envelope(run: &Run, column: usize, t: f64, window: f64) -> f64 {
-    run.trace
+    let inside: Vec<f64> = run
+        .trace
         .times()
         .iter()
         .zip(run.trace.column(column))
         .filter(|(s, _)| **s >= t - window - 1e-9 && **s <= t + 1e-9)
         .map(|(_, v)| v)
-        .fold(0.0, f64::max)
+        .collect();
+    assert!(
+        !inside.is_empty(),
+        "column {column}: no recorded row in [{}, {t}]",
+        t - window
+    );
+    assert!(
+        inside.iter().all(|v| v.is_finite()),
+        "column {column}: non-finite value in [{}, {t}]",
+        t - window
+    );
+    inside.into_iter().fold(0.0, f64::max)
 }
 
 /// Asserts that every metric of `run` ends below [`CONVERGED`] and that its final
@@ -171,6 +185,9 @@ pub fn assert_converges(run: &Run, predicted: f64, stretch: f64, period: f64, wh
         let t1 = t2 - stretch;
         assert!(t1 >= period, "{what}: {name} reaches its final level after {t2:.1} s: no stretch of {stretch} s to measure");
         let rate = envelope_decay_rate(&run.trace, column, t1, t2, period);
+        // The envelopes at t1 and t2 exist and are finite (checked by `envelope`), so a
+        // NaN rate fails the comparison below (NaN ≥ x is false) with the message.
+        envelope(run, column, t1, period);
         assert!(
             rate >= RATE_MARGIN * predicted,
             "{what}: {name} decays at {rate:.4} 1/s over [{t1:.1}, {t2:.1}] s, below {RATE_MARGIN} × the certified {predicted:.4} 1/s"
