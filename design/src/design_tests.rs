@@ -102,6 +102,25 @@ fn scenario_text(n: usize, m: usize, gammas: [f64; 3], poles: &[f64], strategy: 
     )
 }
 
+/// `cond₂` of the unit-column eigenvector matrix of `m`, from faer's eigendecomposition
+/// and SVD (independent of placement's own Hessenberg back-substitution).
+fn independent_eigenvector_condition(m: &Mat<f64>) -> f64 {
+    let eig = m.eigen().expect("eigendecomposition");
+    let u = eig.U();
+    let x = Mat::<faer::c64>::from_fn(u.nrows(), u.ncols(), |i, j| {
+        let norm = (0..u.nrows())
+            .map(|r| u[(r, j)].norm().powi(2))
+            .sum::<f64>()
+            .sqrt();
+        u[(i, j)] / norm
+    });
+    let s = x.singular_values().expect("singular values");
+    let (max, min) = s.iter().fold((0.0f64, f64::INFINITY), |(hi, lo), &v| {
+        (hi.max(v), lo.min(v))
+    });
+    max / min
+}
+
 #[test]
 fn random_settings_place_the_requested_poles_with_both_strategies() {
     let mut state = 0x5eed_u64;
@@ -111,6 +130,7 @@ fn random_settings_place_the_requested_poles_with_both_strategies() {
         state ^= state << 17;
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
+    let mut checked = 0;
     for case in 0..24 {
         let n = 1 + (next() * 6.0) as usize % 6;
         let m = (next() * 7.0) as usize % 7;
@@ -133,15 +153,67 @@ fn random_settings_place_the_requested_poles_with_both_strategies() {
             // Bauer–Fike: a backward-stable eigensolver perturbs M by ~ c·k·ε‖M‖, which moves
             // the poles by up to cond(X) times that. Integrator chains of length m+1 make
             // cond(X) large for large m, so the tolerance scales with it (floor 1e-9).
+            // Bauer–Fike: a backward-stable eigensolver perturbs M by ~ c·k·ε‖M‖, which
+            // moves the poles by up to cond(X) times that, X the unit-column eigenvector
+            // matrix of the matrix it is given — the original-coordinate M, whose cond is
+            // computed here independently (faer's eigendecomposition and SVD, not
+            // placement's own figure). Integrator chains of length m+1 make cond(X) large
+            // for large m, so the tolerance scales with it (floor 1e-9).
             let closed = &a.augmented_a + &a.augmented_b * &a.gain;
-            let cond = a.eigenvector_condition.unwrap_or(1e8).max(1.0);
-            let tol = (100.0 * k as f64 * f64::EPSILON * cond * closed.norm_l2()).max(1e-9);
+            let cond = independent_eigenvector_condition(&closed);
+            let norm = closed.norm_l2();
+            let tol = (100.0 * k as f64 * f64::EPSILON * cond * norm).max(1e-9);
+            // The reported figure is cond of the unit-column eigenvectors of the loop in
+            // placement's coordinates: for per-axis placement, the worst axis block of a
+            // permutation of M (eigenvectors of M are the blocks' padded with zeros, so
+            // cond(X) = max σ_max / min σ_min ∈ [worst axis, √k_axis · worst axis], unit
+            // columns giving 1 ≤ σ_max ≤ √k_axis); for robust placement, M itself. Both
+            // figures come from computed eigenvectors, each off by an angle ≲ κ·c·k·ε‖M‖ /
+            // gap (κ ≤ cond the eigenvalue condition, gap the smallest pole separation),
+            // which moves σ_min by ≲ √k times that and the figure by the relative amount
+            // δ = √k·k·ε‖M‖·cond²/gap·100. Where δ < 1/2 the two must agree to that; above,
+            // eigenvectors are too inaccurate for any figure, and the design may also have
+            // been re-made in balanced coordinates (docs of `place`) whose figure the test
+            // cannot reproduce.
+            let gap = poles
+                .iter()
+                .enumerate()
+                .flat_map(|(i, p)| poles[i + 1..].iter().map(move |q| (p - q).abs()))
+                .fold(f64::INFINITY, f64::min);
+            let delta = 100.0 * (k as f64).powf(1.5) * f64::EPSILON * norm * cond * cond / gap;
+            let reported = a
+                .eigenvector_condition
+                .expect("distinct poles: placement reports a condition number");
+            assert!(
+                reported.is_finite() && reported >= 1.0,
+                "case {case}: reported eigenvector condition {reported}"
+            );
+            if delta < 0.5 {
+                checked += 1;
+                let lower = if strategy == "per-axis" {
+                    cond / ((m + 3) as f64).sqrt()
+                } else {
+                    cond
+                };
+                assert!(
+                    reported >= lower * (1.0 - delta) && reported <= cond * (1.0 + delta),
+                    "case {case} n={n} m={m} {strategy}: reported eigenvector condition \
+                     {reported:e}, independent {cond:e} (δ = {delta:.1e})"
+                );
+            }
             assert!(
                 err <= tol,
                 "case {case} n={n} m={m} {strategy}: pole error {err}"
             );
         }
     }
+    // The comparison of the reported figure must have run: the seeded draw has three
+    // settings with m = 1 (cond ≈ 4e3, δ ≲ 3e-2), each designed by both strategies. (The
+    // worst-case δ grows as cond², so from m = 2 on, cond ≈ 1e5, it guarantees nothing.)
+    assert!(
+        checked >= 6,
+        "reported conditions compared in {checked} designs only"
+    );
 }
 
 #[test]
