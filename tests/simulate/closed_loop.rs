@@ -4,13 +4,14 @@
 //! (dense design matrices) is checked against the continuous-time law.
 
 use super::common::{
-    assert_converges, comparative, n2m3, paper, period, predicted_rate, run_controllers,
-    run_reference, Case, CONVERGED,
+    assert_converges, assert_finite_column, comparative, n2m3, paper, period, predicted_rate,
+    run_controllers, run_reference, Case, CONVERGED,
 };
 use super::generated;
 use coreg_design::scenario::Scenario;
 use coreg_sim::continuous::simulate_continuous;
 use coreg_sim::engine::no_progress;
+use coreg_sim::metrics::METRICS;
 use coreg_sim::rng::Rng;
 use coreg_sim::trace::Layout;
 use coreg_sim::{Run, SimConfig};
@@ -218,10 +219,10 @@ fn sampling_floor_scales_with_h_squared() {
         let mut config = case.config(PAPER_HORIZON);
         config.sample_time /= divisor;
         let run = run_reference(&case.design, &config);
-        run.summary
-            .metric("spread of ζ − p")
-            .expect("metric")
-            .worst_last_second
+        let name = "spread of ζ − p";
+        let &(_, column) = METRICS.iter().find(|(n, _)| *n == name).expect("metric");
+        assert_finite_column(&run, column, name, "paper, reference");
+        run.summary.metric(name).expect("metric").worst_last_second
     };
     // Per sample the residual is O(h³), accumulated over 1/h samples per second and
     // balanced by the loop's contraction: a floor f(h) = C h² (1 + a h + O(h²)) (the next

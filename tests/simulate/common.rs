@@ -172,6 +172,9 @@ pub fn assert_converges(run: &Run, predicted: f64, stretch: f64, period: f64, wh
             m.final_value,
             m.worst_last_second
         );
+        // Every recorded value is finite: the summary's maxima (and `envelope_decay_rate`)
+        // fold with `f64::max`, which would pass over a NaN.
+        assert_finite_column(run, column, name, what);
         let final_level = envelope(run, column, t_end, period);
         if final_level < ROUND_OFF {
             continue;
@@ -192,6 +195,19 @@ pub fn assert_converges(run: &Run, predicted: f64, stretch: f64, period: f64, wh
             rate >= RATE_MARGIN * predicted,
             "{what}: {name} decays at {rate:.4} 1/s over [{t1:.1}, {t2:.1}] s, below {RATE_MARGIN} × the certified {predicted:.4} 1/s"
         );
+    }
+}
+
+/// Panics unless every recorded value of column `column` (metric `name`) is finite.
+pub fn assert_finite_column(run: &Run, column: usize, name: &str, what: &str) {
+    if let Some((t, v)) = run
+        .trace
+        .times()
+        .iter()
+        .zip(run.trace.column(column))
+        .find(|(_, v)| !v.is_finite())
+    {
+        panic!("{what}: {name} is {v} at t = {t} s");
     }
 }
 
