@@ -569,3 +569,84 @@ fn the_fresh_setting_family_of_the_codegen_tests_still_designs() {
         }
     }
 }
+
+/// The acceptance check on an agent design whose achieved poles are set by hand: one
+/// requested pole p moved to p·(1 + δ) misses by exactly δ relative (computed with a
+/// rounding error of a few ε: p·(1+δ) and the difference each round once, relative to
+/// |p|), so δ just below the tolerance passes and δ just above it is refused, naming the
+/// pole and the figure.
+#[test]
+fn a_pole_moved_by_a_known_relative_error_is_accepted_or_refused_by_the_tolerance() {
+    let d = design(&Scenario::from_toml_str(PAPER).unwrap()).unwrap();
+    let base = d.agents[0].clone();
+    let requested = base
+        .requested_poles
+        .clone()
+        .expect("the paper places poles");
+    let tolerance = 1e-6;
+    // δ·|p| stays below half the 0.5 spacing of the paper's poles (−5, −5.5, …), so the
+    // moved pole is still matched to its own requested pole.
+    for (delta, accepted) in [(5e-7, true), (2e-6, false), (1e-3, false)] {
+        let mut agent = base.clone();
+        agent.achieved_poles = requested.clone();
+        let k = requested.len() / 2;
+        agent.achieved_poles[k] = requested[k] * (1.0 + delta);
+        match check_agent_design(&agent, tolerance) {
+            Ok(()) => assert!(accepted, "δ = {delta} was accepted"),
+            Err(DesignError::PolesMissed {
+                agent: who,
+                requested: r,
+                achieved: a,
+                relative_error,
+                tolerance: t,
+                spectral_abscissa,
+                ..
+            }) => {
+                assert!(!accepted, "δ = {delta} was refused");
+                assert_eq!((who, t), (1, tolerance));
+                assert!(
+                    (relative_error - delta).abs() <= 4.0 * f64::EPSILON,
+                    "δ = {delta}: reported {relative_error}"
+                );
+                assert_eq!(r, requested[k]);
+                assert_eq!(a, requested[k] * (1.0 + delta));
+                assert!(spectral_abscissa < 0.0);
+            }
+            Err(other) => panic!("δ = {delta}: {other}"),
+        }
+    }
+    // Exactly the requested poles but one of them (as achieved) in the right half plane:
+    // refused although the match error is tiny, because the loop is not Hurwitz.
+    let mut agent = base.clone();
+    agent.requested_poles = Some(vec![Complex::new(1e-3, 0.0); requested.len()]);
+    agent.achieved_poles = vec![Complex::new(1e-3, 0.0); requested.len()];
+    match check_agent_design(&agent, tolerance) {
+        Err(DesignError::PolesMissed {
+            relative_error,
+            spectral_abscissa,
+            ..
+        }) => {
+            assert_eq!(relative_error, 0.0);
+            assert_eq!(spectral_abscissa, 1e-3);
+        }
+        other => panic!("{other:?}"),
+    }
+    // A given gain (no requested poles): only the Hurwitz test applies.
+    let mut agent = base;
+    agent.requested_poles = None;
+    agent.achieved_poles = requested.clone();
+    assert!(check_agent_design(&agent, tolerance).is_ok());
+    let worst = Complex::new(2e-3, 0.5);
+    agent.achieved_poles[0] = worst;
+    match check_agent_design(&agent, tolerance) {
+        Err(DesignError::GivenGainNotHurwitz {
+            agent: who,
+            worst_pole,
+            gain_norm,
+        }) => {
+            assert_eq!((who, worst_pole), (1, worst));
+            assert!(gain_norm > 0.0 && gain_norm.is_finite());
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -192,9 +192,6 @@ pub fn error_monodromy_radius(
         });
         phi = expm(m.as_ref()) * &phi;
     }
-    let rho = eigenvalues(phi.as_ref())?
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
+    let rho = crate::metrics::max_or_nan(eigenvalues(phi.as_ref())?.iter().map(|z| z.norm()));
     Ok((rho, dwell * graphs.len() as f64))
 }

@@ -34,6 +34,22 @@ pub struct MetricsScratch {
 /// it for any n up to 10⁶.
 const PRUNE_SLACK: f64 = 1e-9;
 
+/// The largest of `values`, or NaN if there are none or any of them is NaN.
+///
+/// `f64::max` returns its other operand when one is NaN, so a fold with it lets a NaN
+/// sample drop silently out of a worst case; every maximum this crate reports over a
+/// trace goes through this function instead.
+pub fn max_or_nan(values: impl IntoIterator<Item = f64>) -> f64 {
+    let mut best: Option<f64> = None;
+    for v in values {
+        if v.is_nan() {
+            return f64::NAN;
+        }
+        best = Some(best.map_or(v, |b| b.max(v)));
+    }
+    best.unwrap_or(f64::NAN)
+}
+
 /// Euclidean distance of points `i` and `j` (n coordinates each) of `points`, summed
 /// over the axes in order — the same expression for every pair and both orders.
 fn distance(points: &[f64], n: usize, i: usize, j: usize) -> f64 {
@@ -56,13 +72,13 @@ fn distance(points: &[f64], n: usize, i: usize, j: usize) -> f64 {
 fn diameter(points: &[f64], n: usize, radii: &mut Vec<f64>, order: &mut Vec<usize>) -> f64 {
     let agents = points.len().checked_div(n).unwrap_or(0);
     let full = || {
-        let mut best: f64 = 0.0;
-        for i in 0..agents {
-            for j in i + 1..agents {
-                best = best.max(distance(points, n, i, j));
-            }
-        }
-        best
+        // One agent (no pair) has diameter 0; a NaN distance makes the diameter NaN.
+        max_or_nan(
+            (0..agents)
+                .flat_map(|i| (i + 1..agents).map(move |j| (i, j)))
+                .map(|(i, j)| distance(points, n, i, j))
+                .chain(std::iter::once(0.0)),
+        )
     };
     if !points.iter().all(|x| x.is_finite()) {
         return full();
@@ -240,7 +256,7 @@ impl Summary {
         let end = times.last().copied().unwrap_or(0.0);
         let summarise = |name: &'static str, c: usize| {
             let values = trace.column_vec(c);
-            let max = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::NAN, f64::max);
+            let max = |it: &mut dyn Iterator<Item = f64>| max_or_nan(it);
             MetricSummary {
                 name,
                 final_value: values.last().copied().unwrap_or(f64::NAN),
@@ -288,12 +304,13 @@ pub fn envelope_decay_rate(trace: &Trace, column: usize, t1: f64, t2: f64, windo
     let times = trace.times();
     let values = trace.column_vec(column);
     let peak = |t: f64| {
-        times
-            .iter()
-            .zip(&values)
-            .filter(|(s, _)| **s >= t - window - 1e-9 && **s <= t + 1e-9)
-            .map(|(_, v)| *v)
-            .fold(f64::NAN, f64::max)
+        max_or_nan(
+            times
+                .iter()
+                .zip(&values)
+                .filter(|(s, _)| **s >= t - window - 1e-9 && **s <= t + 1e-9)
+                .map(|(_, v)| *v),
+        )
     };
     let (a, b) = (peak(t1), peak(t2));
     if a > 0.0 && b > 0.0 {
@@ -314,10 +331,38 @@ mod tests {
         let mut best: f64 = 0.0;
         for i in 0..agents {
             for j in i + 1..agents {
-                best = best.max(distance(points, n, i, j));
+                let d = distance(points, n, i, j);
+                if d.is_nan() {
+                    return f64::NAN;
+                }
+                best = best.max(d);
             }
         }
         best
+    }
+
+    #[test]
+    fn max_or_nan_never_drops_a_nan() {
+        assert_eq!(max_or_nan([1.0, 3.0, 2.0]), 3.0);
+        assert_eq!(max_or_nan([-5.0]), -5.0);
+        assert!(max_or_nan([1.0, f64::NAN, 2.0]).is_nan());
+        assert!(max_or_nan([f64::NAN, 1.0]).is_nan());
+        assert!(max_or_nan(std::iter::empty()).is_nan());
+        assert_eq!(max_or_nan([1.0, f64::INFINITY]), f64::INFINITY);
+        // A NaN row in a trace makes its worst value NaN, not the finite rows' maximum.
+        let layout = Layout {
+            n: 1,
+            agents: 2,
+            estimates: false,
+        };
+        let mut trace = Trace::with_capacity(layout, 2);
+        trace.push_row()[Layout::TIME] = 0.0;
+        let row = trace.push_row();
+        row[Layout::TIME] = 0.5;
+        row[Layout::ERROR_SPREAD] = f64::NAN;
+        let s = Summary::of(&trace);
+        let spread = s.metric("spread of e").expect("metric");
+        assert!(spread.worst_last_second.is_nan() && spread.peak.is_nan());
     }
 
     #[test]

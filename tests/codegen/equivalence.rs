@@ -18,6 +18,7 @@ use super::support::{repo, Rng};
 use coreg_design::design::design;
 use coreg_design::scenario::Scenario;
 use coreg_sim::controller::{AgentController, CompensatorState, Neighbour, ReferenceController};
+use coreg_sim::metrics::max_or_nan;
 
 const TOLERANCE: f64 = 1e-12;
 const STEPS: usize = 300;
@@ -26,12 +27,9 @@ const STEP_SIZES: [f64; 4] = [1e-3, 2.5e-3, 5e-3, 1e-2];
 /// Max-norm relative difference of `ours` from `reference`.
 fn relative_error(ours: &[f64], reference: &[f64]) -> f64 {
     assert_eq!(ours.len(), reference.len());
-    let diff = ours
-        .iter()
-        .zip(reference)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    let scale = reference.iter().map(|b| b.abs()).fold(0.0, f64::max);
+    // NaN-propagating maxima: a NaN output gives a NaN error, which fails every `<=` bound.
+    let diff = max_or_nan(ours.iter().zip(reference).map(|(a, b)| (a - b).abs()));
+    let scale = max_or_nan(reference.iter().map(|b| b.abs()));
     if diff == 0.0 {
         0.0
     } else {

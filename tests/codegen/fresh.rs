@@ -5,7 +5,7 @@
 //! The random setting is drawn from a seed, `COREG_FRESH_SEED` if set, else a fixed one,
 //! so a failure is reproducible; the test prints the seed and the setting.
 
-use super::support::{assert_rustfmt_clean, Rng, TempDir, EXAMPLES};
+use super::support::{assert_rustfmt_clean, tools_required, Rng, TempDir, EXAMPLES};
 use coreg_codegen::write::write_crate;
 use coreg_codegen::{generate_from_scenario, CertificationPolicy};
 use std::fmt::Write as _;
@@ -125,12 +125,6 @@ fn a_random_new_setting_generates_a_crate_whose_tests_pass() {
     // The unit tests and the doc test both ran.
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.matches("test result: ok.").count() >= 2, "{stdout}");
-}
-
-/// Whether a missing tool must fail the test instead of skipping it
-/// (`COREG_REQUIRE_TOOLS=1`, set by `.ci/run`).
-fn tools_required() -> bool {
-    std::env::var_os("COREG_REQUIRE_TOOLS").is_some_and(|v| v == "1")
 }
 
 /// Whether the standard library for `target` is installed in the active toolchain.

@@ -5,7 +5,7 @@
 //! complete (plus at most a recognizable staging or backup directory, cleaned up by the
 //! next run).
 
-use super::support::{files_under, repo, Rng, TempDir, EXAMPLES};
+use super::support::{files_under, repo, tools_required, Rng, TempDir, EXAMPLES};
 use coreg_codegen::write::{write_crate, write_crate_observed};
 use coreg_codegen::{GeneratedCrate, GeneratedFile, GENERATED_MARKER};
 use std::collections::BTreeMap;
@@ -51,12 +51,17 @@ fn quick_paper(dir: &Path, name: &str) -> PathBuf {
     path
 }
 
-/// Creates a FIFO with `mkfifo`; `None` (and a message) if the tool is missing.
+/// Creates a FIFO with `mkfifo` (coreutils); `None` (and a message naming the tool) if
+/// it is missing — a failure instead under `COREG_REQUIRE_TOOLS=1` (`.ci/run`).
 fn mkfifo(path: &Path) -> Option<()> {
     match Command::new("mkfifo").arg(path).status() {
         Ok(s) if s.success() => Some(()),
         other => {
-            eprintln!("skipping the FIFO case: `mkfifo` is not available ({other:?})");
+            assert!(
+                !tools_required(),
+                "`mkfifo` (coreutils) failed or is missing and COREG_REQUIRE_TOOLS=1 is set: {other:?}"
+            );
+            eprintln!("SKIPPED the FIFO case: `mkfifo` (coreutils) is not available ({other:?})");
             None
         }
     }

@@ -155,3 +155,9 @@ pub fn assert_rustfmt_clean(files: &[PathBuf]) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// Whether a missing tool must fail the test instead of skipping it
+/// (`COREG_REQUIRE_TOOLS=1`, set by `.ci/run`, which installs every tool a test uses).
+pub fn tools_required() -> bool {
+    std::env::var_os("COREG_REQUIRE_TOOLS").is_some_and(|v| v == "1")
+}

@@ -571,8 +571,6 @@ pub fn certify(
     let swarm = deployed::swarm_finding(design, network, h, &opts.swarm)?;
     // The slowest rate of the parts other than the agent loops: a loop rate above it
     // cannot change the predicted rate, so one LMI solve at it suffices.
-    // The slowest rate of the parts other than the agent loops: a loop rate above it
-    // cannot change the predicted rate, so one LMI solve at it suffices.
     let target = other_part_rates(&net, &swarm)
         .iter()
         .filter_map(|(r, _)| *r)
