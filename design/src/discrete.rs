@@ -464,6 +464,36 @@ mod tests {
     }
 
     #[test]
+    fn coupled_observer_injection_is_the_van_loan_integral_of_the_coupled_exosystem() {
+        // d_i > 0 and m ≥ 1: ψ(c, h) = ∫_0^h e^{(ξ − c ℓ π) s} ds ℓ with π = e_1ᵀ, the
+        // coupling in column 0 only. The matrix is built here from ξ and ℓ and integrated
+        // by the Padé-based Van Loan exponential; both evaluations are accurate to a few
+        // ε·k·‖(A h, ℓ h)‖ (here ≤ 2), so 64 ε k bounds their difference.
+        for m in 1..6 {
+            let k = m + 1;
+            let ell: Vec<f64> = (0..k).map(|r| 1.0 + r as f64 * 0.5).collect();
+            let (mu, d, h) = (3.0, 1.5, 0.2);
+            let xi = shift_matrix(m);
+            let a: Vec<f64> = (0..k * k)
+                .map(|idx| {
+                    let (r, c) = (idx / k, idx % k);
+                    xi[(r, c)] - if c == 0 { mu * d * ell[r] } else { 0.0 }
+                })
+                .collect();
+            let (_, want) = van_loan(&a, &ell, h);
+            let got = observer_step_injection(&ell, mu, d, h);
+            for r in 0..k {
+                let w = mu * want[r];
+                assert!(
+                    (got[r] - w).abs() <= 64.0 * f64::EPSILON * k as f64 * (1.0 + w.abs()),
+                    "m = {m}, row {r}: {} vs {w}",
+                    got[r]
+                );
+            }
+        }
+    }
+
+    #[test]
     fn leader_only_observer_error_is_exact_for_a_constant_path() {
         // m = 0 (ℓ = χ = 1): the error step E − c ψ π must be exactly e^{−c h}.
         for &(mu, d, h) in &[
