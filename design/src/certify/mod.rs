@@ -563,7 +563,6 @@ pub fn certify(
         robust.push(robustness(design, a, members.clone(), opts)?);
     }
     let net_opts = NetworkOptions {
-        sample_time: h,
         min_rate: opts.minimum_rate,
         ..NetworkOptions::at_sample_time(h)
     };

@@ -789,3 +789,26 @@ fn the_observer_radius_equals_an_independent_dense_monodromy() {
     assert!((rho - 0.72).abs() < 0.005, "{rho}");
     assert!((reported.period - 0.6).abs() <= 4.0 * f64::EPSILON);
 }
+
+/// The scenario's minimum rate reaches the network certificate: the paper observer's
+/// discrete rate is −ln ρ / T = −ln 0.7219 / 0.6 s ≈ 0.54 1/s, so a required 1 1/s fails
+/// the observer claim and 0.3 1/s passes it (the default 0.01 1/s would pass both).
+#[test]
+fn the_minimum_rate_option_decides_the_observer_claim() {
+    let s = Scenario::from_toml_str(PAPER).unwrap();
+    let d = design(&s).unwrap();
+    for (minimum_rate, passes) in [(0.3, true), (1.0, false)] {
+        let opts = CertifyOptions {
+            minimum_rate,
+            ..light()
+        };
+        let c = certify(&d, &s.network, &opts).unwrap();
+        assert_eq!(c.network.options.min_rate, minimum_rate);
+        let (v, evidence) = verdict(&c, "observer error converges");
+        assert_eq!(
+            v == Verdict::Pass,
+            passes,
+            "r_min = {minimum_rate}: {evidence}"
+        );
+    }
+}
