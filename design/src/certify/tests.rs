@@ -812,3 +812,45 @@ fn the_minimum_rate_option_decides_the_observer_claim() {
         );
     }
 }
+
+/// The scan ends at the cap it is given: on the paper agent every vertex stays Hurwitz up
+/// to s_H ≈ 5.332 (pinned independently above), so a cap of 5 is returned exactly, a cap
+/// of 8 gives s_H itself, and a nominal point that is not Hurwitz gives 0. A scan that
+/// stepped past its cap (or off the uniform grid `s_max·k/grid`) would bisect to s_H
+/// instead of returning 5.
+#[test]
+fn the_hurwitz_scan_stops_at_its_cap() {
+    let (_, d, _) = paper_light();
+    let a = &d.agents[0];
+    let opts = CertifyOptions::default();
+    let capped = largest_hurwitz_scale(d, a, 5.0, opts.scale_grid, opts.scale_tolerance).unwrap();
+    assert_eq!(capped, 5.0);
+    let full = largest_hurwitz_scale(d, a, 8.0, opts.scale_grid, opts.scale_tolerance).unwrap();
+    assert!(
+        (full - 5.332).abs() < 5.332 * 2.0 * opts.scale_tolerance,
+        "{full}"
+    );
+    // A single grid step: the bisection alone brackets the boundary from [0, 8].
+    let one = largest_hurwitz_scale(d, a, 8.0, 1, opts.scale_tolerance).unwrap();
+    assert!(
+        (one - full).abs() <= 2.0 * opts.scale_tolerance * full,
+        "{one} vs {full}"
+    );
+}
+
+/// A vertex on the imaginary axis (spectral abscissa exactly 0) is not Hurwitz.
+#[test]
+fn a_vertex_on_the_imaginary_axis_is_not_hurwitz() {
+    let at = |alpha: f64| vertex::AgentVertices {
+        agent: 1,
+        vertices: vec![vertex::VertexSpectrum {
+            w: [0.0; 3],
+            eigenvalues: vec![crate::linalg::Complex::new(alpha, 1.0)],
+            spectral_abscissa: alpha,
+        }],
+        worst: 0,
+    };
+    assert!(!at(0.0).all_hurwitz());
+    assert!(!at(1e-300).all_hurwitz());
+    assert!(at(-1e-300).all_hurwitz());
+}
