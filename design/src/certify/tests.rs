@@ -596,9 +596,9 @@ fn certified_scale_is_pinned_from_both_sides_by_the_lmi() {
 
 /// The paper text with the `[network]` section's subgraphs replaced by one subgraph per
 /// entry of `subgraphs` (each an `edges = [...]` line), dwell 0.1 s.
-fn paper_with_subgraphs(subgraphs: &[&str]) -> String {
-    let start = PAPER.find("[network]").unwrap();
-    let end = PAPER.find("[observer]").unwrap();
+pub(super) fn paper_with_subgraphs(subgraphs: &[&str]) -> String {
+    let start = PAPER.find("[network]").expect("paper has a network");
+    let end = PAPER.find("[observer]").expect("paper has an observer");
     let mut net = String::from("[network]\ndwell = 0.1\n");
     for s in subgraphs {
         net.push_str("[[network.subgraphs]]\n");

@@ -5,6 +5,7 @@
 use super::monodromy::{period_monodromy, Law};
 use super::radius::{exact, norm_bound, RadiusLimits};
 use super::*;
+use crate::certify::tests::paper_with_subgraphs;
 use crate::design::design;
 use crate::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
 use crate::scenario::{Edge, Scenario};
@@ -510,21 +511,6 @@ fn reachability_follows_the_edge_direction() {
     // No edges: nobody is reachable; no agents: nothing to report.
     assert_eq!(unreachable_from_leader(&graph(3, &[])), vec![1, 2, 3]);
     assert!(unreachable_from_leader(&graph(0, &[])).is_empty());
-}
-
-/// The paper text with the `[network]` section's subgraphs replaced by one subgraph per
-/// entry of `subgraphs` (each an `edges = [...]` line), dwell 0.1 s.
-fn paper_with_subgraphs(subgraphs: &[&str]) -> String {
-    let start = PAPER.find("[network]").expect("paper has a network");
-    let end = PAPER.find("[observer]").expect("paper has an observer");
-    let mut net = String::from("[network]\ndwell = 0.1\n");
-    for s in subgraphs {
-        net.push_str("[[network.subgraphs]]\n");
-        net.push_str(s);
-        net.push('\n');
-    }
-    net.push('\n');
-    format!("{}{net}{}", &PAPER[..start], &PAPER[end..])
 }
 
 /// Union 0 → 1, 0 → 2, 1 — 2, 3 — 4 (case (a) of
