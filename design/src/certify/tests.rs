@@ -370,16 +370,9 @@ fn fixed_p_rate_agrees_with_a_bisection_on_that_p() {
                 <= 0.0
         })
     };
-    let (mut lo, mut hi) = (0.0, 100.0);
+    let (lo, hi) = (0.0, 100.0);
     assert!(holds(lo) && !holds(hi));
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if holds(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    let lo = bisect(lo, hi, &holds);
     assert!(
         (exact - lo).abs() <= 1e-6 * exact,
         "{exact} vs bisection {lo}"
@@ -515,15 +508,8 @@ fn hurwitz_scale_is_pinned_from_both_sides_by_independent_eigenvalues() {
         .map(|k| limit * k as f64 / 800.0)
         .find(|&t| !hurwitz(t))
         .expect("the paper loop loses stability before γ3 reaches 0");
-    let (mut lo, mut hi) = (first_bad - limit / 800.0, first_bad);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if hurwitz(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    let (lo, hi) = (first_bad - limit / 800.0, first_bad);
+    let lo = bisect(lo, hi, &hurwitz);
     let reference = lo;
     // The code's s_H is the lower end of a bracket of relative width τ around the same
     // boundary: reference·(1 − τ) ≤ s_H ≤ reference (the boundary itself is located to
@@ -853,4 +839,18 @@ fn a_vertex_on_the_imaginary_axis_is_not_hurwitz() {
     assert!(!at(0.0).all_hurwitz());
     assert!(!at(1e-300).all_hurwitz());
     assert!(at(-1e-300).all_hurwitz());
+}
+
+/// The lower end after sixty halvings of `[lo, hi]` keeping `holds(lo)` and `!holds(hi)`
+/// (a bracket of relative width 2^-60, below f64 resolution of the boundary).
+fn bisect(mut lo: f64, mut hi: f64, holds: &dyn Fn(f64) -> bool) -> f64 {
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if holds(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
