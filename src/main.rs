@@ -8,6 +8,7 @@
 //! arguments), 3 a numerical stage failed (e.g. pole placement impossible).
 
 mod commands;
+mod json;
 mod output;
 
 use clap::{Parser, Subcommand};

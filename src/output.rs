@@ -416,13 +416,37 @@ impl OutputDir {
     }
 }
 
-/// A labelled matrix, one row per line, aligned columns.
+/// One matrix entry: five decimals, or scientific notation from 10⁶ up (so a row of
+/// large gains stays readable).
+fn render_entry(x: f64) -> String {
+    if x.is_finite() && x.abs() >= 1e6 {
+        format!("{x:.5e}")
+    } else {
+        format!("{x:.5}")
+    }
+}
+
+/// A labelled matrix, one row per line, columns right-aligned to their widest entry and
+/// separated by at least two spaces, whatever the entries' size.
 pub fn render_matrix(label: &str, m: MatRef<'_, f64>) -> String {
     let mut s = format!("{label} ({}×{}):\n", m.nrows(), m.ncols());
-    for i in 0..m.nrows() {
+    let cells: Vec<Vec<String>> = (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| render_entry(m[(i, j)])).collect())
+        .collect();
+    let widths: Vec<usize> = (0..m.ncols())
+        .map(|j| {
+            cells
+                .iter()
+                .map(|row| row[j].chars().count())
+                .max()
+                .unwrap_or(0)
+                .max(9)
+        })
+        .collect();
+    for row in &cells {
         s.push_str("  [");
-        for j in 0..m.ncols() {
-            let _ = write!(s, "{:>11.5}", m[(i, j)]);
+        for (cell, w) in row.iter().zip(&widths) {
+            let _ = write!(s, "  {cell:>w$}");
         }
         s.push_str(" ]\n");
     }
@@ -587,5 +611,49 @@ mod tests {
             assert!(!stem.contains('/') && !stem.contains('\0') && !stem.starts_with('.'));
             assert_eq!(Path::new(&stem).components().count(), 1);
         }
+    }
+
+    /// Entries of every size stay separate and aligned: each row's tokens read back to the
+    /// entries (to the printed precision) and every column ends at the same character.
+    #[test]
+    fn matrix_columns_stay_apart_and_aligned_for_large_entries() {
+        let m = faer::mat![
+            [-4019.703831, -4895.248234, 0.5, 1.0],
+            [12.0, -3.25e7, f64::NAN, -0.000004]
+        ];
+        let text = render_matrix("K", m.as_ref());
+        let rows: Vec<&str> = text.lines().skip(1).collect();
+        assert_eq!(rows.len(), 2, "{text}");
+        for (i, row) in rows.iter().enumerate() {
+            let inner = row.trim().trim_start_matches('[').trim_end_matches(']');
+            let values: Vec<f64> = inner
+                .split_whitespace()
+                .map(|t| {
+                    t.parse::<f64>()
+                        .unwrap_or_else(|e| panic!("{t:?} in {row:?}: {e}"))
+                })
+                .collect();
+            assert_eq!(values.len(), 4, "{row:?}");
+            for (j, v) in values.iter().enumerate() {
+                let want = m[(i, j)];
+                if want.is_nan() {
+                    assert!(v.is_nan(), "{row:?}");
+                } else {
+                    // Five decimals, or six significant digits in scientific notation.
+                    let tol = 5e-6_f64.max(want.abs() * 5e-6);
+                    assert!(
+                        (v - want).abs() <= tol,
+                        "({i},{j}): {v} vs {want} in {row:?}"
+                    );
+                }
+            }
+        }
+        let ends = |row: &str| -> Vec<usize> {
+            let chars: Vec<char> = row.chars().collect();
+            (1..chars.len())
+                .filter(|&k| chars[k] == ' ' && chars[k - 1] != ' ')
+                .collect()
+        };
+        assert_eq!(ends(rows[0]), ends(rows[1]), "columns not aligned:\n{text}");
     }
 }

@@ -27,13 +27,12 @@
 use crate::care::{solve_care, CareError};
 use crate::exosystem::Exosystem;
 use crate::internal_model::{augmented_plant, axis_plant, AgentParameters, InternalModel};
-use crate::linalg::{block_diag_repeat, to_rows, Complex, EigenError};
+use crate::linalg::{block_diag_repeat, Complex, EigenError};
 use crate::place::{
     assemble_block_gain, closed_loop_poles, place, place_per_axis, worst_pole_match, PlaceError,
 };
 use crate::scenario::{GainDesign, Scenario, UncertaintyBox};
 use faer::Mat;
-use serde_json::{json, Value};
 
 /// How an agent's gain was obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -435,66 +434,6 @@ pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
         offsets: scenario.offsets.clone(),
         agents,
     })
-}
-
-fn poles_json(poles: &[Complex]) -> Value {
-    Value::Array(poles.iter().map(|z| json!([z.re, z.im])).collect())
-}
-
-fn agent_json(d: &AgentDesign) -> Value {
-    json!({
-        "agent": d.agent,
-        "nominal": { "g1": d.nominal.g1, "g2": d.nominal.g2, "g3": d.nominal.g3 },
-        "augmented_plant": { "A": to_rows(d.augmented_a.as_ref()), "B": to_rows(d.augmented_b.as_ref()) },
-        "gain": {
-            "K": to_rows(d.gain.as_ref()),
-            "K1": to_rows(d.state_gain().as_ref()),
-            "K2": to_rows(d.compensator_gain().as_ref()),
-            "source": d.gain_source.as_str(),
-        },
-        "requested_poles": d.requested_poles.as_deref().map(poles_json),
-        "achieved_poles": poles_json(&d.achieved_poles),
-        "max_relative_pole_error": d.max_relative_pole_error,
-        "eigenvector_condition": d.eigenvector_condition,
-    })
-}
-
-impl Design {
-    /// The design as one JSON document.
-    ///
-    /// Matrices are arrays of rows; poles are `[re, im]` pairs. The top-level
-    /// `augmented_plant`, `gain`, `requested_poles` and `achieved_poles` are agent 1's;
-    /// `agents` lists every agent's (identical when the agents share a model).
-    pub fn to_json(&self) -> Value {
-        let first = self.agents.first().map(agent_json).unwrap_or(Value::Null);
-        json!({
-            "scenario": self.scenario_name,
-            "dimension": self.dimension,
-            "order": self.order,
-            "agent_count": self.agents.len(),
-            "exosystem": {
-                "xi": to_rows(self.exosystem.xi.as_ref()),
-                "pi": to_rows(self.exosystem.pi.as_ref()),
-                "leader_initial_state": self.exosystem.initial_state,
-            },
-            "chi": to_rows(self.chi.as_ref()),
-            "riccati_residual": self.riccati_residual,
-            "observer_gain": to_rows(self.observer_gain.as_ref()),
-            "observer_mu": self.observer_mu,
-            "estimator_mu": self.estimator_mu,
-            "sample_time": self.sample_time,
-            "internal_model": {
-                "G1": to_rows(self.internal_model.g1.as_ref()),
-                "G2": to_rows(self.internal_model.g2.as_ref()),
-            },
-            "augmented_plant": first["augmented_plant"],
-            "gain": first["gain"],
-            "requested_poles": first["requested_poles"],
-            "achieved_poles": first["achieved_poles"],
-            "offsets": self.offsets,
-            "agents": self.agents.iter().map(agent_json).collect::<Vec<_>>(),
-        })
-    }
 }
 
 #[cfg(test)]

@@ -445,30 +445,6 @@ fn per_axis_split_that_is_impossible_is_a_typed_error() {
 }
 
 #[test]
-fn json_has_the_documented_keys() {
-    let d = design(&Scenario::from_toml_str(PAPER).unwrap()).unwrap();
-    let j = d.to_json();
-    for key in [
-        "chi",
-        "observer_gain",
-        "internal_model",
-        "augmented_plant",
-        "gain",
-        "requested_poles",
-        "achieved_poles",
-        "riccati_residual",
-        "agents",
-    ] {
-        assert!(!j[key].is_null(), "missing {key}");
-    }
-    assert_eq!(j["gain"]["K"].as_array().unwrap().len(), 3);
-    assert_eq!(j["gain"]["K1"][0].as_array().unwrap().len(), 6);
-    assert_eq!(j["augmented_plant"]["A"].as_array().unwrap().len(), 12);
-    assert_eq!(j["internal_model"]["G2"].as_array().unwrap().len(), 2);
-    assert_eq!(j["achieved_poles"][0].as_array().unwrap().len(), 2);
-}
-
-#[test]
 fn shipped_scenarios_design_within_the_default_tolerance() {
     for (name, text) in [
         ("paper", PAPER),

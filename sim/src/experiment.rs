@@ -1,23 +1,9 @@
 //! Named experiments: the `[experiments]` table of a scenario, interpreted.
 //!
 //! Each `[experiments.NAME]` table describes one run as changes to the scenario's own
-//! `[simulation]` run. Keys (all optional):
-//!
-//! | key | type | meaning |
-//! | --- | --- | --- |
-//! | `description` | string | one line for tables and figure titles |
-//! | `figures` | string | the paper's figures this run mirrors, e.g. `"Figures 4–7"` |
-//! | `scenario` | string | run on another scenario file instead (path relative to this file; the caller loads it), e.g. the m = 2 comparative case |
-//! | `law` | `"proposed"` (default), `"continuous"`, `"baseline"`, `"baseline-sampled"` | sampled-data scheme (reference controller), its continuous-time version, the comparison law (continuous time), or the comparison law sampled with zero-order hold |
-//! | `network` | `"switching"` (default), `"union"` | the scenario's schedule, or the static union of its subgraphs |
-//! | `dwell` | float > 0 | replaces the switching dwell Tc |
-//! | `horizon`, `record_interval` | float > 0 | seconds |
-//! | `seed` | integer ≥ 0 | seed of every random draw |
-//! | `plant_steps_per_sample` | integer ≥ 1 | RK4 steps per controller sample |
-//! | `velocity_noise`, `relative_position_noise` | float ≥ 0 | n_V, n_P |
-//! | `kp`, `kv` | float > 0 | the comparison law's gains (baseline laws only) |
-//!
-//! Unknown keys, wrong types and out-of-range values are errors naming the field
+//! `[simulation]` run. Its keys ([`KEYS`]) are documented for users in the README
+//! ("Experiments"), which a test keeps in step with this parser. Unknown keys, wrong
+//! types and out-of-range values are errors naming the field
 //! (`experiments.standard.dwell`).
 
 use crate::baseline::{Baseline, BaselineGains};
@@ -100,7 +86,8 @@ pub struct Experiment {
     pub relative_position_noise: Option<f64>,
 }
 
-const KEYS: [&str; 14] = [
+/// Every key an `[experiments.NAME]` table may hold.
+pub const KEYS: [&str; 14] = [
     "description",
     "figures",
     "scenario",
@@ -530,6 +517,31 @@ mod tests {
         let all = validate_experiments(&scenario).unwrap();
         assert_eq!(all.len(), 10);
         assert_eq!(all, Experiment::parse_all(&scenario.experiments).unwrap());
+    }
+
+    /// The README's experiments table names every key this parser reads, and no other.
+    #[test]
+    fn the_readme_documents_exactly_the_keys_read() {
+        let readme = include_str!("../../README.md");
+        let start = readme
+            .find("### Experiments")
+            .expect("README has an Experiments section");
+        let section = &readme[start..];
+        let end = section[4..].find("\n#").map_or(section.len(), |e| e + 4);
+        let documented: Vec<&str> = section[..end]
+            .lines()
+            .filter(|l| l.starts_with("| `"))
+            .flat_map(|l| l.split('|').nth(1).unwrap_or("").split(','))
+            .map(|k| k.trim().trim_matches('`'))
+            .collect();
+        let mut want = KEYS.to_vec();
+        let mut got = documented.clone();
+        want.sort_unstable();
+        got.sort_unstable();
+        assert_eq!(
+            got, want,
+            "README experiments table vs sim::experiment::KEYS"
+        );
     }
 
     #[test]

@@ -320,6 +320,102 @@ pub fn envelope_decay_rate(trace: &Trace, column: usize, t1: f64, t2: f64, windo
     }
 }
 
+/// The envelope of `values` over trailing windows: entry k is the largest value at times
+/// in `[t_k − window, t_k]` (NaN if one of them is NaN).
+fn trailing_envelope(times: &[f64], values: &[f64], window: f64) -> Vec<f64> {
+    let mut start = 0;
+    (0..values.len())
+        .map(|k| {
+            while times[start] < times[k] - window - 1e-9 {
+                start += 1;
+            }
+            max_or_nan(values[start..=k].iter().copied())
+        })
+        .collect()
+}
+
+/// The measured exponential decay rate (1/s) of column `column`, over its transient: from
+/// the first time after its peak that its envelope (trailing maxima over `window`, at
+/// least one period of the switching schedule) falls to 10⁻¹ of the peak, to the first time it falls to
+/// `max(10⁻⁵ × peak, 10 × floor)`, with `floor` the envelope at the end of the run (the
+/// sampling or noise floor the metric settles at). So the rate is that of the decay, not
+/// of the floor, and comparable with a certified rate.
+///
+/// A metric that never falls to 10⁻¹ of its peak gets the rate of its envelope from one
+/// window after the start to the end (negative when it grows). NaN if the column has a
+/// NaN, no positive value, or too few rows for a window.
+pub fn measured_decay_rate(trace: &Trace, column: usize, window: f64) -> f64 {
+    let times = trace.times();
+    let values = trace.column_vec(column);
+    if values.iter().any(|v| v.is_nan()) || times.len() < 2 {
+        return f64::NAN;
+    }
+    let envelope = trailing_envelope(&times, &values, window);
+    let peak = max_or_nan(values.iter().copied());
+    let floor = envelope.last().copied().unwrap_or(f64::NAN);
+    if peak <= 0.0 {
+        return f64::NAN;
+    }
+    let peak_at = values.iter().position(|v| *v == peak).unwrap_or(0);
+    let rate = |a: usize, b: usize| {
+        if b > a && envelope[a] > 0.0 && envelope[b] > 0.0 {
+            (envelope[a] / envelope[b]).ln() / (times[b] - times[a])
+        } else {
+            f64::NAN
+        }
+    };
+    let upper = 0.1 * peak;
+    let lower = (1e-5 * peak).max(10.0 * floor);
+    let first_at_or_below =
+        |level: f64, from: usize| (from..envelope.len()).find(|&k| envelope[k] <= level);
+    match first_at_or_below(upper, peak_at) {
+        Some(a) if lower < upper => first_at_or_below(lower, a).map_or(f64::NAN, |b| rate(a, b)),
+        Some(_) => f64::NAN,
+        None => {
+            let after_one_window = times.iter().position(|t| *t >= times[0] + window);
+            after_one_window.map_or(f64::NAN, |a| rate(a, envelope.len() - 1))
+        }
+    }
+}
+
+/// The settling time (s) of column `column` to `fraction` of its initial value: the first
+/// recorded time from which every later value is at most `fraction × value(0)`. Zero if
+/// the column never exceeds it; NaN if the last value still does (not settled within
+/// the run), if the column has a NaN, or if its initial value is not positive.
+pub fn settling_time(trace: &Trace, column: usize, fraction: f64) -> f64 {
+    let times = trace.times();
+    let values = trace.column_vec(column);
+    let Some(&initial) = values.first() else {
+        return f64::NAN;
+    };
+    if initial <= 0.0 || values.iter().any(|v| v.is_nan()) {
+        return f64::NAN;
+    }
+    let level = fraction * initial;
+    match values.iter().rposition(|v| *v > level) {
+        None => times[0],
+        Some(k) if k + 1 < values.len() => times[k + 1],
+        Some(_) => f64::NAN,
+    }
+}
+
+/// The largest input magnitude `|u_i|` (Euclidean, over the recorded rows) of each agent.
+/// NaN for an agent whose input was NaN in some row.
+pub fn peak_input(trace: &Trace) -> Vec<f64> {
+    let l = *trace.layout();
+    (0..l.agents)
+        .map(|i| {
+            max_or_nan((0..trace.rows()).map(|r| {
+                let row = trace.row(r);
+                (0..l.n)
+                    .map(|a| row[l.control(i, a)].powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            }))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -398,5 +494,119 @@ mod tests {
         let (mut radii, mut order) = (Vec::new(), Vec::new());
         let fast = diameter(&points, 1, &mut radii, &mut order);
         assert_eq!(fast.to_bits(), full_scan(&points, 1).to_bits());
+    }
+
+    /// A trace of one metric column (the formation error) with the given samples.
+    fn metric_trace(times: &[f64], values: &[f64]) -> Trace {
+        let layout = Layout {
+            n: 1,
+            agents: 2,
+            estimates: false,
+        };
+        let mut trace = Trace::with_capacity(layout, times.len());
+        for (t, v) in times.iter().zip(values) {
+            let row = trace.push_row();
+            row[Layout::TIME] = *t;
+            row[Layout::FORMATION_ERROR] = *v;
+        }
+        trace
+    }
+
+    /// An exponential with a periodic ripple and a floor: the measured rate is the
+    /// exponential's (the envelope removes the ripple, the lower level stops above the
+    /// floor) — to the envelope's resolution, one sample in the rate's logarithm.
+    #[test]
+    fn the_measured_rate_is_the_decay_not_the_ripple_or_the_floor() {
+        let (rate, period, dt) = (0.8, 0.6, 0.01);
+        let times: Vec<f64> = (0..=4000).map(|k| k as f64 * dt).collect();
+        let values: Vec<f64> = times
+            .iter()
+            .map(|t| {
+                5.0 * (-rate * t).exp() * (1.5 + (std::f64::consts::TAU * t / period).sin()) + 1e-9
+            })
+            .collect();
+        let trace = metric_trace(&times, &values);
+        let measured = measured_decay_rate(&trace, Layout::FORMATION_ERROR, period);
+        // The envelope over one period is e^{−rate·t}·g(t mod period) with g periodic
+        // and ln g varying by at most rate·period (where in the window the ripple's
+        // maximum falls). Between the two levels (10⁻¹ and 10⁻⁵ of the peak) lie at least
+        // (ln 10⁴ − rate·period)/rate seconds, so the measured rate is off by at most
+        // rate·period over that.
+        let span = ((1e4f64).ln() - rate * period) / rate;
+        assert!(
+            (measured - rate).abs() <= rate * period / span,
+            "measured {measured} vs {rate}"
+        );
+        // The same without the floor and with a faster rate: the rate follows the data.
+        let fast: Vec<f64> = times.iter().map(|t| (-2.0 * t).exp()).collect();
+        let m = measured_decay_rate(&metric_trace(&times, &fast), Layout::FORMATION_ERROR, 0.1);
+        assert!((m - 2.0).abs() <= 1e-9, "{m}");
+    }
+
+    #[test]
+    fn a_growing_metric_has_a_negative_rate_and_a_nan_one_none() {
+        let times: Vec<f64> = (0..=100).map(|k| k as f64 * 0.1).collect();
+        let growing: Vec<f64> = times.iter().map(|t| (0.5 * t).exp()).collect();
+        let m = measured_decay_rate(
+            &metric_trace(&times, &growing),
+            Layout::FORMATION_ERROR,
+            1.0,
+        );
+        assert!((m + 0.5).abs() <= 1e-9, "{m}");
+        let mut broken = growing.clone();
+        broken[50] = f64::NAN;
+        assert!(
+            measured_decay_rate(&metric_trace(&times, &broken), Layout::FORMATION_ERROR, 1.0)
+                .is_nan()
+        );
+        assert!(measured_decay_rate(
+            &metric_trace(&times, &vec![0.0; 101]),
+            Layout::FORMATION_ERROR,
+            1.0
+        )
+        .is_nan());
+    }
+
+    #[test]
+    fn settling_time_is_the_last_exit_from_the_band() {
+        let times: Vec<f64> = (0..=10).map(f64::from).collect();
+        // Initial 1: the band is ≤ 0.02; the values re-enter it at t = 3 but leave again
+        // at t = 5; from t = 6 on they stay.
+        let v = [1.0, 0.5, 0.1, 0.01, 0.01, 0.03, 0.02, 0.01, 0.0, 0.0, 0.0];
+        let t = settling_time(&metric_trace(&times, &v), Layout::FORMATION_ERROR, 0.02);
+        assert_eq!(t, 6.0);
+        let unsettled = [1.0, 0.5, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.5];
+        assert!(settling_time(
+            &metric_trace(&times, &unsettled),
+            Layout::FORMATION_ERROR,
+            0.02
+        )
+        .is_nan());
+        let flat = [0.0; 11];
+        assert!(
+            settling_time(&metric_trace(&times, &flat), Layout::FORMATION_ERROR, 0.02).is_nan()
+        );
+    }
+
+    #[test]
+    fn peak_input_is_each_agents_largest_euclidean_input() {
+        let layout = Layout {
+            n: 2,
+            agents: 2,
+            estimates: false,
+        };
+        let mut trace = Trace::with_capacity(layout, 2);
+        for (r, (u1, u2)) in [([3.0, 4.0], [0.0, -1.0]), ([1.0, 1.0], [-6.0, 8.0])]
+            .iter()
+            .enumerate()
+        {
+            let row = trace.push_row();
+            row[Layout::TIME] = r as f64;
+            for a in 0..2 {
+                row[layout.control(0, a)] = u1[a];
+                row[layout.control(1, a)] = u2[a];
+            }
+        }
+        assert_eq!(peak_input(&trace), vec![5.0, 10.0]);
     }
 }

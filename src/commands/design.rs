@@ -19,7 +19,7 @@ pub fn run(scenario_path: &Path, json: bool, out: Option<&Path>) -> Result<ExitC
         check_replaceable(path, &[scenario_path.to_owned()], "--out", json_marked)?;
     }
     let result = design(&scenario)?;
-    let document = result.to_json();
+    let document = crate::json::design_document(&result);
     let pretty = serde_json::to_string_pretty(&document).unwrap_or_default() + "\n";
     if let Some(path) = out {
         let mut marked = document.clone();

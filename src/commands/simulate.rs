@@ -85,12 +85,13 @@ fn network_name(e: &Experiment, scenario: &Scenario) -> String {
 /// sampled-data law) and prints one warning line on stderr per configuration that does
 /// not pass, naming its runs and the claims that did not pass. Nothing is refused: a
 /// simulation of an uncertified configuration is a legitimate experiment, but never a
-/// silent one.
+/// silent one. Returns the certified rate (1/s) of each run whose configuration passes.
 fn warn_uncertified(
     scenario_path: &Path,
     scenario: &Scenario,
     experiments: &[Experiment],
-) -> Result<(), CliError> {
+) -> Result<BTreeMap<String, f64>, CliError> {
+    let mut rates = BTreeMap::new();
     let mut distinct: Vec<Configuration> = Vec::new();
     for e in experiments {
         if let Some(c) = configuration_of(scenario_path, scenario, e)? {
@@ -124,9 +125,13 @@ fn warn_uncertified(
                 c.label(),
                 failed.join("; ")
             );
+        } else if let Some((rate, _)) = cert.deployment.predicted_rate {
+            for name in &c.experiments {
+                rates.insert(name.clone(), rate);
+            }
         }
     }
-    Ok(())
+    Ok(rates)
 }
 
 /// Refuses two output files whose names are equal, ignoring case (as on case-insensitive
@@ -211,9 +216,9 @@ pub fn run(
     for name in &known {
         out_dir.check(name)?;
     }
-    warn_uncertified(scenario_path, &scenario, &experiments)?;
+    let certified_rates = warn_uncertified(scenario_path, &scenario, &experiments)?;
     let mut cache: BTreeMap<PathBuf, (Scenario, Design)> = BTreeMap::new();
-    let mut runs: Vec<(Experiment, String, Run, Vec<Vec<f64>>)> = Vec::new();
+    let mut runs: Vec<(Experiment, String, Run, Option<f64>, f64)> = Vec::new();
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     for (e, stem) in experiments.into_iter().zip(&stems) {
         let key = match &e.scenario {
@@ -242,20 +247,24 @@ pub fn run(
             format!("{} ({})", e.name, e.figures)
         };
         files.push((format!("{stem}.csv"), csv::to_csv(&run.trace).into_bytes()));
-        for (fig, svg) in figures::figures(&run, &label, &s.offsets) {
+        let certified_rate = certified_rates.get(&e.name).copied();
+        for (fig, svg) in figures::figures(&run, &label, &s.offsets, certified_rate) {
             files.push((format!("{stem}-{}.svg", file_stem(&fig)), svg.into_bytes()));
         }
         let network = network_name(&e, s);
-        runs.push((e, network, run, s.offsets.clone()));
+        let period = e.network_of(&s.network)?.period();
+        runs.push((e, network, run, certified_rate, period));
     }
     let entries: Vec<summary::Entry<'_>> = runs
         .iter()
-        .map(|(e, network, run, _)| summary::Entry {
+        .map(|(e, network, run, certified_rate, period)| summary::Entry {
             name: &e.name,
             law: e.law.name(),
             network,
             figures: &e.figures,
             run,
+            certified_rate: *certified_rate,
+            period: *period,
         })
         .collect();
     let md = format!(

@@ -216,8 +216,5 @@ pub const FLOOR_FACTOR: f64 = 20.0;
 
 /// The schedule period of a network (1 s for a static one).
 pub fn period(network: &Network) -> f64 {
-    match network {
-        Network::Static(_) => 1.0,
-        Network::Switching { subgraphs, dwell } => dwell * subgraphs.len() as f64,
-    }
+    network.period()
 }

@@ -23,13 +23,20 @@ macro_rules! generated_adapter {
             /// One controller per agent of `config`, from the same seeded initial
             /// compensator states the reference controllers get.
             pub fn for_config(config: &SimConfig) -> Vec<Self> {
+                Self::with_states(config, initial_compensator_states(config))
+            }
+
+            /// One controller per agent of `config`, agent i starting from
+            /// `states[i − 1]` (as a firmware starts `Controller::with_state`).
+            pub fn with_states(config: &SimConfig, states: Vec<CompensatorState>) -> Vec<Self> {
                 assert_eq!(
                     (config.agents(), config.dimension, config.order()),
                     ($krate::AGENT_COUNT, $krate::DIMENSION, $krate::ORDER),
                     "the simulation does not match crate {}",
                     stringify!($krate)
                 );
-                initial_compensator_states(config)
+                assert_eq!(states.len(), config.agents(), "one initial state per agent");
+                states
                     .into_iter()
                     .enumerate()
                     .map(|(i, s)| Self {

@@ -16,6 +16,7 @@
 //! - [`network`]: a random jointly connected schedule, and one breaking Assumption 1;
 //! - [`baseline`]: the comparison law on the static and the switching graph;
 //! - [`noise`]: bounded errors under measurement noise; reproducibility;
+//! - [`offset`]: the constant offset `e_i → −c` and its removal by an absolute fix;
 //! - [`sampled`]: the sampled-data certificate at 0.5, 0.9 and 1 × its certified sample
 //!   time (exact discrete maps at 10⁴ points, vertex simulations at the certified rate),
 //!   and a diverging vertex simulation at 1.5 × the necessary bound.
@@ -26,4 +27,5 @@ mod common;
 mod generated;
 mod network;
 mod noise;
+mod offset;
 mod sampled;

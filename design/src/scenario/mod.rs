@@ -247,6 +247,16 @@ impl Network {
         Graph::union(agents, self.subgraphs())
     }
 
+    /// The schedule period `T = dwell × subgraphs` (s): the window over which a
+    /// switching network's error envelopes are taken. A static network has no period of
+    /// its own; it gets 1 s, a window that removes no ripple but smooths sampling.
+    pub fn period(&self) -> f64 {
+        match self {
+            Network::Static(_) => 1.0,
+            Network::Switching { subgraphs, dwell } => dwell * subgraphs.len() as f64,
+        }
+    }
+
     /// Index of the subgraph active at time `t ≥ 0` (always 0 for a static network).
     pub fn active_index(&self, t: f64) -> usize {
         match self {

@@ -1,4 +1,4 @@
-//! Network certification (SPEC §3 and the error dynamics after eqs. 12 and 15).
+//! Network certification (docs/model.md §M3, §M8 and the error dynamics after eqs. 12 and 15).
 //!
 //! **Assumptions.** On the union of the schedule's subgraphs (for a periodic schedule,
 //! the union over one period is the union over every window of one period):
