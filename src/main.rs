@@ -53,6 +53,10 @@ enum Command {
         /// network or dwell): a name from `[experiments]`, or `all`.
         #[arg(long, value_name = "NAME|all")]
         experiment: Option<String>,
+        /// Print the SDP solvers' progress (barrier Newton steps, each Clarabel solve's
+        /// status, iterations and time) to standard error.
+        #[arg(long)]
+        solver_trace: bool,
     },
     /// Design and certify the scenario and generate its controller as a dependency-free
     /// `no_std` Rust crate in DIR; refused if the controller at its sample time is not
@@ -105,7 +109,14 @@ fn main() -> ExitCode {
             json,
             report,
             experiment,
-        } => commands::certify::run(&scenario, json, report.as_deref(), experiment.as_deref()),
+            solver_trace,
+        } => commands::certify::run(
+            &scenario,
+            json,
+            report.as_deref(),
+            experiment.as_deref(),
+            solver_trace,
+        ),
         Command::Codegen {
             scenario,
             out,

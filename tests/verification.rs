@@ -4,8 +4,10 @@
 //!   equivalence with the reference controller, fresh settings, the CLI);
 //! - [`simulate`]: closed-loop simulations of the generated controllers checked against
 //!   the certificates, network robustness, the comparison law and noise;
-//! - [`hostile`]: a corpus of invalid scenarios through every subcommand.
+//! - [`hostile`]: a corpus of invalid scenarios through every subcommand;
+//! - [`architecture`]: the invariants of ARCHITECTURE.md that reading the code checks.
 
+mod architecture;
 mod codegen;
 mod hostile;
 mod simulate;

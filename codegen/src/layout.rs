@@ -198,18 +198,17 @@ mod tests {
     use std::io::Write as _;
     use std::process::{Command, Stdio};
 
-    /// SplitMix64, enough to vary the tables.
-    struct Rng(u64);
+    /// The workspace's seeded stream, with the layout cases drawn from it.
+    struct Rng(coreg_design::rng::SplitMix64);
     impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
+        fn seeded(seed: u64) -> Self {
+            Self(coreg_design::rng::SplitMix64(seed))
         }
-        fn below(&mut self, n: u64) -> usize {
-            (self.next() % n) as usize
+        fn next(&mut self) -> u64 {
+            self.0.next_u64()
+        }
+        fn below(&mut self, n: usize) -> usize {
+            self.0.below(n)
         }
         /// A float literal of varied length: 0.0, short, long, exponent forms
         /// (only short ones, of at most 10 columns, when `short`).
@@ -271,7 +270,7 @@ mod tests {
 
     #[test]
     fn literals_round_trip_exactly() {
-        let mut rng = Rng(1477);
+        let mut rng = Rng::seeded(1477);
         let specials = [
             0.0,
             -0.0,
@@ -301,7 +300,7 @@ mod tests {
 
     #[test]
     fn layout_matches_rustfmt() {
-        let mut rng = Rng(1477);
+        let mut rng = Rng::seeded(1477);
         let mut source = String::new();
         for k in 0..3000 {
             let depth = rng.below(3);

@@ -22,8 +22,8 @@ pub mod hash;
 pub mod layout;
 pub mod write;
 
-use coreg_design::certify::summary::Deployment;
-use coreg_design::certify::{
+use coreg_certify::summary::Deployment;
+use coreg_certify::{
     certify as run_certification, Certification, CertifyError, CertifyOptions, Claim, Verdict,
 };
 use coreg_design::design::{design, DesignError};

@@ -12,19 +12,27 @@
 //! - [`care`]: a general continuous-time algebraic Riccati solver (used for χ, eq. 10);
 //! - [`internal_model`]: G1, G2, 𝒢1, 𝒢2 and the augmented nominal plant (eqs. 24–26);
 //! - [`place`]: pole placement, per-axis single-input and robust MIMO (KNV);
-//! - [`design`]: the pipeline scenario → [`design::Design`], the result every later stage
-//!   (certification, codegen, simulation) consumes.
+//! - [`design`]: the pipeline scenario → [`Design`], the result every later stage
+//!   (certification in `coreg-certify`, codegen, simulation) consumes;
+//! - [`discrete`]: the sampled-data law's constants ([`discrete::ControllerTables`]), the
+//!   single definition the generated code and the reference controller implement;
+//! - [`linalg`]: small dense helpers (Kronecker products, eigenvalues, `expm`);
+//! - [`rng`]: the workspace's one seeded random stream.
+//!
+//! The entry points are re-exported at the root: [`Scenario`], [`design()`], [`Design`].
 //!
 //! Invariant: this crate does no file I/O. It parses scenario *text*, and returns data;
 //! reading and writing files is the CLI's job.
 
 pub mod care;
-pub mod certify;
 pub mod design;
 pub mod discrete;
 pub mod exosystem;
 pub mod internal_model;
 pub mod linalg;
 pub mod place;
-mod rng;
+pub mod rng;
 pub mod scenario;
+
+pub use design::{design, AgentDesign, Design, DesignError};
+pub use scenario::{Scenario, ScenarioError};

@@ -17,6 +17,14 @@ pub struct EigenError {
     pub dim: usize,
 }
 
+/// The symmetric part `(A + Aᵀ)/2` of a square matrix: what every solver here applies
+/// to a matrix that is symmetric in exact arithmetic (Lyapunov and Riccati iterates, the
+/// LMI blocks) to remove the rounding-level asymmetry. (Entry by entry
+/// `0.5 · (a_ij + a_ji)`, so the result is exactly symmetric.)
+pub fn symmetric_part(a: MatRef<'_, f64>) -> Mat<f64> {
+    Mat::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
+}
+
 /// Kronecker product `a ⊗ b`.
 pub fn kron(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     let (ar, ac) = (a.nrows(), a.ncols());
@@ -105,6 +113,24 @@ pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64, EigenError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_symmetric_part_is_symmetric_and_keeps_the_quadratic_form() {
+        let mut rng = crate::rng::SplitMix64(1477);
+        let a = Mat::from_fn(5, 5, |_, _| rng.normal());
+        let s = symmetric_part(a.as_ref());
+        for i in 0..5 {
+            for j in 0..5 {
+                assert_eq!(s[(i, j)], s[(j, i)], "exactly symmetric");
+                assert_eq!(s[(i, j)], 0.5 * (a[(i, j)] + a[(j, i)]));
+            }
+        }
+        // xᵀ S x = xᵀ A x (the skew part contributes nothing), to rounding.
+        let x = Mat::from_fn(5, 1, |_, _| rng.normal());
+        let form = |m: &Mat<f64>| (x.transpose() * m * &x)[(0, 0)];
+        let scale = (x.transpose() * &x)[(0, 0)] * norm_fro(a.as_ref());
+        assert!((form(&s) - form(&a)).abs() <= 32.0 * f64::EPSILON * scale);
+    }
 
     #[test]
     fn kron_matches_definition() {

@@ -123,6 +123,7 @@ pub use blas::{dgemm_, dgemv_, dsymv_, dsyr2k_, dsyrk_};
 pub use chol::{dgesv_, dpotrf_, dpotrs_};
 pub use eig::dsyevr_;
 pub use svd::{dgesdd_, dgesvd_};
+pub use util::last_illegal_argument;
 
 /// The Clarabel crate this crate provides BLAS/LAPACK for (version 0.11,
 /// features `sdp`, `blas-src`, `lapack-src`, no backend). Using Clarabel

@@ -29,11 +29,26 @@ pub(crate) fn max1(x: c_int) -> c_int {
     x.max(1)
 }
 
-/// Reports an illegal argument of a BLAS routine, like the default
-/// `XERBLA` of OpenBLAS/MKL: print and return (BLAS routines have no `info`
-/// argument; the reference `XERBLA` would `STOP` the program instead).
-pub(crate) fn xerbla(name: &str, arg: c_int) {
-    eprintln!(" ** On entry to {name} parameter number {arg} had an illegal value");
+std::thread_local! {
+    /// The last illegal BLAS argument reported on this thread (routine, argument).
+    static LAST_ILLEGAL_ARGUMENT: core::cell::Cell<Option<(&'static str, c_int)>> =
+        const { core::cell::Cell::new(None) };
+}
+
+/// Reports an illegal argument of a BLAS routine. The reference `XERBLA` prints and
+/// `STOP`s the program, OpenBLAS/MKL print and return; this library neither prints nor
+/// stops: it records the report for [`crate::last_illegal_argument`] and returns (BLAS
+/// routines have no `info` argument, and leave their outputs untouched).
+pub(crate) fn xerbla(name: &'static str, arg: c_int) {
+    LAST_ILLEGAL_ARGUMENT.with(|last| last.set(Some((name, arg))));
+}
+
+/// The last illegal argument a BLAS routine of this library reported on the calling
+/// thread: the routine's name as LAPACK spells it (e.g. `"DGEMM "`) and the 1-based
+/// argument number, or `None` if none was reported. (A BLAS call reports on the thread
+/// that makes it, so a caller checks right after its own call.)
+pub fn last_illegal_argument() -> Option<(&'static str, c_int)> {
+    LAST_ILLEGAL_ARGUMENT.with(core::cell::Cell::get)
 }
 
 /// Writes a workspace size into `work[0]` as LAPACK does (a `DOUBLE

@@ -185,17 +185,17 @@ fn dgemm_illegal_arguments_leave_c_untouched() {
     let b = [1.0; 16];
     // (transa, transb, m, n, k, lda, ldb, ldc)
     type Case = (u8, u8, i32, i32, i32, i32, i32, i32);
-    let cases: [Case; 8] = [
-        (b'X', b'N', 2, 2, 2, 2, 2, 2),  // 1
-        (b'N', b'Q', 2, 2, 2, 2, 2, 2),  // 2
-        (b'N', b'N', -1, 2, 2, 2, 2, 2), // 3
-        (b'N', b'N', 2, -1, 2, 2, 2, 2), // 4
-        (b'N', b'N', 2, 2, -1, 2, 2, 2), // 5
-        (b'N', b'N', 3, 2, 2, 2, 3, 3),  // 8: lda < m
-        (b'T', b'T', 2, 3, 2, 2, 2, 2),  // 10: ldb < n
-        (b'N', b'N', 3, 2, 2, 3, 2, 2),  // 13: ldc < m
+    let cases: [(Case, i32); 8] = [
+        ((b'X', b'N', 2, 2, 2, 2, 2, 2), 1),
+        ((b'N', b'Q', 2, 2, 2, 2, 2, 2), 2),
+        ((b'N', b'N', -1, 2, 2, 2, 2, 2), 3),
+        ((b'N', b'N', 2, -1, 2, 2, 2, 2), 4),
+        ((b'N', b'N', 2, 2, -1, 2, 2, 2), 5),
+        ((b'N', b'N', 3, 2, 2, 2, 3, 3), 8),  // lda < m
+        ((b'T', b'T', 2, 3, 2, 2, 2, 2), 10), // ldb < n
+        ((b'N', b'N', 3, 2, 2, 3, 2, 2), 13), // ldc < m
     ];
-    for (ta, tb, m, n, k, lda, ldb, ldc) in cases {
+    for ((ta, tb, m, n, k, lda, ldb, ldc), illegal) in cases {
         let mut c = [7.0; 16];
         unsafe {
             dgemm_(
@@ -215,6 +215,11 @@ fn dgemm_illegal_arguments_leave_c_untouched() {
             );
         }
         assert!(c.iter().all(|&x| x == 7.0));
+        // Reported (not printed), naming the first illegal argument.
+        assert_eq!(
+            coreg_lapack::last_illegal_argument(),
+            Some(("DGEMM ", illegal))
+        );
     }
 }
 

@@ -10,14 +10,8 @@
 //! a stream number through SplitMix64, so adding draws to one stream never shifts the
 //! numbers another stream produces. The output is identical on every platform.
 
-/// One step of SplitMix64: advances `state` and returns the next output.
-pub fn splitmix64(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+/// SplitMix64, the workspace's one implementation (seeding and stream derivation).
+pub use coreg_design::rng::splitmix64;
 
 /// xoshiro256** generator (see the module docs).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -95,14 +89,6 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn splitmix_reference_values() {
-        // Reference outputs of SplitMix64 from seed 1234567 (Vigna's splitmix64.c).
-        let mut s = 1234567u64;
-        assert_eq!(splitmix64(&mut s), 6457827717110365317);
-        assert_eq!(splitmix64(&mut s), 3203168211198807973);
-    }
 
     #[test]
     fn xoshiro_reference_values() {

@@ -14,7 +14,7 @@
 //!
 //! [`random_periodic_network`] draws a random jointly connected schedule (random dwell
 //! times, random link drops) expressed as an ordinary periodic [`Network`], so that its
-//! Floquet certificate can be computed by `coreg_design::certify`.
+//! Floquet certificate can be computed by `coreg_certify`.
 
 use crate::rng::Rng;
 use coreg_design::scenario::{Edge, Graph, Network};

@@ -11,17 +11,24 @@
 use super::configurations::{configurations, Configuration};
 use super::{load_scenario, CliError, EXIT_CLAIM_FAILED};
 use crate::output::{check_replaceable, first_line_marked, write_atomically, GENERATED_MARKER};
-use coreg_design::certify::{certify, Certification, CertifyOptions};
+use coreg_certify::sdp::{SolverOptions, SolverTrace};
+use coreg_certify::{certify, Certification, CertifyOptions};
 use coreg_design::design::design;
 use coreg_design::scenario::Scenario;
 use std::path::Path;
 use std::process::ExitCode;
 
-/// The certification options a scenario asks for (its `[certification]` table).
-pub fn options_for(scenario: &Scenario) -> CertifyOptions {
+/// The certification options a scenario asks for (its `[certification]` table); with
+/// `solver_trace`, the SDP solvers' progress lines go to standard error.
+pub fn options_for(scenario: &Scenario, solver_trace: bool) -> CertifyOptions {
+    let defaults = CertifyOptions::default();
     CertifyOptions {
         minimum_rate: scenario.certification.minimum_rate,
-        ..CertifyOptions::default()
+        solver: SolverOptions {
+            trace: solver_trace.then(|| SolverTrace::new(|line| eprintln!("{line}"))),
+            ..defaults.solver.clone()
+        },
+        ..defaults
     }
 }
 
@@ -29,9 +36,16 @@ pub fn options_for(scenario: &Scenario) -> CertifyOptions {
 ///
 /// # Errors
 /// [`CliError::Design`] or [`CliError::Certify`] when a numerical stage fails.
-pub fn certify_configuration(c: &Configuration) -> Result<Certification, CliError> {
+pub fn certify_configuration(
+    c: &Configuration,
+    solver_trace: bool,
+) -> Result<Certification, CliError> {
     let d = design(&c.scenario)?;
-    let mut cert = certify(&d, &c.scenario.network, &options_for(&c.scenario))?;
+    let mut cert = certify(
+        &d,
+        &c.scenario.network,
+        &options_for(&c.scenario, solver_trace),
+    )?;
     // The hash of the file the configuration comes from (an experiment's changes are
     // named in the configuration's label).
     if let Ok(bytes) = std::fs::read(&c.file) {
@@ -40,7 +54,8 @@ pub fn certify_configuration(c: &Configuration) -> Result<Certification, CliErro
     Ok(cert)
 }
 
-/// Runs `coreg certify <scenario> [--json] [--report FILE.md] [--experiment NAME|all]`.
+/// Runs `coreg certify <scenario> [--json] [--report FILE.md] [--experiment NAME|all]
+/// [--solver-trace]`.
 ///
 /// Exit status 0 only if every claim of every certified configuration passes,
 /// [`EXIT_CLAIM_FAILED`] otherwise.
@@ -49,6 +64,7 @@ pub fn run(
     json: bool,
     report: Option<&Path>,
     experiment: Option<&str>,
+    solver_trace: bool,
 ) -> Result<ExitCode, CliError> {
     let (scenario, _) = load_scenario(scenario_path)?;
     let configs = configurations(scenario_path, &scenario, experiment)?;
@@ -58,7 +74,7 @@ pub fn run(
     }
     let mut results = Vec::with_capacity(configs.len());
     for c in &configs {
-        results.push(certify_configuration(c)?);
+        results.push(certify_configuration(c, solver_trace)?);
     }
     let sectioned = results.len() > 1;
     let mut markdown = format!(

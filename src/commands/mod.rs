@@ -6,9 +6,9 @@ pub mod configurations;
 pub mod design;
 pub mod simulate;
 
+use coreg_certify::CertifyError;
 use coreg_codegen::write::WriteError;
 use coreg_codegen::CodegenError;
-use coreg_design::certify::CertifyError;
 use coreg_design::design::DesignError;
 use coreg_design::scenario::{Network, Scenario, ScenarioError};
 use coreg_sim::SimError;

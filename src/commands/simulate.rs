@@ -15,7 +15,7 @@ use super::certify::certify_configuration;
 use super::configurations::{add_distinct, configuration_of, Configuration};
 use super::{load_scenario, CliError};
 use crate::output::{file_stem, OutputDir};
-use coreg_design::certify::{CertifyError, Verdict};
+use coreg_certify::{CertifyError, Verdict};
 use coreg_design::design::{design, Design};
 use coreg_design::scenario::{Network, Scenario};
 use coreg_sim::experiment::{Experiment, NetworkChoice};
@@ -99,7 +99,7 @@ fn warn_uncertified(
         }
     }
     for c in &distinct {
-        let cert = match certify_configuration(c) {
+        let cert = match certify_configuration(c, false) {
             Ok(cert) => cert,
             // Too large to certify is a warning here (the run itself has its own budget).
             Err(CliError::Certify(CertifyError::Budget(b))) => {

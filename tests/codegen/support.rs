@@ -1,6 +1,7 @@
 //! Helpers shared by the codegen tests: repository paths, temporary directories, a small
 //! seeded random number generator and the checked-in examples.
 
+use coreg_design::rng::SplitMix64;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -106,33 +107,23 @@ pub fn files_under(dir: &Path) -> Vec<String> {
     out
 }
 
-/// SplitMix64: a small seeded generator, enough for test inputs.
-pub struct Rng(u64);
+/// The workspace's seeded stream (`coreg_design::rng`) with the draws these tests use.
+pub struct Rng(SplitMix64);
 
 impl Rng {
     /// A generator with this seed.
     pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        Self(SplitMix64::new(seed))
     }
 
     /// Uniform in `[lo, hi)`.
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * unit
+        self.0.uniform_in(lo, hi)
     }
 
     /// Uniform in `lo..hi` (integers).
     pub fn range(&mut self, lo: usize, hi: usize) -> usize {
-        lo + (self.next_u64() % (hi - lo) as u64) as usize
+        lo + self.0.below(hi - lo)
     }
 
     /// A vector of `n` entries uniform in `[lo, hi)`.

@@ -1,7 +1,7 @@
 //! Shared fixtures: the shipped scenarios, their designs and certificates (computed
 //! once per test binary), runs of the reference controller, and the convergence check.
 
-use coreg_design::certify::{certify, Certification, CertifyOptions};
+use coreg_certify::{certify, Certification, CertifyOptions};
 use coreg_design::design::{design, Design};
 use coreg_design::scenario::{Network, Scenario};
 use coreg_sim::controller::AgentController;
@@ -61,7 +61,7 @@ pub fn certify_rates(design: &Design, network: &Network) -> Certification {
         max_scale: 2.0,
         scale_grid: 4,
         // h_max to 10 % of the necessary bound (each step is an LMI solve).
-        sampled: coreg_design::certify::sampled::SampledOptions {
+        sampled: coreg_certify::sampled::SampledOptions {
             h_tolerance: 0.1,
             ..defaults.sampled
         },

@@ -2,7 +2,7 @@
 //! what the simulated closed loop actually does.
 //!
 //! Every threshold comes from a certificate computed in the test by
-//! `coreg_design::certify::certify` — the predicted rate is
+//! `coreg_certify::certify` — the predicted rate is
 //! `min(observer Floquet rate, estimator Floquet rate, certified decay rate α*)` — or,
 //! for the comparison law, from its exact error monodromy; the only fixed numbers are the
 //! convergence level 1e-6 and the 80 % rate margin of the brief.

@@ -5,7 +5,7 @@
 
 use super::common::{assert_converges, paper, period, run_controllers, CONVERGED};
 use super::generated;
-use coreg_design::certify::network::certify_network;
+use coreg_certify::network::certify_network;
 use coreg_design::scenario::{Graph, Network};
 use coreg_sim::rng::Rng;
 use coreg_sim::schedule::{random_periodic_network, RandomScheduleOptions};
@@ -31,7 +31,7 @@ fn loop_rate() -> f64 {
 
 /// The certified rate of a network part at the design's sample time (the discrete
 /// monodromy of the deployed law); panics if there is none.
-fn discrete_rate(part: &coreg_design::certify::network::PartCertificate) -> f64 {
+fn discrete_rate(part: &coreg_certify::network::PartCertificate) -> f64 {
     part.discrete
         .floquet()
         .unwrap_or_else(|| panic!("no discrete monodromy: {:?}", part.discrete))

@@ -22,8 +22,8 @@
 
 use super::common::{certify_rates, envelope, period, Case, FLOOR_FACTOR, RATE_MARGIN, ROUND_OFF};
 use super::common::{comparative, n2m3, paper, run_reference};
-use coreg_design::certify::sampled::{necessary_check, SampledOptions};
-use coreg_design::certify::Certification;
+use coreg_certify::sampled::{necessary_check, SampledOptions};
+use coreg_certify::Certification;
 use coreg_design::design::{design, Design};
 use coreg_design::scenario::{Network, Scenario};
 use coreg_sim::metrics::{envelope_decay_rate, METRICS};
@@ -176,7 +176,7 @@ fn sound_at_and_below_h_max(case: &Case, label: &str) {
         let failed: Vec<&str> = c
             .claims
             .iter()
-            .filter(|x| x.verdict != coreg_design::certify::Verdict::Pass)
+            .filter(|x| x.verdict != coreg_certify::Verdict::Pass)
             .map(|x| x.name.as_str())
             .collect();
         assert!(failed.is_empty(), "{what}: claims do not pass: {failed:?}");

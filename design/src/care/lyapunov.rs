@@ -1,5 +1,6 @@
 //! Continuous-time Lyapunov equations `AᵀX + XA + Q = 0` by the Bartels–Stewart method.
 
+use crate::linalg::symmetric_part;
 use faer::{Mat, MatRef};
 
 use super::schur::{real_schur, RealSchur};
@@ -101,7 +102,7 @@ pub(super) fn lyapunov_unchecked(
     solve_quasi_triangular(&t, &mut y)?;
     let mut x = &u * &y * u.transpose();
     if symmetric {
-        x = (&x + x.transpose()) * 0.5;
+        x = symmetric_part(x.as_ref());
     }
     if !x.is_all_finite() {
         return Err(LyapunovError::Singular);

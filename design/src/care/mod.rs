@@ -92,6 +92,7 @@ mod tests;
 
 pub use lyapunov::{solve_lyapunov, LyapunovError};
 
+use crate::linalg::symmetric_part;
 use faer::{Mat, MatRef, Side};
 
 use crate::linalg::{eigenvalues, Complex, EigenError};
@@ -497,7 +498,7 @@ fn symmetrized(which: &'static str, m: MatRef<'_, f64>) -> Result<Mat<f64>, Care
             tolerance,
         });
     }
-    Ok((m + m.transpose()) * 0.5)
+    Ok(symmetric_part(m))
 }
 
 /// The power of four nearest `√(‖Q‖/‖G‖)` (1 if either norm vanishes). A power of
@@ -554,7 +555,7 @@ fn newton_kleinman(parts: &ResidualParts<'_>, x0: Mat<f64>, max_steps: usize) ->
             break;
         }
         let closed_loop = parts.a - parts.w * (parts.w.transpose() * &x);
-        let sym_res = (&res + res.transpose()) * 0.5;
+        let sym_res = symmetric_part(res.as_ref());
         let Ok(correction) =
             lyapunov::lyapunov_unchecked(closed_loop.as_ref(), sym_res.as_ref(), true)
         else {

@@ -474,15 +474,6 @@ fn francis_qr(h: &mut Mat<f64>, z: &mut Mat<f64>) -> Result<(), SchurNoConvergen
 mod tests {
     use super::*;
 
-    fn splitmix(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-
     /// Checks `U T Uᵀ = A`, `UᵀU = I` and the standardized quasi-triangular structure.
     fn check(a: &Mat<f64>) {
         let n = a.nrows();
@@ -529,10 +520,10 @@ mod tests {
 
     #[test]
     fn random_matrices() {
-        let mut s = 7u64;
+        let mut rng = crate::rng::SplitMix64(7);
         for n in 0..=30 {
             for _ in 0..3 {
-                let a = Mat::from_fn(n, n, |_, _| splitmix(&mut s));
+                let a = Mat::from_fn(n, n, |_, _| rng.uniform_in(-1.0, 1.0));
                 check(&a);
             }
         }

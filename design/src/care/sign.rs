@@ -1,6 +1,7 @@
 //! The Hamiltonian matrix of the CARE: distance of its spectrum from the imaginary
 //! axis, and its stable invariant subspace by the matrix sign function.
 
+use crate::linalg::symmetric_part;
 use faer::linalg::solvers::{DenseSolveCore, SolveLstsq};
 use faer::{Mat, MatRef};
 
@@ -120,7 +121,7 @@ pub(super) fn sign_function_solution(
             }
         });
         let mut next = (&w * (0.5 / c)) + (&jvj * (0.5 * c));
-        next = (&next + next.transpose()) * 0.5;
+        next = symmetric_part(next.as_ref());
         if !next.is_all_finite() {
             return Err(CareError::NoConvergence { iterations });
         }
@@ -154,5 +155,5 @@ pub(super) fn sign_function_solution(
     });
     lhs.qr().solve_lstsq_in_place(rhs.as_mut());
     let x = rhs.subrows(0, n);
-    Ok(((x + x.transpose()) * 0.5, iterations))
+    Ok((symmetric_part(x), iterations))
 }

@@ -7,30 +7,20 @@ use faer::linalg::solvers::Solve;
 
 const EPS: f64 = f64::EPSILON;
 
-/// SplitMix64: a tiny, stable, seeded generator (no dependency on `rand` versions).
-struct SplitMix(u64);
+use crate::rng::SplitMix64 as SplitMix;
 
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform on (0, 1).
-    fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    /// Standard normal (Box–Muller).
-    fn normal(&mut self) -> f64 {
-        let (u1, u2) = (self.uniform(), self.uniform());
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
+/// Random test matrices from the workspace's seeded stream.
+trait RandomMatrices {
+    /// A `rows × cols` matrix of standard normal entries.
+    fn matrix(&mut self, rows: usize, cols: usize) -> Mat<f64>;
+    /// A random symmetric positive definite `M Mᵀ + 0.1 I`.
+    fn spd(&mut self, n: usize) -> Mat<f64>;
+}
+
+impl RandomMatrices for SplitMix {
     fn matrix(&mut self, rows: usize, cols: usize) -> Mat<f64> {
         Mat::from_fn(rows, cols, |_, _| self.normal())
     }
-    /// Random symmetric positive definite `M Mᵀ + 0.1 I`.
     fn spd(&mut self, n: usize) -> Mat<f64> {
         let m = self.matrix(n, n);
         &m * m.transpose() + Mat::<f64>::identity(n, n) * 0.1

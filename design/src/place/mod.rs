@@ -132,6 +132,16 @@ use faer::{c64, Mat, MatRef};
 use crate::linalg::{sort_complex, Complex, EigenError};
 use kernels::{balance, eigenvalues_balanced, eigenvalues_fast, matmul, matmul_tn, Dense};
 pub use poles::PoleMatch;
+
+/// Checks that `poles` are finite and closed under conjugation by the placement's rule
+/// (each non-real pole matched to the nearest unused conjugate within a relative
+/// `1e-12`): `Ok` with nothing else to say, or the first unmatched pole.
+///
+/// # Errors
+/// [`PlaceError::NonFinite`], [`PlaceError::NotConjugateClosed`].
+pub fn conjugate_pairs(poles: &[Complex]) -> Result<(), PlaceError> {
+    classify(poles).map(|_| ())
+}
 use poles::{
     classify, expand, max_relative_error, multiplicities, split_axes, worst_match, PoleItem,
 };

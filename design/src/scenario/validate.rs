@@ -22,11 +22,9 @@ use super::{
 };
 use crate::internal_model::AgentParameters;
 use crate::linalg::Complex;
+use crate::place::{conjugate_pairs, PlaceError};
 use faer::Mat;
 use std::collections::HashMap;
-
-/// Relative tolerance used to pair a complex pole with its conjugate.
-const CONJUGATE_TOLERANCE: f64 = 1e-12;
 
 /// The checks on top of the reader's [`Problems`].
 trait Checks {
@@ -555,39 +553,21 @@ fn poles(p: &mut Problems, raw: &[RawPole], expected: Option<usize>) -> Option<V
             ok = false;
         }
     }
-    // Conjugate pairing: every pole with im ≠ 0 needs a distinct partner with the
-    // conjugate value (matched greedily, multiplicities respected).
-    let mut used = vec![false; out.len()];
-    for i in 0..out.len() {
-        if out[i].im == 0.0 || used[i] {
-            continue;
-        }
-        let z = out[i];
-        let tol = CONJUGATE_TOLERANCE * z.norm();
-        let partner = (0..out.len()).find(|&j| {
-            j != i && !used[j] && (out[j].re - z.re).abs() <= tol && (out[j].im + z.im).abs() <= tol
-        });
-        match partner {
-            Some(j) => {
-                used[i] = true;
-                used[j] = true;
-            }
-            None => {
-                p.push(
-                    "control.poles",
-                    format!(
-                        "complex pole {} + {}i has no conjugate partner {} + {}i: \
-                         complex poles must come in conjugate pairs",
-                        short(z.re),
-                        short(z.im),
-                        short(z.re),
-                        short(-z.im)
-                    ),
-                );
-                ok = false;
-                used[i] = true;
-            }
-        }
+    // Conjugate pairing by the placement's own rule, so that a pole list that validates
+    // is one the placement accepts (one implementation, one tolerance).
+    if let Err(PlaceError::NotConjugateClosed { pole: z }) = conjugate_pairs(&out) {
+        p.push(
+            "control.poles",
+            format!(
+                "complex pole {} + {}i has no conjugate partner {} + {}i: \
+                 complex poles must come in conjugate pairs",
+                short(z.re),
+                short(z.im),
+                short(z.re),
+                short(-z.im)
+            ),
+        );
+        ok = false;
     }
     ok.then_some(out)
 }

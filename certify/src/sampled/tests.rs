@@ -1,14 +1,14 @@
 //! Tests of the sampled-data certification (seeded; tolerances derived in comments).
 
 use super::*;
-use crate::certify::{lmi, vertex};
-use crate::design::design;
-use crate::linalg::{expm, spectral_abscissa, spectral_radius};
-use crate::scenario::Scenario;
+use crate::{lmi, vertex};
+use coreg_design::design::design;
+use coreg_design::linalg::{expm, spectral_abscissa, spectral_radius};
+use coreg_design::scenario::Scenario;
 
-const PAPER: &str = include_str!("../../../../specs/paper.toml");
-const COMPARATIVE: &str = include_str!("../../../../specs/comparative.toml");
-const N2M3: &str = include_str!("../../../../codegen/scenarios/n2m3.toml");
+const PAPER: &str = include_str!("../../../specs/paper.toml");
+const COMPARATIVE: &str = include_str!("../../../specs/comparative.toml");
+const N2M3: &str = include_str!("../../../codegen/scenarios/n2m3.toml");
 
 fn design_of(text: &str) -> Design {
     design(&Scenario::from_toml_str(text).unwrap()).unwrap()
@@ -128,7 +128,7 @@ fn small_h_rate_approaches_continuous() {
     let d = design_of(PAPER);
     let a = &d.agents[0];
     let vs = vertex::vertex_closed_loops(&d, a, &a.uncertainty);
-    let cont = lmi::max_decay_rate(&vs, 1e-4, 1e-3).unwrap();
+    let cont = lmi::max_decay_rate(&vs, 1e-4, 1e-3, &Default::default()).unwrap();
     let alpha_star = cont.best.unwrap().decay_rate;
     let opts = SampledOptions::default();
     let (cert, solves) = max_certified_decay_rate(&d, a, 0.001, &opts).unwrap();

@@ -7,10 +7,10 @@
 //! (the Hurwitz set is not convex); the common-Lyapunov certificate ([`super::lmi`])
 //! closes that gap.
 
-use crate::design::{AgentDesign, Design};
-use crate::internal_model::augmented_plant;
-use crate::linalg::{eigenvalues, Complex, EigenError};
-use crate::scenario::UncertaintyBox;
+use coreg_design::design::{AgentDesign, Design};
+use coreg_design::internal_model::augmented_plant;
+use coreg_design::linalg::{eigenvalues, Complex, EigenError};
+use coreg_design::scenario::UncertaintyBox;
 use faer::Mat;
 
 /// `Ā(w) + B̄(w) K` for one agent at the deviation `w = (Δγ1, Δγ2, Δγ3)`.

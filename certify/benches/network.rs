@@ -2,9 +2,7 @@
 //! continuous and discrete at h = 0.001) and the 1,000-agent ring with three alternating
 //! subgraphs of disjoint pairs (sparse rigorous bound; budget ≤ 1 s and ≤ 100 MB — the
 //! memory is measured with `/usr/bin/time -v target/release/examples/ring_certify`).
-use coreg_design::certify::network::{
-    certify_network, certify_network_with, ring_network, NetworkOptions,
-};
+use coreg_certify::network::{certify_network, certify_network_with, ring_network, NetworkOptions};
 use coreg_design::design::design;
 use coreg_design::scenario::Scenario;
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -15,8 +15,8 @@
 //! of the arithmetic (flops, counted as multiply-adds × 2) of each part; the unit tests
 //! compare them with the sizes the code actually allocates.
 
-use crate::design::Design;
-use crate::scenario::{Graph, Network};
+use coreg_design::design::Design;
+use coreg_design::scenario::{Graph, Network};
 use std::fmt;
 
 /// Largest memory one part of a certification may need: 2 GiB.
@@ -222,7 +222,7 @@ impl CertifySizes {
         sampled: &super::sampled::SampledOptions,
         swarm: &super::swarm::SwarmOptions,
     ) -> Self {
-        let mut distinct: Vec<&crate::design::AgentDesign> = Vec::new();
+        let mut distinct: Vec<&coreg_design::design::AgentDesign> = Vec::new();
         for a in &design.agents {
             if !distinct.iter().any(|g| {
                 g.nominal == a.nominal && g.uncertainty == a.uncertainty && g.gain == a.gain
@@ -467,8 +467,8 @@ mod tests {
             row(1.0),
             poles.join(", ")
         );
-        let scenario = crate::scenario::Scenario::from_toml_str(&text).expect("scenario");
-        let design = crate::design::design(&scenario).expect("design");
+        let scenario = coreg_design::scenario::Scenario::from_toml_str(&text).expect("scenario");
+        let design = coreg_design::design::design(&scenario).expect("design");
         let e = super::super::certify(
             &design,
             &scenario.network,

@@ -3,7 +3,7 @@
 //! with the paper's design constants (m = 1, μ = μ' = 10), dwell 0.1 s, h = 0.01 s, and
 //! prints the verdicts, evidence and wall time. Measure memory with
 //! `/usr/bin/time -v target/release/examples/ring_certify`.
-use coreg_design::certify::network::{certify_network_with, ring_network, NetworkOptions};
+use coreg_certify::network::{certify_network_with, ring_network, NetworkOptions};
 use coreg_design::design::design;
 use coreg_design::scenario::Scenario;
 use std::time::Instant;

@@ -14,7 +14,7 @@
 //! `d'_i = Σ_{j=1..N} a_ij` and π = e_1ᵀ:
 //!
 //! ```text
-//! discrete law at step h (what the generated controllers execute, crate::discrete):
+//! discrete law at step h (what the generated controllers execute, coreg_design::discrete):
 //!   η̃_{i,k+1} = E(h) η̃_{i,k} + q_i Σ_{j≥1} a_ij π(η̃_j − η̃_i) − q_i a_i0 π η̃_i,
 //!               q_i = observer_step_injection(ℓ, μ, d_i, h),  E(h) = e^{ξh}
 //!   ζ̃_{k+1}   = (I − diag(g_i) L_σ) ζ̃_k,   g_i = estimator_step_gain(μ', d'_i, h)
@@ -67,9 +67,9 @@ mod sparse;
 mod tests;
 
 use super::Verdict;
-use crate::design::Design;
-use crate::linalg::EigenError;
-use crate::scenario::{Graph, Network};
+use coreg_design::design::Design;
+use coreg_design::linalg::EigenError;
+use coreg_design::scenario::{Graph, Network};
 use monodromy::{period_monodromy, Law};
 use radius::{radius, RadiusLimits};
 
@@ -915,7 +915,7 @@ pub fn network_sample_time_bound(
 /// in set 0, unit weights, dwell τ: every subgraph disconnected, the union a ring. The
 /// large-swarm case of the tests, bench and `examples/ring_certify.rs`.
 pub fn ring_network(n: usize, dwell: f64) -> Network {
-    use crate::scenario::Edge;
+    use coreg_design::scenario::Edge;
     let mut sets = vec![
         Graph {
             agents: n,

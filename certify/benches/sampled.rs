@@ -1,7 +1,7 @@
 //! Criterion benchmark of the sampled-data certification of the paper scenario: one
 //! LMI solve at h = 0.05 s (α = 0), the certified-h_max search, the best rate at
 //! h = 0.05 s, and the necessary check with its 10⁴ random points.
-use coreg_design::certify::sampled::{
+use coreg_certify::sampled::{
     certify_sample_time, largest_certified_sample_time, max_certified_decay_rate, necessary_check,
     SampledOptions,
 };

@@ -497,7 +497,7 @@ mod tests {
     #[test]
     fn pieces_match_matrix_products() {
         let s = 4;
-        let mut rng = crate::rng::SplitMix64(7);
+        let mut rng = coreg_design::rng::SplitMix64(7);
         let mut r = || rng.uniform() - 0.5;
         let f = Mat::from_fn(s, s, |_, _| r());
         let hm = Mat::from_fn(s, s, |_, _| r());

@@ -1,7 +1,7 @@
 //! Probe: time one common-Lyapunov SDP of a scenario's first agent at a given scale and rate.
 //!
-//! `cargo run --release -p coreg-design --example sdp_probe -- SPEC [SCALE] [ALPHA]`
-use coreg_design::certify::{lmi, vertex};
+//! `cargo run --release -p coreg-certify --example sdp_probe -- SPEC [SCALE] [ALPHA]`
+use coreg_certify::{lmi, vertex};
 use coreg_design::design::design;
 use coreg_design::scenario::Scenario;
 use std::time::Instant;
@@ -20,7 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dt = t.elapsed();
     match &out {
         lmi::LmiOutcome::Certified(c) => println!(
-            "certified: rate {:.6} λmin {:.3e} maxv {:.3e} ({})",
+            "certified: rate {:.6} λmin {:.3e} maxv {:.3e} ({:?})",
             c.decay_rate, c.min_eig_p, c.max_vertex_eig, c.solver_status
         ),
         other => println!("{other:?}"),

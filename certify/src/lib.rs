@@ -1,4 +1,12 @@
-//! Robustness and network certification of a design (issue "certification").
+//! `coreg-certify`: what can be proved about a [`coreg_design::Design`] — the continuous
+//! idealization and the deployed discrete controller at its sample time — over the
+//! uncertainty box W and the scenario's switching network (docs/model.md §M8).
+//!
+//! This is the only crate of the workspace that solves SDPs: it alone depends on
+//! `coreg-lapack` (Clarabel and the BLAS/LAPACK symbols Clarabel links against). It
+//! reads no environment and prints nothing: solver choices are [`CertifyOptions`],
+//! outcomes are types ([`Certification`], [`Claim`], [`Verdict`]), and the text
+//! renderings (Markdown, JSON) are made from them by `report`.
 //!
 //! Claims checked, each with a [`Verdict`]:
 //! 1. nominal closed loop Hurwitz (per distinct agent design);
@@ -26,17 +34,19 @@ pub mod lmi;
 pub mod network;
 mod report;
 pub mod sampled;
+pub mod sdp;
 pub mod summary;
 pub mod swarm;
 pub mod vertex;
 
-use crate::design::{AgentDesign, Design};
-use crate::linalg::EigenError;
-use crate::scenario::Network;
+use coreg_design::design::{AgentDesign, Design};
+use coreg_design::linalg::EigenError;
+use coreg_design::scenario::Network;
 use deployed::SwarmFinding;
 use lmi::{max_decay_rate, LmiOutcome, LyapunovCertificate};
 use network::{certify_network_with, NetworkOptions, NetworkReport};
 use sampled::{SampledLoopReport, SampledOptions};
+use sdp::SolverOptions;
 use swarm::SwarmOptions;
 use vertex::{agent_vertices, largest_hurwitz_scale, vertex_closed_loops, AgentVertices};
 
@@ -105,6 +115,8 @@ pub struct CertifyOptions {
     pub sampled: SampledOptions,
     /// Tuning of the swarm check.
     pub swarm: SwarmOptions,
+    /// How the common-Lyapunov LMIs are solved (backend, progress trace).
+    pub solver: SolverOptions,
 }
 
 impl Default for CertifyOptions {
@@ -116,7 +128,7 @@ impl Default for CertifyOptions {
             certified_scale_tolerance: 1e-2,
             max_scale: 100.0,
             scale_grid: 64,
-            minimum_rate: crate::scenario::CertificationSpec::DEFAULT_MINIMUM_RATE,
+            minimum_rate: coreg_design::scenario::CertificationSpec::DEFAULT_MINIMUM_RATE,
             sample_time: None,
             sampled: SampledOptions {
                 h_tolerance: 0.05,
@@ -124,6 +136,7 @@ impl Default for CertifyOptions {
                 ..SampledOptions::default()
             },
             swarm: SwarmOptions::default(),
+            solver: SolverOptions::default(),
         }
     }
 }
@@ -179,7 +192,7 @@ pub type DesignPoles = (Vec<usize>, Option<Vec<(f64, f64)>>);
 /// The design a certification is about, as its report records it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CertifiedDesign {
-    /// Version of `coreg-design` that certified it.
+    /// Version of `coreg-certify` that certified it (the workspace version).
     pub toolkit_version: &'static str,
     /// Hash of the scenario file's bytes (FNV-1a 64), when the caller knows the file
     /// (the CLI sets it; this crate does no file I/O).
@@ -292,7 +305,7 @@ fn largest_certified_scale(
         _ => {
             solves += 1;
             let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(0.0));
-            match lmi::common_lyapunov(&vs, opts.strictness)? {
+            match lmi::common_lyapunov_with(&vs, opts.strictness, None, &opts.solver)? {
                 LmiOutcome::Certified(c) => (stretch(design, agent, &c.p, 0.0, hi, opts)?, c.p),
                 _ => return Ok((0.0, solves)),
             }
@@ -302,7 +315,7 @@ fn largest_certified_scale(
         let mid = 0.5 * (lo + hi);
         solves += 1;
         let vs = vertex_closed_loops(design, agent, &agent.uncertainty.scaled(mid));
-        match lmi::common_lyapunov_quick(&vs, opts.strictness, Some(&hint))? {
+        match lmi::common_lyapunov_quick(&vs, opts.strictness, Some(&hint), &opts.solver)? {
             LmiOutcome::Certified(c) => {
                 lo = stretch(design, agent, &c.p, mid, hi, opts)?;
                 hint = c.p;
@@ -324,7 +337,7 @@ fn robustness(
     let hurwitz_scale =
         largest_hurwitz_scale(design, agent, limit, opts.scale_grid, opts.scale_tolerance)?;
     let vs = vertex_closed_loops(design, agent, &agent.uncertainty);
-    let search = max_decay_rate(&vs, opts.strictness, opts.rate_tolerance)?;
+    let search = max_decay_rate(&vs, opts.strictness, opts.rate_tolerance, &opts.solver)?;
     let known = search.best.as_ref().map(|c| (&c.p, 1.0));
     let (certified_scale, scale_solves) =
         largest_certified_scale(design, agent, hurwitz_scale, known, opts)?;
@@ -364,26 +377,6 @@ fn fmt_w(w: [f64; 3]) -> String {
 }
 
 /// The solver that produced a common-Lyapunov certificate, in words.
-fn solver_in_words(status: &str) -> &'static str {
-    match status {
-        "BarrierFeasible" => "found by the dense barrier (interior-point) method",
-        "Solved" => "found by Clarabel (solved to full accuracy)",
-        "AlmostSolved" => "found by Clarabel (solved to reduced accuracy)",
-        _ => "found by the SDP solver",
-    }
-}
-
-/// A sampled-data solve's status in words.
-fn sdp_status_in_words(status: sampled::SdpStatus) -> &'static str {
-    use sampled::SdpStatus as S;
-    match status {
-        S::BarrierFeasible => "found by the dense barrier (interior-point) method",
-        S::Solved => "found by Clarabel, solved to full accuracy",
-        S::AlmostSolved => "found by Clarabel, solved to reduced accuracy",
-        _ => "found by the SDP solver",
-    }
-}
-
 fn agents_text(agents: &[usize]) -> String {
     format!(
         "agent{} {}",
@@ -440,7 +433,7 @@ fn sampled_claim(
                 format!(
                     "certified for every w in W and every sampling interval ≤ {h} s: decay rate {:.4} 1/s (LMI {}, independent f64 check: largest LMI eigenvalue {:.3e} < 0, λ_min(P) = {:.3e}); {necessary}; {bounds}",
                     c.decay_rate,
-                    sdp_status_in_words(c.solver),
+                    c.solver.found_by(),
                     c.margins.max_lmi_eig,
                     c.margins.min_eig_p
                 ),
@@ -626,7 +619,7 @@ pub fn certify(
                     r.rate_upper_bound,
                     r.certified_scale,
                     r.hurwitz_scale,
-                    solver_in_words(&c.solver_status)
+                    c.solver_status.found_by()
                 ),
             ),
             (None, failure) => {
@@ -634,6 +627,9 @@ pub fn certify(
                     Some(LmiOutcome::Infeasible { .. }) => {
                         "no common quadratic Lyapunov function exists (Clarabel's infeasibility certificate)".to_owned()
                     }
+                    Some(LmiOutcome::VertexBound { abscissa }) => format!(
+                        "a vertex has spectral abscissa {abscissa:.6e} ≥ −α: no certificate can exist"
+                    ),
                     Some(LmiOutcome::CheckFailed {
                         min_eig_p,
                         max_vertex_eig,
@@ -643,7 +639,7 @@ pub fn certify(
                          max_v λ_max = {max_vertex_eig:.3e}"
                     ),
                     Some(LmiOutcome::SolverFailed { status }) => {
-                        format!("the SDP solver gave no answer ({status})")
+                        format!("the SDP solver gave no answer ({status:?})")
                     }
                     _ => "no certificate".into(),
                 };

@@ -3,7 +3,7 @@
 
 use super::sparse::{gamma, Tracked, UNIT_ROUNDOFF};
 use super::{RadiusFigure, RadiusMethod};
-use crate::linalg::{eigenvalues, EigenError};
+use coreg_design::linalg::{eigenvalues, EigenError};
 use faer::Mat;
 
 /// Limits of the radius computation.

@@ -26,11 +26,9 @@
 //! finds is mapped back and verified in the original coordinates like any other. Only
 //! when it finds none does Clarabel decide ([`common_lyapunov`]): so a reported
 //! infeasibility is always Clarabel's. [`common_lyapunov_quick`], for the steps of a
-//! bisection, skips Clarabel and accepts the barrier's duality bound. Environment:
-//! `COREG_SDP_VERBOSE` prints solver progress, `COREG_SDP_CLARABEL_ONLY` disables the
-//! barrier path, `COREG_SDP_METHOD` picks Clarabel's KKT solver (`qdldl`, the default;
-//! `faer` needs clarabel's `faer-sparse` feature, which this workspace does not enable:
-//! it measured no faster here and adds a second faer version to the build).
+//! bisection, skips Clarabel and accepts the barrier's duality bound. Which method runs
+//! and where progress lines go are [`SolverOptions`] (`crate::sdp`); outcomes carry the
+//! typed [`SdpStatus`].
 //!
 //! **Clarabel encoding.** Variables `x` are the upper-triangle entries of P, column by
 //! column (`(0,0), (0,1), (1,1), (0,2), …`). A PSD constraint `S ⪰ 0` is written
@@ -38,12 +36,13 @@
 //! vectorisation (off-diagonal entries × √2), Clarabel's convention.
 
 use super::barrier::BarrierOutcome;
-use crate::linalg::EigenError;
+use crate::sdp::{LmiBackend, SdpStatus, SolverOptions, SolverTrace};
+use coreg_design::linalg::{symmetric_part, EigenError};
 // Clarabel through coreg-lapack, which also links the BLAS/LAPACK symbols its SDP
 // support needs (implemented on faer; no system library).
 use coreg_lapack::clarabel::algebra::CscMatrix;
 use coreg_lapack::clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT,
 };
 use faer::{Mat, Side};
 
@@ -55,13 +54,20 @@ pub enum LmiOutcome {
     /// The solver proved (or almost proved) the LMI infeasible at this α: no common
     /// quadratic Lyapunov function with this decay rate exists.
     Infeasible {
-        /// The solver's status, in words.
-        status: String,
+        /// The status that proved it (Clarabel's, or the barrier's duality bound in
+        /// [`common_lyapunov_quick`]).
+        status: SdpStatus,
+    },
+    /// A vertex is not stable at the requested rate (`spectral abscissa ≥ −α`): no
+    /// certificate can exist, and no SDP was solved.
+    VertexBound {
+        /// `max_v` spectral abscissa of the vertices.
+        abscissa: f64,
     },
     /// The solver returned a P that failed the independent f64 check.
     CheckFailed {
-        /// The solver's status, in words.
-        status: String,
+        /// The solver's status.
+        status: SdpStatus,
         /// `λ_min(P)` found.
         min_eig_p: f64,
         /// `max_v λ_max(M_v^T P + P M_v)` found (must be < 0).
@@ -69,8 +75,9 @@ pub enum LmiOutcome {
     },
     /// The solver stopped without an answer (iteration limit, numerical error, …).
     SolverFailed {
-        /// The solver's status or setup error, in words.
-        status: String,
+        /// The solver's status ([`SdpStatus::InvalidData`] for inconsistent input,
+        /// [`SdpStatus::SetupFailed`] when Clarabel refused the problem).
+        status: SdpStatus,
     },
 }
 
@@ -85,12 +92,8 @@ pub struct LyapunovCertificate {
     pub max_vertex_eig: f64,
     /// The decay rate P proves, `α_P` (> 0), 1/s.
     pub decay_rate: f64,
-    /// Clarabel's status for the solve that produced P.
-    pub solver_status: String,
-}
-
-fn status_name(s: SolverStatus) -> String {
-    format!("{s:?}")
+    /// The status of the solve that produced P.
+    pub solver_status: SdpStatus,
 }
 
 /// Column-major upper-triangle index of entry (i, j), i ≤ j.
@@ -117,14 +120,19 @@ fn push_svec(
     }
 }
 
-/// Builds and solves the SDP for one α. Returns Clarabel's status and x.
+/// Builds and solves the SDP for one α. Returns Clarabel's status and x (empty when the
+/// solve could not start: [`SdpStatus::SetupFailed`]).
 ///
 /// The problem is posed in *lifted* form: besides the d = k(k+1)/2 entries of P there is
 /// one slack vector `s_v = −svec(T_v(P))` per vertex (`T_v(P) = M_v^T P + P M_v + 2αP`),
 /// tied to P by equality constraints, and each PSD cone acts on its own slack only.
 /// The direct form (every cone acting on all of P) is equivalent but its KKT matrix
 /// fills in completely under QDLDL's minimum-degree ordering (about 20× slower here).
-fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64>), String> {
+fn solve_sdp(
+    vertices: &[Mat<f64>],
+    alpha: f64,
+    trace: Option<&SolverTrace>,
+) -> (SdpStatus, Vec<f64>) {
     let k = vertices[0].nrows();
     let d = k * (k + 1) / 2;
     let nv = vertices.len();
@@ -209,16 +217,35 @@ fn solve_sdp(vertices: &[Mat<f64>], alpha: f64) -> Result<(SolverStatus, Vec<f64
     let mut cones: Vec<SupportedConeT<f64>> = vec![SupportedConeT::PSDTriangleConeT(k)];
     cones.push(SupportedConeT::ZeroConeT(nv * d));
     cones.extend((0..nv).map(|_| SupportedConeT::PSDTriangleConeT(k)));
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(std::env::var_os("COREG_SDP_VERBOSE").is_some())
+    let settings = match DefaultSettingsBuilder::default()
+        .verbose(false)
         .max_iter(200)
-        .direct_solve_method(std::env::var("COREG_SDP_METHOD").unwrap_or_else(|_| "qdldl".into()))
+        .direct_solve_method("qdldl".into())
         .build()
-        .map_err(|e| format!("settings: {e}"))?;
-    let mut solver =
-        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("setup: {e}"))?;
+    {
+        Ok(s) => s,
+        Err(e) => {
+            SolverTrace::emit(trace, || format!("clarabel: settings refused: {e}"));
+            return (SdpStatus::SetupFailed, Vec::new());
+        }
+    };
+    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+        Ok(s) => s,
+        Err(e) => {
+            SolverTrace::emit(trace, || format!("clarabel: setup refused: {e}"));
+            return (SdpStatus::SetupFailed, Vec::new());
+        }
+    };
     solver.solve();
-    Ok((solver.solution.status, solver.solution.x[..d].to_vec()))
+    let status = SdpStatus::from_clarabel(solver.solution.status);
+    SolverTrace::emit(trace, || {
+        format!(
+            "clarabel: common-Lyapunov LMI (k = {k}, {nv} vertices, α = {alpha:.6e}): {status:?} \
+             after {} iterations, {:.3e} s",
+            solver.solution.iterations, solver.solution.solve_time
+        )
+    });
+    (status, solver.solution.x[..d].to_vec())
 }
 
 fn unpack(k: usize, x: &[f64]) -> Mat<f64> {
@@ -229,7 +256,7 @@ fn unpack(k: usize, x: &[f64]) -> Mat<f64> {
 }
 
 fn sym_eigenvalues(a: &Mat<f64>) -> Result<Vec<f64>, EigenError> {
-    let sym = Mat::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
+    let sym = symmetric_part(a.as_ref());
     sym.self_adjoint_eigenvalues(Side::Lower)
         .map_err(|_| EigenError { dim: a.nrows() })
 }
@@ -245,7 +272,7 @@ pub fn verify_certificate(
     p: &Mat<f64>,
 ) -> Result<(f64, f64, f64), EigenError> {
     let k = p.nrows();
-    let sym_p = Mat::from_fn(k, k, |i, j| 0.5 * (p[(i, j)] + p[(j, i)]));
+    let sym_p = symmetric_part(p.as_ref());
     let evd = sym_p
         .self_adjoint_eigen(Side::Lower)
         .map_err(|_| EigenError { dim: k })?;
@@ -310,7 +337,7 @@ impl Balancing {
         if !p_ref.as_ref().is_all_finite() {
             return None;
         }
-        let sym = Mat::from_fn(k, k, |i, j| 0.5 * (p_ref[(i, j)] + p_ref[(j, i)]));
+        let sym = symmetric_part(p_ref.as_ref());
         let evd = sym.self_adjoint_eigen(Side::Lower).ok()?;
         let d = evd.S().column_vector();
         let top = (0..k).map(|i| d[i]).fold(0.0, f64::max);
@@ -332,7 +359,7 @@ impl Balancing {
             mean += m;
         }
         mean *= 1.0 / vertices.len().max(1) as f64;
-        crate::care::solve_lyapunov(mean.as_ref(), Mat::<f64>::identity(k, k).as_ref())
+        coreg_design::care::solve_lyapunov(mean.as_ref(), Mat::<f64>::identity(k, k).as_ref())
             .ok()
             .and_then(|p| Self::from_reference(&p))
             .unwrap_or_else(|| Self::identity(k))
@@ -346,8 +373,7 @@ impl Balancing {
     /// `P = T^{-T} P̃ T⁻¹` (symmetrised).
     pub fn to_original(&self, p_tilde: &Mat<f64>) -> Mat<f64> {
         let p = self.t_inv.transpose() * p_tilde * &self.t_inv;
-        let k = p.nrows();
-        Mat::from_fn(k, k, |i, j| 0.5 * (p[(i, j)] + p[(j, i)]))
+        symmetric_part(p.as_ref())
     }
 }
 
@@ -422,12 +448,14 @@ pub fn fixed_p_scale(
 /// returned is mapped back and verified in the original coordinates.
 ///
 /// All vertices must be square of one size k ≥ 1 (an empty list, or matrices of
-/// different sizes, give [`LmiOutcome::SolverFailed`] naming the problem).
+/// different sizes, or non-finite data, give [`LmiOutcome::SolverFailed`] with
+/// [`SdpStatus::InvalidData`]). Default [`SolverOptions`]; [`common_lyapunov_with`]
+/// takes a hint and options.
 ///
 /// # Errors
 /// [`EigenError`] if the independent eigenvalue check fails to converge.
 pub fn common_lyapunov(vertices: &[Mat<f64>], alpha: f64) -> Result<LmiOutcome, EigenError> {
-    common_lyapunov_with(vertices, alpha, None)
+    common_lyapunov_with(vertices, alpha, None, &SolverOptions::default())
 }
 
 /// [`common_lyapunov`] balanced with the reference `hint` (typically a certificate of
@@ -440,14 +468,16 @@ pub fn common_lyapunov_with(
     vertices: &[Mat<f64>],
     alpha: f64,
     hint: Option<&Mat<f64>>,
+    solver: &SolverOptions,
 ) -> Result<LmiOutcome, EigenError> {
-    solve_lmi(vertices, alpha, hint, false)
+    solve_lmi(vertices, alpha, hint, false, solver)
 }
 
 /// [`common_lyapunov_with`] for steering a bisection: Clarabel is never called; the
-/// barrier fast path's duality bound is accepted as "infeasible" (status
-/// `"BarrierInfeasible"`) and its failure to decide as [`LmiOutcome::SolverFailed`]
-/// (`"BarrierUndecided"`). A certificate is verified exactly as in [`common_lyapunov`];
+/// barrier fast path's duality bound is accepted as "infeasible"
+/// ([`SdpStatus::BarrierInfeasible`]) and its failure to decide as
+/// [`LmiOutcome::SolverFailed`] ([`SdpStatus::BarrierUndecided`]); with
+/// [`LmiBackend::ClarabelOnly`] Clarabel decides as in [`common_lyapunov_with`]. A certificate is verified exactly as in [`common_lyapunov`];
 /// only a negative answer is less authoritative, which can make a searched bound
 /// conservative but never certifies anything false.
 ///
@@ -457,8 +487,9 @@ pub fn common_lyapunov_quick(
     vertices: &[Mat<f64>],
     alpha: f64,
     hint: Option<&Mat<f64>>,
+    solver: &SolverOptions,
 ) -> Result<LmiOutcome, EigenError> {
-    solve_lmi(vertices, alpha, hint, true)
+    solve_lmi(vertices, alpha, hint, true, solver)
 }
 
 /// Maps a balanced-coordinate P̃ back, normalises it to `λ_min(P) = 1` and verifies it
@@ -467,7 +498,7 @@ fn verified(
     vertices: &[Mat<f64>],
     balancing: &Balancing,
     p_tilde: &Mat<f64>,
-    status: String,
+    status: SdpStatus,
 ) -> Result<LmiOutcome, EigenError> {
     let p = balancing.to_original(p_tilde);
     let (min_eig_p, _, _) = verify_certificate(&[], &p)?;
@@ -499,62 +530,58 @@ fn solve_lmi(
     alpha: f64,
     hint: Option<&Mat<f64>>,
     quick: bool,
+    solver: &SolverOptions,
 ) -> Result<LmiOutcome, EigenError> {
+    let invalid = Ok(LmiOutcome::SolverFailed {
+        status: SdpStatus::InvalidData,
+    });
+    // No vertices, vertices not square of one non-zero size, or non-finite data.
     let Some(first) = vertices.first() else {
-        return Ok(LmiOutcome::SolverFailed {
-            status: "no vertex matrices given".into(),
-        });
+        return invalid;
     };
     let k = first.nrows();
     if k == 0 || vertices.iter().any(|m| m.nrows() != k || m.ncols() != k) {
-        return Ok(LmiOutcome::SolverFailed {
-            status: "vertex matrices must all be square of one non-zero size".into(),
-        });
+        return invalid;
     }
     if !alpha.is_finite() || vertices.iter().any(|m| !m.as_ref().is_all_finite()) {
-        return Ok(LmiOutcome::SolverFailed {
-            status: "non-finite data".into(),
-        });
+        return invalid;
     }
+    let trace = solver.trace.as_ref();
     let balancing = hint
         .filter(|h| h.nrows() == k && h.ncols() == k)
         .and_then(Balancing::from_reference)
         .unwrap_or_else(|| Balancing::from_vertex_mean(vertices));
     let balanced: Vec<Mat<f64>> = vertices.iter().map(|m| balancing.to_balanced(m)).collect();
-    if std::env::var_os("COREG_SDP_CLARABEL_ONLY").is_none() {
-        match super::barrier::solve(&balanced, alpha) {
+    if solver.lmi_backend == LmiBackend::BarrierThenClarabel {
+        match super::barrier::solve(&balanced, alpha, trace) {
             BarrierOutcome::Feasible(p_tilde) => {
-                let out = verified(vertices, &balancing, &p_tilde, "BarrierFeasible".into())?;
+                let out = verified(vertices, &balancing, &p_tilde, SdpStatus::BarrierFeasible)?;
                 if matches!(out, LmiOutcome::Certified(_)) {
                     return Ok(out);
                 }
             }
             BarrierOutcome::Infeasible if quick => {
                 return Ok(LmiOutcome::Infeasible {
-                    status: "BarrierInfeasible".into(),
+                    status: SdpStatus::BarrierInfeasible,
                 })
             }
             _ if quick => {
                 return Ok(LmiOutcome::SolverFailed {
-                    status: "BarrierUndecided".into(),
+                    status: SdpStatus::BarrierUndecided,
                 })
             }
             _ => {}
         }
     }
-    let (status, x) = match solve_sdp(&balanced, alpha) {
-        Ok(r) => r,
-        Err(status) => return Ok(LmiOutcome::SolverFailed { status }),
-    };
-    let name = status_name(status);
+    let (status, x) = solve_sdp(&balanced, alpha, trace);
     match status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            verified(vertices, &balancing, &unpack(k, &x), name)
+        SdpStatus::Solved | SdpStatus::AlmostSolved => {
+            verified(vertices, &balancing, &unpack(k, &x), status)
         }
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            Ok(LmiOutcome::Infeasible { status: name })
+        SdpStatus::PrimalInfeasible | SdpStatus::AlmostPrimalInfeasible => {
+            Ok(LmiOutcome::Infeasible { status })
         }
-        _ => Ok(LmiOutcome::SolverFailed { status: name }),
+        _ => Ok(LmiOutcome::SolverFailed { status }),
     }
 }
 
@@ -585,10 +612,11 @@ pub fn max_decay_rate(
     vertices: &[Mat<f64>],
     alpha_floor: f64,
     relative_tolerance: f64,
+    solver: &SolverOptions,
 ) -> Result<DecayRateSearch, EigenError> {
     let mut abscissa = f64::NEG_INFINITY;
     for m in vertices {
-        abscissa = abscissa.max(crate::linalg::spectral_abscissa(m.as_ref())?);
+        abscissa = abscissa.max(coreg_design::linalg::spectral_abscissa(m.as_ref())?);
     }
     let upper_bound = -abscissa;
     let mut search = DecayRateSearch {
@@ -598,24 +626,21 @@ pub fn max_decay_rate(
         failure: None,
     };
     if upper_bound <= alpha_floor {
-        search.failure = Some(LmiOutcome::Infeasible {
-            status: format!(
-                "a vertex has spectral abscissa {abscissa:.6e} ≥ −α_floor; no certificate can exist"
-            ),
-        });
+        search.failure = Some(LmiOutcome::VertexBound { abscissa });
         return Ok(search);
     }
     // The vertex bound is often nearly attained: try just below it first.
     let near_bound = upper_bound * (1.0 - relative_tolerance);
     if near_bound > alpha_floor {
         search.solves += 1;
-        if let LmiOutcome::Certified(c) = common_lyapunov_quick(vertices, near_bound, None)? {
+        if let LmiOutcome::Certified(c) = common_lyapunov_quick(vertices, near_bound, None, solver)?
+        {
             search.best = Some(c);
             return Ok(search);
         }
     }
     search.solves += 1;
-    match common_lyapunov(vertices, alpha_floor)? {
+    match common_lyapunov_with(vertices, alpha_floor, None, solver)? {
         LmiOutcome::Certified(c) => search.best = Some(c),
         other => {
             search.failure = Some(other);
@@ -631,7 +656,7 @@ pub fn max_decay_rate(
         let mid = 0.5 * (lo + hi);
         search.solves += 1;
         let hint = search.best.as_ref().map(|b| b.p.clone());
-        match common_lyapunov_quick(vertices, mid, hint.as_ref())? {
+        match common_lyapunov_quick(vertices, mid, hint.as_ref(), solver)? {
             LmiOutcome::Certified(c) => {
                 lo = c.decay_rate.max(mid).min(hi);
                 if search

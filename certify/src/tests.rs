@@ -4,12 +4,13 @@
 
 use super::network::{estimator_floquet, observer_floquet};
 use super::*;
-use crate::design::design;
-use crate::linalg::{expm, kron, spectral_abscissa, spectral_radius};
-use crate::scenario::Scenario;
+use coreg_design::design::design;
+use coreg_design::linalg::{expm, kron, spectral_abscissa, spectral_radius};
+use coreg_design::scenario::Scenario;
 use faer::Mat;
+use sdp::SdpStatus;
 
-const PAPER: &str = include_str!("../../../specs/paper.toml");
+const PAPER: &str = include_str!("../../specs/paper.toml");
 
 /// Options for tests of the continuous-time and network claims: the sampled-data LMI is
 /// not solved (its own tests are in `sampled::tests` and `tests/simulate/sampled.rs`) and
@@ -49,17 +50,7 @@ fn verdict(c: &Certification, name_part: &str) -> (Verdict, String) {
     (claim.verdict, claim.evidence.clone())
 }
 
-/// Deterministic SplitMix64 → uniform [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+use coreg_design::rng::SplitMix64 as Rng;
 
 #[test]
 fn paper_scenario_certifies() {
@@ -141,7 +132,7 @@ fn random_points_inside_the_certified_box_are_hurwitz() {
     let mut worst = f64::NEG_INFINITY;
     for _ in 0..3000 {
         let iv = b.intervals();
-        let w: [f64; 3] = std::array::from_fn(|j| iv[j].lo + (iv[j].hi - iv[j].lo) * rng.next());
+        let w: [f64; 3] = std::array::from_fn(|j| iv[j].lo + (iv[j].hi - iv[j].lo) * rng.uniform());
         let m = vertex::closed_loop_at(&d, a, w);
         worst = worst.max(spectral_abscissa(m.as_ref()).unwrap());
     }
@@ -241,7 +232,7 @@ fn per_axis_floquet_equals_the_full_monodromy() {
     // Build the full n·N(m+1) observer error matrix I_N ⊗ Ξ − μ H ⊗ (L Π) directly.
     let s = Scenario::from_toml_str(PAPER).unwrap();
     let d = design(&s).unwrap();
-    let crate::scenario::Network::Switching { subgraphs, dwell } = &s.network else {
+    let coreg_design::scenario::Network::Switching { subgraphs, dwell } = &s.network else {
         unreachable!()
     };
     let n_agents = d.agents.len();
@@ -270,28 +261,104 @@ fn lmi_statuses_on_small_known_cases() {
     let stable = Mat::from_fn(2, 2, |i, j| [[-1.0, 2.0], [0.0, -3.0]][i][j]);
     let unstable = Mat::from_fn(2, 2, |i, j| [[0.5, 1.0], [0.0, -1.0]][i][j]);
     match lmi::common_lyapunov(std::slice::from_ref(&stable), 0.5).unwrap() {
-        lmi::LmiOutcome::Certified(c) => assert!(c.decay_rate >= 0.5 - 1e-6),
+        lmi::LmiOutcome::Certified(c) => {
+            assert!(c.decay_rate >= 0.5 - 1e-6);
+            // The default backend: the barrier finds it, Clarabel is not needed.
+            assert_eq!(c.solver_status, SdpStatus::BarrierFeasible);
+        }
         other => panic!("{other:?}"),
     }
-    assert!(matches!(
-        lmi::common_lyapunov(&[unstable], 0.0).unwrap(),
-        lmi::LmiOutcome::Infeasible { .. }
-    ));
+    // An unstable matrix: infeasibility is Clarabel's certificate, never the barrier's.
+    match lmi::common_lyapunov(&[unstable], 0.0).unwrap() {
+        lmi::LmiOutcome::Infeasible { status } => assert!(
+            matches!(
+                status,
+                SdpStatus::PrimalInfeasible | SdpStatus::AlmostPrimalInfeasible
+            ),
+            "{status:?}"
+        ),
+        other => panic!("{other:?}"),
+    }
     // Rate above the spectral abscissa bound (−1) is infeasible.
     assert!(matches!(
         lmi::common_lyapunov(std::slice::from_ref(&stable), 1.5).unwrap(),
         lmi::LmiOutcome::Infeasible { .. }
     ));
-    assert!(matches!(
-        lmi::common_lyapunov(&[], 0.0).unwrap(),
-        lmi::LmiOutcome::SolverFailed { .. }
-    ));
-    let search = lmi::max_decay_rate(&[stable], 1e-4, 1e-3).unwrap();
+    let invalid = lmi::LmiOutcome::SolverFailed {
+        status: SdpStatus::InvalidData,
+    };
+    assert_eq!(lmi::common_lyapunov(&[], 0.0).unwrap(), invalid);
+    let odd = Mat::<f64>::zeros(2, 3);
+    assert_eq!(lmi::common_lyapunov(&[odd], 0.0).unwrap(), invalid);
+    assert_eq!(
+        lmi::common_lyapunov(std::slice::from_ref(&stable), f64::NAN).unwrap(),
+        invalid
+    );
+    let search = lmi::max_decay_rate(
+        std::slice::from_ref(&stable),
+        1e-4,
+        1e-3,
+        &Default::default(),
+    )
+    .unwrap();
     let best = search.best.unwrap();
     assert!((best.decay_rate - 1.0).abs() < 2e-3, "{}", best.decay_rate);
+    // A floor above the vertex bound (abscissa −1): refused before any solve.
+    let refused = lmi::max_decay_rate(&[stable], 1.5, 1e-3, &Default::default()).unwrap();
+    assert_eq!(refused.solves, 0);
+    let Some(lmi::LmiOutcome::VertexBound { abscissa }) = refused.failure else {
+        panic!("{:?}", refused.failure);
+    };
+    assert!((abscissa + 1.0).abs() <= 8.0 * f64::EPSILON, "{abscissa}");
 }
 
-const N3M6: &str = include_str!("../../../specs/n3m6.toml");
+#[test]
+fn the_solver_backend_and_trace_are_options() {
+    use sdp::{LmiBackend, SolverOptions, SolverTrace};
+    use std::sync::{Arc, Mutex};
+    let stable = Mat::from_fn(2, 2, |i, j| [[-1.0, 2.0], [0.0, -3.0]][i][j]);
+    let lines = Arc::new(Mutex::new(Vec::<String>::new()));
+    let sink = Arc::clone(&lines);
+    let trace = SolverTrace::new(move |l| sink.lock().expect("not poisoned").push(l.into()));
+    let clarabel_only = SolverOptions {
+        lmi_backend: LmiBackend::ClarabelOnly,
+        trace: Some(trace.clone()),
+    };
+    let outcome =
+        lmi::common_lyapunov_with(std::slice::from_ref(&stable), 0.5, None, &clarabel_only)
+            .unwrap();
+    let lmi::LmiOutcome::Certified(c) = outcome else {
+        panic!("{outcome:?}");
+    };
+    assert!(
+        matches!(c.solver_status, SdpStatus::Solved | SdpStatus::AlmostSolved),
+        "Clarabel, not the barrier: {:?}",
+        c.solver_status
+    );
+    assert!(c.decay_rate >= 0.5 - 1e-6);
+    {
+        let seen = lines.lock().expect("not poisoned");
+        assert_eq!(seen.len(), 1, "one Clarabel solve, no barrier: {seen:?}");
+        assert!(seen[0].starts_with("clarabel: common-Lyapunov LMI (k = 2, 1 vertices"));
+    }
+    // The default backend traces the barrier's steps and never calls Clarabel here.
+    let barrier = SolverOptions {
+        trace: Some(trace),
+        ..SolverOptions::default()
+    };
+    lines.lock().expect("not poisoned").clear();
+    let outcome =
+        lmi::common_lyapunov_with(std::slice::from_ref(&stable), 0.5, None, &barrier).unwrap();
+    assert!(matches!(outcome, lmi::LmiOutcome::Certified(_)));
+    let seen = lines.lock().expect("not poisoned");
+    assert!(
+        !seen.is_empty() && seen.iter().all(|l| l.starts_with("barrier: ")),
+        "{seen:?}"
+    );
+    assert!(seen.last().is_some_and(|l| l.contains("feasible")));
+}
+
+const N3M6: &str = include_str!("../../specs/n3m6.toml");
 
 #[test]
 fn n3m6_certifies_at_scale_one_with_a_verified_p() {
@@ -626,7 +693,7 @@ fn a_reversed_leader_edge_is_refused_by_the_reader() {
         "edges = [{ from = 1, to = 0 }]",
     );
     match Scenario::from_toml_str(&text) {
-        Err(crate::scenario::ScenarioError::Invalid { problems }) => {
+        Err(coreg_design::scenario::ScenarioError::Invalid { problems }) => {
             assert_eq!(problems.len(), 1, "{problems:?}");
             assert_eq!(
                 problems[0].to_string(),
@@ -689,8 +756,11 @@ fn an_agent_hearing_only_an_unreachable_agent_is_unreachable() {
 /// a bound on the difference of two f64 evaluations of it. Per axis the error matrix of
 /// subgraph g is `M_g = I_N ⊗ ξ − μ H_g ⊗ (ℓ e₁ᵀ)`, `ℓ = χ e₁`, `H_g = L_g + diag(a_i0)`
 /// assembled here from the edge list; `Φ = e^{M_K τ} ⋯ e^{M_1 τ}`.
-fn independent_observer_radius(d: &Design, network: &crate::scenario::Network) -> (f64, f64) {
-    let crate::scenario::Network::Switching { subgraphs, dwell } = network else {
+fn independent_observer_radius(
+    d: &Design,
+    network: &coreg_design::scenario::Network,
+) -> (f64, f64) {
+    let coreg_design::scenario::Network::Switching { subgraphs, dwell } = network else {
         panic!("a switching network is expected")
     };
     let n_agents = d.agents.len();
@@ -831,7 +901,7 @@ fn a_vertex_on_the_imaginary_axis_is_not_hurwitz() {
         agent: 1,
         vertices: vec![vertex::VertexSpectrum {
             w: [0.0; 3],
-            eigenvalues: vec![crate::linalg::Complex::new(alpha, 1.0)],
+            eigenvalues: vec![coreg_design::linalg::Complex::new(alpha, 1.0)],
             spectral_abscissa: alpha,
         }],
         worst: 0,

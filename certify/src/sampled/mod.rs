@@ -109,9 +109,9 @@ pub use necessary::{
 };
 pub use sdp::{SampledMargins, SampledVariables, SdpStatus};
 
-use crate::certify::lmi::Balancing;
-use crate::design::{AgentDesign, Design};
-use crate::linalg::{spectral_abscissa, spectral_radius, EigenError};
+use crate::lmi::Balancing;
+use coreg_design::design::{AgentDesign, Design};
+use coreg_design::linalg::{spectral_abscissa, spectral_radius, EigenError};
 use faer::Mat;
 
 /// Tuning of the sampled-data checks and searches.

@@ -32,6 +32,8 @@
 //! the O(k⁶) of a generic SDP Schur complement. The dense (d+1)-system (d = k(k+1)/2) is
 //! solved by Cholesky.
 
+use crate::sdp::SolverTrace;
+use coreg_design::linalg::symmetric_part;
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Accum, Mat, Par, Side};
@@ -76,8 +78,7 @@ fn cone(g: &Mat<f64>) -> Option<Cone> {
 }
 
 fn sym(a: &Mat<f64>) -> Mat<f64> {
-    let k = a.nrows();
-    Mat::from_fn(k, k, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
+    symmetric_part(a.as_ref())
 }
 
 /// The cone matrices at (P, t): vertex cones first, then `P − I`, then `cI − P`.
@@ -117,7 +118,7 @@ fn barrier(ns: &[Mat<f64>], p: &Mat<f64>, t: f64) -> Option<(f64, Vec<Cone>)> {
 
 /// Solves the maximum-margin problem for `vertices` and rate `alpha` (see the module
 /// docs). Vertices must be square of one size (checked by the caller).
-pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
+pub fn solve(vertices: &[Mat<f64>], alpha: f64, trace: Option<&SolverTrace>) -> BarrierOutcome {
     let Some(first) = vertices.first() else {
         return BarrierOutcome::Undecided;
     };
@@ -152,7 +153,6 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
     };
     let mut newton = 0;
     let mut work = HessianWork::new();
-    let verbose = std::env::var_os("COREG_SDP_VERBOSE").is_some();
     loop {
         // Centre for this τ.
         loop {
@@ -202,27 +202,25 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64) -> BarrierOutcome {
                 break;
             }
             if t > 0.0 {
-                if verbose {
-                    eprintln!(
-                        "barrier: feasible after {newton} Newton steps, τ {tau:.3e}, t {t:.3e}"
-                    );
-                }
+                SolverTrace::emit(trace, || {
+                    format!("barrier: feasible after {newton} Newton steps, τ {tau:.3e}, t {t:.3e}")
+                });
                 return BarrierOutcome::Feasible(p);
             }
         }
-        if verbose {
-            eprintln!("barrier: newton {newton}, tau {tau:.3e}, t {t:.6e}");
-        }
+        SolverTrace::emit(trace, || {
+            format!("barrier: newton {newton}, τ {tau:.3e}, t {t:.6e}")
+        });
         if t > 0.0 {
             return BarrierOutcome::Feasible(p);
         }
         if t + 2.0 * m_total / tau < 0.0 {
-            if verbose {
-                eprintln!(
+            SolverTrace::emit(trace, || {
+                format!(
                     "barrier: infeasible after {newton} Newton steps, t ≤ {:.3e}",
                     t + 2.0 * m_total / tau
-                );
-            }
+                )
+            });
             return BarrierOutcome::Infeasible;
         }
         tau *= 8.0;

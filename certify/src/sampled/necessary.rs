@@ -8,11 +8,11 @@
 //! `α ≤ −ln ρ(Γ(w, h')) / h'` for every h' ≤ h.
 
 use super::SampledOptions;
-use crate::design::{AgentDesign, Design};
-use crate::internal_model::augmented_plant;
-use crate::linalg::{expm, spectral_radius, EigenError};
-use crate::rng::SplitMix64;
-use crate::scenario::UncertaintyBox;
+use coreg_design::design::{AgentDesign, Design};
+use coreg_design::internal_model::augmented_plant;
+use coreg_design::linalg::{expm, spectral_radius, EigenError};
+use coreg_design::rng::SplitMix64;
+use coreg_design::scenario::UncertaintyBox;
 use faer::Mat;
 
 /// `(F(w), H(w))` of the sampled loop `X' = F X + H X_k` at the deviation w.

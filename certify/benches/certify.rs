@@ -4,7 +4,7 @@
 //! observer/estimator monodromies, the swarm check, the h_max scan of the whole scheme)
 //! —, the continuous-time part alone, one common-Lyapunov LMI of the paper at α = 0
 //! (strictly, the floor rate 1e-4), and the n = 3, m = 6 scenario end to end.
-use coreg_design::certify::{certify, lmi, vertex, CertifyOptions};
+use coreg_certify::{certify, lmi, vertex, CertifyOptions};
 use coreg_design::design::design;
 use coreg_design::scenario::Scenario;
 use criterion::{criterion_group, criterion_main, Criterion};

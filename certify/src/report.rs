@@ -5,7 +5,7 @@ use super::deployed::SwarmFinding;
 use super::network::DiscreteOutcome;
 use super::summary::Deployment;
 use super::{Certification, Verdict};
-use crate::linalg::to_rows;
+use coreg_design::linalg::to_rows;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 
@@ -148,7 +148,7 @@ impl Certification {
         let p = &self.provenance;
         let _ = writeln!(
             s,
-            "Certified: scenario `{}`{}, coreg-design {}, sample time h = {} s, μ = {}, μ' = {}, required minimum rate r_min = {} 1/s; {}.\n",
+            "Certified: scenario `{}`{}, coreg {}, sample time h = {} s, μ = {}, μ' = {}, required minimum rate r_min = {} 1/s; {}.\n",
             self.scenario_name,
             p.scenario_hash
                 .map_or(String::new(), |h| format!(" (FNV-1a 64 of the file 0x{h:016x})")),

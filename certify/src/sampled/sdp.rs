@@ -32,101 +32,14 @@
 //! variables in the original coordinates by plain matrix products (a different code
 //! path from the Clarabel encoding) and takes faer's symmetric eigenvalues.
 
-use crate::certify::lmi::Balancing;
-use crate::linalg::EigenError;
+use crate::lmi::Balancing;
+pub use crate::sdp::SdpStatus;
+use coreg_design::linalg::EigenError;
 use coreg_lapack::clarabel::algebra::CscMatrix;
 use coreg_lapack::clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT,
 };
 use faer::{Mat, Side};
-
-/// Clarabel's termination status, as a type (plus the two ways a solve can fail to
-/// start).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SdpStatus {
-    /// Solved to full accuracy.
-    Solved,
-    /// Solved to reduced accuracy.
-    AlmostSolved,
-    /// Proved primal infeasible: no certificate of this form exists.
-    PrimalInfeasible,
-    /// Primal infeasible to reduced accuracy.
-    AlmostPrimalInfeasible,
-    /// Dual infeasible (unbounded objective; should not happen here).
-    DualInfeasible,
-    /// Dual infeasible to reduced accuracy.
-    AlmostDualInfeasible,
-    /// Iteration limit.
-    MaxIterations,
-    /// Time limit.
-    MaxTime,
-    /// Numerical error.
-    NumericalError,
-    /// No progress.
-    InsufficientProgress,
-    /// Stopped by a callback.
-    CallbackTerminated,
-    /// The solver did not run.
-    Unsolved,
-    /// Clarabel rejected the settings or the problem data.
-    SetupFailed,
-    /// Non-finite or inconsistent data (e.g. h ≤ 0, α < 0, NaN in a matrix).
-    InvalidData,
-    /// The dense barrier method (`sampled::barrier`) found a strictly feasible point.
-    BarrierFeasible,
-    /// The barrier's duality bound shows the maximal margin is below ε (within its
-    /// normalising bounds): used to steer searches, never to certify.
-    BarrierInfeasible,
-    /// The barrier method decided nothing within its iteration cap.
-    BarrierUndecided,
-}
-
-impl SdpStatus {
-    fn from_clarabel(s: SolverStatus) -> Self {
-        match s {
-            SolverStatus::Unsolved => Self::Unsolved,
-            SolverStatus::Solved => Self::Solved,
-            SolverStatus::PrimalInfeasible => Self::PrimalInfeasible,
-            SolverStatus::DualInfeasible => Self::DualInfeasible,
-            SolverStatus::AlmostSolved => Self::AlmostSolved,
-            SolverStatus::AlmostPrimalInfeasible => Self::AlmostPrimalInfeasible,
-            SolverStatus::AlmostDualInfeasible => Self::AlmostDualInfeasible,
-            SolverStatus::MaxIterations => Self::MaxIterations,
-            SolverStatus::MaxTime => Self::MaxTime,
-            SolverStatus::NumericalError => Self::NumericalError,
-            SolverStatus::InsufficientProgress => Self::InsufficientProgress,
-            SolverStatus::CallbackTerminated => Self::CallbackTerminated,
-        }
-    }
-
-    /// Whether the status proves infeasibility (full or reduced accuracy).
-    pub fn is_infeasible(self) -> bool {
-        matches!(
-            self,
-            Self::PrimalInfeasible | Self::AlmostPrimalInfeasible | Self::BarrierInfeasible
-        )
-    }
-
-    /// Whether the solver claims a solution (full or reduced accuracy).
-    pub fn is_solved(self) -> bool {
-        matches!(
-            self,
-            Self::Solved | Self::AlmostSolved | Self::BarrierFeasible
-        )
-    }
-
-    /// How bad a status is when combining the solves of independent blocks
-    /// (larger is worse; infeasibility dominates).
-    pub(super) fn severity(self) -> u8 {
-        match self {
-            Self::Solved => 0,
-            Self::AlmostSolved => 1,
-            Self::BarrierFeasible => 1,
-            Self::PrimalInfeasible | Self::AlmostPrimalInfeasible | Self::BarrierInfeasible => 3,
-            _ => 2,
-        }
-    }
-}
 
 /// The decision variables of the sampled-data LMI, in original coordinates.
 #[derive(Debug, Clone, PartialEq)]
@@ -203,7 +116,7 @@ pub(super) fn thetas(alpha: f64, h: f64) -> Vec<f64> {
 }
 
 fn sym(a: &Mat<f64>) -> Mat<f64> {
-    Mat::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
+    coreg_design::linalg::symmetric_part(a.as_ref())
 }
 
 fn sym_eigs(a: &Mat<f64>) -> Result<Vec<f64>, EigenError> {

@@ -5,14 +5,14 @@
 use super::monodromy::{period_monodromy, Law};
 use super::radius::{exact, norm_bound, RadiusLimits};
 use super::*;
-use crate::certify::tests::paper_with_subgraphs;
-use crate::design::design;
-use crate::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
-use crate::scenario::{Edge, Scenario};
+use crate::tests::paper_with_subgraphs;
+use coreg_design::design::design;
+use coreg_design::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
+use coreg_design::scenario::{Edge, Scenario};
 use faer::Mat;
 
-const PAPER: &str = include_str!("../../../../specs/paper.toml");
-const COMPARATIVE: &str = include_str!("../../../../specs/comparative.toml");
+const PAPER: &str = include_str!("../../../specs/paper.toml");
+const COMPARATIVE: &str = include_str!("../../../specs/comparative.toml");
 
 fn design_of(text: &str) -> (Design, Network) {
     let s = Scenario::from_toml_str(text).expect("scenario parses");
@@ -20,20 +20,7 @@ fn design_of(text: &str) -> (Design, Network) {
     (d, s.network)
 }
 
-/// Deterministic SplitMix64 → uniform [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        ((self.next() * n as f64) as usize).min(n - 1)
-    }
-}
+use coreg_design::rng::SplitMix64 as Rng;
 
 fn discrete(d: &Design, net: &Network, part: Part, h: f64) -> DiscreteFloquet {
     let o = NetworkOptions::at_sample_time(h);
@@ -128,11 +115,11 @@ fn an_incommensurate_sample_time_is_not_certified() {
 fn random_graph(rng: &mut Rng, n: usize) -> Graph {
     let mut edges = Vec::new();
     for to in 1..=n {
-        if rng.next() < 0.3 {
+        if rng.uniform() < 0.3 {
             edges.push(Edge {
                 from: 0,
                 to,
-                weight: 0.2 + 2.0 * rng.next(),
+                weight: 0.2 + 2.0 * rng.uniform(),
             });
         }
     }
@@ -141,13 +128,13 @@ fn random_graph(rng: &mut Rng, n: usize) -> Graph {
         if a == b {
             continue;
         }
-        let w = 0.2 + 2.0 * rng.next();
+        let w = 0.2 + 2.0 * rng.uniform();
         edges.push(Edge {
             from: a,
             to: b,
             weight: w,
         });
-        if rng.next() < 0.8 {
+        if rng.uniform() < 0.8 {
             edges.push(Edge {
                 from: b,
                 to: a,
@@ -207,7 +194,7 @@ fn sparse_monodromy_equals_the_brute_force_dense_product() {
             let n = 2 + rng.below(5);
             let k_graphs = 1 + rng.below(4);
             let steps = 1 + rng.below(6);
-            let h = 0.005 + 0.1 * rng.next();
+            let h = 0.005 + 0.1 * rng.uniform();
             let graphs: Vec<Graph> = (0..k_graphs).map(|_| random_graph(&mut rng, n)).collect();
             let refs: Vec<&Graph> = graphs.iter().collect();
             for part in [Part::Observer, Part::Estimator] {
@@ -253,7 +240,7 @@ fn the_sparse_bound_is_above_the_exact_radius_and_tight_for_large_p() {
             .map(|_| random_graph(&mut rng, n))
             .collect();
         let refs: Vec<&Graph> = graphs.iter().collect();
-        let h = 0.01 + 0.05 * rng.next();
+        let h = 0.01 + 0.05 * rng.uniform();
         for part in [Part::Observer, Part::Estimator] {
             let deflate = part == Part::Estimator;
             let phi = period_monodromy(&d, &refs, part, Law::Discrete { h, steps: 3 });
@@ -366,7 +353,7 @@ fn the_thousand_agent_ring_fails_on_the_rate_minimum() {
     // m = 1 and μ = μ' = 10 from the paper design (the per-axis analysis does not depend
     // on n or on the design's agent list); h = 0.01, τ = 0.1.
     let (d, _) = design_of(PAPER);
-    let net = crate::certify::network::ring_network(1000, 0.1);
+    let net = crate::network::ring_network(1000, 0.1);
     let r = certify_network_with(&d, &net, &NetworkOptions::at_sample_time(0.01))
         .expect("no dense eigenvalues at this size");
     assert!(r.assumption_1() && r.assumption_2());
@@ -452,7 +439,7 @@ fn a_static_network_has_one_step_per_period() {
                 let n = s.nrows();
                 s = Mat::from_fn(n, n, |i, j| s[(i, j)] - 1.0 / n as f64);
             }
-            let want = crate::linalg::spectral_radius(s.as_ref()).expect("eigenvalues");
+            let want = coreg_design::linalg::spectral_radius(s.as_ref()).expect("eigenvalues");
             assert!(
                 (f.floquet.spectral_radius - want).abs() < 1e-12,
                 "{part:?} h = {h}"

@@ -3,10 +3,10 @@
 
 use super::sparse::{dense_power_tracked, Csr, Tracked};
 use super::Part;
-use crate::design::Design;
-use crate::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
-use crate::linalg::expm;
-use crate::scenario::Graph;
+use coreg_design::design::Design;
+use coreg_design::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
+use coreg_design::linalg::expm;
+use coreg_design::scenario::Graph;
 use faer::Mat;
 
 /// How one subgraph's dwell is integrated.

@@ -26,9 +26,9 @@ use super::network::{certify_part, NetworkOptions, Part as NetworkPart, PartOutc
 use super::sampled::SampledLoopReport;
 use super::summary::Part;
 use super::swarm::{check_swarm, SwarmCheck, SwarmError, SwarmOptions, SwarmOutcome};
-use crate::design::Design;
-use crate::linalg::EigenError;
-use crate::scenario::Network;
+use coreg_design::design::Design;
+use coreg_design::linalg::EigenError;
+use coreg_design::scenario::Network;
 
 /// The swarm check at one sample time, or why it could not run.
 #[derive(Debug, Clone, PartialEq)]

@@ -23,7 +23,7 @@
 //!
 //! At the sample `t_k` let σ be the active subgraph, `a_ij` its weights (row i receives
 //! from column j, index 0 the leader, [`Graph::adjacency`]) and `d'_i = Σ_{j≥1} a_ij`.
-//! One step of [`crate::discrete`] with `r_i = r_fi = 0` is
+//! One step of [`coreg_design::discrete`] with `r_i = r_fi = 0` is
 //!
 //! ```text
 //! u_i      = K1 col(ζ_i, v_i) + K2 z_i                                   (held over the step)
@@ -77,11 +77,11 @@
 //! or `h = τ/q`) at which every checked point has ρ < 1: the necessary sample-time bound
 //! of the whole interconnection.
 
-use crate::design::{AgentDesign, Design};
-use crate::discrete::{estimator_step_gain, transition_matrices};
-use crate::linalg::{eigenvalues, expm, EigenError};
-use crate::rng::SplitMix64;
-use crate::scenario::{Graph, Network};
+use coreg_design::design::{AgentDesign, Design};
+use coreg_design::discrete::{estimator_step_gain, transition_matrices};
+use coreg_design::linalg::{eigenvalues, expm, EigenError};
+use coreg_design::rng::SplitMix64;
+use coreg_design::scenario::{Graph, Network};
 use faer::Mat;
 
 /// Relative tolerance within which `τ/h` must be an integer.
@@ -92,7 +92,7 @@ pub const COMMENSURATE_TOLERANCE: f64 = 1e-9;
 pub struct SwarmOptions {
     /// Total number of points (at least one is always checked). The first
     /// `min(points, 8)` put every agent at the same
-    /// vertex of its box (vertex k in [`crate::scenario::UncertaintyBox::vertices`]
+    /// vertex of its box (vertex k in [`coreg_design::scenario::UncertaintyBox::vertices`]
     /// order); of the rest, `⌈r/2⌉` put each agent at an independent random vertex and
     /// `⌊r/2⌋` at an independent uniform interior point.
     pub points: usize,
@@ -771,12 +771,12 @@ mod tests {
     //! consensus family is an exact equilibrium of every S_σ, so `Φ V − V` is rounding
     //! accumulated over one period (≤ 600 products of norm-O(10) matrices): ≤ 1e-9 of ‖V‖.
     use super::*;
-    use crate::design::design;
-    use crate::scenario::Scenario;
+    use coreg_design::design::design;
+    use coreg_design::scenario::Scenario;
     use std::time::Instant;
 
-    const PAPER: &str = include_str!("../../../specs/paper.toml");
-    const COMPARATIVE: &str = include_str!("../../../specs/comparative.toml");
+    const PAPER: &str = include_str!("../../specs/paper.toml");
+    const COMPARATIVE: &str = include_str!("../../specs/comparative.toml");
 
     fn load(text: &str) -> (Design, Network) {
         let s = Scenario::from_toml_str(text).unwrap();
@@ -961,7 +961,7 @@ mod tests {
             let ev = eigenvalues(phi.as_ref()).unwrap();
             let mut dist: Vec<f64> = ev
                 .iter()
-                .map(|z| (z - crate::linalg::Complex::new(1.0, 0.0)).norm())
+                .map(|z| (z - coreg_design::linalg::Complex::new(1.0, 0.0)).norm())
                 .collect();
             dist.sort_by(f64::total_cmp);
             assert!(dist[n - 1] <= 1e-6, "h = {h}: {:?}", &dist[..n + 1]);
@@ -986,8 +986,8 @@ mod tests {
         }
     }
 
-    fn dist_to_one(z: crate::linalg::Complex) -> f64 {
-        (z - crate::linalg::Complex::new(1.0, 0.0)).norm()
+    fn dist_to_one(z: coreg_design::linalg::Complex) -> f64 {
+        (z - coreg_design::linalg::Complex::new(1.0, 0.0)).norm()
     }
 
     #[test]

@@ -1,0 +1,144 @@
+//! ARCHITECTURE.md's invariants that can be checked by reading the code: which crate may
+//! depend on the SDP solver, and that no library crate reads the environment or prints.
+//! (Each test names the file and line that breaks an invariant.)
+
+use std::path::{Path, PathBuf};
+
+/// The workspace root.
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The library crates: `(directory, package name)`.
+const LIBRARIES: [(&str, &str); 5] = [
+    ("design", "coreg-design"),
+    ("certify", "coreg-certify"),
+    ("codegen", "coreg-codegen"),
+    ("sim", "coreg-sim"),
+    ("lapack", "coreg-lapack"),
+];
+
+/// The names in a manifest's `[dependencies]` (not dev- or build-dependencies).
+fn dependencies(manifest: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(manifest).expect("manifest readable");
+    let doc: toml::Table = text.parse().expect("manifest is TOML");
+    doc.get("dependencies")
+        .and_then(toml::Value::as_table)
+        .map(|t| t.keys().cloned().collect())
+        .unwrap_or_default()
+}
+
+#[test]
+fn only_the_certify_crate_links_the_sdp_solver() {
+    let mut members: Vec<(String, PathBuf)> = LIBRARIES
+        .iter()
+        .map(|(dir, name)| (name.to_string(), root().join(dir).join("Cargo.toml")))
+        .collect();
+    members.push(("coreg".into(), root().join("Cargo.toml")));
+    for entry in std::fs::read_dir(root().join("generated")).expect("generated/ exists") {
+        let dir = entry.expect("readable").path();
+        if dir.join("Cargo.toml").is_file() {
+            members.push((dir.display().to_string(), dir.join("Cargo.toml")));
+        }
+    }
+    for (name, manifest) in &members {
+        let deps = dependencies(manifest);
+        let solver: Vec<&String> = deps
+            .iter()
+            .filter(|d| *d == "coreg-lapack" || *d == "clarabel")
+            .collect();
+        match name.as_str() {
+            "coreg-certify" => assert_eq!(solver, ["coreg-lapack"], "{name}"),
+            "coreg-lapack" => assert_eq!(solver, ["clarabel"], "{name}"),
+            _ => assert!(solver.is_empty(), "{name} depends on {solver:?}"),
+        }
+    }
+    // The design numerics do not know certification; the simulator knows neither the
+    // certificate nor the generated crates.
+    assert!(!dependencies(&root().join("design/Cargo.toml")).contains(&"coreg-certify".into()));
+    let sim = dependencies(&root().join("sim/Cargo.toml"));
+    assert!(
+        sim.iter()
+            .all(|d| d != "coreg-certify" && !d.starts_with("coreg-controller")),
+        "{sim:?}"
+    );
+}
+
+/// Every `.rs` file under `dir`.
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).expect("readable directory") {
+        let path = entry.expect("readable entry").path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// What a library must not do outside its tests.
+const FORBIDDEN: [&str; 9] = [
+    "std::env",
+    "env::var",
+    "println!",
+    "eprintln!",
+    "print!(",
+    "eprint!(",
+    "dbg!",
+    "io::stdout",
+    "io::stderr",
+];
+
+/// The `(line number, line)` pairs of `text` that use a forbidden item, up to its first
+/// `#[cfg(test)]` (test modules close each file here) and outside comments.
+fn violations(text: &str) -> Vec<(usize, String)> {
+    text.lines()
+        .enumerate()
+        .take_while(|(_, l)| l.trim() != "#[cfg(test)]")
+        .filter(|(_, l)| {
+            let code = l.split("//").next().unwrap_or("");
+            FORBIDDEN.iter().any(|f| code.contains(f))
+        })
+        .map(|(i, l)| (i + 1, l.trim().to_string()))
+        .collect()
+}
+
+#[test]
+fn the_scan_finds_what_it_looks_for() {
+    let text = "fn a() {\n    let v = std::env::var(\"X\");\n    eprintln!(\"x\"); // ok\n}\n\
+                // println!(\"a comment\")\n#[cfg(test)]\nmod tests { fn t() { println!(); } }\n";
+    assert_eq!(
+        violations(text),
+        [
+            (2, "let v = std::env::var(\"X\");".to_string()),
+            (3, "eprintln!(\"x\"); // ok".to_string())
+        ]
+    );
+}
+
+#[test]
+fn no_library_crate_reads_the_environment_or_prints() {
+    let mut found = Vec::new();
+    for (dir, _) in LIBRARIES {
+        let mut files = Vec::new();
+        rust_files(&root().join(dir).join("src"), &mut files);
+        assert!(!files.is_empty(), "{dir}/src has Rust files");
+        for file in files {
+            let name = file.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            let in_tests = name == "tests.rs" || name.ends_with("_tests.rs");
+            if in_tests || file.components().any(|c| c.as_os_str() == "tests") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&file).expect("readable source");
+            for (line, code) in violations(&text) {
+                found.push(format!("{}:{line}: {code}", file.display()));
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "library code reads the environment or prints (configuration belongs in options, \
+         output in the CLI):\n{}",
+        found.join("\n")
+    );
+}
