@@ -16,7 +16,7 @@
 //! time it takes at one scalar fused multiply-add per cycle at the clock read from
 //! `/proc/cpuinfo`.
 //!
-//! Run with `cargo bench --bench controller_step`. Targets: within 3× of the bound,
+//! Run with `cargo bench --manifest-path benches/Cargo.toml --bench controller_step`. Targets: within 3× of the bound,
 //! ≥ 10× faster than the reference controller.
 
 use coreg_controller_paper as paper;

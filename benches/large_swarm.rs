@@ -2,7 +2,7 @@
 //! random chords, 10 s at 1 kHz, a row recorded every 0.1 s, reference controllers
 //! (setup of the controllers included, the design not). Agents are stepped in
 //! parallel (`coreg_sim::distributed::Distributed`). Run with
-//! `cargo bench --bench large_swarm`. Target: ≤ 2 s per run, ≤ 100 MB peak (measured
+//! `cargo bench --manifest-path benches/Cargo.toml --bench large_swarm`. Target: ≤ 2 s per run, ≤ 100 MB peak (measured
 //! with the `large_swarm` example of `coreg-sim`).
 
 use coreg_sim::distributed::{reference_controllers, Distributed};

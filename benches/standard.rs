@@ -5,7 +5,7 @@
 //! sampled-data controller (`reference`).
 //!
 //! Lives in the root package because `coreg-sim` must not depend on the generated
-//! crates. Run with `cargo bench --bench standard`. Target: ≤ 20 ms per run.
+//! crates. Run with `cargo bench --manifest-path benches/Cargo.toml --bench standard`. Target: ≤ 20 ms per run.
 
 use coreg_sim::distributed::{reference_controllers, Distributed};
 use coreg_sim::engine::{no_progress, simulate};

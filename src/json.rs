@@ -1,5 +1,6 @@
-//! The JSON documents of the command line (`design --json`, `design --out`), made here at
-//! the boundary from the library's typed results; the library crates build no JSON.
+//! The JSON documents of the command line (`design --json`, `design --out`,
+//! `certify --json`), made here at the boundary from the library's typed results; the
+//! library crates build no JSON.
 //!
 //! Layout of the design document: matrices are arrays of rows, poles are `[re, im]`
 //! pairs. `agents` lists every agent's design (nominal model, augmented plant `Ā°, B̄°`,
@@ -10,6 +11,9 @@
 //! these top-level keys are absent, so no reader takes agent 1's gain for everyone's.
 //! `agents_identical` says which case holds.
 
+use coreg_certify::deployed::SwarmFinding;
+use coreg_certify::network::DiscreteOutcome;
+use coreg_certify::Certification;
 use coreg_design::design::{AgentDesign, Design};
 use coreg_design::linalg::{to_rows, Complex};
 use serde_json::{json, Value};
@@ -87,6 +91,119 @@ pub fn design_document(d: &Design) -> Value {
     doc
 }
 
+/// The `certify --json` document of one configuration: provenance, the deployment's
+/// conclusions, every claim (verdict, evidence, fix), and the figures behind them
+/// (sampled loops, swarm, per-design robustness with the Lyapunov matrix, network).
+pub fn certification_document(c: &Certification) -> Value {
+    let d = &c.deployment;
+    let p = &c.provenance;
+    json!({
+        "scenario": c.scenario_name,
+        "provenance": {
+            "toolkit_version": p.toolkit_version,
+            "scenario_hash": p.scenario_hash.map(|h| format!("0x{h:016x}")),
+            "observer_mu": p.observer_mu,
+            "estimator_mu": p.estimator_mu,
+            "sample_time": c.sample_time,
+            "minimum_rate": p.minimum_rate,
+            "poles": p.poles.iter().map(|(agents, poles)| json!({
+                "agents": agents,
+                "requested_poles": poles.as_ref().map(|v| v.iter().map(|(re, im)| [*re, *im]).collect::<Vec<_>>()),
+            })).collect::<Vec<_>>(),
+        },
+        "sample_time": c.sample_time,
+        "all_pass": c.all_pass(),
+        "deployment": {
+            "sample_time": d.sample_time,
+            "sample_time_certified": d.sample_time_certified,
+            "certified_sample_time_max": d.certified_sample_time_max.map(|x| x.0),
+            "certified_sample_time_max_limited_by": d.certified_sample_time_max.map(|x| x.1.as_str()),
+            "necessary_sample_time_bound": d.necessary_sample_time_bound.map(|x| x.0),
+            "necessary_sample_time_bound_part": d.necessary_sample_time_bound.map(|x| x.1.as_str()),
+            "tightness": d.tightness(),
+            "predicted_rate": d.predicted_rate.map(|x| x.0),
+            "predicted_rate_part": d.predicted_rate.map(|x| x.1.as_str()),
+            "failed_claims": d.failed_claims,
+        },
+        "claims": c.claims.iter().map(|c| json!({
+            "kind": c.kind.as_str(), "agents": c.kind.agents(), "name": c.name, "test": c.test, "verdict": c.verdict.as_str(), "evidence": c.evidence,
+            "fix": c.fix,
+        })).collect::<Vec<_>>(),
+        "sampled_loops": c.sampled.iter().map(|r| json!({
+            "agent": r.agent,
+            "necessary_worst_spectral_radius": r.necessary.worst_spectral_radius,
+            "necessary_worst_w": r.necessary.worst_w,
+            "necessary_points": r.necessary.points_checked,
+            "necessary_bound": r.necessary_bound,
+            "certified_sample_time_max": r.certified_h_max,
+            "tightness": r.tightness,
+            "certified_rate_at_h": r.certificate_at_h.as_ref().map(|c| c.decay_rate),
+            "lmi_solves": r.solves,
+        })).collect::<Vec<_>>(),
+        "swarm": match &c.swarm {
+            SwarmFinding::Checked(c) => json!({
+                "worst_spectral_radius": c.worst_spectral_radius,
+                "period": c.period,
+                "rate_per_second": c.rate_per_second,
+                "points_checked": c.points_checked,
+                "worst_point": c.worst_point,
+            }),
+            SwarmFinding::NotCommensurate => json!("dwell not a whole number of samples"),
+            SwarmFinding::NotApplicable(why) => json!(why),
+        },
+        "robustness": c.robustness.iter().map(|r| json!({
+            "agents": r.agents,
+            "vertices": r.vertices.vertices.iter().map(|v| json!({
+                "w": v.w,
+                "spectral_abscissa": v.spectral_abscissa,
+                "eigenvalues": v.eigenvalues.iter().map(|z| [z.re, z.im]).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "worst_vertex": r.vertices.worst,
+            "all_vertices_hurwitz": r.vertices.all_hurwitz(),
+            "certified_decay_rate": r.certificate.as_ref().map(|c| c.decay_rate),
+            "decay_rate_upper_bound": r.rate_upper_bound,
+            "lyapunov_matrix": r.certificate.as_ref().map(|c| to_rows(c.p.as_ref())),
+            "lyapunov_min_eig": r.certificate.as_ref().map(|c| c.min_eig_p),
+            "lyapunov_max_vertex_eig": r.certificate.as_ref().map(|c| c.max_vertex_eig),
+            "certified_scale": r.certified_scale,
+            "hurwitz_scale": r.hurwitz_scale,
+            "sdp_solves": r.sdp_solves,
+        })).collect::<Vec<_>>(),
+        "network": {
+            "unreachable_agents": c.network.unreachable_agents,
+            "directed_links": c.network.directed_links.iter().map(|l| json!({
+                "subgraph": l.subgraph + 1, "from": l.from, "to": l.to,
+            })).collect::<Vec<_>>(),
+            "agent_components": c.network.agent_components,
+            "observer_floquet": {
+                "spectral_radius": c.network.observer.spectral_radius,
+                "period": c.network.observer.period,
+                "rate_per_second": c.network.observer.rate_per_second,
+            },
+            "estimator_floquet": {
+                "spectral_radius": c.network.estimator.spectral_radius,
+                "period": c.network.estimator.period,
+                "rate_per_second": c.network.estimator.rate_per_second,
+            },
+            "observer_discrete": discrete_json(&c.network.observer_certificate.discrete),
+            "estimator_discrete": discrete_json(&c.network.estimator_certificate.discrete),
+        },
+    })
+}
+
+fn discrete_json(d: &DiscreteOutcome) -> Value {
+    match d {
+        DiscreteOutcome::Monodromy(m) => json!({
+            "sample_time": m.sample_time,
+            "steps_per_dwell": m.steps_per_dwell,
+            "spectral_radius": m.floquet.spectral_radius,
+            "period": m.floquet.period,
+            "rate_per_second": m.floquet.rate_per_second,
+        }),
+        other => json!(format!("{other:?}")),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,5 +263,53 @@ mod tests {
         }
         assert_ne!(j["agents"][0]["gain"], j["agents"][3]["gain"]);
         assert_eq!(j["agents"][3]["nominal"]["g3"], 7.0);
+    }
+
+    #[test]
+    fn the_certification_document_carries_the_typed_conclusions() {
+        let scenario = Scenario::from_toml_str(PAPER).unwrap();
+        let d = design(&scenario).unwrap();
+        // Coarse searches: this checks the document, not the figures' precision.
+        let defaults = coreg_certify::CertifyOptions::default();
+        let opts = coreg_certify::CertifyOptions {
+            rate_tolerance: 0.05,
+            scale_tolerance: 0.5,
+            max_scale: 2.0,
+            scale_grid: 4,
+            sampled: coreg_certify::sampled::SampledOptions {
+                h_tolerance: 0.5,
+                ..defaults.sampled
+            },
+            ..defaults
+        };
+        let c = coreg_certify::certify(&d, &scenario.network, &opts).unwrap();
+        let j = certification_document(&c);
+        assert_eq!(j["scenario"], c.scenario_name.as_str());
+        assert_eq!(j["all_pass"], c.all_pass());
+        assert_eq!(j["sample_time"], 0.001);
+        assert_eq!(j["provenance"]["sample_time"], 0.001);
+        assert_eq!(
+            j["deployment"]["sample_time_certified"],
+            c.deployment.sample_time_certified
+        );
+        let claims = j["claims"].as_array().unwrap();
+        assert_eq!(claims.len(), c.claims.len());
+        for (doc, claim) in claims.iter().zip(&c.claims) {
+            assert_eq!(doc["name"], claim.name.as_str());
+            assert_eq!(doc["verdict"], claim.verdict.as_str());
+            assert_eq!(doc["kind"], claim.kind.as_str());
+            assert_eq!(doc["agents"], serde_json::json!(claim.kind.agents()));
+        }
+        let r = &c.robustness[0];
+        let robust = &j["robustness"][0];
+        assert_eq!(robust["certified_scale"], r.certified_scale);
+        assert_eq!(robust["vertices"].as_array().map(Vec::len), Some(8));
+        let k = d.agents[0].augmented_a.nrows();
+        assert_eq!(robust["lyapunov_matrix"].as_array().map(Vec::len), Some(k));
+        assert_eq!(
+            j["network"]["observer_floquet"]["spectral_radius"],
+            c.network.observer.spectral_radius
+        );
+        assert!(j["network"]["observer_discrete"]["steps_per_dwell"].is_u64());
     }
 }

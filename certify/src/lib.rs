@@ -75,6 +75,9 @@ impl Verdict {
 /// One checked claim.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Claim {
+    /// Which claim this is (and the agents it is about), for programs; `name` says the
+    /// same for people.
+    pub kind: ClaimKind,
     /// Short name of the claim.
     pub name: String,
     /// The test that decided it.
@@ -85,6 +88,71 @@ pub struct Claim {
     pub evidence: String,
     /// For a claim that did not pass: what would fix it.
     pub fix: Option<String>,
+}
+
+/// Which claim a [`Claim`] is (docs/model.md §M8). The per-design claims name the agents
+/// that share the design (1-based).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ClaimKind {
+    /// The nominal closed loop `Ā° + B̄° K` is Hurwitz.
+    NominalHurwitz {
+        /// The agents sharing the design.
+        agents: Vec<usize>,
+    },
+    /// Every vertex of W gives a Hurwitz closed loop (necessary, continuous time).
+    VerticesHurwitz {
+        /// The agents sharing the design.
+        agents: Vec<usize>,
+    },
+    /// A common quadratic Lyapunov function over W (sufficient, continuous time).
+    QuadraticStability {
+        /// The agents sharing the design.
+        agents: Vec<usize>,
+    },
+    /// The agents' sampled-data loop at the sample time h.
+    SampledLoop {
+        /// The agents sharing the design.
+        agents: Vec<usize>,
+    },
+    /// Assumption 1: the leader reaches every agent in the union of the subgraphs.
+    LeaderReachesEveryAgent,
+    /// Assumption 2: agent links undirected, the agents' union connected.
+    AgentLinksUndirectedAndConnected,
+    /// The observer error converges at h (discrete monodromy, margin δ).
+    ObserverConverges,
+    /// The pseudo-position disagreement converges at h (discrete monodromy, margin δ).
+    EstimatorConverges,
+    /// The whole swarm's interconnected dynamics at h (necessary check).
+    Swarm,
+}
+
+impl ClaimKind {
+    /// A stable identifier (`nominal_hurwitz`, `vertices_hurwitz`, `quadratic_stability`,
+    /// `sampled_loop`, `assumption_1`, `assumption_2`, `observer`, `estimator`, `swarm`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::NominalHurwitz { .. } => "nominal_hurwitz",
+            Self::VerticesHurwitz { .. } => "vertices_hurwitz",
+            Self::QuadraticStability { .. } => "quadratic_stability",
+            Self::SampledLoop { .. } => "sampled_loop",
+            Self::LeaderReachesEveryAgent => "assumption_1",
+            Self::AgentLinksUndirectedAndConnected => "assumption_2",
+            Self::ObserverConverges => "observer",
+            Self::EstimatorConverges => "estimator",
+            Self::Swarm => "swarm",
+        }
+    }
+
+    /// The agents a per-design claim is about (empty for the network and swarm claims).
+    pub fn agents(&self) -> &[usize] {
+        match self {
+            Self::NominalHurwitz { agents }
+            | Self::VerticesHurwitz { agents }
+            | Self::QuadraticStability { agents }
+            | Self::SampledLoop { agents } => agents,
+            _ => &[],
+        }
+    }
 }
 
 /// Tuning of the searches.
@@ -353,8 +421,9 @@ fn robustness(
     })
 }
 
-fn claim(name: &str, test: &str, verdict: Verdict, evidence: String) -> Claim {
+fn claim(kind: ClaimKind, name: &str, test: &str, verdict: Verdict, evidence: String) -> Claim {
     Claim {
+        kind,
         name: name.into(),
         test: test.into(),
         verdict,
@@ -404,7 +473,7 @@ fn fix_at_h(times: &deployed::SampleTimeFigures, h: f64, rest: &str) -> String {
 
 fn sampled_claim(
     r: &SampledLoopReport,
-    who: &str,
+    agents: &[usize],
     h: f64,
     opts: &CertifyOptions,
     times: &deployed::SampleTimeFigures,
@@ -422,7 +491,7 @@ fn sampled_claim(
         "largest certified sample time h_max = {:.5} s, necessary bound h_nec = {:.5} s (tightness {:.2})",
         r.certified_h_max, r.necessary_bound, r.tightness
     );
-    let name = format!("sampled-data loop at h = {h} s ({who})");
+    let name = format!("sampled-data loop at h = {h} s ({})", agents_text(agents));
     let test = "input-delay Lyapunov–Krasovskii LMI at the vertices of W (every sampling interval ≤ h), verified in f64; exact discrete map at ≥ 10⁴ points of W";
     let (verdict, evidence) = if !n.all_schur() {
         (Verdict::Fail, format!("refuted: {necessary}; {bounds}"))
@@ -467,7 +536,10 @@ fn sampled_claim(
         "use slower poles or a smaller uncertainty box; no sample time is certified for this gain"
             .to_owned()
     };
-    claim(&name, test, verdict, evidence).with_fix(fix_at_h(times, h, &fix))
+    let kind = ClaimKind::SampledLoop {
+        agents: agents.to_vec(),
+    };
+    claim(kind, &name, test, verdict, evidence).with_fix(fix_at_h(times, h, &fix))
 }
 
 /// The swarm-interconnection claim at h.
@@ -512,7 +584,7 @@ fn swarm_claim(
         ),
         SwarmFinding::NotApplicable(why) => (Verdict::NotCertified, format!("not applicable: {why}")),
     };
-    claim(&name, test, verdict, evidence).with_fix(fix_at_h(
+    claim(ClaimKind::Swarm, &name, test, verdict, evidence).with_fix(fix_at_h(
         times,
         h,
         "use slower poles or a larger μ' (the estimator coupling)",
@@ -582,6 +654,9 @@ pub fn certify(
         let alpha0 = a.nominal_spectral_abscissa();
         claims.push(
             claim(
+                ClaimKind::NominalHurwitz {
+                    agents: r.agents.clone(),
+                },
                 &format!("nominal closed loop Hurwitz ({who})"),
                 "eigenvalues of Ā° + B̄° K",
                 if alpha0 < 0.0 {
@@ -595,6 +670,7 @@ pub fn certify(
         );
         let worst = r.vertices.worst_vertex();
         claims.push(claim(
+            ClaimKind::VerticesHurwitz { agents: r.agents.clone() },
             &format!("continuous time: all vertices of W Hurwitz ({who})"),
             "eigenvalues of Ā(w) + B̄(w) K at the 8 vertices",
             if r.vertices.all_hurwitz() { Verdict::Pass } else { Verdict::Fail },
@@ -656,6 +732,9 @@ pub fn certify(
         };
         claims.push(
             claim(
+                ClaimKind::QuadraticStability {
+                    agents: r.agents.clone(),
+                },
                 &format!("continuous time: quadratic stability over W ({who})"),
                 "common-Lyapunov LMI + independent f64 check (the h → 0 idealization)",
                 verdict,
@@ -668,10 +747,11 @@ pub fn certify(
         );
     }
     for ((_, members), r) in groups.iter().zip(&loops) {
-        claims.push(sampled_claim(r, &agents_text(members), h, opts, &times));
+        claims.push(sampled_claim(r, members, h, opts, &times));
     }
     claims.push(
         claim(
+            ClaimKind::LeaderReachesEveryAgent,
             "Assumption 1: leader reaches every agent",
             "reachability from node 0 in the union of the subgraphs",
             if net.assumption_1() {
@@ -718,6 +798,7 @@ pub fn certify(
     );
     claims.push(
         claim(
+            ClaimKind::AgentLinksUndirectedAndConnected,
             "Assumption 2: agent links undirected, agents' union connected",
             "symmetry of agent–agent weights per subgraph; connectivity of the union",
             if a2_holds {
@@ -735,6 +816,7 @@ pub fn certify(
     );
     claims.push(
         claim(
+            ClaimKind::ObserverConverges,
             &format!("observer error converges at h = {h} s"),
             "spectral radius of the discrete error monodromy over one period ≤ 1 − δ",
             net.observer_certificate.verdict(),
@@ -748,6 +830,7 @@ pub fn certify(
     );
     claims.push(
         claim(
+            ClaimKind::EstimatorConverges,
             &format!("pseudo-position disagreement converges at h = {h} s"),
             "spectral radius of the discrete disagreement monodromy (consensus mode deflated) ≤ 1 − δ",
             net.estimator_certificate.verdict(),

@@ -1,113 +1,13 @@
-//! Rendering of a [`Certification`]: one JSON document and a Markdown report a reviewer
-//! can read (verdict table first, then the figures behind each verdict).
+//! Rendering of a [`Certification`] for people: the verdicts as plain text and a Markdown
+//! report a reviewer can read (verdict table first, then the figures behind each
+//! verdict). The JSON document is made from the same typed data at the CLI boundary
+//! (`src/json.rs` of the `coreg` binary).
 
-use super::deployed::SwarmFinding;
-use super::network::DiscreteOutcome;
 use super::summary::Deployment;
 use super::{Certification, Verdict};
-use coreg_design::linalg::to_rows;
-use serde_json::{json, Value};
 use std::fmt::Write as _;
 
 impl Certification {
-    /// The certification as one JSON document.
-    pub fn to_json(&self) -> Value {
-        let d = &self.deployment;
-        let p = &self.provenance;
-        json!({
-            "scenario": self.scenario_name,
-            "provenance": {
-                "toolkit_version": p.toolkit_version,
-                "scenario_hash": p.scenario_hash.map(|h| format!("0x{h:016x}")),
-                "observer_mu": p.observer_mu,
-                "estimator_mu": p.estimator_mu,
-                "sample_time": self.sample_time,
-                "minimum_rate": p.minimum_rate,
-                "poles": p.poles.iter().map(|(agents, poles)| json!({
-                    "agents": agents,
-                    "requested_poles": poles.as_ref().map(|v| v.iter().map(|(re, im)| [*re, *im]).collect::<Vec<_>>()),
-                })).collect::<Vec<_>>(),
-            },
-            "sample_time": self.sample_time,
-            "all_pass": self.all_pass(),
-            "deployment": {
-                "sample_time": d.sample_time,
-                "sample_time_certified": d.sample_time_certified,
-                "certified_sample_time_max": d.certified_sample_time_max.map(|x| x.0),
-                "certified_sample_time_max_limited_by": d.certified_sample_time_max.map(|x| x.1.as_str()),
-                "necessary_sample_time_bound": d.necessary_sample_time_bound.map(|x| x.0),
-                "necessary_sample_time_bound_part": d.necessary_sample_time_bound.map(|x| x.1.as_str()),
-                "tightness": d.tightness(),
-                "predicted_rate": d.predicted_rate.map(|x| x.0),
-                "predicted_rate_part": d.predicted_rate.map(|x| x.1.as_str()),
-                "failed_claims": d.failed_claims,
-            },
-            "claims": self.claims.iter().map(|c| json!({
-                "name": c.name, "test": c.test, "verdict": c.verdict.as_str(), "evidence": c.evidence,
-                "fix": c.fix,
-            })).collect::<Vec<_>>(),
-            "sampled_loops": self.sampled.iter().map(|r| json!({
-                "agent": r.agent,
-                "necessary_worst_spectral_radius": r.necessary.worst_spectral_radius,
-                "necessary_worst_w": r.necessary.worst_w,
-                "necessary_points": r.necessary.points_checked,
-                "necessary_bound": r.necessary_bound,
-                "certified_sample_time_max": r.certified_h_max,
-                "tightness": r.tightness,
-                "certified_rate_at_h": r.certificate_at_h.as_ref().map(|c| c.decay_rate),
-                "lmi_solves": r.solves,
-            })).collect::<Vec<_>>(),
-            "swarm": match &self.swarm {
-                SwarmFinding::Checked(c) => json!({
-                    "worst_spectral_radius": c.worst_spectral_radius,
-                    "period": c.period,
-                    "rate_per_second": c.rate_per_second,
-                    "points_checked": c.points_checked,
-                    "worst_point": c.worst_point,
-                }),
-                SwarmFinding::NotCommensurate => json!("dwell not a whole number of samples"),
-                SwarmFinding::NotApplicable(why) => json!(why),
-            },
-            "robustness": self.robustness.iter().map(|r| json!({
-                "agents": r.agents,
-                "vertices": r.vertices.vertices.iter().map(|v| json!({
-                    "w": v.w,
-                    "spectral_abscissa": v.spectral_abscissa,
-                    "eigenvalues": v.eigenvalues.iter().map(|z| [z.re, z.im]).collect::<Vec<_>>(),
-                })).collect::<Vec<_>>(),
-                "worst_vertex": r.vertices.worst,
-                "all_vertices_hurwitz": r.vertices.all_hurwitz(),
-                "certified_decay_rate": r.certificate.as_ref().map(|c| c.decay_rate),
-                "decay_rate_upper_bound": r.rate_upper_bound,
-                "lyapunov_matrix": r.certificate.as_ref().map(|c| to_rows(c.p.as_ref())),
-                "lyapunov_min_eig": r.certificate.as_ref().map(|c| c.min_eig_p),
-                "lyapunov_max_vertex_eig": r.certificate.as_ref().map(|c| c.max_vertex_eig),
-                "certified_scale": r.certified_scale,
-                "hurwitz_scale": r.hurwitz_scale,
-                "sdp_solves": r.sdp_solves,
-            })).collect::<Vec<_>>(),
-            "network": {
-                "unreachable_agents": self.network.unreachable_agents,
-                "directed_links": self.network.directed_links.iter().map(|l| json!({
-                    "subgraph": l.subgraph + 1, "from": l.from, "to": l.to,
-                })).collect::<Vec<_>>(),
-                "agent_components": self.network.agent_components,
-                "observer_floquet": {
-                    "spectral_radius": self.network.observer.spectral_radius,
-                    "period": self.network.observer.period,
-                    "rate_per_second": self.network.observer.rate_per_second,
-                },
-                "estimator_floquet": {
-                    "spectral_radius": self.network.estimator.spectral_radius,
-                    "period": self.network.estimator.period,
-                    "rate_per_second": self.network.estimator.rate_per_second,
-                },
-                "observer_discrete": discrete_json(&self.network.observer_certificate.discrete),
-                "estimator_discrete": discrete_json(&self.network.estimator_certificate.discrete),
-            },
-        })
-    }
-
     /// The verdicts as plain text, two lines a claim (verdict and name, then the
     /// evidence) and a closing count: what `coreg certify` prints.
     pub fn to_text(&self) -> String {
@@ -286,19 +186,6 @@ impl Certification {
             n.agent_components_text()
         );
         s
-    }
-}
-
-fn discrete_json(d: &DiscreteOutcome) -> Value {
-    match d {
-        DiscreteOutcome::Monodromy(m) => json!({
-            "sample_time": m.sample_time,
-            "steps_per_dwell": m.steps_per_dwell,
-            "spectral_radius": m.floquet.spectral_radius,
-            "period": m.floquet.period,
-            "rate_per_second": m.floquet.rate_per_second,
-        }),
-        other => json!(format!("{other:?}")),
     }
 }
 

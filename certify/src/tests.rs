@@ -56,6 +56,30 @@ use coreg_design::rng::SplitMix64 as Rng;
 fn paper_scenario_certifies() {
     let c = certify_text_with(PAPER, &CertifyOptions::default());
     assert!(c.all_pass(), "{:#?}", c.claims);
+    // One design shared by the four agents: its four claims, then the network's and
+    // the swarm's, each once, in report order.
+    let all = vec![1, 2, 3, 4];
+    let kinds: Vec<ClaimKind> = c.claims.iter().map(|c| c.kind.clone()).collect();
+    assert_eq!(
+        kinds,
+        [
+            ClaimKind::NominalHurwitz {
+                agents: all.clone()
+            },
+            ClaimKind::VerticesHurwitz {
+                agents: all.clone()
+            },
+            ClaimKind::QuadraticStability {
+                agents: all.clone()
+            },
+            ClaimKind::SampledLoop { agents: all },
+            ClaimKind::LeaderReachesEveryAgent,
+            ClaimKind::AgentLinksUndirectedAndConnected,
+            ClaimKind::ObserverConverges,
+            ClaimKind::EstimatorConverges,
+            ClaimKind::Swarm,
+        ]
+    );
     assert!(c.deployment.sample_time_certified);
     // The deployed controller: h_max below the necessary bound, rate set by the observer.
     let (h_max, _) = c.deployment.certified_sample_time_max.unwrap();
@@ -73,9 +97,6 @@ fn paper_scenario_certifies() {
         md.contains("μ = 10, μ' = 10") && md.contains("poles -5, -5.5"),
         "{md}"
     );
-    let json = c.to_json();
-    assert_eq!(json["deployment"]["sample_time_certified"], true);
-    assert_eq!(json["provenance"]["sample_time"], 0.001);
     assert!(
         (rate - c.network.observer.rate_per_second).abs() < 1e-2,
         "{rate}"

@@ -374,8 +374,9 @@ fn write_crate_protects_foreign_files_and_removes_stale_generated_ones() {
 
 #[test]
 fn certification_summaries_name_what_did_not_pass() {
-    use coreg_certify::{Claim, Verdict};
+    use coreg_certify::{Claim, ClaimKind, Verdict};
     let claim = |name: &str, verdict| Claim {
+        kind: ClaimKind::Swarm,
         name: name.into(),
         test: String::new(),
         verdict,

@@ -100,11 +100,11 @@ pub fn run(
                     "label": c.label(),
                     "file": c.file.display().to_string(),
                     "experiments": c.experiments,
-                    "certification": r.to_json(),
+                    "certification": crate::json::certification_document(r),
                 })).collect::<Vec<_>>()
             })
         } else {
-            results[0].to_json()
+            crate::json::certification_document(&results[0])
         };
         println!(
             "{}",

@@ -9,7 +9,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let paper = Scenario::from_toml_str(include_str!("../../specs/paper.toml"))
+    let paper = Scenario::from_toml_str(include_str!("../specs/paper.toml"))
         .expect("paper scenario is valid");
     let d = design(&paper).expect("paper design succeeds");
     c.bench_function("network/paper", |b| {

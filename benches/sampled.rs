@@ -12,7 +12,7 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let opts = SampledOptions::default();
-    let paper = Scenario::from_toml_str(include_str!("../../specs/paper.toml"))
+    let paper = Scenario::from_toml_str(include_str!("../specs/paper.toml"))
         .expect("paper scenario is valid");
     let d = design(&paper).expect("paper design succeeds");
     let a = &d.agents[0];

@@ -7,7 +7,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let text = include_str!("../../specs/paper.toml");
+    let text = include_str!("../specs/paper.toml");
     let scenario = Scenario::from_toml_str(text).expect("paper scenario is valid");
     c.bench_function("design/paper", |b| {
         b.iter(|| design(black_box(&scenario)).expect("paper design succeeds"))

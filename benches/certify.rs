@@ -12,7 +12,7 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let opts = CertifyOptions::default();
-    let paper = Scenario::from_toml_str(include_str!("../../specs/paper.toml"))
+    let paper = Scenario::from_toml_str(include_str!("../specs/paper.toml"))
         .expect("paper scenario is valid");
     let paper_design = design(&paper).expect("paper design succeeds");
     let mut whole = c.benchmark_group("certify_whole");
@@ -26,7 +26,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("certify/paper_lmi_alpha0", |b| {
         b.iter(|| lmi::common_lyapunov(black_box(&vs), opts.strictness).expect("solves"))
     });
-    let n3m6 = Scenario::from_toml_str(include_str!("../../specs/n3m6.toml"))
+    let n3m6 = Scenario::from_toml_str(include_str!("../specs/n3m6.toml"))
         .expect("n3m6 scenario is valid");
     let n3m6_design = design(&n3m6).expect("n3m6 design succeeds");
     let mut slow = c.benchmark_group("certify_slow");
