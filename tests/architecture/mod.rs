@@ -1,5 +1,6 @@
 //! ARCHITECTURE.md's invariants that can be checked by reading the code: which crate may
-//! depend on the SDP solver, and that no library crate reads the environment or prints.
+//! depend on the SDP solver, that no library crate reads the environment or prints, and
+//! that the test build enables no dependency feature the main build lacks.
 //! (Each test names the file and line that breaks an invariant.)
 
 use std::path::{Path, PathBuf};
@@ -140,5 +141,50 @@ fn no_library_crate_reads_the_environment_or_prints() {
         "library code reads the environment or prints (configuration belongs in options, \
          output in the CLI):\n{}",
         found.join("\n")
+    );
+}
+
+/// `cargo tree` lines `package version [features]` of the given selection.
+fn feature_sets(args: &[&str]) -> std::collections::BTreeSet<String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = std::process::Command::new(cargo)
+        .current_dir(root())
+        .args(["tree", "--offline", "--locked", "--prefix", "none"])
+        .args(["-f", "{p} [{f}]"])
+        .args(args)
+        .output()
+        .expect("cargo runs");
+    assert!(
+        out.status.success(),
+        "cargo tree failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| l.trim_end_matches(" (*)").to_string())
+        .filter(|l| !l.contains("(/"))
+        .collect()
+}
+
+#[test]
+fn the_test_build_enables_no_dependency_feature_the_main_build_lacks() {
+    // If it did, the test command would recompile that dependency and everything above
+    // it (faer, Clarabel, …) after the first `cargo run`: minutes on a 2-core machine.
+    let main = feature_sets(&["-p", "coreg", "-e", "normal,build"]);
+    let test = feature_sets(&["--workspace", "-e", "normal,build,dev"]);
+    let names = |set: &std::collections::BTreeSet<String>| -> std::collections::BTreeSet<String> {
+        set.iter()
+            .filter_map(|l| l.split(" [").next().map(str::to_string))
+            .collect()
+    };
+    let shared = names(&main);
+    let differing: Vec<&String> = test
+        .iter()
+        .filter(|l| l.split(" [").next().is_some_and(|p| shared.contains(p)))
+        .filter(|l| !main.contains(*l))
+        .collect();
+    assert!(
+        differing.is_empty(),
+        "features the test build adds to dependencies of the main build: {differing:?}"
     );
 }
