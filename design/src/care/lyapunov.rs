@@ -4,30 +4,15 @@ use crate::linalg::symmetric_part;
 use faer::{Mat, MatRef};
 
 use super::schur::{real_schur, RealSchur};
+use super::ArgumentError;
 
 /// Why [`solve_lyapunov`] could not return a solution.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LyapunovError {
-    /// A matrix has the wrong shape (`a` must be square, `q` the same size as `a`).
-    #[error("{which} must be {expected_rows}×{expected_cols}, got {rows}×{cols}")]
-    DimensionMismatch {
-        /// Name of the offending argument (`"A"` or `"Q"`).
-        which: &'static str,
-        /// Required number of rows.
-        expected_rows: usize,
-        /// Required number of columns.
-        expected_cols: usize,
-        /// Actual number of rows.
-        rows: usize,
-        /// Actual number of columns.
-        cols: usize,
-    },
-    /// An input entry is NaN or infinite.
-    #[error("{which} has a non-finite entry")]
-    NonFinite {
-        /// Name of the offending argument (`"A"` or `"Q"`).
-        which: &'static str,
-    },
+    /// A matrix argument has the wrong shape (`a` must be square, `q` the same size as
+    /// `a`) or a non-finite entry.
+    #[error(transparent)]
+    Argument(#[from] ArgumentError),
     /// The QR iteration for the real Schur form of `A` did not converge.
     #[error("real Schur iteration did not converge for a {dim}×{dim} matrix")]
     SchurNoConvergence {
@@ -59,8 +44,8 @@ pub enum LyapunovError {
 /// `sep = σ_min(I ⊗ Aᵀ + Aᵀ ⊗ I)` (≤ `2 min |Re λ(A)|` for Hurwitz `A`).
 ///
 /// # Errors
-/// - [`LyapunovError::DimensionMismatch`] if `a` is not square or `q` is not `n×n`;
-/// - [`LyapunovError::NonFinite`] if an entry of `a` or `q` is NaN or infinite;
+/// - [`LyapunovError::Argument`] if `a` is not square, `q` is not `n×n`, or an entry of
+///   `a` or `q` is NaN or infinite;
 /// - [`LyapunovError::SchurNoConvergence`] if the Schur iteration fails (not observed
 ///   in practice);
 /// - [`LyapunovError::Singular`] if some `λᵢ + λⱼ` vanishes to working precision or
@@ -68,18 +53,8 @@ pub enum LyapunovError {
 pub fn solve_lyapunov(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>, LyapunovError> {
     let n = a.nrows();
     for (which, m) in [("A", a), ("Q", q)] {
-        if m.nrows() != n || m.ncols() != n {
-            return Err(LyapunovError::DimensionMismatch {
-                which,
-                expected_rows: n,
-                expected_cols: n,
-                rows: m.nrows(),
-                cols: m.ncols(),
-            });
-        }
-        if !m.is_all_finite() {
-            return Err(LyapunovError::NonFinite { which });
-        }
+        super::check_shape(which, m, n, n)?;
+        super::check_finite(which, m)?;
     }
     let symmetric = (0..n).all(|j| (0..j).all(|i| q[(i, j)] == q[(j, i)]));
     lyapunov_unchecked(a, q, symmetric)

@@ -139,11 +139,11 @@ impl Default for CareOptions {
     }
 }
 
-/// Why [`solve_care`] (or [`care_relative_residual`]) could not return a result.
+/// A malformed matrix argument of the Riccati or Lyapunov solver (the checks both run
+/// before any arithmetic; [`CareError::Argument`], [`LyapunovError::Argument`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum CareError {
-    /// A matrix has the wrong shape: `A` is `n×n`, `B` is `n×m`, `Q` is `n×n`, `R` is
-    /// `m×m` (and `X`, for [`care_relative_residual`], is `n×n`).
+pub enum ArgumentError {
+    /// A matrix has the wrong shape: the required size is stated with each solver.
     #[error("{which} must be {expected_rows}×{expected_cols}, got {rows}×{cols}")]
     DimensionMismatch {
         /// Name of the offending argument (`"A"`, `"B"`, `"Q"`, `"R"` or `"X"`).
@@ -163,6 +163,16 @@ pub enum CareError {
         /// Name of the offending argument.
         which: &'static str,
     },
+}
+
+/// Why [`solve_care`] (or [`care_relative_residual`]) could not return a result.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CareError {
+    /// A matrix argument has the wrong shape (`A` is `n×n`, `B` is `n×m`, `Q` is `n×n`,
+    /// `R` is `m×m`, and `X`, for [`care_relative_residual`], is `n×n`) or a non-finite
+    /// entry.
+    #[error(transparent)]
+    Argument(#[from] ArgumentError),
     /// `Q` or `R` is not symmetric: `‖M − Mᵀ‖_F > tolerance`.
     #[error("{which} is not symmetric: ‖M − Mᵀ‖_F = {asymmetry:e} > {tolerance:e}")]
     NotSymmetric {
@@ -235,7 +245,7 @@ pub enum CareError {
 /// Lyapunov equation `AᵀX + XA + Q = 0` and needs `A` Hurwitz).
 ///
 /// # Errors
-/// [`CareError::DimensionMismatch`], [`CareError::NonFinite`],
+/// [`CareError::Argument`] (a wrong shape or a non-finite entry),
 /// [`CareError::NotSymmetric`], [`CareError::RNotPositiveDefinite`] for invalid input;
 /// [`CareError::HamiltonianEigenvaluesOnImaginaryAxis`] and
 /// [`CareError::NotStabilizable`] when no stabilizing solution exists;
@@ -367,8 +377,8 @@ fn solve_validated(
 /// A backward stable solver achieves a small multiple of `n ε`.
 ///
 /// # Errors
-/// The input validation errors of [`solve_care`] ([`CareError::DimensionMismatch`],
-/// [`CareError::NonFinite`], [`CareError::NotSymmetric`],
+/// The input validation errors of [`solve_care`] ([`CareError::Argument`],
+/// [`CareError::NotSymmetric`],
 /// [`CareError::RNotPositiveDefinite`], [`CareError::Overflow`]); `x` must be finite and
 /// `n×n` but need not be symmetric. If the residual itself overflows the result is
 /// NaN or infinite.
@@ -465,11 +475,11 @@ fn check_shape(
     m: MatRef<'_, f64>,
     rows: usize,
     cols: usize,
-) -> Result<(), CareError> {
+) -> Result<(), ArgumentError> {
     if m.nrows() == rows && m.ncols() == cols {
         Ok(())
     } else {
-        Err(CareError::DimensionMismatch {
+        Err(ArgumentError::DimensionMismatch {
             which,
             expected_rows: rows,
             expected_cols: cols,
@@ -479,11 +489,11 @@ fn check_shape(
     }
 }
 
-fn check_finite(which: &'static str, m: MatRef<'_, f64>) -> Result<(), CareError> {
+fn check_finite(which: &'static str, m: MatRef<'_, f64>) -> Result<(), ArgumentError> {
     if m.is_all_finite() {
         Ok(())
     } else {
-        Err(CareError::NonFinite { which })
+        Err(ArgumentError::NonFinite { which })
     }
 }
 

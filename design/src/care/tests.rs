@@ -829,7 +829,7 @@ fn invalid_shapes_are_reported() {
     let r = eye(2);
     let shape_err = |a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>| -> &'static str {
         match solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()) {
-            Err(CareError::DimensionMismatch { which, .. }) => which,
+            Err(CareError::Argument(ArgumentError::DimensionMismatch { which, .. })) => which,
             other => panic!("expected DimensionMismatch, got {other:?}"),
         }
     };
@@ -847,7 +847,10 @@ fn invalid_shapes_are_reported() {
     );
     assert!(matches!(
         err,
-        Err(CareError::DimensionMismatch { which: "X", .. })
+        Err(CareError::Argument(ArgumentError::DimensionMismatch {
+            which: "X",
+            ..
+        }))
     ));
 }
 
@@ -859,7 +862,10 @@ fn non_finite_input_is_reported() {
             let mut m = base.clone();
             m[k][(0, 0)] = bad;
             let err = solve_care(m[0].as_ref(), m[1].as_ref(), m[2].as_ref(), m[3].as_ref());
-            assert_eq!(err.unwrap_err(), CareError::NonFinite { which: name });
+            assert_eq!(
+                err.unwrap_err(),
+                CareError::Argument(ArgumentError::NonFinite { which: name })
+            );
         }
     }
     let x = mat(&[&[f64::NAN, 0.0], &[0.0, 1.0]]);
@@ -870,7 +876,10 @@ fn non_finite_input_is_reported() {
         base[3].as_ref(),
         x.as_ref(),
     );
-    assert_eq!(err.unwrap_err(), CareError::NonFinite { which: "X" });
+    assert_eq!(
+        err.unwrap_err(),
+        CareError::Argument(ArgumentError::NonFinite { which: "X" })
+    );
 }
 
 #[test]
@@ -1051,21 +1060,27 @@ fn lyapunov_singular_and_invalid_input() {
     }
     assert!(matches!(
         solve_lyapunov(Mat::<f64>::zeros(2, 3).as_ref(), q.as_ref()),
-        Err(LyapunovError::DimensionMismatch { which: "A", .. })
+        Err(LyapunovError::Argument(ArgumentError::DimensionMismatch {
+            which: "A",
+            ..
+        }))
     ));
     assert!(matches!(
         solve_lyapunov(eye(3).as_ref(), q.as_ref()),
-        Err(LyapunovError::DimensionMismatch { which: "Q", .. })
+        Err(LyapunovError::Argument(ArgumentError::DimensionMismatch {
+            which: "Q",
+            ..
+        }))
     ));
     let mut bad = eye(2);
     bad[(1, 0)] = f64::NAN;
     assert_eq!(
         solve_lyapunov(bad.as_ref(), q.as_ref()).unwrap_err(),
-        LyapunovError::NonFinite { which: "A" }
+        LyapunovError::Argument(ArgumentError::NonFinite { which: "A" })
     );
     assert_eq!(
         solve_lyapunov((eye(2) * -1.0).as_ref(), bad.as_ref()).unwrap_err(),
-        LyapunovError::NonFinite { which: "Q" }
+        LyapunovError::Argument(ArgumentError::NonFinite { which: "Q" })
     );
     let empty = solve_lyapunov(
         Mat::<f64>::zeros(0, 0).as_ref(),
