@@ -6,6 +6,7 @@ use super::network::{estimator_floquet, observer_floquet};
 use super::*;
 use coreg_design::design::design;
 use coreg_design::linalg::{expm, kron, spectral_abscissa, spectral_radius};
+use coreg_design::rng::SplitMix64;
 use coreg_design::scenario::Scenario;
 use faer::Mat;
 use sdp::SdpStatus;
@@ -49,8 +50,6 @@ fn verdict(c: &Certification, name_part: &str) -> (Verdict, String) {
         .unwrap_or_else(|| panic!("no claim {name_part:?} in {:#?}", c.claims));
     (claim.verdict, claim.evidence.clone())
 }
-
-use coreg_design::rng::SplitMix64 as Rng;
 
 #[test]
 fn paper_scenario_certifies() {
@@ -149,7 +148,7 @@ fn random_points_inside_the_certified_box_are_hurwitz() {
     let r = &c.robustness[0];
     let a = &d.agents[0];
     let b = a.uncertainty.scaled(r.certified_scale);
-    let mut rng = Rng(1477);
+    let mut rng = SplitMix64(1477);
     let mut worst = f64::NEG_INFINITY;
     for _ in 0..3000 {
         let iv = b.intervals();

@@ -312,9 +312,14 @@ pub fn envelope_decay_rate(trace: &Trace, column: usize, t1: f64, t2: f64, windo
                 .map(|(_, v)| *v),
         )
     };
-    let (a, b) = (peak(t1), peak(t2));
+    log_decay_rate(peak(t1), peak(t2), t2 - t1)
+}
+
+/// `ln(a / b) / dt`, the exponential rate that takes `a` to `b` in `dt`; NaN unless both
+/// are positive.
+fn log_decay_rate(a: f64, b: f64, dt: f64) -> f64 {
     if a > 0.0 && b > 0.0 {
-        (a / b).ln() / (t2 - t1)
+        (a / b).ln() / dt
     } else {
         f64::NAN
     }
@@ -358,8 +363,8 @@ pub fn measured_decay_rate(trace: &Trace, column: usize, window: f64) -> f64 {
     }
     let peak_at = values.iter().position(|v| *v == peak).unwrap_or(0);
     let rate = |a: usize, b: usize| {
-        if b > a && envelope[a] > 0.0 && envelope[b] > 0.0 {
-            (envelope[a] / envelope[b]).ln() / (times[b] - times[a])
+        if b > a {
+            log_decay_rate(envelope[a], envelope[b], times[b] - times[a])
         } else {
             f64::NAN
         }

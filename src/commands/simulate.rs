@@ -218,7 +218,7 @@ pub fn run(
     }
     let certified_rates = warn_uncertified(scenario_path, &scenario, &experiments)?;
     let mut cache: BTreeMap<PathBuf, (Scenario, Design)> = BTreeMap::new();
-    let mut runs: Vec<(Experiment, String, Run, Option<f64>, f64)> = Vec::new();
+    let mut runs: Vec<(Experiment, String, Run, f64)> = Vec::new();
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     for (e, stem) in experiments.into_iter().zip(&stems) {
         let key = match &e.scenario {
@@ -253,17 +253,17 @@ pub fn run(
         }
         let network = network_name(&e, s);
         let period = e.network_of(&s.network)?.period();
-        runs.push((e, network, run, certified_rate, period));
+        runs.push((e, network, run, period));
     }
     let entries: Vec<summary::Entry<'_>> = runs
         .iter()
-        .map(|(e, network, run, certified_rate, period)| summary::Entry {
+        .map(|(e, network, run, period)| summary::Entry {
             name: &e.name,
             law: e.law.name(),
             network,
             figures: &e.figures,
             run,
-            certified_rate: *certified_rate,
+            certified_rate: certified_rates.get(&e.name).copied(),
             period: *period,
         })
         .collect();

@@ -3,7 +3,7 @@
 //! the exact solution of its error dynamics and with its error monodromy (the numbers are
 //! written to the README's results section).
 
-use super::common::{comparative, period, CONVERGED, RATE_MARGIN};
+use super::common::{comparative, CONVERGED, RATE_MARGIN};
 use coreg_design::scenario::Network;
 use coreg_sim::baseline::{error_monodromy_radius, Baseline, BaselineGains};
 use coreg_sim::engine::{no_progress, simulate};
@@ -157,7 +157,7 @@ fn comparison_law_on_the_switching_graph_is_measured() {
         let predicted = -rho.ln() / t;
         let run = run_baseline(&config);
         let spread = run.summary.metrics[2].final_value;
-        let p = period(&config.network);
+        let p = config.network.period();
         let (t1, t2) = (15.0, 30.0);
         let rate = envelope_decay_rate(&run.trace, Layout::ERROR_SPREAD, t1, t2, p);
         // The exact error dynamics, propagated row by row without the simulator.

@@ -4,7 +4,7 @@
 //! (dense design matrices) is checked against the continuous-time law.
 
 use super::common::{
-    assert_converges, assert_finite_column, comparative, n2m3, paper, period, predicted_rate,
+    assert_converges, assert_finite_column, comparative, n2m3, paper, predicted_rate,
     run_controllers, run_reference, Case, CONVERGED,
 };
 use super::generated;
@@ -28,7 +28,7 @@ const STRETCH: f64 = 10.0;
 /// decay measured over the last [`STRETCH`] seconds, envelopes over its schedule period.
 fn assert_case_converges(case: &Case, run: &Run, what: &str) {
     let rate = predicted_rate(&case.certification);
-    assert_converges(run, rate, STRETCH, period(&case.scenario.network), what);
+    assert_converges(run, rate, STRETCH, case.scenario.network.period(), what);
 }
 
 #[test]

@@ -213,8 +213,3 @@ pub fn assert_finite_column(run: &Run, column: usize, name: &str, what: &str) {
 
 /// The stretch of decay ends where the envelope is this many times its final level.
 pub const FLOOR_FACTOR: f64 = 20.0;
-
-/// The schedule period of a network (1 s for a static one).
-pub fn period(network: &Network) -> f64 {
-    network.period()
-}

@@ -3,7 +3,7 @@
 //! schedule that never connects one agent (Assumption 1 broken) leaves that agent's
 //! observer and tracking errors growing while the others converge.
 
-use super::common::{assert_converges, paper, period, run_controllers, CONVERGED};
+use super::common::{assert_converges, paper, run_controllers, CONVERGED};
 use super::generated;
 use coreg_certify::network::certify_network;
 use coreg_design::scenario::{Graph, Network};
@@ -66,7 +66,7 @@ fn random_jointly_connected_schedule_converges_at_its_certified_rate() {
             rate > 0.0,
             "seed {seed}: certificate predicts no convergence"
         );
-        let p = period(&network);
+        let p = network.period();
         // Long enough for the certified rate to bring errors of ~30 to ~1e-8.
         let horizon = (24.0 / rate).clamp(30.0, 200.0) + 2.0 * p;
         let mut config = case.config(horizon);

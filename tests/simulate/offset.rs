@@ -47,36 +47,55 @@ fn mean_initial_error(states: &[CompensatorState], config: &SimConfig, a: usize)
     sum / states.len() as f64
 }
 
-/// The offset the deployed law predicts on axis `a`, from the recorded run (recorded at
-/// every sample): `c(0) + mean_i [h Σ_{k<K} v_i(t_k) − (p_i(T) − p_i(0))]`, the initial
-/// mean plus every sampling residual the estimators integrated (module doc; exact up to
-/// the unequal-gain term). Also returns the closed form `c(0) − (h/2) mean_i Δv_i`.
+/// What the deployed law predicts for the offset on one axis of a run recorded at every
+/// sample (module doc).
+struct Prediction {
+    /// `c(0) = mean_i (ζ_i(0) − p_i(0))`.
+    initial: f64,
+    /// `c(0) + mean_i [h Σ_{k<K} v_i(t_k) − (p_i(T) − p_i(0))]`: the initial mean plus
+    /// every sampling residual the estimators integrated (exact up to the unequal-gain
+    /// term).
+    exact: f64,
+    /// The closed form `c(0) − (h/2) mean_i Δv_i`.
+    closed: f64,
+    /// `max(1, max_i |p_i(T) − p_i(0)|)`, the scale of the sums' rounding.
+    travelled: f64,
+}
+
 fn predicted_offset(
     run: &Run,
     states: &[CompensatorState],
     config: &SimConfig,
     a: usize,
-) -> (f64, f64) {
+) -> Prediction {
     let l = *run.trace.layout();
     let h = config.sample_time;
-    let rows = run.trace.rows();
+    let samples = run.trace.rows() - 1;
     assert!(
         (run.trace.row(1)[Layout::TIME] - h).abs() <= 1e-12,
         "the run is recorded at every sample"
     );
-    let c0 = mean_initial_error(states, config, a);
-    let mut residual = 0.0;
-    let mut mean_dv = 0.0;
+    let initial = mean_initial_error(states, config, a);
+    let (mut residual, mut mean_dv, mut travelled) = (0.0, 0.0, 1.0f64);
     for i in 0..l.agents {
-        let sampled: f64 = (0..rows - 1)
-            .map(|r| h * run.trace.row(r)[l.velocity(i, a)])
+        let sampled: f64 = run
+            .trace
+            .column(l.velocity(i, a))
+            .take(samples)
+            .map(|v| h * v)
             .sum();
         let moved = last(run, l.position(i, a)) - config.initial_positions[i][a];
         residual += sampled - moved;
         mean_dv += last(run, l.velocity(i, a)) - config.initial_velocities[i][a];
+        travelled = travelled.max(moved.abs());
     }
     let agents = l.agents as f64;
-    (c0 + residual / agents, c0 - 0.5 * h * mean_dv / agents)
+    Prediction {
+        initial,
+        exact: initial + residual / agents,
+        closed: initial - 0.5 * h * mean_dv / agents,
+        travelled,
+    }
 }
 
 /// Checks the prediction on every axis of `run`; returns the largest `|c(0)|` (so a
@@ -87,15 +106,16 @@ fn check_offset(run: &Run, states: &[CompensatorState], config: &SimConfig) -> (
     let (mut largest, mut floor) = (0.0f64, 0.0f64);
     for a in 0..l.n {
         let c = last(run, l.common_offset(a));
-        let (exact, closed) = predicted_offset(run, states, config, a);
-        let c0 = mean_initial_error(states, config, a);
+        let Prediction {
+            initial,
+            exact,
+            closed,
+            travelled,
+        } = predicted_offset(run, states, config, a);
         // The sum of K = T/h terms of size ≤ h·|v| and the simulator's own K steps each
         // round by ≤ 2ε of the distance travelled: 4εK of it bounds both. (The
         // unequal-gain term is below that on these networks: measured residuals are
         // ≤ 6e-13 against bounds of ~1e-8.)
-        let travelled = (0..l.agents)
-            .map(|i| (last(run, l.position(i, a)) - config.initial_positions[i][a]).abs())
-            .fold(1.0, f64::max);
         let round_off = 4.0 * f64::EPSILON * steps * travelled;
         assert!(
             (c - exact).abs() <= round_off,
@@ -105,10 +125,10 @@ fn check_offset(run: &Run, states: &[CompensatorState], config: &SimConfig) -> (
         // start-up transient (inputs of hundreds) makes a few per cent of the sampling
         // term here (measured 1.6–4.8 %); it does not grow with T.
         assert!(
-            (c - closed).abs() <= 0.1 * (closed - c0).abs(),
+            (c - closed).abs() <= 0.1 * (closed - initial).abs(),
             "axis {a}: c = {c}, closed form c(0) − (h/2)·mean Δv = {closed}"
         );
-        largest = largest.max(c0.abs());
+        largest = largest.max(initial.abs());
         floor = floor.max((last(run, l.common_error(a)) + c).abs());
     }
     (largest, floor)

@@ -20,7 +20,7 @@
 //! [`FLOOR_FACTOR`] of its final level, and every metric must end at least
 //! [`REDUCTION`] times below its initial level.
 
-use super::common::{certify_rates, envelope, period, Case, FLOOR_FACTOR, RATE_MARGIN, ROUND_OFF};
+use super::common::{certify_rates, envelope, Case, FLOOR_FACTOR, RATE_MARGIN, ROUND_OFF};
 use super::common::{comparative, n2m3, paper, run_reference};
 use coreg_certify::sampled::{necessary_check, SampledOptions};
 use coreg_certify::Certification;
@@ -193,7 +193,7 @@ fn sound_at_and_below_h_max(case: &Case, label: &str) {
             );
         }
         let rate = certified_rate(&c, &what);
-        let window = period(&scenario.network).max(h);
+        let window = scenario.network.period().max(h);
         let horizon = ((1e8f64).ln() / (RATE_MARGIN * rate) + 4.0 * window).min(MAX_HORIZON);
         for w in vertex_assignments(&d) {
             let run = run_reference(&d, &config_at(&scenario, &d, &w, horizon));

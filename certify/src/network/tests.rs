@@ -8,6 +8,7 @@ use super::*;
 use crate::tests::paper_with_subgraphs;
 use coreg_design::design::design;
 use coreg_design::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
+use coreg_design::rng::SplitMix64;
 use coreg_design::scenario::{Edge, Scenario};
 use faer::Mat;
 
@@ -19,8 +20,6 @@ fn design_of(text: &str) -> (Design, Network) {
     let d = design(&s).expect("design succeeds");
     (d, s.network)
 }
-
-use coreg_design::rng::SplitMix64 as Rng;
 
 fn discrete(d: &Design, net: &Network, part: Part, h: f64) -> DiscreteFloquet {
     let o = NetworkOptions::at_sample_time(h);
@@ -112,7 +111,7 @@ fn an_incommensurate_sample_time_is_not_certified() {
 
 /// A random graph on `n` agents: leader links and agent links (mostly undirected, some
 /// directed), random weights.
-fn random_graph(rng: &mut Rng, n: usize) -> Graph {
+fn random_graph(rng: &mut SplitMix64, n: usize) -> Graph {
     let mut edges = Vec::new();
     for to in 1..=n {
         if rng.uniform() < 0.3 {
@@ -187,7 +186,7 @@ fn brute_step(d: &Design, g: &Graph, part: Part, h: f64) -> Mat<f64> {
 
 #[test]
 fn sparse_monodromy_equals_the_brute_force_dense_product() {
-    let mut rng = Rng(1477);
+    let mut rng = SplitMix64(1477);
     for (text, label) in [(PAPER, "m = 1"), (COMPARATIVE, "m = 2")] {
         let (d, _) = design_of(text);
         for case in 0..12 {
@@ -225,7 +224,7 @@ fn sparse_monodromy_equals_the_brute_force_dense_product() {
 #[test]
 fn the_sparse_bound_is_above_the_exact_radius_and_tight_for_large_p() {
     let (d, _) = design_of(PAPER);
-    let mut rng = Rng(2022);
+    let mut rng = SplitMix64(2022);
     let limits = RadiusLimits {
         exact_max_states: 0,
         max_nonzeros: 1 << 22,

@@ -3,11 +3,10 @@
 
 use super::*;
 use crate::linalg::spectral_abscissa;
+use crate::rng::SplitMix64;
 use faer::linalg::solvers::Solve;
 
 const EPS: f64 = f64::EPSILON;
-
-use crate::rng::SplitMix64 as SplitMix;
 
 /// Random test matrices from the workspace's seeded stream.
 trait RandomMatrices {
@@ -17,7 +16,7 @@ trait RandomMatrices {
     fn spd(&mut self, n: usize) -> Mat<f64>;
 }
 
-impl RandomMatrices for SplitMix {
+impl RandomMatrices for SplitMix64 {
     fn matrix(&mut self, rows: usize, cols: usize) -> Mat<f64> {
         Mat::from_fn(rows, cols, |_, _| self.normal())
     }
@@ -139,7 +138,7 @@ fn assert_psd(x: &Mat<f64>, strict: bool) {
 /// `A − BK = A₀` and bounds the optimal `X`. (Plain random `A, B` with one input and
 /// many unstable modes are numerically unstabilizable already at n ≈ 15, `‖X‖ ≈ 10⁹`
 /// or more: ill-conditioned problems, not tests of the 1e-12 residual.)
-fn random_stabilizable(rng: &mut SplitMix, n: usize, m: usize) -> (Mat<f64>, Mat<f64>) {
+fn random_stabilizable(rng: &mut SplitMix64, n: usize, m: usize) -> (Mat<f64>, Mat<f64>) {
     let m0 = rng.matrix(n, n) * (1.0 / (n as f64).sqrt());
     let a0 = &m0 - eye(n) * (spectral_abscissa(m0.as_ref()).unwrap() + 0.2);
     let b = rng.matrix(n, m);
@@ -149,7 +148,7 @@ fn random_stabilizable(rng: &mut SplitMix, n: usize, m: usize) -> (Mat<f64>, Mat
 
 #[test]
 fn random_stabilizable_systems_sizes_1_to_40() {
-    let mut rng = SplitMix(0x00C0_FFEE);
+    let mut rng = SplitMix64(0x00C0_FFEE);
     let mut unstable_cases = 0;
     for n in 1..=40_usize {
         let mut input_counts = vec![1, 2, n.div_ceil(2), n];
@@ -182,7 +181,7 @@ fn random_stabilizable_systems_sizes_1_to_40() {
 
 #[test]
 fn random_systems_with_indefinite_q_and_unstable_a() {
-    let mut rng = SplitMix(42);
+    let mut rng = SplitMix64(42);
     for n in [3, 8, 15] {
         let a = rng.matrix(n, n) + eye(n) * 2.0; // mostly unstable
         let b = rng.matrix(n, 2);
@@ -700,7 +699,7 @@ fn empty_state_space() {
 
 #[test]
 fn no_inputs_reduces_to_lyapunov() {
-    let mut rng = SplitMix(5);
+    let mut rng = SplitMix64(5);
     let n = 6;
     let m0 = rng.matrix(n, n);
     let shift = spectral_abscissa(m0.as_ref()).unwrap() + 1.0;
@@ -750,7 +749,7 @@ fn uncontrollable_unstable_mode_is_not_stabilizable() {
         "{err:?}"
     );
     // Larger: a random controllable part plus an uncontrollable unstable block.
-    let mut rng = SplitMix(11);
+    let mut rng = SplitMix64(11);
     let n = 7;
     let mut a = rng.matrix(n, n);
     for j in 0..n - 2 {
@@ -922,7 +921,7 @@ fn asymmetric_weights_and_indefinite_r_are_rejected() {
 #[test]
 fn time_scaling_invariance_over_extreme_magnitudes() {
     // (A, B, Q, R) → (sA, √s B, sQ, R) multiplies the CARE by s: X is unchanged.
-    let mut rng = SplitMix(77);
+    let mut rng = SplitMix64(77);
     let (a, b) = random_stabilizable(&mut rng, 6, 2);
     let c = rng.matrix(2, 6);
     let q = c.transpose() * &c;
@@ -938,7 +937,7 @@ fn time_scaling_invariance_over_extreme_magnitudes() {
 fn extreme_magnitudes_never_panic() {
     // Every outcome is a value or a typed error; solutions that are returned honour
     // their contract.
-    let mut rng = SplitMix(99);
+    let mut rng = SplitMix64(99);
     let scales = [
         0.0,
         1e-300,
@@ -1002,7 +1001,7 @@ fn lyapunov_relative_residual(a: &Mat<f64>, q: &Mat<f64>, x: &Mat<f64>) -> f64 {
 
 #[test]
 fn lyapunov_random_stable_systems() {
-    let mut rng = SplitMix(2024);
+    let mut rng = SplitMix64(2024);
     for n in 1..=40 {
         let m0 = rng.matrix(n, n);
         let shift = spectral_abscissa(m0.as_ref()).unwrap() + 0.1 + rng.uniform();
@@ -1037,7 +1036,7 @@ fn lyapunov_closed_forms_and_unstable_nonsingular_a() {
     let x = solve_lyapunov(a.as_ref(), q.as_ref()).unwrap();
     assert!(lyapunov_relative_residual(&a, &q, &x) <= 10.0 * EPS);
     // Rotation-dominated A (complex eigenvalues, 2×2 Schur blocks in a 6×6).
-    let mut rng = SplitMix(3);
+    let mut rng = SplitMix64(3);
     let s = rng.matrix(6, 6);
     let a = (&s - s.transpose()) * 3.0 - eye(6) * 0.01;
     let q = rng.spd(6);
