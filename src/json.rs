@@ -126,8 +126,8 @@ pub fn certification_document(c: &Certification) -> Value {
             "failed_claims": d.failed_claims,
         },
         "claims": c.claims.iter().map(|c| json!({
-            "kind": c.kind.as_str(), "agents": c.kind.agents(), "name": c.name, "test": c.test, "verdict": c.verdict.as_str(), "evidence": c.evidence,
-            "fix": c.fix,
+            "kind": c.kind.as_str(), "agents": c.kind.agents(), "name": c.name, "test": c.test, "verdict": c.verdict.as_str(), "evidence": c.evidence.text(),
+            "finding": c.evidence.finding(), "fix": c.fix,
         })).collect::<Vec<_>>(),
         "sampled_loops": c.sampled.iter().map(|r| json!({
             "agent": r.agent,
@@ -299,7 +299,25 @@ mod tests {
             assert_eq!(doc["verdict"], claim.verdict.as_str());
             assert_eq!(doc["kind"], claim.kind.as_str());
             assert_eq!(doc["agents"], serde_json::json!(claim.kind.agents()));
+            assert_eq!(doc["evidence"], claim.evidence.text());
+            assert_eq!(doc["finding"], serde_json::json!(claim.evidence.finding()));
         }
+        let findings: Vec<&Value> = claims.iter().map(|c| &c["finding"]).collect();
+        // Nominal, vertices, LMI, sampled loop, A1, A2, observer, estimator, swarm.
+        assert_eq!(
+            findings,
+            [
+                &Value::Null,
+                &Value::Null,
+                &json!("certified"),
+                &json!("certified"),
+                &Value::Null,
+                &Value::Null,
+                &Value::Null,
+                &Value::Null,
+                &json!("checked")
+            ]
+        );
         let r = &c.robustness[0];
         let robust = &j["robustness"][0];
         assert_eq!(robust["certified_scale"], r.certified_scale);

@@ -2,19 +2,17 @@
 //! config of its `standard` experiment (4 agents, 30 s, 1 kHz).
 
 use coreg_design::design::{design, Design};
-use coreg_design::scenario::Scenario;
-use coreg_sim::experiment::Experiment;
+use coreg_sim::experiment::read_scenario;
 use coreg_sim::SimConfig;
 
 /// The design of `specs/paper.toml` and the config of its `[experiments.standard]` run.
 pub fn paper_standard() -> (Design, SimConfig) {
-    let scenario =
-        Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("valid scenario");
+    let (scenario, experiments) = read_scenario(include_str!("../../specs/paper.toml"))
+        .expect("valid scenario");
     let design = design(&scenario).expect("design");
-    let experiment = scenario
-        .experiments
-        .get("standard")
-        .map(|v| Experiment::parse("standard", v).expect("valid experiment"))
+    let experiment = experiments
+        .into_iter()
+        .find(|e| e.name == "standard")
         .expect("paper.toml defines the standard experiment");
     let config = experiment.configure(&scenario).expect("valid config");
     (design, config)

@@ -5,8 +5,10 @@
 //! This is the only crate of the workspace that solves SDPs: it alone depends on
 //! `coreg-lapack` (Clarabel and the BLAS/LAPACK symbols Clarabel links against). It
 //! reads no environment and prints nothing: solver choices are [`CertifyOptions`],
-//! outcomes are types ([`Certification`], [`Claim`], [`Verdict`]), and the text
-//! renderings (Markdown, JSON) are made from them by `report`.
+//! outcomes are types ([`Certification`], [`Claim`] with its [`ClaimKind`] and typed
+//! [`evidence::Evidence`], [`Verdict`]), the text renderings (plain, Markdown, each
+//! claim's evidence in words) are made from them by `report` alone, and the JSON
+//! document by the CLI.
 //!
 //! Claims checked, each with a [`Verdict`]:
 //! 1. nominal closed loop Hurwitz (per distinct agent design);
@@ -16,7 +18,9 @@
 //! 4. Assumption 1 (every agent reachable from the leader in the union);
 //! 5. Assumption 2 (agent links undirected, agents' union connected);
 //! 6. observer error monodromy radius < 1 ([`network`]);
-//! 7. estimator disagreement monodromy radius < 1 (consensus mode excluded).
+//! 7. estimator disagreement monodromy radius < 1 (consensus mode excluded);
+//! 8. each agent design's sampled-data loop at the sample time h ([`sampled`]);
+//! 9. the whole swarm's interconnected dynamics at h ([`swarm`], necessary check).
 //!
 //! Plus the figures a reviewer asks for: the certified decay rate α*, the largest
 //! certified scale s* of W (common P with rate ≥ [`CertifyOptions::strictness`]), and
@@ -30,6 +34,7 @@
 pub mod barrier;
 pub mod budget;
 pub mod deployed;
+pub mod evidence;
 pub mod lmi;
 pub mod network;
 mod report;
@@ -43,6 +48,7 @@ use coreg_design::design::{AgentDesign, Design};
 use coreg_design::linalg::EigenError;
 use coreg_design::scenario::Network;
 use deployed::SwarmFinding;
+use evidence::{Evidence, QuadraticFinding, SampledFinding};
 use lmi::{max_decay_rate, LmiOutcome, LyapunovCertificate};
 use network::{certify_network_with, NetworkOptions, NetworkReport};
 use sampled::{SampledLoopReport, SampledOptions};
@@ -84,8 +90,9 @@ pub struct Claim {
     pub test: String,
     /// The verdict.
     pub verdict: Verdict,
-    /// Evidence in words (margins, offending vertex or agent, solver status).
-    pub evidence: String,
+    /// The figures that decided the verdict (margins, offending vertex or agent, solver
+    /// status); [`Evidence::text`] says them in words.
+    pub evidence: Evidence,
     /// For a claim that did not pass: what would fix it.
     pub fix: Option<String>,
 }
@@ -421,7 +428,7 @@ fn robustness(
     })
 }
 
-fn claim(kind: ClaimKind, name: &str, test: &str, verdict: Verdict, evidence: String) -> Claim {
+fn claim(kind: ClaimKind, name: &str, test: &str, verdict: Verdict, evidence: Evidence) -> Claim {
     Claim {
         kind,
         name: name.into(),
@@ -441,11 +448,7 @@ impl Claim {
     }
 }
 
-fn fmt_w(w: [f64; 3]) -> String {
-    format!("(Δγ1, Δγ2, Δγ3) = ({}, {}, {})", w[0], w[1], w[2])
-}
-
-/// The solver that produced a common-Lyapunov certificate, in words.
+/// `agent 3` or `agents 1, 2` (claim names).
 fn agents_text(agents: &[usize]) -> String {
     format!(
         "agent{} {}",
@@ -458,7 +461,6 @@ fn agents_text(agents: &[usize]) -> String {
     )
 }
 
-/// The sampled-data claim of one agent design at h.
 /// What fixes a failed claim about the deployed controller at h: first of all a sample
 /// time the whole scheme is certified at, when there is a smaller one; then `rest`.
 fn fix_at_h(times: &deployed::SampleTimeFigures, h: f64, rest: &str) -> String {
@@ -471,6 +473,7 @@ fn fix_at_h(times: &deployed::SampleTimeFigures, h: f64, rest: &str) -> String {
     }
 }
 
+/// The sampled-data claim of one agent design at h.
 fn sampled_claim(
     r: &SampledLoopReport,
     agents: &[usize],
@@ -479,53 +482,43 @@ fn sampled_claim(
     times: &deployed::SampleTimeFigures,
 ) -> Claim {
     let n = &r.necessary;
-    let necessary = format!(
-        "exact discrete map Γ(w, h): max ρ = {:.6} over {} points of W (8 vertices + seeded samples; worst {}{}), i.e. at best {:.4} 1/s",
-        n.worst_spectral_radius,
-        n.points_checked,
-        fmt_w(n.worst_w),
-        if n.worst_is_vertex { ", a vertex" } else { "" },
-        n.rate_per_second
-    );
-    let bounds = format!(
-        "largest certified sample time h_max = {:.5} s, necessary bound h_nec = {:.5} s (tightness {:.2})",
-        r.certified_h_max, r.necessary_bound, r.tightness
-    );
     let name = format!("sampled-data loop at h = {h} s ({})", agents_text(agents));
     let test = "input-delay Lyapunov–Krasovskii LMI at the vertices of W (every sampling interval ≤ h), verified in f64; exact discrete map at ≥ 10⁴ points of W";
-    let (verdict, evidence) = if !n.all_schur() {
-        (Verdict::Fail, format!("refuted: {necessary}; {bounds}"))
+    let (verdict, at_h) = if !n.all_schur() {
+        (Verdict::Fail, SampledFinding::Refuted)
     } else {
         match &r.certificate_at_h {
             Some(c) if c.decay_rate >= opts.minimum_rate => (
                 Verdict::Pass,
-                format!(
-                    "certified for every w in W and every sampling interval ≤ {h} s: decay rate {:.4} 1/s (LMI {}, independent f64 check: largest LMI eigenvalue {:.3e} < 0, λ_min(P) = {:.3e}); {necessary}; {bounds}",
-                    c.decay_rate,
-                    c.solver.found_by(),
-                    c.margins.max_lmi_eig,
-                    c.margins.min_eig_p
-                ),
+                SampledFinding::Certified {
+                    decay_rate: c.decay_rate,
+                    found_by: c.solver,
+                    max_lmi_eig: c.margins.max_lmi_eig,
+                    min_eig_p: c.margins.min_eig_p,
+                },
             ),
             Some(c) => (
                 Verdict::Fail,
-                format!(
-                    "certified decay rate {:.3e} 1/s is below the required minimum {} 1/s; {necessary}; {bounds}",
-                    c.decay_rate, opts.minimum_rate
-                ),
+                SampledFinding::BelowMinimum {
+                    decay_rate: c.decay_rate,
+                    minimum_rate: opts.minimum_rate,
+                },
             ),
             None if r.solves == 0 && r.certified_h_max == 0.0 => (
                 Verdict::NotCertified,
-                format!(
-                    "the sampled-data LMI is not attempted for loops of more than {} states (SampledOptions::max_lmi_states); {necessary}",
-                    opts.sampled.max_lmi_states
-                ),
+                SampledFinding::NotAttempted {
+                    max_lmi_states: opts.sampled.max_lmi_states,
+                },
             ),
-            None => (
-                Verdict::NotCertified,
-                format!("no verified LMI certificate at h; {necessary}; {bounds}"),
-            ),
+            None => (Verdict::NotCertified, SampledFinding::NoCertificate),
         }
+    };
+    let evidence = Evidence::SampledLoop {
+        necessary: n.clone(),
+        certified_h_max: r.certified_h_max,
+        necessary_bound: r.necessary_bound,
+        tightness: r.tightness,
+        at_h,
     };
     let fix = if r.certified_h_max > 0.0 {
         format!(
@@ -551,38 +544,17 @@ fn swarm_claim(
 ) -> Claim {
     let name = format!("swarm interconnection at h = {h} s (necessary check)");
     let test = "exact linear dynamics of all agents, controllers and the network over one period, at checked points of the agents' boxes (consensus offset excluded)";
-    let (verdict, evidence) = match s {
-        SwarmFinding::Checked(c) => {
-            let text = format!(
-                "max ρ = {:.6} per {:.4} s period over {} points (worst: agents at {}), rate {:.4} 1/s; {} consensus mode(s) excluded (residual {:.1e}); a check at these points, not a proof for all of W",
-                c.worst_spectral_radius,
-                c.period,
-                c.points_checked,
-                c.worst_point
-                    .iter()
-                    .map(|w| format!("({}, {}, {})", w[0], w[1], w[2]))
-                    .collect::<Vec<_>>()
-                    .join(" "),
-                c.rate_per_second,
-                c.consensus_modes,
-                c.consensus_residual
-            );
-            if !c.converges() {
-                (Verdict::Fail, format!("refuted: {text}"))
-            } else if c.rate_per_second < opts.minimum_rate {
-                (
-                    Verdict::Fail,
-                    format!("rate below the required minimum {} 1/s: {text}", opts.minimum_rate),
-                )
-            } else {
-                (Verdict::Pass, text)
-            }
+    let verdict = match s {
+        SwarmFinding::Checked(c) if c.converges() && c.rate_per_second >= opts.minimum_rate => {
+            Verdict::Pass
         }
-        SwarmFinding::NotCommensurate => (
-            Verdict::NotCertified,
-            format!("the dwell is not a whole number of samples of {h} s: the sampled schedule has no period to check"),
-        ),
-        SwarmFinding::NotApplicable(why) => (Verdict::NotCertified, format!("not applicable: {why}")),
+        SwarmFinding::Checked(_) => Verdict::Fail,
+        SwarmFinding::NotCommensurate | SwarmFinding::NotApplicable(_) => Verdict::NotCertified,
+    };
+    let evidence = Evidence::Swarm {
+        finding: s.clone(),
+        sample_time: h,
+        minimum_rate: opts.minimum_rate,
     };
     claim(ClaimKind::Swarm, &name, test, verdict, evidence).with_fix(fix_at_h(
         times,
@@ -664,71 +636,74 @@ pub fn certify(
                 } else {
                     Verdict::Fail
                 },
-                format!("spectral abscissa {alpha0:.6}"),
+                Evidence::NominalHurwitz {
+                    spectral_abscissa: alpha0,
+                },
             )
             .with_fix("choose poles with negative real parts (the design did not place them)"),
         );
         let worst = r.vertices.worst_vertex();
-        claims.push(claim(
-            ClaimKind::VerticesHurwitz { agents: r.agents.clone() },
-            &format!("continuous time: all vertices of W Hurwitz ({who})"),
-            "eigenvalues of Ā(w) + B̄(w) K at the 8 vertices",
-            if r.vertices.all_hurwitz() { Verdict::Pass } else { Verdict::Fail },
-            format!(
-                "worst vertex {} (#{}) with spectral abscissa {:.6}; all vertices Hurwitz up to s_H = {:.4}",
-                fmt_w(worst.w),
-                r.vertices.worst,
-                worst.spectral_abscissa,
-                r.hurwitz_scale
-            ),
-        ).with_fix(format!("shrink W to at most s_H·W = {:.4}·W, or redesign the gain", r.hurwitz_scale)));
-        let (verdict, evidence) = match (&r.certificate, &r.certificate_failure) {
-            (Some(c), _) => (
-                Verdict::Pass,
-                format!(
-                    "common P verified in f64: λ_min(P) = {:.4e}, max_v λ_max(M_vᵀP + PM_v) = {:.4e}; \
-                     certified decay rate α* = {:.6} 1/s (vertex bound {:.6}); certified scale s* = {:.4}, \
-                     vertex-Hurwitz scale s_H = {:.4}; P {}",
-                    c.min_eig_p,
-                    c.max_vertex_eig,
-                    c.decay_rate,
-                    r.rate_upper_bound,
-                    r.certified_scale,
-                    r.hurwitz_scale,
-                    c.solver_status.found_by()
-                ),
-            ),
-            (None, failure) => {
-                let why = match failure {
-                    Some(LmiOutcome::Infeasible { .. }) => {
-                        "no common quadratic Lyapunov function exists (Clarabel's infeasibility certificate)".to_owned()
-                    }
-                    Some(LmiOutcome::VertexBound { abscissa }) => format!(
-                        "a vertex has spectral abscissa {abscissa:.6e} ≥ −α: no certificate can exist"
-                    ),
-                    Some(LmiOutcome::CheckFailed {
-                        min_eig_p,
-                        max_vertex_eig,
-                        ..
-                    }) => format!(
-                        "the solver's answer failed the independent check: λ_min(P) = {min_eig_p:.3e}, \
-                         max_v λ_max = {max_vertex_eig:.3e}"
-                    ),
-                    Some(LmiOutcome::SolverFailed { status }) => {
-                        format!("the SDP solver gave no answer ({status:?})")
-                    }
-                    _ => "no certificate".into(),
-                };
-                let verdict = if r.vertices.all_hurwitz() {
-                    Verdict::NotCertified
+        claims.push(
+            claim(
+                ClaimKind::VerticesHurwitz {
+                    agents: r.agents.clone(),
+                },
+                &format!("continuous time: all vertices of W Hurwitz ({who})"),
+                "eigenvalues of Ā(w) + B̄(w) K at the 8 vertices",
+                if r.vertices.all_hurwitz() {
+                    Verdict::Pass
                 } else {
                     Verdict::Fail
-                };
-                (
-                    verdict,
-                    format!("{why}; certified scale s* = {:.4}, s_H = {:.4}", r.certified_scale, r.hurwitz_scale),
-                )
+                },
+                Evidence::VerticesHurwitz {
+                    worst_w: worst.w,
+                    worst_vertex: r.vertices.worst,
+                    spectral_abscissa: worst.spectral_abscissa,
+                    hurwitz_scale: r.hurwitz_scale,
+                },
+            )
+            .with_fix(format!(
+                "shrink W to at most s_H·W = {:.4}·W, or redesign the gain",
+                r.hurwitz_scale
+            )),
+        );
+        let finding = match (&r.certificate, &r.certificate_failure) {
+            (Some(c), _) => QuadraticFinding::Certified {
+                min_eig_p: c.min_eig_p,
+                max_vertex_eig: c.max_vertex_eig,
+                decay_rate: c.decay_rate,
+                rate_upper_bound: r.rate_upper_bound,
+                found_by: c.solver_status,
+            },
+            (None, Some(LmiOutcome::Infeasible { .. })) => QuadraticFinding::Infeasible,
+            (None, Some(LmiOutcome::VertexBound { abscissa })) => QuadraticFinding::VertexBound {
+                abscissa: *abscissa,
+            },
+            (
+                None,
+                Some(LmiOutcome::CheckFailed {
+                    min_eig_p,
+                    max_vertex_eig,
+                    ..
+                }),
+            ) => QuadraticFinding::CheckFailed {
+                min_eig_p: *min_eig_p,
+                max_vertex_eig: *max_vertex_eig,
+            },
+            (None, Some(LmiOutcome::SolverFailed { status })) => {
+                QuadraticFinding::SolverFailed { status: *status }
             }
+            (None, _) => QuadraticFinding::NoCertificate,
+        };
+        let verdict = match finding {
+            QuadraticFinding::Certified { .. } => Verdict::Pass,
+            _ if r.vertices.all_hurwitz() => Verdict::NotCertified,
+            _ => Verdict::Fail,
+        };
+        let evidence = Evidence::QuadraticStability {
+            finding,
+            certified_scale: r.certified_scale,
+            hurwitz_scale: r.hurwitz_scale,
         };
         claims.push(
             claim(
@@ -759,43 +734,17 @@ pub fn certify(
             } else {
                 Verdict::Fail
             },
-            if net.assumption_1() {
-                "every agent is reachable".into()
-            } else {
-                format!(
-                    "not reachable from the leader: {}",
-                    agents_text(&net.unreachable_agents)
-                )
+            Evidence::LeaderReachesEveryAgent {
+                unreachable: net.unreachable_agents.clone(),
             },
         )
         .with_fix("add a link from the leader or from a reachable agent to each unreachable agent"),
     );
-    let a2 = {
-        let mut why = Vec::new();
-        for l in &net.directed_links {
-            why.push(format!(
-                "subgraph {} has directed agent link {} → {} without its reverse",
-                l.subgraph + 1,
-                l.from,
-                l.to
-            ));
-        }
-        if net.agent_components.len() != 1 {
-            why.push(format!(
-                "agents' union is disconnected: components {}",
-                net.agent_components_text()
-            ));
-        }
-        why
+    let a2 = Evidence::AgentLinksUndirectedAndConnected {
+        directed_links: net.directed_links.clone(),
+        agent_components: net.agent_components.clone(),
     };
-    // The verdict is the report's own (one definition of Assumption 2); the reasons are
-    // spelled out from the same lists, so both must agree.
     let a2_holds = net.assumption_2();
-    debug_assert_eq!(
-        a2_holds,
-        a2.is_empty(),
-        "Assumption 2 verdict and its reasons disagree: {a2:?}"
-    );
     claims.push(
         claim(
             ClaimKind::AgentLinksUndirectedAndConnected,
@@ -806,11 +755,7 @@ pub fn certify(
             } else {
                 Verdict::Fail
             },
-            if a2_holds {
-                "holds".into()
-            } else {
-                a2.join("; ")
-            },
+            a2,
         )
         .with_fix("make every agent link two-way and connect the agents' union"),
     );
@@ -820,7 +765,7 @@ pub fn certify(
             &format!("observer error converges at h = {h} s"),
             "spectral radius of the discrete error monodromy over one period ≤ 1 − δ",
             net.observer_certificate.verdict(),
-            net.observer_certificate.evidence(),
+            Evidence::Convergence(net.observer_certificate.clone()),
         )
         .with_fix(fix_at_h(
             &times,
@@ -834,7 +779,7 @@ pub fn certify(
             &format!("pseudo-position disagreement converges at h = {h} s"),
             "spectral radius of the discrete disagreement monodromy (consensus mode deflated) ≤ 1 − δ",
             net.estimator_certificate.verdict(),
-            net.estimator_certificate.evidence(),
+            Evidence::Convergence(net.estimator_certificate.clone()),
         )
         .with_fix(fix_at_h(
             &times,

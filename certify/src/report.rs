@@ -1,8 +1,12 @@
 //! Rendering of a [`Certification`] for people: the verdicts as plain text and a Markdown
 //! report a reviewer can read (verdict table first, then the figures behind each
-//! verdict). The JSON document is made from the same typed data at the CLI boundary
-//! (`src/json.rs` of the `coreg` binary).
+//! verdict), and every claim's typed [`Evidence`] in words. This is the one module that
+//! makes text of the certificate's figures. The JSON document is made from the same typed
+//! data at the CLI boundary (`src/json.rs` of the `coreg` binary).
 
+use super::deployed::SwarmFinding;
+use super::evidence::{Evidence, QuadraticFinding, SampledFinding};
+use super::network::{DiscreteOutcome, NetworkReport, PartCertificate, PartOutcome, RadiusMethod};
 use super::summary::Deployment;
 use super::{Certification, Verdict};
 use std::fmt::Write as _;
@@ -14,7 +18,7 @@ impl Certification {
         let mut s = String::new();
         for claim in &self.claims {
             let _ = writeln!(s, "{:<14} {}", claim.verdict.as_str(), claim.name);
-            let _ = writeln!(s, "{:<14} {}", "", claim.evidence);
+            let _ = writeln!(s, "{:<14} {}", "", claim.evidence.text());
             if let Some(fix) = &claim.fix {
                 let _ = writeln!(s, "{:<14} what would fix it: {fix}", "");
             }
@@ -93,7 +97,7 @@ impl Certification {
                 c.name,
                 mark,
                 c.test,
-                c.evidence.replace('|', "\\|"),
+                c.evidence.text().replace('|', "\\|"),
                 c.fix.as_deref().unwrap_or("").replace('|', "\\|")
             );
         }
@@ -231,4 +235,370 @@ fn deployment_text(d: &Deployment) -> String {
         None => s.push_str(" No convergence rate is certified at h."),
     }
     s
+}
+
+fn fmt_w(w: [f64; 3]) -> String {
+    format!("(Δγ1, Δγ2, Δγ3) = ({}, {}, {})", w[0], w[1], w[2])
+}
+
+/// `agent 3` or `agents 1, 2`.
+fn agents_named(agents: &[usize]) -> String {
+    format!(
+        "agent{} {}",
+        if agents.len() > 1 { "s" } else { "" },
+        agents_text(agents)
+    )
+}
+
+impl Evidence {
+    /// The evidence in words, as `coreg certify` prints it and the reports show it.
+    pub fn text(&self) -> String {
+        match self {
+            Evidence::NominalHurwitz { spectral_abscissa } => {
+                format!("spectral abscissa {spectral_abscissa:.6}")
+            }
+            Evidence::VerticesHurwitz {
+                worst_w,
+                worst_vertex,
+                spectral_abscissa,
+                hurwitz_scale,
+            } => format!(
+                "worst vertex {} (#{worst_vertex}) with spectral abscissa {spectral_abscissa:.6}; all vertices Hurwitz up to s_H = {hurwitz_scale:.4}",
+                fmt_w(*worst_w),
+            ),
+            Evidence::QuadraticStability {
+                finding,
+                certified_scale,
+                hurwitz_scale,
+            } => quadratic_text(finding, *certified_scale, *hurwitz_scale),
+            Evidence::SampledLoop {
+                necessary: n,
+                certified_h_max,
+                necessary_bound,
+                tightness,
+                at_h,
+            } => {
+                let necessary = format!(
+                    "exact discrete map Γ(w, h): max ρ = {:.6} over {} points of W (8 vertices + seeded samples; worst {}{}), i.e. at best {:.4} 1/s",
+                    n.worst_spectral_radius,
+                    n.points_checked,
+                    fmt_w(n.worst_w),
+                    if n.worst_is_vertex { ", a vertex" } else { "" },
+                    n.rate_per_second
+                );
+                let bounds = format!(
+                    "largest certified sample time h_max = {certified_h_max:.5} s, necessary bound h_nec = {necessary_bound:.5} s (tightness {tightness:.2})"
+                );
+                let h = n.sample_time;
+                match at_h {
+                    SampledFinding::Refuted => format!("refuted: {necessary}; {bounds}"),
+                    SampledFinding::Certified {
+                        decay_rate,
+                        found_by,
+                        max_lmi_eig,
+                        min_eig_p,
+                    } => format!(
+                        "certified for every w in W and every sampling interval ≤ {h} s: decay rate {decay_rate:.4} 1/s (LMI {}, independent f64 check: largest LMI eigenvalue {max_lmi_eig:.3e} < 0, λ_min(P) = {min_eig_p:.3e}); {necessary}; {bounds}",
+                        found_by.found_by(),
+                    ),
+                    SampledFinding::BelowMinimum {
+                        decay_rate,
+                        minimum_rate,
+                    } => format!(
+                        "certified decay rate {decay_rate:.3e} 1/s is below the required minimum {minimum_rate} 1/s; {necessary}; {bounds}"
+                    ),
+                    SampledFinding::NotAttempted { max_lmi_states } => format!(
+                        "the sampled-data LMI is not attempted for loops of more than {max_lmi_states} states (SampledOptions::max_lmi_states); {necessary}"
+                    ),
+                    SampledFinding::NoCertificate => {
+                        format!("no verified LMI certificate at h; {necessary}; {bounds}")
+                    }
+                }
+            }
+            Evidence::LeaderReachesEveryAgent { unreachable } => {
+                if unreachable.is_empty() {
+                    "every agent is reachable".into()
+                } else {
+                    format!("not reachable from the leader: {}", agents_named(unreachable))
+                }
+            }
+            Evidence::AgentLinksUndirectedAndConnected {
+                directed_links,
+                agent_components,
+            } => {
+                let mut why: Vec<String> = directed_links
+                    .iter()
+                    .map(|l| {
+                        format!(
+                            "subgraph {} has directed agent link {} → {} without its reverse",
+                            l.subgraph + 1,
+                            l.from,
+                            l.to
+                        )
+                    })
+                    .collect();
+                if agent_components.len() != 1 {
+                    why.push(format!(
+                        "agents' union is disconnected: components {}",
+                        components_text(agent_components)
+                    ));
+                }
+                if why.is_empty() {
+                    "holds".into()
+                } else {
+                    why.join("; ")
+                }
+            }
+            Evidence::Convergence(part) => part.evidence(),
+            Evidence::Swarm {
+                finding,
+                sample_time,
+                minimum_rate,
+            } => swarm_text(finding, *sample_time, *minimum_rate),
+        }
+    }
+}
+
+fn quadratic_text(finding: &QuadraticFinding, certified_scale: f64, hurwitz_scale: f64) -> String {
+    let why = match finding {
+        QuadraticFinding::Certified {
+            min_eig_p,
+            max_vertex_eig,
+            decay_rate,
+            rate_upper_bound,
+            found_by,
+        } => {
+            return format!(
+                "common P verified in f64: λ_min(P) = {min_eig_p:.4e}, max_v λ_max(M_vᵀP + PM_v) = {max_vertex_eig:.4e}; \
+                 certified decay rate α* = {decay_rate:.6} 1/s (vertex bound {rate_upper_bound:.6}); certified scale s* = {certified_scale:.4}, \
+                 vertex-Hurwitz scale s_H = {hurwitz_scale:.4}; P {}",
+                found_by.found_by()
+            );
+        }
+        QuadraticFinding::Infeasible => {
+            "no common quadratic Lyapunov function exists (Clarabel's infeasibility certificate)"
+                .to_owned()
+        }
+        QuadraticFinding::VertexBound { abscissa } => {
+            format!("a vertex has spectral abscissa {abscissa:.6e} ≥ −α: no certificate can exist")
+        }
+        QuadraticFinding::CheckFailed {
+            min_eig_p,
+            max_vertex_eig,
+        } => format!(
+            "the solver's answer failed the independent check: λ_min(P) = {min_eig_p:.3e}, \
+             max_v λ_max = {max_vertex_eig:.3e}"
+        ),
+        QuadraticFinding::SolverFailed { status } => {
+            format!("the SDP solver gave no answer ({status:?})")
+        }
+        QuadraticFinding::NoCertificate => "no certificate".into(),
+    };
+    format!("{why}; certified scale s* = {certified_scale:.4}, s_H = {hurwitz_scale:.4}")
+}
+
+fn swarm_text(finding: &SwarmFinding, h: f64, minimum_rate: f64) -> String {
+    match finding {
+        SwarmFinding::Checked(c) => {
+            let text = format!(
+                "max ρ = {:.6} per {:.4} s period over {} points (worst: agents at {}), rate {:.4} 1/s; {} consensus mode(s) excluded (residual {:.1e}); a check at these points, not a proof for all of W",
+                c.worst_spectral_radius,
+                c.period,
+                c.points_checked,
+                c.worst_point
+                    .iter()
+                    .map(|w| format!("({}, {}, {})", w[0], w[1], w[2]))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                c.rate_per_second,
+                c.consensus_modes,
+                c.consensus_residual
+            );
+            if !c.converges() {
+                format!("refuted: {text}")
+            } else if c.rate_per_second < minimum_rate {
+                format!("rate below the required minimum {minimum_rate} 1/s: {text}")
+            } else {
+                text
+            }
+        }
+        SwarmFinding::NotCommensurate => format!(
+            "the dwell is not a whole number of samples of {h} s: the sampled schedule has no period to check"
+        ),
+        SwarmFinding::NotApplicable(why) => format!("not applicable: {why}"),
+    }
+}
+
+fn agents_text(a: &[usize]) -> String {
+    a.iter()
+        .map(usize::to_string)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+pub(crate) fn components_text(c: &[Vec<usize>]) -> String {
+    c.iter()
+        .map(|c| format!("{{{}}}", agents_text(c)))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+impl NetworkReport {
+    /// The agents' union components as text, e.g. `{1, 2} {3, 4}`.
+    pub fn agent_components_text(&self) -> String {
+        components_text(&self.agent_components)
+    }
+}
+
+impl RadiusMethod {
+    /// Words for evidence text.
+    fn describe(&self) -> String {
+        match self {
+            RadiusMethod::ExactDense => "exact dense eigenvalues".into(),
+            RadiusMethod::NormBound { power } => {
+                format!("rigorous bound ‖Φ^{power}‖_∞^(1/{power}) (sparse)")
+            }
+        }
+    }
+}
+
+impl PartCertificate {
+    /// The evidence in words: ρ (and how it was obtained), δ, rate, period, offending
+    /// agents, the continuous reference.
+    pub fn evidence(&self) -> String {
+        let mut parts = Vec::new();
+        match &self.outcome {
+            PartOutcome::Unreachable { agents } => parts.push(format!(
+                "agent(s) {} not reachable from the leader: their observer error cannot decay",
+                agents_text(agents)
+            )),
+            PartOutcome::Disconnected {
+                isolated,
+                components,
+            } => {
+                let who = if isolated.is_empty() {
+                    String::new()
+                } else {
+                    format!("agent(s) {} isolated; ", agents_text(isolated))
+                };
+                parts.push(format!(
+                    "{who}agents' union is disconnected (components {}): separate components never agree",
+                    components_text(components)
+                ));
+            }
+            _ => {}
+        }
+        match &self.discrete {
+            DiscreteOutcome::Monodromy(d) => {
+                let f = &d.floquet;
+                let bound = match f.radius.method {
+                    RadiusMethod::ExactDense => "ρ =",
+                    RadiusMethod::NormBound { .. } => "ρ ≤",
+                };
+                let mut s = format!(
+                    "discrete law at h = {} s ({} samples per dwell): {bound} {:.6} per {:.4} s period ({}",
+                    d.sample_time,
+                    d.steps_per_dwell,
+                    f.spectral_radius,
+                    f.period,
+                    f.radius.method.describe()
+                );
+                if let RadiusMethod::NormBound { .. } = f.radius.method {
+                    s.push_str(&format!(
+                        ", relative rounding allowance {:.1e} added; trace lower bound ρ ≥ {:.6}",
+                        f.radius.allowance, f.radius.lower
+                    ));
+                }
+                s.push_str(&format!("), certified rate {:.4} 1/s", f.rate_per_second));
+                if let Some(m) = &self.margin {
+                    s.push_str(&format!(
+                        "; required ρ ≤ 1 − δ = {:.6} (δ = {:.3e} from r_min = {} 1/s)",
+                        m.max_radius(),
+                        m.delta,
+                        m.min_rate
+                    ));
+                }
+                parts.push(s);
+                if let PartOutcome::BelowMinimum { refuted } = self.outcome {
+                    parts.push(format!(
+                        "certified rate {:.3e} 1/s is below the required minimum {} 1/s{}",
+                        f.rate_per_second,
+                        self.margin.map_or(0.0, |m| m.min_rate),
+                        if refuted {
+                            " (proved: the radius itself exceeds 1 − δ)"
+                        } else {
+                            " (no proof of the required rate)"
+                        }
+                    ));
+                }
+            }
+            DiscreteOutcome::NotCommensurate {
+                dwell,
+                sample_time,
+                ratio,
+            } => parts.push(format!(
+                "dwell τ = {dwell} s is not a whole number of samples h = {sample_time} s \
+                 (τ/h = {ratio}): the sampled schedule is aperiodic, no monodromy"
+            )),
+            DiscreteOutcome::InvalidSampleTime { sample_time } => parts.push(format!(
+                "sample time {sample_time} s is not positive and finite"
+            )),
+        }
+        let c = &self.continuous;
+        parts.push(format!(
+            "continuous-time reference ρ {} {:.6} per {:.4} s, rate {:.4} 1/s",
+            if c.radius.method == RadiusMethod::ExactDense {
+                "="
+            } else {
+                "≤"
+            },
+            c.spectral_radius,
+            c.period,
+            c.rate_per_second
+        ));
+        parts.join("; ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radius_methods_are_named() {
+        assert_eq!(
+            RadiusMethod::ExactDense.describe(),
+            "exact dense eigenvalues"
+        );
+        assert_eq!(
+            RadiusMethod::NormBound { power: 8 }.describe(),
+            "rigorous bound ‖Φ^8‖_∞^(1/8) (sparse)"
+        );
+    }
+
+    #[test]
+    fn agent_lists_and_components_are_spelled_out() {
+        assert_eq!(agents_named(&[3]), "agent 3");
+        assert_eq!(agents_named(&[3, 4]), "agents 3, 4");
+        assert_eq!(components_text(&[vec![1, 2], vec![3]]), "{1, 2} {3}");
+        assert_eq!(fmt_w([1.0, -2.5, 0.0]), "(Δγ1, Δγ2, Δγ3) = (1, -2.5, 0)");
+    }
+
+    /// The typed evidence of each finding reads as its own sentence.
+    #[test]
+    fn every_quadratic_finding_has_its_own_words() {
+        let text = |f| quadratic_text(&f, 0.5, 1.25);
+        assert_eq!(
+            text(QuadraticFinding::Infeasible),
+            "no common quadratic Lyapunov function exists (Clarabel's infeasibility certificate); certified scale s* = 0.5000, s_H = 1.2500"
+        );
+        assert!(text(QuadraticFinding::VertexBound { abscissa: 0.25 })
+            .starts_with("a vertex has spectral abscissa 2.500000e-1 ≥ −α"));
+        assert!(text(QuadraticFinding::CheckFailed {
+            min_eig_p: -1.0,
+            max_vertex_eig: 2.0
+        })
+        .contains("λ_min(P) = -1.000e0"));
+        assert!(text(QuadraticFinding::NoCertificate).starts_with("no certificate;"));
+    }
 }

@@ -48,7 +48,16 @@ fn verdict(c: &Certification, name_part: &str) -> (Verdict, String) {
         .iter()
         .find(|k| k.name.contains(name_part))
         .unwrap_or_else(|| panic!("no claim {name_part:?} in {:#?}", c.claims));
-    (claim.verdict, claim.evidence.clone())
+    (claim.verdict, claim.evidence.text())
+}
+
+/// The typed evidence of the claim whose name contains `name_part`.
+fn evidence_of<'a>(c: &'a Certification, name_part: &str) -> &'a Evidence {
+    &c.claims
+        .iter()
+        .find(|k| k.name.contains(name_part))
+        .unwrap_or_else(|| panic!("no claim {name_part:?} in {:#?}", c.claims))
+        .evidence
 }
 
 #[test]
@@ -175,6 +184,20 @@ fn oversized_box_fails_at_a_named_vertex() {
         evidence.contains("Δγ3) = (") && evidence.contains("-7.9"),
         "{evidence}"
     );
+    match evidence_of(&c, "all vertices of W Hurwitz") {
+        Evidence::VerticesHurwitz {
+            worst_w,
+            spectral_abscissa,
+            hurwitz_scale,
+            ..
+        } => {
+            // γ3 = 8 − 7.9 = 0.1 at the worst vertex: the loop has lost most of its gain.
+            assert_eq!(worst_w[2], -7.9);
+            assert!(*spectral_abscissa >= 0.0, "{spectral_abscissa}");
+            assert!(*hurwitz_scale < 1.0, "{hurwitz_scale}");
+        }
+        other => panic!("{other:?}"),
+    }
     assert_eq!(verdict(&c, "quadratic stability").0, Verdict::Fail);
     assert!(!c.all_pass());
 }
@@ -196,6 +219,16 @@ fn hurwitz_vertices_without_a_common_lyapunov_function_are_not_certified() {
     assert_eq!(v, Verdict::NotCertified, "{evidence}");
     assert!(
         evidence.contains("no common quadratic Lyapunov function"),
+        "{evidence}"
+    );
+    assert!(
+        matches!(
+            evidence_of(&c, "quadratic stability"),
+            Evidence::QuadraticStability {
+                finding: QuadraticFinding::Infeasible | QuadraticFinding::VertexBound { .. },
+                ..
+            }
+        ),
         "{evidence}"
     );
     let r = &c.robustness[0];
@@ -244,6 +277,18 @@ fn a_directed_agent_link_fails_assumption_2() {
     let (v, evidence) = verdict(&c, "Assumption 2");
     assert_eq!(v, Verdict::Fail);
     assert!(evidence.contains("directed agent link 3 → 4"), "{evidence}");
+    assert_eq!(
+        evidence_of(&c, "Assumption 2"),
+        &Evidence::AgentLinksUndirectedAndConnected {
+            // The fourth subgraph (index 3) holds the one-way link.
+            directed_links: vec![crate::network::DirectedLink {
+                subgraph: 3,
+                from: 3,
+                to: 4
+            }],
+            agent_components: vec![vec![1, 2, 3, 4]],
+        }
+    );
     assert_eq!(verdict(&c, "Assumption 1").0, Verdict::Pass);
 }
 
@@ -696,6 +741,12 @@ fn agents_hearing_only_each_other_fail_both_assumptions_by_name() {
     let (v, evidence) = verdict(&c, "Assumption 1");
     assert_eq!(v, Verdict::Fail);
     assert_eq!(evidence, "not reachable from the leader: agents 3, 4");
+    assert_eq!(
+        evidence_of(&c, "Assumption 1"),
+        &Evidence::LeaderReachesEveryAgent {
+            unreachable: vec![3, 4]
+        }
+    );
     assert_eq!(c.network.agent_components_text(), "{1, 2} {3, 4}");
     let (v, evidence) = verdict(&c, "Assumption 2");
     assert_eq!(v, Verdict::Fail);

@@ -69,7 +69,9 @@ pub(crate) fn options(name: &str) -> CodegenOptions {
     }
 }
 
-fn temp_dir(label: &str) -> std::path::PathBuf {
+/// A fresh path under the system temporary directory (not created), unique per call: the
+/// crate's one scratch-directory helper (the writer's unit tests use it too).
+pub(crate) fn temp_dir(label: &str) -> std::path::PathBuf {
     use std::sync::atomic::{AtomicUsize, Ordering};
     static COUNT: AtomicUsize = AtomicUsize::new(0);
     let k = COUNT.fetch_add(1, Ordering::Relaxed);
@@ -374,13 +376,16 @@ fn write_crate_protects_foreign_files_and_removes_stale_generated_ones() {
 
 #[test]
 fn certification_summaries_name_what_did_not_pass() {
+    use coreg_certify::evidence::Evidence;
     use coreg_certify::{Claim, ClaimKind, Verdict};
     let claim = |name: &str, verdict| Claim {
-        kind: ClaimKind::Swarm,
+        kind: ClaimKind::LeaderReachesEveryAgent,
         name: name.into(),
         test: String::new(),
         verdict,
-        evidence: String::new(),
+        evidence: Evidence::LeaderReachesEveryAgent {
+            unreachable: Vec::new(),
+        },
         fix: None,
     };
     let claims = vec![

@@ -523,9 +523,7 @@ mod tests {
     }
 
     fn scratch(label: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("coreg-write-unit-{label}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
+        let dir = crate::tests::temp_dir(&format!("write-{label}"));
         fs::create_dir_all(&dir).expect("scratch directory");
         dir
     }

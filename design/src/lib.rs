@@ -7,7 +7,8 @@
 //!
 //! Module map (data flows top to bottom):
 //! - [`scenario`]: the TOML scenario file, parsed and validated (every problem reported
-//!   with its field path);
+//!   with its field path, by `coreg-input`'s strict reader); its `[experiments]` tables
+//!   are the simulator's and are not read here;
 //! - [`exosystem`]: the virtual leader ξ, π, Ξ, Π and its initial state (eqs. 5–7);
 //! - [`care`]: a general continuous-time algebraic Riccati solver (used for χ, eq. 10);
 //! - [`internal_model`]: G1, G2, 𝒢1, 𝒢2 and the augmented nominal plant (eqs. 24–26);

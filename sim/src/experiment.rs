@@ -1,5 +1,10 @@
 //! Named experiments: the `[experiments]` table of a scenario, interpreted.
 //!
+//! A scenario file has two readers: `coreg-design` reads the scenario proper
+//! ([`Scenario::from_toml_str`], which leaves `[experiments]` alone) and this module its
+//! experiments, with the same strict reader (`coreg_input`). [`read_scenario`] runs both
+//! on one text and returns every problem of the file in one list.
+//!
 //! Each `[experiments.NAME]` table describes one run as changes to the scenario's own
 //! `[simulation]` run. Its keys ([`KEYS`]) are documented for users in the README
 //! ("Experiments"), which a test keeps in step with this parser. Unknown keys, wrong
@@ -17,9 +22,8 @@ use coreg_design::design::Design;
 use coreg_design::scenario::limits::{
     MAX_DWELL, MAX_GAIN, MAX_HORIZON, MAX_NOISE, MAX_PLANT_STEPS_PER_SAMPLE, MIN_DWELL,
 };
-use coreg_design::scenario::read::{out_of_range, Problems};
-use coreg_design::scenario::{run_size, short, Network, Problem, Scenario, ScenarioError};
-use std::collections::BTreeMap;
+use coreg_design::scenario::{run_size, short, Network, Scenario, ScenarioError};
+use coreg_input::{out_of_range, Problems};
 
 /// Which control law an experiment runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -138,54 +142,61 @@ impl Fields<'_> {
     }
 }
 
-/// The problems as one [`SimError::Config`]: the problem itself if there is one, else
-/// every problem listed under the field `experiments`.
-fn sim_error(problems: Vec<Problem>) -> SimError {
-    match problems.as_slice() {
-        [one] => SimError::config(one.field.clone(), one.reason.clone()),
-        many => SimError::config(
-            "experiments",
-            format!(
-                "{} problems:\n{}",
-                many.len(),
-                many.iter()
-                    .map(|p| format!("  - {p}"))
-                    .collect::<Vec<_>>()
-                    .join("\n")
-            ),
-        ),
-    }
-}
-
-/// Checks every `[experiments.NAME]` table of `scenario` — names, keys, types, ranges,
-/// and what can be checked against `scenario` itself (a `dwell` on its static network,
-/// the size of the run at its sample time) for the experiments that run on it — and
-/// returns them parsed, in name order. Experiments naming another `scenario` file are
-/// checked against that file only when they are configured ([`Experiment::configure`]).
+/// Reads a scenario file whole: the scenario (by [`Scenario::from_toml_str`]) and every
+/// `[experiments.NAME]` table — names, keys, types, ranges, and what can be checked
+/// against the scenario itself (a `dwell` on its static network, a `[simulation]` section
+/// to change, the size of the run at its sample time) for the experiments that run on it.
+/// Experiments naming another `scenario` file are checked against that file only when
+/// they are configured ([`Experiment::configure`]). The experiments come in name order.
 ///
-/// Call it right after [`Scenario::from_toml_str`], so that every command rejects an
-/// invalid experiment table before doing any work.
+/// Every command that reads a scenario file calls this, so a bad experiment table is
+/// refused before any work is done.
 ///
 /// # Errors
-/// [`ScenarioError::Invalid`] listing every problem, with field paths
-/// `experiments.NAME.key`.
-pub fn validate_experiments(scenario: &Scenario) -> Result<Vec<Experiment>, ScenarioError> {
-    let mut p = Problems::new();
-    let mut out = Vec::with_capacity(scenario.experiments.len());
-    for (name, value) in &scenario.experiments {
-        if let Some(e) = Experiment::read(&mut p, name, value) {
-            if e.scenario.is_none() {
-                e.check_against(&mut p, scenario);
+/// [`ScenarioError::TooLarge`] and [`ScenarioError::Parse`] as
+/// [`Scenario::from_toml_str`] gives them; otherwise [`ScenarioError::Invalid`] with
+/// every problem of the file in one list under one limit: the scenario's first, then the
+/// experiments' (field paths `experiments.NAME.key`).
+pub fn read_scenario(text: &str) -> Result<(Scenario, Vec<Experiment>), ScenarioError> {
+    let scenario = Scenario::from_toml_str(text);
+    let mut p = match &scenario {
+        Ok(_) => Problems::new(),
+        Err(ScenarioError::Invalid { problems }) => Problems::resume(problems.clone()),
+        Err(other) => return Err(other.clone()),
+    };
+    // The design crate has parsed this text, so it is TOML within the size limit.
+    let root: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ScenarioError::Parse {
+            message: e.to_string(),
+        })?;
+    let mut experiments = Vec::new();
+    if let Some(table) = root
+        .get("experiments")
+        .and_then(|v| p.table("experiments", v))
+    {
+        for (name, value) in table {
+            if let Some(e) = Experiment::read(&mut p, name, value) {
+                experiments.push(e);
             }
-            out.push(e);
         }
     }
-    if p.is_empty() {
-        Ok(out)
-    } else {
-        Err(ScenarioError::Invalid {
+    match scenario {
+        Ok(scenario) => {
+            for e in experiments.iter().filter(|e| e.scenario.is_none()) {
+                e.check_against(&mut p, &scenario);
+            }
+            if p.is_empty() {
+                Ok((scenario, experiments))
+            } else {
+                Err(ScenarioError::Invalid {
+                    problems: p.into_vec(),
+                })
+            }
+        }
+        Err(_) => Err(ScenarioError::Invalid {
             problems: p.into_vec(),
-        })
+        }),
     }
 }
 
@@ -206,19 +217,6 @@ impl Experiment {
             plant_steps_per_sample: None,
             velocity_noise: None,
             relative_position_noise: None,
-        }
-    }
-
-    /// Parses one `[experiments.NAME]` table.
-    ///
-    /// # Errors
-    /// [`SimError::Config`] naming the offending field (or, with several problems, all
-    /// of them under the field `experiments`).
-    pub fn parse(name: &str, value: &toml::Value) -> Result<Self, SimError> {
-        let mut p = Problems::new();
-        match Self::read(&mut p, name, value) {
-            Some(e) if p.is_empty() => Ok(e),
-            _ => Err(sim_error(p.into_vec())),
         }
     }
 
@@ -363,23 +361,6 @@ impl Experiment {
         run_size(p, &here, horizon, scenario.control.sample_time, steps);
     }
 
-    /// Parses every experiment of a scenario, in name order.
-    ///
-    /// # Errors
-    /// [`SimError::Config`] naming the offending field (or, with several problems, all
-    /// of them under the field `experiments`).
-    pub fn parse_all(table: &BTreeMap<String, toml::Value>) -> Result<Vec<Self>, SimError> {
-        let mut p = Problems::new();
-        let all: Vec<Option<Self>> = table
-            .iter()
-            .map(|(k, v)| Self::read(&mut p, k, v))
-            .collect();
-        match all.into_iter().collect::<Option<Vec<_>>>() {
-            Some(all) if p.is_empty() => Ok(all),
-            _ => Err(sim_error(p.into_vec())),
-        }
-    }
-
     /// Whether this run drives the sampled-data controller of the scenario's design — the
     /// law `coreg certify` certifies (the comparison laws and the continuous-time law
     /// are not deployed and not certified).
@@ -490,13 +471,13 @@ mod tests {
     //! The `[experiments.*]` tables are read as strictly as the rest of the scenario.
 
     use super::*;
+    use coreg_design::scenario::Problem;
 
     const PAPER: &str = include_str!("../../specs/paper.toml");
 
     /// The paper scenario with `extra` appended (new `[experiments.*]` tables).
     fn problems_with(extra: &str) -> Vec<Problem> {
-        let scenario = Scenario::from_toml_str(&format!("{PAPER}\n{extra}\n")).unwrap();
-        match validate_experiments(&scenario) {
+        match read_scenario(&format!("{PAPER}\n{extra}\n")) {
             Err(ScenarioError::Invalid { problems }) => problems,
             other => panic!("expected experiment problems, got {other:?}"),
         }
@@ -513,10 +494,14 @@ mod tests {
 
     #[test]
     fn the_paper_experiments_validate() {
-        let scenario = Scenario::from_toml_str(PAPER).unwrap();
-        let all = validate_experiments(&scenario).unwrap();
-        assert_eq!(all.len(), 10);
-        assert_eq!(all, Experiment::parse_all(&scenario.experiments).unwrap());
+        let (scenario, all) = read_scenario(PAPER).unwrap();
+        assert_eq!(scenario, Scenario::from_toml_str(PAPER).unwrap());
+        let names: Vec<&str> = all.iter().map(|e| e.name.as_str()).collect();
+        let mut sorted = names.clone();
+        sorted.sort_unstable();
+        assert_eq!(names, sorted, "experiments come in name order");
+        assert_eq!(names.len(), 10);
+        assert!(names.contains(&"standard"), "{names:?}");
     }
 
     /// The README's experiments table names every key this parser reads, and no other.
@@ -579,12 +564,6 @@ mod tests {
             "experiments.types.figures",
             "expected a string, found the array [1]",
         );
-        // A non-table experiment is already a scenario problem.
-        let e = Scenario::from_toml_str(&format!("{PAPER}\n[experiments]\nloose = 3\n"));
-        assert!(e
-            .unwrap_err()
-            .to_string()
-            .contains("experiments.loose: expected a table"));
     }
 
     #[test]
@@ -658,30 +637,62 @@ mod tests {
         assert_problem(&ps, "experiments.gains.kv", "must be positive, got 0");
     }
 
+    /// The scenario's problems and the experiments' come in one list, the scenario's
+    /// first; an experiment table's checks against the scenario need a valid scenario.
     #[test]
-    fn parse_keeps_its_single_field_error_and_lists_several() {
-        let table: toml::Value = toml::from_str("dwell = -1.0").unwrap();
-        match Experiment::parse("x", &table) {
-            Err(SimError::Config { field, reason }) => {
-                assert_eq!(field, "experiments.x.dwell");
-                assert_eq!(reason, "must be positive, got -1");
-            }
+    fn one_list_holds_the_scenario_and_the_experiment_problems() {
+        let text = PAPER.replacen("mu = 10.0", "mu = -10.0", 1)
+            + "\n[experiments.x]\ndwell = -1.0\nhorizon = \"long\"\n";
+        let ps = match read_scenario(&text) {
+            Err(ScenarioError::Invalid { problems }) => problems,
             other => panic!("{other:?}"),
-        }
-        let table: toml::Value = toml::from_str("dwell = -1.0\nhorizon = \"long\"").unwrap();
-        match Experiment::parse("x", &table) {
-            Err(SimError::Config { field, reason }) => {
-                assert_eq!(field, "experiments");
-                assert!(
-                    reason.contains("experiments.x.dwell: must be positive"),
-                    "{reason}"
-                );
-                assert!(
-                    reason.contains("experiments.x.horizon: expected a number"),
-                    "{reason}"
-                );
-            }
+        };
+        let fields: Vec<&str> = ps.iter().map(|p| p.field.as_str()).collect();
+        assert_eq!(
+            fields,
+            [
+                "observer.mu",
+                "experiments.x.dwell",
+                "experiments.x.horizon"
+            ],
+            "{ps:#?}"
+        );
+        assert_eq!(ps[1].reason, "must be positive, got -1");
+        // `experiments` itself must be a table, and so must each experiment.
+        let ps = match read_scenario(&PAPER.replace("[experiments.", "[experiments_gone.")) {
+            Err(ScenarioError::Invalid { problems }) => problems,
             other => panic!("{other:?}"),
+        };
+        assert!(
+            ps.iter().all(|p| p.reason.starts_with("unknown key")),
+            "{ps:#?}"
+        );
+        let cut = PAPER.find("[experiments.").unwrap();
+        let ps = match read_scenario(&format!("experiments = 3\n{}", &PAPER[..cut])) {
+            Err(ScenarioError::Invalid { problems }) => problems,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(ps.len(), 1, "{ps:#?}");
+        assert_eq!(
+            ps[0].to_string(),
+            "experiments: expected a table, found the integer 3"
+        );
+        let ps = problems_with("[experiments]\nloose = 3\n");
+        assert_eq!(ps.len(), 1, "{ps:#?}");
+        assert_eq!(
+            ps[0].to_string(),
+            "experiments.loose: expected a table, found the integer 3"
+        );
+    }
+
+    /// A text that is not a scenario is refused as the design crate refuses it.
+    #[test]
+    fn parse_errors_are_the_scenario_reader_s() {
+        for text in ["x = ", "name = 1\n[[["] {
+            assert_eq!(
+                read_scenario(text).unwrap_err(),
+                Scenario::from_toml_str(text).unwrap_err()
+            );
         }
     }
 }

@@ -66,8 +66,8 @@ pub fn run(
     experiment: Option<&str>,
     solver_trace: bool,
 ) -> Result<ExitCode, CliError> {
-    let (scenario, _) = load_scenario(scenario_path)?;
-    let configs = configurations(scenario_path, &scenario, experiment)?;
+    let loaded = load_scenario(scenario_path)?;
+    let configs = configurations(scenario_path, &loaded, experiment)?;
     let inputs: Vec<std::path::PathBuf> = configs.iter().map(|c| c.file.clone()).collect();
     if let Some(path) = report {
         check_replaceable(path, &inputs, "--report", first_line_marked)?;
@@ -123,7 +123,7 @@ pub fn run(
         if experiment.is_none() {
             // A note only: the scenario's own verdict stands even if an experiment's
             // configuration cannot be loaded (say, its scenario file is missing).
-            match configurations(scenario_path, &scenario, Some("all")) {
+            match configurations(scenario_path, &loaded, Some("all")) {
                 Ok(others) => {
                     let names: Vec<String> = others
                         .iter()

@@ -32,7 +32,7 @@ pub fn run(
     allow_uncertified: bool,
 ) -> Result<ExitCode, CliError> {
     refuse_input_inside(scenario_path, out)?;
-    let (scenario, text) = load_scenario(scenario_path)?;
+    let super::LoadedScenario { scenario, text, .. } = load_scenario(scenario_path)?;
     let policy = if allow_uncertified {
         CertificationPolicy::Record
     } else {

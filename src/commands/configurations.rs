@@ -3,7 +3,7 @@
 //! another network (union graph, other dwell). `certify --experiment` certifies each
 //! distinct one; `simulate` certifies the one it is about to run and warns if it fails.
 
-use super::{load_scenario, CliError};
+use super::{load_scenario, CliError, LoadedScenario};
 use coreg_design::scenario::Scenario;
 use coreg_sim::experiment::Experiment;
 use std::path::{Path, PathBuf};
@@ -63,7 +63,7 @@ pub fn configuration_of(
     let mut s = if file == scenario_path {
         scenario.clone()
     } else {
-        load_scenario(&file)?.0
+        load_scenario(&file)?.scenario
     };
     s.network = e.network_of(&s.network)?;
     Ok(Some(Configuration {
@@ -93,9 +93,10 @@ pub fn add_distinct(list: &mut Vec<Configuration>, c: Configuration) {
 /// [`CliError::Usage`] for an unknown experiment name; errors of [`configuration_of`].
 pub fn configurations(
     scenario_path: &Path,
-    scenario: &Scenario,
+    loaded: &LoadedScenario,
     selection: Option<&str>,
 ) -> Result<Vec<Configuration>, CliError> {
+    let scenario = &loaded.scenario;
     let mut out = vec![Configuration {
         file: scenario_path.to_owned(),
         experiments: Vec::new(),
@@ -104,7 +105,7 @@ pub fn configurations(
     let Some(selection) = selection else {
         return Ok(out);
     };
-    let all = Experiment::parse_all(&scenario.experiments)?;
+    let all = &loaded.experiments;
     let chosen: Vec<&Experiment> = all
         .iter()
         .filter(|e| selection == "all" || e.name == selection)

@@ -14,7 +14,7 @@ use std::process::ExitCode;
 
 /// Runs `coreg design <scenario> [--json] [--out FILE]`.
 pub fn run(scenario_path: &Path, json: bool, out: Option<&Path>) -> Result<ExitCode, CliError> {
-    let (scenario, _) = load_scenario(scenario_path)?;
+    let scenario = load_scenario(scenario_path)?.scenario;
     if let Some(path) = out {
         check_replaceable(path, &[scenario_path.to_owned()], "--out", json_marked)?;
     }

@@ -11,6 +11,7 @@ use coreg_codegen::write::WriteError;
 use coreg_codegen::CodegenError;
 use coreg_design::design::DesignError;
 use coreg_design::scenario::{Network, Scenario, ScenarioError};
+use coreg_sim::experiment::Experiment;
 use coreg_sim::SimError;
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
@@ -107,8 +108,19 @@ impl CliError {
     }
 }
 
-/// Reads and validates a scenario file.
-pub fn load_scenario(path: &Path) -> Result<(Scenario, String), CliError> {
+/// A scenario file, read and validated whole.
+pub struct LoadedScenario {
+    /// The scenario proper.
+    pub scenario: Scenario,
+    /// Its `[experiments.*]` runs, in name order.
+    pub experiments: Vec<Experiment>,
+    /// The file's text (hashed into generated crates).
+    pub text: String,
+}
+
+/// Reads and validates a scenario file, its experiment tables included: every
+/// subcommand refuses a bad one before doing any work.
+pub fn load_scenario(path: &Path) -> Result<LoadedScenario, CliError> {
     // Never read more than the supported maximum (plus one byte, to tell a file that is
     // too long), whatever the file is: a huge file or an endless stream is refused.
     let limit = coreg_design::scenario::limits::MAX_SCENARIO_BYTES;
@@ -119,19 +131,16 @@ pub fn load_scenario(path: &Path) -> Result<(Scenario, String), CliError> {
             path: path.to_owned(),
             source,
         })?;
-    let scenario = Scenario::from_toml_str(&text).map_err(|source| CliError::Scenario {
-        path: path.to_owned(),
-        source,
-    })?;
-    // The experiment tables are user input too: every subcommand refuses a bad one
-    // before doing any work.
-    coreg_sim::experiment::validate_experiments(&scenario).map_err(|source| {
-        CliError::Scenario {
+    let (scenario, experiments) =
+        coreg_sim::experiment::read_scenario(&text).map_err(|source| CliError::Scenario {
             path: path.to_owned(),
             source,
-        }
-    })?;
-    Ok((scenario, text))
+        })?;
+    Ok(LoadedScenario {
+        scenario,
+        experiments,
+        text,
+    })
 }
 
 /// A network in words: `switching, 6 subgraphs, Tc = 0.1 s` or `static`.

@@ -13,7 +13,7 @@
 
 use super::certify::certify_configuration;
 use super::configurations::{add_distinct, configuration_of, Configuration};
-use super::{load_scenario, CliError};
+use super::{load_scenario, CliError, LoadedScenario};
 use crate::output::{file_stem, OutputDir};
 use coreg_certify::{CertifyError, Verdict};
 use coreg_design::design::{design, Design};
@@ -160,11 +160,14 @@ pub fn run(
     experiment: Option<&str>,
     out: &Path,
 ) -> Result<ExitCode, CliError> {
-    let (scenario, _) = load_scenario(scenario_path)?;
+    let LoadedScenario {
+        scenario,
+        experiments: all,
+        ..
+    } = load_scenario(scenario_path)?;
     let experiments = match experiment {
         None => vec![Experiment::plain(&scenario)],
         Some(name) => {
-            let all = Experiment::parse_all(&scenario.experiments)?;
             if name == "all" {
                 if all.is_empty() {
                     return Err(CliError::Usage(format!(
@@ -229,7 +232,7 @@ pub fn run(
             let s = if key == scenario_path {
                 scenario.clone()
             } else {
-                load_scenario(&key)?.0
+                load_scenario(&key)?.scenario
             };
             let d = design(&s)?;
             cache.insert(key.clone(), (s, d));

@@ -1,6 +1,7 @@
 //! ARCHITECTURE.md's invariants that can be checked by reading the code: which crate may
-//! depend on the SDP solver, that no library crate reads the environment or prints, and
-//! that the test build enables no dependency feature the main build lacks.
+//! depend on the SDP solver, that no library crate reads the environment or prints, that
+//! the design crate's public API carries no TOML values (the simulator reads its own
+//! tables), and that the test build enables no dependency feature the main build lacks.
 //! (Each test names the file and line that breaks an invariant.)
 
 use std::path::{Path, PathBuf};
@@ -11,7 +12,8 @@ fn root() -> PathBuf {
 }
 
 /// The library crates: `(directory, package name)`.
-const LIBRARIES: [(&str, &str); 5] = [
+const LIBRARIES: [(&str, &str); 6] = [
+    ("input", "coreg-input"),
     ("design", "coreg-design"),
     ("certify", "coreg-certify"),
     ("codegen", "coreg-codegen"),
@@ -117,20 +119,30 @@ fn the_scan_finds_what_it_looks_for() {
     );
 }
 
+/// The non-test source files of the library in `dir`, with their text.
+fn library_sources(dir: &str) -> Vec<(PathBuf, String)> {
+    let mut files = Vec::new();
+    rust_files(&root().join(dir).join("src"), &mut files);
+    assert!(!files.is_empty(), "{dir}/src has Rust files");
+    files
+        .into_iter()
+        .filter(|file| {
+            let name = file.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            let in_tests = name == "tests.rs" || name.ends_with("_tests.rs");
+            !in_tests && !file.components().any(|c| c.as_os_str() == "tests")
+        })
+        .map(|file| {
+            let text = std::fs::read_to_string(&file).expect("readable source");
+            (file, text)
+        })
+        .collect()
+}
+
 #[test]
 fn no_library_crate_reads_the_environment_or_prints() {
     let mut found = Vec::new();
     for (dir, _) in LIBRARIES {
-        let mut files = Vec::new();
-        rust_files(&root().join(dir).join("src"), &mut files);
-        assert!(!files.is_empty(), "{dir}/src has Rust files");
-        for file in files {
-            let name = file.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            let in_tests = name == "tests.rs" || name.ends_with("_tests.rs");
-            if in_tests || file.components().any(|c| c.as_os_str() == "tests") {
-                continue;
-            }
-            let text = std::fs::read_to_string(&file).expect("readable source");
+        for (file, text) in library_sources(dir) {
             for (line, code) in violations(&text) {
                 found.push(format!("{}:{line}: {code}", file.display()));
             }
@@ -142,6 +154,54 @@ fn no_library_crate_reads_the_environment_or_prints() {
          output in the CLI):\n{}",
         found.join("\n")
     );
+}
+
+/// The `(line number, line)` pairs of `text` (up to its test module) that declare a
+/// public item naming a `toml::` type, or re-export the input reader beyond its plain
+/// data (`Problem`, `MAX_PROBLEMS`, `short`).
+fn toml_in_public_api(text: &str) -> Vec<(usize, String)> {
+    text.lines()
+        .enumerate()
+        .take_while(|(_, l)| l.trim() != "#[cfg(test)]")
+        .filter(|(_, l)| {
+            let code = l.split("//").next().unwrap_or("").trim();
+            let public = code.starts_with("pub ") || code.starts_with("pub(crate) ");
+            let reader = code.starts_with("pub use coreg_input::")
+                && !["Problem;", "MAX_PROBLEMS;", "short;"]
+                    .iter()
+                    .any(|ok| code.ends_with(&format!("coreg_input::{ok}")));
+            (public && code.contains("toml::")) || reader
+        })
+        .map(|(i, l)| (i + 1, l.trim().to_string()))
+        .collect()
+}
+
+#[test]
+fn the_toml_scan_finds_what_it_looks_for() {
+    let text = "pub use coreg_input::Problem;\npub use coreg_input::Problems;\n\
+                pub fn from_toml_str(text: &str) {}\n\
+                pub experiments: BTreeMap<String, toml::Value>,\nuse toml::Table;\n\
+                fn f(t: &toml::Table) {}\n#[cfg(test)]\npub fn t(v: toml::Value) {}\n";
+    let lines: Vec<usize> = toml_in_public_api(text).iter().map(|(l, _)| *l).collect();
+    assert_eq!(lines, [2, 4]);
+}
+
+/// coreg-design reads TOML privately: none of its public items (nor their fields) is
+/// or holds a TOML value, so the simulator's tables cannot ride in its types.
+#[test]
+fn the_design_crate_s_public_api_carries_no_toml() {
+    let mut found = Vec::new();
+    for (file, text) in library_sources("design") {
+        for (line, code) in toml_in_public_api(&text) {
+            found.push(format!("{}:{line}: {code}", file.display()));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "TOML in coreg-design's public API:\n{}",
+        found.join("\n")
+    );
+    assert_eq!(dependencies(&root().join("input/Cargo.toml")), ["toml"]);
 }
 
 /// `cargo tree` lines `package version [features]` of the given selection.

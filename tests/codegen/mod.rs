@@ -19,4 +19,4 @@ mod fresh;
 mod output_safety;
 mod readme;
 mod staleness;
-mod support;
+pub mod support;

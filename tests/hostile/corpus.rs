@@ -7,6 +7,7 @@
 //! `corpus_is_fresh` fails when they differ and names the refresh command.
 
 use super::mutate::{corpus, Case, Kind};
+use crate::codegen::support::TempDir;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -245,8 +246,8 @@ fn check_case(i: usize, case: &Case, work: &Path) -> Vec<String> {
 #[test]
 fn every_subcommand_refuses_every_hostile_case() {
     let cases = corpus(repo());
-    let work = std::env::temp_dir().join(format!("coreg-hostile-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&work);
+    let scratch = TempDir::new("hostile");
+    let work = scratch.path().to_owned();
     std::fs::create_dir_all(&work).expect("work dir");
     let threads = 2;
     let problems: Vec<String> = std::thread::scope(|s| {
@@ -268,7 +269,6 @@ fn every_subcommand_refuses_every_hostile_case() {
             .flat_map(|h| h.join().expect("worker"))
             .collect()
     });
-    let _ = std::fs::remove_dir_all(&work);
     assert!(
         problems.is_empty(),
         "{} hostile runs were not refused properly:\n{}",

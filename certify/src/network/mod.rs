@@ -85,18 +85,6 @@ pub enum RadiusMethod {
     },
 }
 
-impl RadiusMethod {
-    /// Words for evidence text.
-    pub fn describe(&self) -> String {
-        match self {
-            RadiusMethod::ExactDense => "exact dense eigenvalues".into(),
-            RadiusMethod::NormBound { power } => {
-                format!("rigorous bound ‖Φ^{power}‖_∞^(1/{power}) (sparse)")
-            }
-        }
-    }
-}
-
 /// A spectral radius: certified upper bound, lower bound, method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RadiusFigure {
@@ -326,20 +314,6 @@ pub struct PartCertificate {
     pub outcome: PartOutcome,
 }
 
-fn agents_text(a: &[usize]) -> String {
-    a.iter()
-        .map(usize::to_string)
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-fn components_text(c: &[Vec<usize>]) -> String {
-    c.iter()
-        .map(|c| format!("{{{}}}", agents_text(c)))
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
 impl PartCertificate {
     /// Pass (margin met), Fail (below the minimum rate, unreachable or disconnected
     /// agents), NotCertified (no discrete monodromy at h).
@@ -356,103 +330,8 @@ impl PartCertificate {
             _ => Verdict::Fail,
         }
     }
-
-    /// The evidence in words: ρ (and how it was obtained), δ, rate, period, offending
-    /// agents, the continuous reference.
-    pub fn evidence(&self) -> String {
-        let mut parts = Vec::new();
-        match &self.outcome {
-            PartOutcome::Unreachable { agents } => parts.push(format!(
-                "agent(s) {} not reachable from the leader: their observer error cannot decay",
-                agents_text(agents)
-            )),
-            PartOutcome::Disconnected {
-                isolated,
-                components,
-            } => {
-                let who = if isolated.is_empty() {
-                    String::new()
-                } else {
-                    format!("agent(s) {} isolated; ", agents_text(isolated))
-                };
-                parts.push(format!(
-                    "{who}agents' union is disconnected (components {}): separate components never agree",
-                    components_text(components)
-                ));
-            }
-            _ => {}
-        }
-        match &self.discrete {
-            DiscreteOutcome::Monodromy(d) => {
-                let f = &d.floquet;
-                let bound = match f.radius.method {
-                    RadiusMethod::ExactDense => "ρ =",
-                    RadiusMethod::NormBound { .. } => "ρ ≤",
-                };
-                let mut s = format!(
-                    "discrete law at h = {} s ({} samples per dwell): {bound} {:.6} per {:.4} s period ({}",
-                    d.sample_time,
-                    d.steps_per_dwell,
-                    f.spectral_radius,
-                    f.period,
-                    f.radius.method.describe()
-                );
-                if let RadiusMethod::NormBound { .. } = f.radius.method {
-                    s.push_str(&format!(
-                        ", relative rounding allowance {:.1e} added; trace lower bound ρ ≥ {:.6}",
-                        f.radius.allowance, f.radius.lower
-                    ));
-                }
-                s.push_str(&format!("), certified rate {:.4} 1/s", f.rate_per_second));
-                if let Some(m) = &self.margin {
-                    s.push_str(&format!(
-                        "; required ρ ≤ 1 − δ = {:.6} (δ = {:.3e} from r_min = {} 1/s)",
-                        m.max_radius(),
-                        m.delta,
-                        m.min_rate
-                    ));
-                }
-                parts.push(s);
-                if let PartOutcome::BelowMinimum { refuted } = self.outcome {
-                    parts.push(format!(
-                        "certified rate {:.3e} 1/s is below the required minimum {} 1/s{}",
-                        f.rate_per_second,
-                        self.margin.map_or(0.0, |m| m.min_rate),
-                        if refuted {
-                            " (proved: the radius itself exceeds 1 − δ)"
-                        } else {
-                            " (no proof of the required rate)"
-                        }
-                    ));
-                }
-            }
-            DiscreteOutcome::NotCommensurate {
-                dwell,
-                sample_time,
-                ratio,
-            } => parts.push(format!(
-                "dwell τ = {dwell} s is not a whole number of samples h = {sample_time} s \
-                 (τ/h = {ratio}): the sampled schedule is aperiodic, no monodromy"
-            )),
-            DiscreteOutcome::InvalidSampleTime { sample_time } => parts.push(format!(
-                "sample time {sample_time} s is not positive and finite"
-            )),
-        }
-        let c = &self.continuous;
-        parts.push(format!(
-            "continuous-time reference ρ {} {:.6} per {:.4} s, rate {:.4} 1/s",
-            if c.radius.method == RadiusMethod::ExactDense {
-                "="
-            } else {
-                "≤"
-            },
-            c.spectral_radius,
-            c.period,
-            c.rate_per_second
-        ));
-        parts.join("; ")
-    }
 }
+
 /// A directed agent–agent link whose reverse is missing or has another weight.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DirectedLink {
@@ -495,11 +374,6 @@ impl NetworkReport {
     /// Assumption 2 holds.
     pub fn assumption_2(&self) -> bool {
         self.directed_links.is_empty() && self.agent_components.len() == 1
-    }
-
-    /// The agents' union components as text, e.g. `{1, 2} {3, 4}`.
-    pub fn agent_components_text(&self) -> String {
-        components_text(&self.agent_components)
     }
 }
 

@@ -5,6 +5,7 @@
 use super::monodromy::{period_monodromy, Law};
 use super::radius::{exact, norm_bound, RadiusLimits};
 use super::*;
+use crate::report::components_text;
 use crate::tests::paper_with_subgraphs;
 use coreg_design::design::design;
 use coreg_design::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
@@ -87,6 +88,14 @@ fn paper_network_certifies_with_the_margin_stated() {
             text.contains("δ = ") && text.contains("h = 0.001"),
             "{text}"
         );
+        // Four agents: small enough for the dense eigenvalues, and the text says so.
+        match &c.discrete {
+            DiscreteOutcome::Monodromy(d) => {
+                assert_eq!(d.floquet.radius.method, RadiusMethod::ExactDense);
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(text.contains("(exact dense eigenvalues)"), "{text}");
     }
 }
 
@@ -546,4 +555,31 @@ fn assumption_2_needs_undirected_links_and_a_connected_union() {
     assert!(!r.assumption_2());
     assert_eq!(r.unreachable_agents, vec![3, 4]);
     assert!(!r.assumption_1());
+}
+
+/// `Floquet::converges` is `ρ < 1`, strictly: a radius of exactly 1 (an isolated agent's
+/// mode, see `an_agent_that_never_hears_anyone_fails_assumption_1`) does not contract.
+#[test]
+fn a_monodromy_converges_only_below_radius_one() {
+    let at = |rho: f64| Floquet {
+        spectral_radius: rho,
+        period: 0.6,
+        rate_per_second: -rho.ln() / 0.6,
+        radius: RadiusFigure {
+            upper: rho,
+            lower: rho,
+            method: RadiusMethod::ExactDense,
+            allowance: 0.0,
+        },
+    };
+    assert!(at(0.72).converges());
+    assert!(at(1.0 - f64::EPSILON).converges());
+    assert!(!at(1.0).converges());
+    assert!(!at(1.3).converges());
+    // The paper's continuous observer monodromy (ρ ≈ 0.72) contracts.
+    let (d, net) = design_of(PAPER);
+    assert!(certify_network(&d, &net)
+        .expect("eigenvalues")
+        .observer
+        .converges());
 }

@@ -277,10 +277,35 @@ fn report_shipped_scenarios() {
 /// agrees with the barrier method that the block is feasible there.
 #[test]
 fn clarabel_solves_a_small_block() {
-    let d = design_of(N2M3);
+    // The n2m3 agents on a line (n = 1) along a straight path (m = 1): one 4-state
+    // block, the smallest loop there is (a 6-state block takes Clarabel a minute).
+    let line = N2M3
+        .replace("dimension = 2", "dimension = 1")
+        .replace(
+            "coefficients = [[1.0, -2.0], [2.0, 1.0], [-0.05, 0.1], [0.001, -0.002]]",
+            "coefficients = [[1.0], [2.0]]",
+        )
+        .replace(
+            "offsets = [[0.0, 0.0], [-3.0, 3.0], [-3.0, -3.0]]",
+            "offsets = [[0.0], [-3.0], [3.0]]",
+        )
+        .replace(
+            "poles = [-2.0, -2.5, -3.0, -3.5, -4.0, -4.5, -5.0, -5.5, -6.0, -6.5, -7.0, -7.5]",
+            "poles = [-2.0, -2.5, -3.0, -3.5]",
+        )
+        .replace(
+            "initial_positions = [[4.0, 4.0], [-4.0, 4.0], [0.0, -4.0]]",
+            "initial_positions = [[4.0], [-4.0], [0.0]]",
+        )
+        .replace(
+            "initial_velocities = [[0.0, 0.5], [0.5, 0.0], [0.2, 0.3]]",
+            "initial_velocities = [[0.0], [0.5], [0.2]]",
+        );
+    let d = design_of(&line);
     let a = &d.agents[0];
     let data = LoopData::new(&d, a).unwrap();
-    assert_eq!(data.blocks.len(), 2, "per-axis gains decouple the two axes");
+    assert_eq!(data.blocks.len(), 1, "one axis, one block");
+    assert_eq!(data.blocks[0].index.len(), 4, "n(m + 3) = 4 states");
     let b = &data.blocks[0];
     let opts = SampledOptions::default();
     let eps = opts.margin * b.margin_scale;

@@ -108,9 +108,8 @@ pub const MAX_MINIMUM_RATE: f64 = 1e6;
 /// monodromy factor per subgraph).
 pub const MAX_SUBGRAPHS: usize = 10_000;
 
-/// At most this many problems are listed; the rest are counted in one last problem, so
-/// that a file with millions of bad entries still gets a readable, bounded message.
-pub const MAX_PROBLEMS: usize = 100;
+/// At most this many problems are listed (the input reader's limit).
+pub use coreg_input::MAX_PROBLEMS;
 
 /// Largest scenario text accepted, in bytes (8 MiB). Reading a TOML tree costs about 90
 /// bytes of memory per byte of text (measured: 16 MiB of edges → 1.2–1.5 GB resident), so
@@ -118,27 +117,5 @@ pub const MAX_PROBLEMS: usize = 100;
 /// and tens of ring subgraphs is well below it.
 pub const MAX_SCENARIO_BYTES: usize = 8 * 1024 * 1024;
 
-/// A number in short form for messages: the shortest round-trip decimal for ordinary
-/// magnitudes 1e-4 ≤ |x| < 1e3 (`0.1`, `-10`, `100.014`); otherwise whichever of the
-/// shortest round-trip decimal and exponent forms is shorter, the decimal on a tie
-/// (`12345.5`, `1e4`, `3e6`, `1e308`, `2.5e-9`); and `NaN`, `inf`, `-inf`.
-pub fn short(x: f64) -> String {
-    if x.is_nan() {
-        return "NaN".into();
-    }
-    if x.is_infinite() {
-        return if x > 0.0 { "inf".into() } else { "-inf".into() };
-    }
-    // `{}` and `{:e}` on f64 both print the shortest digits that round-trip.
-    let decimal = format!("{x}");
-    let a = x.abs();
-    if a == 0.0 || (1e-4..1e3).contains(&a) {
-        return decimal;
-    }
-    let exponent = format!("{x:e}");
-    if exponent.len() < decimal.len() {
-        exponent
-    } else {
-        decimal
-    }
-}
+/// A number in short form for messages (`0.1`, `1e308`, `NaN`).
+pub use coreg_input::short;

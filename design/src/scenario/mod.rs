@@ -11,38 +11,22 @@
 //! with the dotted field path (`agents.nominal.g3`, `network.subgraphs[2].edges[0].to`)
 //! and the reason. The structural problems (a table expected and an array found, a
 //! string where a number belongs, an unknown key) are found by reading the TOML value
-//! tree strictly ([`read::Problems`]) and land in the same list as the semantic ones
+//! tree strictly (with `coreg_input::Problems`) and land in the same list as the semantic ones
 //! (out of the supported ranges of [`limits`], inconsistent lengths, duplicate links).
 //! No input makes it panic.
 
 pub mod limits;
 mod raw;
-pub mod read;
 mod validate;
 
 use crate::internal_model::AgentParameters;
 use crate::linalg::Complex;
 use faer::Mat;
-use std::collections::BTreeMap;
-use std::fmt;
 
 pub use limits::short;
 pub use validate::run_size;
 
-/// One problem found in a scenario: where (dotted field path) and why.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Problem {
-    /// Dotted path of the offending field, e.g. `agents.nominal.g3`.
-    pub field: String,
-    /// What is wrong, in words.
-    pub reason: String,
-}
-
-impl fmt::Display for Problem {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.field, self.reason)
-    }
-}
+pub use coreg_input::Problem;
 
 /// Why a scenario could not be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -394,9 +378,6 @@ pub struct Scenario {
     pub simulation: Option<SimulationSpec>,
     /// Certification requirements (defaults when the table is absent).
     pub certification: CertificationSpec,
-    /// Named experiments: each a table (checked here); their keys are interpreted and
-    /// checked by the simulator (`coreg_sim::experiment::validate_experiments`).
-    pub experiments: BTreeMap<String, toml::Value>,
 }
 
 impl Scenario {
@@ -416,7 +397,7 @@ impl Scenario {
                 .map_err(|e: toml::de::Error| ScenarioError::Parse {
                     message: e.to_string(),
                 })?;
-        let mut problems = read::Problems::new();
+        let mut problems = coreg_input::Problems::new();
         let raw = raw::read(&mut problems, &root);
         validate::validate(raw, problems)
     }

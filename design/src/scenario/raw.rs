@@ -5,8 +5,7 @@
 //! read. A field that could not be read is `None` here and marked as reported, so the
 //! validator does not call it missing.
 
-use super::read::{join, Problems};
-use std::collections::BTreeMap;
+use coreg_input::{join, Problems};
 use toml::{Table, Value};
 
 /// Top level of a scenario TOML file.
@@ -23,8 +22,6 @@ pub(super) struct RawScenario {
     pub control: Option<RawControl>,
     pub simulation: Option<RawSimulation>,
     pub certification: Option<RawCertification>,
-    /// Named experiments: tables, interpreted (and checked) by the simulator.
-    pub experiments: Option<BTreeMap<String, Value>>,
 }
 
 /// `[agents]`.
@@ -234,6 +231,8 @@ pub(super) fn read(p: &mut Problems, root: &Table) -> RawScenario {
             "control",
             "simulation",
             "certification",
+            // The simulator's `[experiments.*]` tables: read and checked by coreg-sim
+            // (`experiment::read_scenario`), not here.
             "experiments",
         ],
     );
@@ -263,16 +262,6 @@ pub(super) fn read(p: &mut Problems, root: &Table) -> RawScenario {
             RawCertification {
                 minimum_rate: at.number(p, "minimum_rate"),
             }
-        }),
-        experiments: at.table(p, "experiments", |p, at| {
-            // Each experiment must be a table; its keys are the simulator's to check.
-            at.table
-                .iter()
-                .filter_map(|(name, v)| {
-                    let f = join(at.path, name);
-                    p.table(&f, v).map(|_| (name.clone(), v.clone()))
-                })
-                .collect()
         }),
     }
 }

@@ -786,28 +786,13 @@ fn millions_of_bad_entries_give_a_bounded_list() {
         .starts_with("1899 more problem(s) not listed"));
 }
 
+/// `[experiments]` belongs to the simulator (coreg-sim reads and checks it): the scenario
+/// reader accepts the key and reads nothing from it.
 #[test]
-fn experiments_must_be_tables() {
-    assert_problem(
-        &format!("{PAPER}\n[experiments]\nloose = 3\n"),
-        "experiments.loose",
-        "expected a table, found the integer 3",
-    );
-}
-
-#[test]
-fn short_numbers() {
-    use super::limits::short;
-    assert_eq!(short(1e308), "1e308");
-    assert_eq!(short(-1e-9), "-1e-9");
-    assert_eq!(short(2.5e-9), "2.5e-9");
-    assert_eq!(short(0.1), "0.1");
-    assert_eq!(short(-10.0), "-10");
-    assert_eq!(short(12345.5), "12345.5");
-    assert_eq!(short(0.0), "0");
-    assert_eq!(short(f64::NAN), "NaN");
-    assert_eq!(short(f64::NEG_INFINITY), "-inf");
-    assert_eq!(short(f64::MAX), "1.7976931348623157e308");
+fn experiments_are_left_to_the_simulator() {
+    let plain = Scenario::from_toml_str(PAPER).unwrap();
+    let with = Scenario::from_toml_str(&format!("{PAPER}\n[experiments]\nloose = 3\n")).unwrap();
+    assert_eq!(with, plain);
 }
 
 /// A text above the supported size is refused before it is parsed (a 44 MB file of

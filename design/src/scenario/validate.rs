@@ -15,7 +15,6 @@ use super::raw::{
     OneOrMany, RawAgents, RawBox, RawControl, RawEdge, RawLimits, RawNetwork, RawParameters,
     RawPole, RawScenario, RawSimulation,
 };
-use super::read::{out_of_range, Problems};
 use super::{
     AgentSpec, CertificationSpec, ControlSpec, ControllerLimits, Edge, GainDesign, Graph, Interval,
     Network, Problem, Scenario, ScenarioError, SimulationSpec, UncertaintyBox,
@@ -23,6 +22,7 @@ use super::{
 use crate::internal_model::AgentParameters;
 use crate::linalg::Complex;
 use crate::place::{conjugate_pairs, PlaceError};
+use coreg_input::{out_of_range, Problems};
 use faer::Mat;
 use std::collections::HashMap;
 
@@ -990,6 +990,5 @@ pub(super) fn validate(raw: RawScenario, mut p: Problems) -> Result<Scenario, Sc
             Some(s) => Some(s.ok_or_else(internal)?),
         },
         certification: certification.ok_or_else(internal)?,
-        experiments: raw.experiments.unwrap_or_default(),
     })
 }

@@ -1,18 +1,67 @@
 //! Strict, typed reading of a TOML value tree with field paths, collecting problems.
 //!
-//! [`Problems`] is the one collector of everything wrong with user input: the structural
-//! problems found while reading (a table expected and an array found, a string where a
-//! number belongs, an unknown key) and the semantic ones the validators add (out of
-//! range, inconsistent lengths). Reading never stops at the first problem, never panics,
-//! and a field that already has a problem is not reported again as missing.
+//! This crate is how coreg reads user input. [`Problems`] is the one collector of
+//! everything wrong with it: the structural problems found while reading (a table
+//! expected and an array found, a string where a number belongs, an unknown key) and the
+//! semantic ones the callers' validators add (out of range, inconsistent lengths).
+//! Reading never stops at the first problem, never panics, and a field that already has
+//! a problem is not reported again as missing.
 //!
-//! The scenario reader and the simulator's `[experiments.*]` reader both use it, so every
-//! message has the same shape: `agents.nominal.g1: expected a number, found the string "x"`.
+//! Two readers use it on the same scenario file: `coreg-design` reads the scenario
+//! proper, `coreg-sim` its `[experiments.*]` tables; so every message has the same shape
+//! (`agents.nominal.g1: expected a number, found the string "x"`) and neither crate's
+//! public types carry TOML values for the other.
 
-use super::limits::{short, MAX_PROBLEMS};
-use super::Problem;
 use std::collections::HashSet;
+use std::fmt;
 use toml::{Table, Value};
+
+/// At most this many problems are listed; the rest are counted in one last problem, so
+/// that a file with millions of bad entries still gets a readable, bounded message.
+pub const MAX_PROBLEMS: usize = 100;
+
+/// The field of the last problem of a list that was cut at [`MAX_PROBLEMS`].
+pub const OVERFLOW_FIELD: &str = "(scenario)";
+
+/// One problem found in the input: where (dotted field path) and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Problem {
+    /// Dotted path of the offending field, e.g. `agents.nominal.g3`.
+    pub field: String,
+    /// What is wrong, in words.
+    pub reason: String,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.field, self.reason)
+    }
+}
+
+/// A number in short form for messages: the shortest round-trip decimal for ordinary
+/// magnitudes 1e-4 ≤ |x| < 1e3 (`0.1`, `-10`, `100.014`); otherwise whichever of the
+/// shortest round-trip decimal and exponent forms is shorter, the decimal on a tie
+/// (`12345.5`, `1e4`, `3e6`, `1e308`, `2.5e-9`); and `NaN`, `inf`, `-inf`.
+pub fn short(x: f64) -> String {
+    if x.is_nan() {
+        return "NaN".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    // `{}` and `{:e}` on f64 both print the shortest digits that round-trip.
+    let decimal = format!("{x}");
+    let a = x.abs();
+    if a == 0.0 || (1e-4..1e3).contains(&a) {
+        return decimal;
+    }
+    let exponent = format!("{x:e}");
+    if exponent.len() < decimal.len() {
+        exponent
+    } else {
+        decimal
+    }
+}
 
 /// Every problem found so far, with the field paths that have one.
 #[derive(Debug, Default)]
@@ -78,19 +127,27 @@ impl Problems {
     }
 
     /// The problems, in the order found; if some were only counted, a last problem on
-    /// `(scenario)` says how many.
+    /// [`OVERFLOW_FIELD`] says how many.
     pub fn into_vec(self) -> Vec<Problem> {
         let mut list = self.list;
         if self.unlisted > 0 {
-            list.push(Problem {
-                field: "(scenario)".into(),
-                reason: format!(
-                    "{} more problem(s) not listed (only the first {MAX_PROBLEMS} are)",
-                    self.unlisted
-                ),
-            });
+            list.push(overflow(self.unlisted));
         }
         list
+    }
+
+    /// Continues a finished list (as [`Problems::into_vec`] made it, e.g. by another
+    /// reader of the same file): its problems are listed again and an overflow count in
+    /// it is carried on, so the result of reading on is one list under one limit.
+    pub fn resume(list: Vec<Problem>) -> Self {
+        let mut p = Self::new();
+        for problem in list {
+            match overflow_count(&problem) {
+                Some(count) => p.unlisted += count,
+                None => p.push(problem.field, problem.reason),
+            }
+        }
+        p
     }
 
     /// Records `field: expected {what}, found {value}`.
@@ -308,5 +365,136 @@ pub fn describe(value: &Value) -> String {
             }
         }
         Value::Table(_) => "a table".into(),
+    }
+}
+
+/// The last problem of a list cut at [`MAX_PROBLEMS`].
+fn overflow(unlisted: usize) -> Problem {
+    Problem {
+        field: OVERFLOW_FIELD.into(),
+        reason: format!(
+            "{unlisted} more problem(s) not listed (only the first {MAX_PROBLEMS} are)"
+        ),
+    }
+}
+
+/// How many problems `problem` counts, if it is the overflow problem [`overflow`] makes.
+fn overflow_count(problem: &Problem) -> Option<usize> {
+    if problem.field != OVERFLOW_FIELD {
+        return None;
+    }
+    let (count, rest) = problem.reason.split_once(' ')?;
+    rest.starts_with("more problem(s) not listed")
+        .then(|| count.parse().ok())
+        .flatten()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(1e308), "1e308");
+        assert_eq!(short(-1e-9), "-1e-9");
+        assert_eq!(short(2.5e-9), "2.5e-9");
+        assert_eq!(short(0.1), "0.1");
+        assert_eq!(short(-10.0), "-10");
+        assert_eq!(short(12345.5), "12345.5");
+        assert_eq!(short(1e4), "1e4");
+        assert_eq!(short(100.014), "100.014");
+        assert_eq!(short(0.0), "0");
+        assert_eq!(short(f64::NAN), "NaN");
+        assert_eq!(short(f64::INFINITY), "inf");
+        assert_eq!(short(f64::NEG_INFINITY), "-inf");
+        assert_eq!(short(f64::MAX), "1.7976931348623157e308");
+    }
+
+    fn many(prefix: &str, count: usize) -> Problems {
+        let mut p = Problems::new();
+        for i in 0..count {
+            p.push(format!("{prefix}{i}"), "is wrong");
+        }
+        p
+    }
+
+    /// A list cut at the limit lists the first MAX_PROBLEMS and counts the rest.
+    #[test]
+    fn the_list_is_cut_at_the_limit_and_counts_the_rest() {
+        let list = many("a", MAX_PROBLEMS + 7).into_vec();
+        assert_eq!(list.len(), MAX_PROBLEMS + 1);
+        assert_eq!(
+            list[MAX_PROBLEMS - 1].field,
+            format!("a{}", MAX_PROBLEMS - 1)
+        );
+        assert_eq!(list[MAX_PROBLEMS].field, OVERFLOW_FIELD);
+        assert_eq!(overflow_count(&list[MAX_PROBLEMS]), Some(7));
+        assert_eq!(many("a", MAX_PROBLEMS).into_vec().len(), MAX_PROBLEMS);
+    }
+
+    /// Resuming a list and reading on gives the list one reader would have made.
+    #[test]
+    fn resuming_a_list_is_reading_on() {
+        for (first, then) in [(3, 4), (MAX_PROBLEMS - 2, 5), (MAX_PROBLEMS + 3, 9), (0, 0)] {
+            let mut one = many("a", first);
+            for i in 0..then {
+                one.push(format!("b{i}"), "is wrong");
+            }
+            let mut resumed = Problems::resume(many("a", first).into_vec());
+            for i in 0..then {
+                resumed.push(format!("b{i}"), "is wrong");
+            }
+            assert_eq!(resumed.len(), first + then);
+            assert_eq!(resumed.into_vec(), one.into_vec(), "{first} then {then}");
+        }
+    }
+
+    /// Only the overflow problem's own shape is read as a count.
+    #[test]
+    fn only_the_overflow_problem_counts() {
+        let p = |field: &str, reason: &str| Problem {
+            field: field.into(),
+            reason: reason.into(),
+        };
+        assert_eq!(
+            overflow_count(&p(OVERFLOW_FIELD, "internal validation inconsistency")),
+            None
+        );
+        assert_eq!(
+            overflow_count(&p("a", "3 more problem(s) not listed")),
+            None
+        );
+        assert_eq!(overflow_count(&overflow(12)), Some(12));
+        let resumed =
+            Problems::resume(vec![p(OVERFLOW_FIELD, "internal validation inconsistency")]);
+        assert_eq!(resumed.len(), 1);
+    }
+
+    #[test]
+    fn a_field_with_a_problem_is_not_also_required() {
+        let mut p = Problems::new();
+        p.push("agents.nominal", "expected a table, found the integer 3");
+        assert!(p.reported("agents.nominal.g1"));
+        assert!(p.reported("agents.nominal[2].g1"));
+        assert!(!p.reported("agents.box"));
+        assert!(p.required::<f64>("agents.nominal.g1", &None).is_none());
+        assert_eq!(p.len(), 1);
+        assert!(p.required::<f64>("path", &None).is_none());
+        assert_eq!(p.into_vec()[1].to_string(), "path: is required");
+    }
+
+    #[test]
+    fn values_are_described_in_words() {
+        let v = |text: &str| -> Value { text.parse::<Table>().unwrap()["x"].clone() };
+        assert_eq!(describe(&v("x = \"abc\"")), "the string \"abc\"");
+        assert_eq!(describe(&v("x = 3")), "the integer 3");
+        assert_eq!(describe(&v("x = 1e308")), "the number 1e308");
+        assert_eq!(describe(&v("x = [8, 5, -10]")), "the array [8, 5, -10]");
+        assert_eq!(
+            describe(&v("x = [1, 2, 3, 4, 5, 6, 7]")),
+            "an array of 7 values"
+        );
+        assert_eq!(describe(&v("x = []")), "an empty array");
+        assert_eq!(describe(&v("x = {a = 1}")), "a table");
     }
 }
