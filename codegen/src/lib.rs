@@ -934,6 +934,9 @@ pub fn generate_for_scenario(
     standalone: bool,
     policy: CertificationPolicy,
 ) -> Result<(GeneratedCrate, Option<Certification>), CodegenError> {
+    let crate_name = crate_name.map_or_else(|| default_crate_name(&scenario.name), str::to_owned);
+    // A bad name is refused before the design and its certification are spent on it.
+    validate_crate_name(&crate_name)?;
     let result = design(scenario)?;
     let certification = match policy {
         CertificationPolicy::Skip => None,
@@ -968,7 +971,7 @@ pub fn generate_for_scenario(
     );
     provenance.deployment = certification.as_ref().map(|c| c.deployment.clone());
     let options = CodegenOptions {
-        crate_name: crate_name.map_or_else(|| default_crate_name(&scenario.name), str::to_owned),
+        crate_name,
         standalone,
     };
     let limits = Limits::for_scenario(scenario);

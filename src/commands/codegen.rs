@@ -13,7 +13,7 @@
 //! libraries have no such hook; without the variable nothing changes.
 
 use super::{load_scenario, CliError, EXIT_CLAIM_FAILED};
-use coreg_codegen::write::write_crate_observed;
+use coreg_codegen::write::{check_destination, write_crate_observed};
 use coreg_codegen::{generate_for_scenario, CertificationPolicy};
 use std::path::Path;
 use std::process::ExitCode;
@@ -33,6 +33,9 @@ pub fn run(
 ) -> Result<ExitCode, CliError> {
     refuse_input_inside(scenario_path, out)?;
     let super::LoadedScenario { scenario, text, .. } = load_scenario(scenario_path)?;
+    // A directory the write would refuse is refused now, before the design and its
+    // certification (tens of seconds) are spent on it.
+    check_destination(out)?;
     let policy = if allow_uncertified {
         CertificationPolicy::Record
     } else {

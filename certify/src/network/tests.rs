@@ -583,3 +583,24 @@ fn a_monodromy_converges_only_below_radius_one() {
         .observer
         .converges());
 }
+
+/// The defaults are the documented ones (`NetworkOptions::at_sample_time`'s contract),
+/// and the parts are named as the deployment summary names them.
+#[test]
+fn the_defaults_and_names_are_the_documented_ones() {
+    let o = NetworkOptions::at_sample_time(0.002);
+    assert_eq!(o.sample_time, 0.002);
+    assert_eq!(o.min_rate, 0.01);
+    assert_eq!(o.commensurate_tolerance, 1e-9);
+    assert_eq!(o.exact_max_states, 400);
+    assert_eq!(o.max_nonzeros, 1_500_000);
+    assert_eq!(o.max_work, 50_000_000);
+    assert_eq!(o.max_power, 1_048_576, "p ≤ 2^20");
+    let (d, _) = design_of(PAPER);
+    assert_eq!(
+        NetworkOptions::for_design(&d),
+        NetworkOptions::at_sample_time(0.001)
+    );
+    assert_eq!(Part::Observer.as_str(), "observer");
+    assert_eq!(Part::Estimator.as_str(), "estimator");
+}
