@@ -858,6 +858,40 @@ fn conjugate_tolerance_is_relative_to_the_pole_modulus() {
     assert!(poles::classify(&[p, c(-1.0 - 3e-12, -2.0)]).is_err());
 }
 
+/// Each upper pole takes its *nearest* unused lower partner, the first one on a tie, so a
+/// set that is conjugate-closed within the tolerance is accepted whatever order its
+/// near-conjugates sort in. All numbers are exact binary fractions (δ = 2⁻⁴⁰ ≈ 9.1e-13,
+/// tolerance 1e-12·|p| ≈ 1.4e-12), so the distances compared are exact.
+#[test]
+fn conjugates_are_paired_nearest_first() {
+    let delta = 2f64.powi(-40);
+    // Sorted by real part the lower poles come in the other order than their partners:
+    // the first unused one is not the nearest.
+    let set = [
+        c(-1.0, 1.0),
+        c(-1.0, 2.0),
+        c(-1.0, -2.0),
+        c(-1.0 + delta, -1.0),
+    ];
+    assert_eq!(
+        poles::classify(&set).unwrap(),
+        vec![
+            poles::PoleItem::Pair { re: -1.0, im: 1.0 },
+            poles::PoleItem::Pair { re: -1.0, im: 2.0 }
+        ]
+    );
+    // p1 is δ from both lower poles; p2 is δ from the second and 3δ (outside the
+    // tolerance) from the first. Only "first on a tie" leaves p2 its partner.
+    let p1 = c(-1.0, 1.0);
+    let p2 = c(-1.0 + 2.0 * delta, 1.0);
+    let (q1, q2) = (c(-1.0 - delta, -1.0), c(-1.0 + delta, -1.0));
+    assert_eq!(poles::classify(&[p1, p2, q1, q2]).unwrap().len(), 2);
+    assert!(
+        3.0 * delta > 1e-12 * q1.norm(),
+        "3δ is outside the tolerance"
+    );
+}
+
 /// The accuracy sweep of the notes (h9-place): n = 3, the paper's nominal agent
 /// (γ = (5, −10, 8)), path order m, the n(m+3) distinct poles −5, −5.5, −6, …. Prints,
 /// for each method, the relative pole error of the single-pass design measured as
