@@ -816,6 +816,28 @@ fn perturbed_gain_reports_the_independently_known_pole_error() {
     assert!(pl.max_relative_pole_error <= 4.0 * f64::EPSILON);
 }
 
+/// The matching's two tie rules, on exact binary numbers: a requested pole takes the
+/// *first* of two equally near achieved poles, and the worst match is the *first* of two
+/// equal relative errors (requested poles in (real, imaginary) order).
+#[test]
+fn pole_matching_breaks_ties_toward_the_first() {
+    // −2 is 0.5 from both −2.5 and −1.5. Taking −2.5 leaves −1.5 to −1.5 (error 0): the
+    // worst is 0.5/2 = 0.25. Taking −1.5 would leave −2.5 to −1.5: 1/1.5 ≈ 0.67.
+    let req = [c(-2.0, 0.0), c(-1.5, 0.0)];
+    let ach = [c(-2.5, 0.0), c(-1.5, 0.0)];
+    assert_eq!(poles::max_relative_error(&req, &ach), 0.25);
+    let w = worst_pole_match(&req, &ach).unwrap();
+    assert_eq!((w.requested, w.achieved), (c(-2.0, 0.0), c(-2.5, 0.0)));
+    // −2 → −2.5 and −1 → −1.25 both miss by 25 %: the first requested pole is reported.
+    let w = worst_pole_match(
+        &[c(-1.0, 0.0), c(-2.0, 0.0)],
+        &[c(-1.25, 0.0), c(-2.5, 0.0)],
+    )
+    .unwrap();
+    assert_eq!(w.relative_error, 0.25);
+    assert_eq!((w.requested, w.achieved), (c(-2.0, 0.0), c(-2.5, 0.0)));
+}
+
 #[test]
 fn relative_error_of_a_requested_pole_at_zero_uses_the_largest_requested_modulus() {
     // λ = 0 has no modulus of its own: its error is measured against max |λ| = 2.
