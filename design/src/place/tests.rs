@@ -816,6 +816,20 @@ fn perturbed_gain_reports_the_independently_known_pole_error() {
     assert!(pl.max_relative_pole_error <= 4.0 * f64::EPSILON);
 }
 
+/// `split_axes` with more real poles than the axes hold (an inconsistent call: the
+/// caller's total is not `n_axes · k`) is a typed error after a bounded number of
+/// steps, not an endless deal.
+#[test]
+fn real_poles_that_do_not_fit_the_axes_are_refused() {
+    let reals = poles::classify(&[c(-1.0, 0.0), c(-2.0, 0.0), c(-3.0, 0.0)]).unwrap();
+    match poles::split_axes(&reals, 1, 1) {
+        Err(PlaceError::CannotSplit { reason }) => {
+            assert_eq!(reason, "the real poles do not fit the axes");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
 /// The matching's two tie rules, on exact binary numbers: a requested pole takes the
 /// *first* of two equally near achieved poles, and the worst match is the *first* of two
 /// equal relative errors (requested poles in (real, imaginary) order).
