@@ -448,19 +448,6 @@ impl Claim {
     }
 }
 
-/// `agent 3` or `agents 1, 2` (claim names).
-fn agents_text(agents: &[usize]) -> String {
-    format!(
-        "agent{} {}",
-        if agents.len() > 1 { "s" } else { "" },
-        agents
-            .iter()
-            .map(usize::to_string)
-            .collect::<Vec<_>>()
-            .join(", ")
-    )
-}
-
 /// What fixes a failed claim about the deployed controller at h: first of all a sample
 /// time the whole scheme is certified at, when there is a smaller one; then `rest`.
 fn fix_at_h(times: &deployed::SampleTimeFigures, h: f64, rest: &str) -> String {
@@ -482,7 +469,10 @@ fn sampled_claim(
     times: &deployed::SampleTimeFigures,
 ) -> Claim {
     let n = &r.necessary;
-    let name = format!("sampled-data loop at h = {h} s ({})", agents_text(agents));
+    let name = format!(
+        "sampled-data loop at h = {h} s ({})",
+        report::agents_named(agents)
+    );
     let test = "input-delay Lyapunov–Krasovskii LMI at the vertices of W (every sampling interval ≤ h), verified in f64; exact discrete map at ≥ 10⁴ points of W";
     let (verdict, at_h) = if !n.all_schur() {
         (Verdict::Fail, SampledFinding::Refuted)
@@ -622,7 +612,7 @@ pub fn certify(
 
     let mut claims = Vec::new();
     for ((a, _), r) in groups.iter().zip(&robust) {
-        let who = agents_text(&r.agents);
+        let who = report::agents_named(&r.agents);
         let alpha0 = a.nominal_spectral_abscissa();
         claims.push(
             claim(

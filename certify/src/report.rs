@@ -241,8 +241,8 @@ fn fmt_w(w: [f64; 3]) -> String {
     format!("(Δγ1, Δγ2, Δγ3) = ({}, {}, {})", w[0], w[1], w[2])
 }
 
-/// `agent 3` or `agents 1, 2`.
-fn agents_named(agents: &[usize]) -> String {
+/// `agent 3` or `agents 1, 2` (claim names and evidence).
+pub(crate) fn agents_named(agents: &[usize]) -> String {
     format!(
         "agent{} {}",
         if agents.len() > 1 { "s" } else { "" },
