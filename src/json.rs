@@ -37,6 +37,12 @@ fn agent(d: &AgentDesign) -> Value {
         "achieved_poles": poles(&d.achieved_poles),
         "max_relative_pole_error": d.max_relative_pole_error,
         "eigenvector_condition": d.eigenvector_condition,
+        "synthesis": d.synthesis.map(|f| json!({
+            "box_scale": f.box_scale,
+            "decay_rate": f.decay_rate,
+            "gain_norm": f.gain_norm,
+            "solves": f.solves,
+        })),
     })
 }
 

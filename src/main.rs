@@ -2,7 +2,9 @@
 //!
 //! Subcommands: `design` (matrices and gains of a scenario), `certify` (robustness and
 //! network verdicts), `codegen` (a dependency-free `no_std` controller crate), `simulate`
-//! (closed-loop runs, the paper's experiments and figures). Each reads a scenario file,
+//! (closed-loop runs, the paper's experiments and figures), `tradeoff` (the Pareto front
+//! of LMI gain synthesis against the scenario's design), `compare` (the gain design
+//! methods side by side). Each reads a scenario file,
 //! runs the library crates, and prints or writes the result. Exit status: 0 success,
 //! 1 a certification claim did not pass, 2 bad input (unreadable or invalid scenario, bad
 //! arguments), 3 a numerical stage failed (e.g. pole placement impossible).
@@ -81,6 +83,41 @@ enum Command {
         #[arg(long)]
         allow_uncertified: bool,
     },
+    /// The ways to obtain K side by side on the scenario: its own [control], the LQR
+    /// (Q = I, R = I) and LMI syntheses held to its gain norm; certified α*, s*, s_H,
+    /// gain size, eigenvector condition, and the [simulation] run's peak input,
+    /// settling time and final errors (a Markdown table or one JSON document).
+    Compare {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Print one JSON document instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The trade-off of LMI gain synthesis for the scenario's agent models: the largest
+    /// certified box s* (at a decay rate) and the fastest certified decay α* (over a box)
+    /// against the gain bound ‖K‖₂, with the scenario's own design marked and whether
+    /// the front dominates it.
+    Tradeoff {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Number of gain bounds on the front (2..=200).
+        #[arg(long, default_value_t = 20)]
+        points: usize,
+        /// Decay rate (1/s) of the s* front (default: the scenario's [control.lmi]
+        /// decay_rate, else 0.1).
+        #[arg(long)]
+        decay_rate: Option<f64>,
+        /// Box scale of the α* front (1 = the scenario's W).
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Print one JSON document instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Also write the plot (SVG) to this file.
+        #[arg(long, value_name = "FILE.svg")]
+        svg: Option<PathBuf>,
+    },
     /// Simulate the closed loop: the scenario's `[simulation]` run, or its named
     /// `[experiments]` (`--experiment NAME` or `all`); writes one CSV per run, SVG figures
     /// and summary.md into the output directory.
@@ -135,6 +172,24 @@ fn main() -> ExitCode {
             experiment,
             out,
         } => commands::simulate::run(&scenario, experiment.as_deref(), &out),
+        Command::Compare { scenario, json } => commands::compare::run(&scenario, json),
+        Command::Tradeoff {
+            scenario,
+            points,
+            decay_rate,
+            scale,
+            json,
+            svg,
+        } => commands::tradeoff::run(
+            &scenario,
+            &commands::tradeoff::TradeoffArgs {
+                points,
+                decay_rate,
+                scale,
+                json,
+                svg: svg.as_deref(),
+            },
+        ),
     };
     match result {
         Ok(code) => code,

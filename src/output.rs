@@ -535,7 +535,7 @@ pub fn render_design(d: &Design) -> String {
                     r.get(k).copied()
                 })
                 .map(render_complex)
-                .unwrap_or_else(|| "(given gain)".into());
+                .unwrap_or_else(|| format!("({} gain)", a.gain_source.as_str()));
             let _ = writeln!(s, "    {req:>24} → {}", render_complex(*z));
         }
         if let Some(e) = a.max_relative_pole_error {
@@ -543,6 +543,14 @@ pub fn render_design(d: &Design) -> String {
         }
         if let Some(c) = a.eigenvector_condition {
             let _ = writeln!(s, "  eigenvector condition number: {c:.3e}");
+        }
+        if let Some(f) = a.synthesis {
+            let _ = writeln!(
+                s,
+                "  LMI synthesis: one Lyapunov function proves decay rate {:.6} over {:.6}·W \
+                 (checked in f64), ‖K‖₂ = {:.6}, {} SDPs",
+                f.decay_rate, f.box_scale, f.gain_norm, f.solves
+            );
         }
         let _ = writeln!(
             s,

@@ -4,6 +4,7 @@
 //!   equivalence with the reference controller, fresh settings, the CLI);
 //! - [`simulate`]: closed-loop simulations of the generated controllers checked against
 //!   the certificates, network robustness, the comparison law and noise;
+//! - [`synthesis`]: LMI and LQR gains through the CLI, `coreg tradeoff`;
 //! - [`hostile`]: a corpus of invalid scenarios through every subcommand;
 //! - [`architecture`]: the invariants of ARCHITECTURE.md that reading the code checks.
 
@@ -11,3 +12,4 @@ mod architecture;
 mod codegen;
 mod hostile;
 mod simulate;
+mod synthesis;

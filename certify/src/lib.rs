@@ -42,6 +42,7 @@ pub mod sampled;
 pub mod sdp;
 pub mod summary;
 pub mod swarm;
+pub mod synthesis;
 pub mod vertex;
 
 use coreg_design::design::{AgentDesign, Design};
@@ -304,8 +305,16 @@ pub enum CertifyError {
 /// The largest scale the scale at which γ3 could reach 0 (loss of control authority),
 /// capped by `cap`: beyond it no gain can be robust.
 fn scale_limit(agent: &AgentDesign, cap: f64) -> f64 {
-    let g3 = agent.nominal.g3;
-    let w = agent.uncertainty.g3;
+    input_gain_scale_limit(agent.nominal.g3, agent.uncertainty.g3, cap)
+}
+
+/// The box scale s at which `γ3° + s·Δγ3` can reach 0 over the interval `w` of Δγ3,
+/// capped by `cap` (`cap` if it never can).
+pub(crate) fn input_gain_scale_limit(
+    g3: f64,
+    w: coreg_design::scenario::Interval,
+    cap: f64,
+) -> f64 {
     let toward_zero = if g3 > 0.0 { -w.lo } else { w.hi };
     if toward_zero > 0.0 {
         (g3.abs() / toward_zero).min(cap)
@@ -399,6 +408,19 @@ fn largest_certified_scale(
         }
     }
     Ok((lo, solves))
+}
+
+/// The continuous-time robustness figures of one agent design alone (α*, s*, s_H and the
+/// vertex spectra), as [`certify`] reports them in [`Certification::robustness`].
+///
+/// # Errors
+/// [`EigenError`] if an eigenvalue computation fails.
+pub fn agent_robustness(
+    design: &Design,
+    agent: &AgentDesign,
+    opts: &CertifyOptions,
+) -> Result<AgentRobustness, EigenError> {
+    robustness(design, agent, vec![agent.agent], opts)
 }
 
 fn robustness(

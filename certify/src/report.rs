@@ -564,6 +564,39 @@ impl PartCertificate {
 mod tests {
     use super::*;
 
+    fn swarm_check(rho: f64, rate: f64) -> crate::swarm::SwarmCheck {
+        crate::swarm::SwarmCheck {
+            sample_time: 0.001,
+            period: 0.6,
+            steps_per_period: 600,
+            worst_spectral_radius: rho,
+            rate_per_second: rate,
+            worst_point: vec![[1.0, -2.0, 0.5]],
+            points_checked: 64,
+            consensus_modes: 3,
+            consensus_residual: 3e-13,
+        }
+    }
+
+    /// The swarm check's three verdicts read differently: refuted (ρ ≥ 1), below the
+    /// required rate, and a pass; the figures are spelled out in each.
+    #[test]
+    fn the_swarm_evidence_says_which_verdict_it_supports() {
+        let figures = "max ρ = 0.900000 per 0.6000 s period over 64 points (worst: agents at \
+                       (1, -2, 0.5)), rate 0.1756 1/s; 3 consensus mode(s) excluded (residual \
+                       3.0e-13); a check at these points, not a proof for all of W";
+        let pass = SwarmFinding::Checked(swarm_check(0.9, 0.1756));
+        assert_eq!(swarm_text(&pass, 0.001, 0.01), figures);
+        assert_eq!(
+            swarm_text(&pass, 0.001, 0.5),
+            format!("rate below the required minimum 0.5 1/s: {figures}")
+        );
+        // At the required rate exactly the check passes (`<`, not `≤`).
+        assert_eq!(swarm_text(&pass, 0.001, 0.1756), figures);
+        let refuted = SwarmFinding::Checked(swarm_check(1.0, -0.0));
+        assert!(swarm_text(&refuted, 0.001, 0.01).starts_with("refuted: max ρ = 1.000000"));
+    }
+
     #[test]
     fn radius_methods_are_named() {
         assert_eq!(

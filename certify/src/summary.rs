@@ -62,3 +62,49 @@ impl Deployment {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parts_are_named() {
+        let names: Vec<&str> = [
+            Part::AgentLoop,
+            Part::Observer,
+            Part::Estimator,
+            Part::Swarm,
+        ]
+        .iter()
+        .map(|p| p.as_str())
+        .collect();
+        assert_eq!(
+            names,
+            [
+                "agent loop",
+                "observer",
+                "estimator",
+                "swarm interconnection"
+            ]
+        );
+    }
+
+    /// Tightness is the ratio of the two bounds, and only when both exist and the
+    /// necessary one is positive.
+    #[test]
+    fn tightness_is_certified_over_necessary() {
+        let d = |c: Option<f64>, n: Option<f64>| Deployment {
+            sample_time: 0.001,
+            sample_time_certified: true,
+            certified_sample_time_max: c.map(|c| (c, Part::AgentLoop)),
+            necessary_sample_time_bound: n.map(|n| (n, Part::Observer)),
+            predicted_rate: None,
+            failed_claims: Vec::new(),
+        };
+        assert_eq!(d(Some(0.05), Some(0.08)).tightness(), Some(0.05 / 0.08));
+        assert_eq!(d(Some(0.05), Some(0.0)).tightness(), None);
+        assert_eq!(d(Some(0.05), Some(-1.0)).tightness(), None);
+        assert_eq!(d(None, Some(0.08)).tightness(), None);
+        assert_eq!(d(Some(0.05), None).tightness(), None);
+    }
+}

@@ -995,3 +995,48 @@ fn bisect(mut lo: f64, mut hi: f64, holds: &dyn Fn(f64) -> bool) -> f64 {
     }
     lo
 }
+
+/// The plain-text and Markdown reports carry every claim with its verdict and evidence,
+/// the closing count, and mark exactly the worst vertex (the one the vertex claim names).
+#[test]
+fn the_reports_carry_every_claim_and_mark_the_worst_vertex() {
+    let (_, _, c) = paper_light();
+    let text = c.to_text();
+    for claim in &c.claims {
+        let head = format!("{:<14} {}\n", claim.verdict.as_str(), claim.name);
+        let body = format!("{:<14} {}\n", "", claim.evidence.text());
+        assert!(text.contains(&(head + &body)), "{}: {text}", claim.name);
+    }
+    let passed = c
+        .claims
+        .iter()
+        .filter(|x| x.verdict == Verdict::Pass)
+        .count();
+    assert!(text.ends_with(&format!("\n{passed} of {} claims pass\n", c.claims.len())));
+    let markdown = c.to_markdown();
+    let r = &c.robustness[0];
+    let marked: Vec<&str> = markdown.lines().filter(|l| l.contains("(worst)")).collect();
+    assert_eq!(marked.len(), 1, "{marked:?}");
+    assert!(marked[0].starts_with(&format!("| {} (worst) |", r.vertices.worst)));
+}
+
+/// The stable finding ids of the paper's claims: the three claim kinds with several
+/// possible reasons carry theirs, the others none.
+#[test]
+fn the_paper_claims_carry_their_finding_ids() {
+    let (_, _, c) = paper_light();
+    let finding = |part: &str| {
+        c.claims
+            .iter()
+            .find(|k| k.name.contains(part))
+            .unwrap_or_else(|| panic!("no claim {part:?}"))
+            .evidence
+            .finding()
+    };
+    assert_eq!(finding("quadratic stability"), Some("certified"));
+    // The light options solve no sampled-data LMI (`max_lmi_states = 0`).
+    assert_eq!(finding("sampled-data loop"), Some("not_attempted"));
+    assert_eq!(finding("swarm interconnection"), Some("checked"));
+    assert_eq!(finding("Assumption 1"), None);
+    assert_eq!(finding("nominal closed loop"), None);
+}

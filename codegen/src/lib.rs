@@ -23,10 +23,11 @@ pub mod layout;
 pub mod write;
 
 use coreg_certify::summary::Deployment;
+use coreg_certify::synthesis::design;
 use coreg_certify::{
     certify as run_certification, Certification, CertifyError, CertifyOptions, Claim, Verdict,
 };
-use coreg_design::design::{design, DesignError};
+use coreg_design::design::DesignError;
 use coreg_design::discrete::ControllerTables;
 use coreg_design::scenario::{ControllerLimits, Scenario, ScenarioError};
 use layout::{const_item, f64_literal, Node};

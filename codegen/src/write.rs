@@ -728,4 +728,110 @@ mod tests {
         assert_eq!(entries(&root), ["crate"]);
         let _ = fs::remove_dir_all(&root);
     }
+
+    /// A temporary's owner is its decimal pid and nothing else: `u32::from_str` alone
+    /// would also take `+12`.
+    #[test]
+    fn a_temporary_owner_is_a_plain_decimal_pid() {
+        assert_eq!(temporary_owner(".c.coreg-tmp-12", "c", "tmp"), Some(12));
+        for name in [
+            ".c.coreg-tmp-+12",
+            ".c.coreg-tmp-",
+            ".c.coreg-tmp-1a",
+            ".c.coreg-staging-1",
+        ] {
+            assert_eq!(temporary_owner(name, "c", "tmp"), None, "{name}");
+        }
+    }
+
+    /// Only plain relative paths name files of a crate.
+    #[test]
+    fn file_paths_must_be_plain_and_relative() {
+        assert_eq!(
+            checked_relative("src/lib.rs").ok(),
+            Some(PathBuf::from("src/lib.rs"))
+        );
+        for bad in ["", "../x", "/abs", "src/../../x", "./x"] {
+            assert!(
+                matches!(checked_relative(bad), Err(WriteError::BadPath(p)) if p == bad),
+                "{bad:?}"
+            );
+        }
+    }
+
+    /// What counts as coreg's content when a backup or staging directory is recognized:
+    /// the top-level `target/`, `Cargo.lock` and staging marker are exempt from the
+    /// marker (and `target/` is not even read), nowhere else.
+    #[test]
+    fn coreg_content_exempts_cargo_outputs_at_the_top_only() {
+        let root = scratch("content");
+        let generated = format!("// {GENERATED_MARKER}\n");
+        fs::create_dir_all(root.join("src")).expect("src");
+        fs::write(root.join("src/lib.rs"), &generated).expect("file");
+        fs::create_dir_all(root.join("target/debug")).expect("target");
+        fs::write(root.join("target/debug/x"), "build output").expect("file");
+        fs::write(root.join("Cargo.lock"), "# lock").expect("lock");
+        fs::write(root.join(STAGING_MARKER_FILE), "").expect("marker");
+        assert!(only_coreg_content(&root, true));
+        // A nested `target/`, `Cargo.lock` or marker is ordinary content.
+        for nested in ["src/target/x", "src/Cargo.lock", "src/.coreg-staging"] {
+            let path = root.join(nested);
+            fs::create_dir_all(path.parent().expect("parent")).expect("dirs");
+            fs::write(&path, "not generated").expect("file");
+            assert!(!only_coreg_content(&root, true), "{nested}");
+            // Unmarked, only the kinds of entries matter.
+            assert!(only_coreg_content(&root, false), "{nested}");
+            fs::remove_file(&path).expect("remove");
+        }
+        fs::write(root.join("notes.txt"), "mine").expect("file");
+        assert!(!only_coreg_content(&root, true));
+        let _ = fs::remove_dir_all(&root);
+    }
+
+    /// Recovery of a parent that does not exist has nothing to do; a parent that is not a
+    /// directory is an error, not "nothing to do".
+    #[test]
+    fn recovery_needs_a_listable_parent() {
+        let root = scratch("recover-parent");
+        assert_eq!(
+            recover(&root.join("missing"), "c").expect("nothing"),
+            Vec::<String>::new()
+        );
+        let file = root.join("file");
+        fs::write(&file, "x").expect("file");
+        assert!(matches!(recover(&file, "c"), Err(WriteError::Io { .. })));
+        let _ = fs::remove_dir_all(&root);
+    }
+
+    /// A destination under a regular file cannot be inspected: an error naming the
+    /// destination (the check and the write agree), never "absent, fine to create".
+    #[test]
+    fn a_destination_under_a_file_is_an_error_naming_it() {
+        let root = scratch("under-file");
+        let file = root.join("file");
+        fs::write(&file, "x").expect("file");
+        let dir = file.join("crate");
+        match check_destination(&dir) {
+            Err(WriteError::Io { path, .. }) => assert_eq!(path, dir),
+            other => panic!("expected an I/O error, got {other:?}"),
+        }
+        match write_crate(&dir, &krate("1", false)) {
+            Err(WriteError::Io { path, .. }) => assert_eq!(path, dir),
+            other => panic!("expected an I/O error, got {other:?}"),
+        }
+        // A destination that is a file is refused under the name it was given (here
+        // through a link to its directory, which canonicalizing would remove).
+        #[cfg(unix)]
+        {
+            let link = root.join("link");
+            std::os::unix::fs::symlink(&root, &link).expect("symlink");
+            let given = link.join("file");
+            match write_crate(&given, &krate("1", false)) {
+                Err(WriteError::NotADirectory(path)) => assert_eq!(path, given),
+                other => panic!("expected NotADirectory, got {other:?}"),
+            }
+        }
+        assert_eq!(fs::read_to_string(&file).expect("kept"), "x");
+        let _ = fs::remove_dir_all(&root);
+    }
 }

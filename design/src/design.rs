@@ -10,8 +10,11 @@
 //!    `(Ā°_i, B̄°_i)` (eqs. 24–26);
 //! 4. per agent the gain `K_i = [K_i1 K_i2]` making `Ā°_i + B̄°_i K_i` Hurwitz, by robust
 //!    MIMO placement ([`crate::place::place`]), per-axis single-input placement
-//!    ([`crate::place::place_per_axis`]), or taken as given from the scenario; and the
-//!    achieved nominal closed-loop spectrum.
+//!    ([`crate::place::place_per_axis`]), the LQR of the nominal augmented plant
+//!    ([`crate::lqr::lqr_gain`]), LMI synthesis over the uncertainty box (supplied by a
+//!    [`GainSynthesizer`], [`design_with`]; `coreg-certify` has the one that solves the
+//!    LMIs), or taken as given from the scenario; and the achieved nominal closed-loop
+//!    spectrum.
 //!
 //! Agents with the same nominal parameters share one computation.
 //!
@@ -20,14 +23,19 @@
 //! original-coordinate `Ā°_i + B̄°_i K_i` (measured after an exact power-of-two
 //! balancing), matched to the requested ones; the worst relative error must be at most
 //! `control.pole_tolerance` ([`DesignError::PolesMissed`] otherwise), and the nominal loop
-//! must be Hurwitz — for a given gain that is the only check
-//! ([`DesignError::GivenGainNotHurwitz`]). Robustness over the uncertainty box is
+//! must be Hurwitz — for a given, LQR or synthesized gain that is the only check
+//! ([`DesignError::GivenGainNotHurwitz`], [`DesignError::GainNotHurwitz`]). Robustness over the uncertainty box is
 //! certification's job.
 
 use crate::care::{solve_care, CareError};
 use crate::exosystem::Exosystem;
+pub use crate::gain_synthesis::{
+    GainSynthesizer, NoSynthesizer, SynthesisFailure, SynthesisFigures, SynthesisProblem,
+    SynthesizedGain,
+};
 use crate::internal_model::{augmented_plant, axis_plant, AgentParameters, InternalModel};
 use crate::linalg::{block_diag_repeat, Complex, EigenError};
+use crate::lqr::lqr_gain;
 use crate::place::{
     assemble_block_gain, closed_loop_poles, place, place_per_axis, worst_pole_match, PlaceError,
 };
@@ -43,6 +51,10 @@ pub enum GainSource {
     PerAxis,
     /// Given explicitly in the scenario.
     Given,
+    /// The linear-quadratic regulator of the nominal augmented plant (`[control.lqr]`).
+    Lqr,
+    /// LMI synthesis over the uncertainty box (`[control.lmi]`).
+    Lmi,
 }
 
 impl GainSource {
@@ -52,6 +64,8 @@ impl GainSource {
             GainSource::Robust => "robust",
             GainSource::PerAxis => "per-axis",
             GainSource::Given => "given",
+            GainSource::Lqr => "lqr",
+            GainSource::Lmi => "lmi",
         }
     }
 }
@@ -84,6 +98,8 @@ pub struct AgentDesign {
     pub max_relative_pole_error: Option<f64>,
     /// Condition number of the closed-loop eigenvector matrix, when placement reports it.
     pub eigenvector_condition: Option<f64>,
+    /// What the LMI synthesis proved of `gain` (`None` for every other source).
+    pub synthesis: Option<SynthesisFigures>,
 }
 
 impl AgentDesign {
@@ -196,6 +212,43 @@ pub enum DesignError {
         /// `‖K_i‖₂`.
         gain_norm: f64,
     },
+    /// The LQR problem of `[control.lqr]` has no stabilizing solution (e.g. Q leaves an
+    /// unstable mode of the augmented plant unobserved) or the solver failed.
+    #[error(
+        "LQR of agent {agent} ([control.lqr]): {source}; the weights must make every \
+         unstable mode of Ā° visible in Q (detectability of (Q, Ā°))"
+    )]
+    Lqr {
+        /// Agent number (1-based).
+        agent: usize,
+        /// The Riccati solver's verdict.
+        source: CareError,
+    },
+    /// The LMI synthesis of `[control.lmi]` produced no gain.
+    #[error("LMI gain synthesis for agent {agent} ([control.lmi]): {source}")]
+    Synthesis {
+        /// Agent number (1-based).
+        agent: usize,
+        /// Why.
+        source: SynthesisFailure,
+    },
+    /// An LQR or synthesized gain leaves the nominal loop not Hurwitz (a numerical
+    /// failure of its solver, never accepted).
+    #[error(
+        "the {method} gain of agent {agent} does not stabilize its nominal loop: pole {} has \
+         real part {} ≥ 0 (‖K‖₂ = {})",
+        fmt_pole(.worst_pole), short(.worst_pole.re), short(*.gain_norm)
+    )]
+    GainNotHurwitz {
+        /// Agent number (1-based).
+        agent: usize,
+        /// `"lqr"` or `"lmi"`.
+        method: &'static str,
+        /// The achieved pole with the largest real part.
+        worst_pole: Complex,
+        /// `‖K_i‖₂`.
+        gain_norm: f64,
+    },
     /// The given `control.gain` does not make the nominal loop `Ā°_i + B̄°_i K_i` Hurwitz.
     #[error(
         "the given control.gain does not stabilize the nominal loop of agent {agent}: its \
@@ -278,10 +331,21 @@ fn check_agent_design(d: &AgentDesign, tolerance: f64) -> Result<(), DesignError
                 .copied()
                 .max_by(|x, y| x.re.total_cmp(&y.re))
                 .unwrap_or(Complex::new(f64::NAN, 0.0));
-            Err(DesignError::GivenGainNotHurwitz {
-                agent: d.agent,
-                worst_pole,
-                gain_norm: spectral_norm(&d.gain),
+            let gain_norm = spectral_norm(&d.gain);
+            Err(match d.gain_source {
+                GainSource::Given | GainSource::Robust | GainSource::PerAxis => {
+                    DesignError::GivenGainNotHurwitz {
+                        agent: d.agent,
+                        worst_pole,
+                        gain_norm,
+                    }
+                }
+                GainSource::Lqr | GainSource::Lmi => DesignError::GainNotHurwitz {
+                    agent: d.agent,
+                    method: d.gain_source.as_str(),
+                    worst_pole,
+                    gain_norm,
+                },
             })
         }
         Some(requested) => {
@@ -321,15 +385,32 @@ pub fn observer_riccati(exosystem: &Exosystem) -> Result<(Mat<f64>, f64), CareEr
     Ok((solution.x, solution.relative_residual))
 }
 
-/// Runs the whole design for a validated scenario.
+/// Runs the whole design for a validated scenario, with no LMI synthesizer: a
+/// `[control.lmi]` scenario is refused with [`DesignError::Synthesis`]
+/// ([`SynthesisFailure::Unavailable`]); `coreg_certify::synthesis::design` runs those.
+///
+/// # Errors
+/// As [`design_with`].
+pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
+    design_with(scenario, &NoSynthesizer)
+}
+
+/// Runs the whole design for a validated scenario; `synthesizer` supplies the gain of
+/// every agent design of a `[control.lmi]` scenario.
 ///
 /// # Errors
 /// [`DesignError`] naming the agent: the Riccati solver or pole placement fails (e.g.
 /// poles that cannot be dealt to the axes for `per-axis`), the achieved poles miss the
 /// requested ones by more than `control.pole_tolerance` or the nominal loop is not
 /// Hurwitz ([`DesignError::PolesMissed`]), or a given gain does not make the nominal
-/// loop Hurwitz ([`DesignError::GivenGainNotHurwitz`]).
-pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
+/// loop Hurwitz ([`DesignError::GivenGainNotHurwitz`]); the LQR has no stabilizing
+/// solution ([`DesignError::Lqr`]); the synthesizer finds no gain
+/// ([`DesignError::Synthesis`]); an LQR or synthesized gain is not Hurwitz on the nominal
+/// loop ([`DesignError::GainNotHurwitz`]).
+pub fn design_with(
+    scenario: &Scenario,
+    synthesizer: &dyn GainSynthesizer,
+) -> Result<Design, DesignError> {
     let (n, m) = (scenario.dimension, scenario.order());
     let exosystem = Exosystem::from_coefficients(&scenario.path);
     let (chi, riccati_residual) = observer_riccati(&exosystem)?;
@@ -352,43 +433,78 @@ pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
         }
         let (a, b) = augmented_plant(n, m, spec.nominal, &internal_model);
         let placement_error = |source| DesignError::Placement { agent, source };
+        // The spectrum of Ā° + B̄°K for a gain that placement did not measure.
+        let measured = |gain: &Mat<f64>| {
+            closed_loop_poles(a.as_ref(), b.as_ref(), gain.as_ref()).map_err(
+                |source| match source {
+                    PlaceError::Eigen(source) => DesignError::Spectrum { agent, source },
+                    source => DesignError::Placement { agent, source },
+                },
+            )
+        };
+        let mut synthesis = None;
         // Placement already reports the closed-loop spectrum it achieved (recomputed from
         // Ā° + B̄°K by the placement routine itself); a given gain needs it computed here.
-        let (gain, source, requested, rel_err, cond, achieved) =
-            match &scenario.control.gain_design {
-                GainDesign::Robust { poles } => {
-                    let p = place(a.as_ref(), b.as_ref(), poles).map_err(placement_error)?;
-                    (
-                        p.gain,
-                        GainSource::Robust,
-                        Some(poles.clone()),
-                        Some(p.max_relative_pole_error),
-                        Some(p.eigenvector_condition),
-                        p.achieved_poles,
-                    )
-                }
-                GainDesign::PerAxis { poles } => {
-                    let (axis_a, axis_b) = axis_plant(m, spec.nominal);
-                    let p = place_per_axis(axis_a.as_ref(), axis_b.as_ref(), n, poles)
-                        .map_err(placement_error)?;
-                    (
-                        assemble_block_gain(n, m, &p.axis_gains).map_err(placement_error)?,
-                        GainSource::PerAxis,
-                        Some(poles.clone()),
-                        Some(p.max_relative_pole_error),
-                        p.eigenvector_condition,
-                        p.achieved_poles,
-                    )
-                }
-                GainDesign::Given { gain } => {
-                    let achieved = closed_loop_poles(a.as_ref(), b.as_ref(), gain.as_ref())
-                        .map_err(|source| match source {
-                            PlaceError::Eigen(source) => DesignError::Spectrum { agent, source },
-                            source => DesignError::Placement { agent, source },
-                        })?;
-                    (gain.clone(), GainSource::Given, None, None, None, achieved)
-                }
-            };
+        let (gain, source, requested, rel_err, cond, achieved) = match &scenario.control.gain_design
+        {
+            GainDesign::Robust { poles } => {
+                let p = place(a.as_ref(), b.as_ref(), poles).map_err(placement_error)?;
+                (
+                    p.gain,
+                    GainSource::Robust,
+                    Some(poles.clone()),
+                    Some(p.max_relative_pole_error),
+                    Some(p.eigenvector_condition),
+                    p.achieved_poles,
+                )
+            }
+            GainDesign::PerAxis { poles } => {
+                let (axis_a, axis_b) = axis_plant(m, spec.nominal);
+                let p = place_per_axis(axis_a.as_ref(), axis_b.as_ref(), n, poles)
+                    .map_err(placement_error)?;
+                (
+                    assemble_block_gain(n, m, &p.axis_gains).map_err(placement_error)?,
+                    GainSource::PerAxis,
+                    Some(poles.clone()),
+                    Some(p.max_relative_pole_error),
+                    p.eigenvector_condition,
+                    p.achieved_poles,
+                )
+            }
+            GainDesign::Given { gain } => (
+                gain.clone(),
+                GainSource::Given,
+                None,
+                None,
+                None,
+                measured(gain)?,
+            ),
+            GainDesign::Lqr { q, r } => {
+                let gain = lqr_gain(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+                    .map_err(|source| DesignError::Lqr { agent, source })?;
+                let achieved = measured(&gain)?;
+                (gain, GainSource::Lqr, None, None, None, achieved)
+            }
+            GainDesign::Lmi(lmi) => {
+                let problem = SynthesisProblem {
+                    agent,
+                    dimension: n,
+                    order: m,
+                    nominal: spec.nominal,
+                    uncertainty: spec.uncertainty,
+                    internal_model: &internal_model,
+                    augmented_a: &a,
+                    augmented_b: &b,
+                    spec: lmi,
+                };
+                let found = synthesizer
+                    .synthesize(&problem)
+                    .map_err(|source| DesignError::Synthesis { agent, source })?;
+                synthesis = Some(found.figures);
+                let achieved = measured(&found.gain)?;
+                (found.gain, GainSource::Lmi, None, None, None, achieved)
+            }
+        };
         // The loop that ships: the achieved poles of the original-coordinate
         // Ā° + B̄°K. Robust placement and a given gain measured exactly that matrix
         // already; per-axis placement measured its axis blocks, so the full loop is
@@ -414,6 +530,7 @@ pub fn design(scenario: &Scenario) -> Result<Design, DesignError> {
             achieved_poles: achieved,
             max_relative_pole_error: rel_err,
             eigenvector_condition: cond,
+            synthesis,
         };
         check_agent_design(&computed, scenario.control.pole_tolerance)?;
         agents.push(computed);

@@ -13,6 +13,9 @@
 //! - [`care`]: a general continuous-time algebraic Riccati solver (used for χ, eq. 10);
 //! - [`internal_model`]: G1, G2, 𝒢1, 𝒢2 and the augmented nominal plant (eqs. 24–26);
 //! - [`place`]: pole placement, per-axis single-input and robust MIMO (KNV);
+//! - [`lqr`]: the linear-quadratic regulator of the augmented plant (on [`care`]);
+//! - [`gain_synthesis`]: the interface through which an LMI synthesizer (in
+//!   `coreg-certify`, the crate that solves SDPs) supplies a robust gain;
 //! - [`design`]: the pipeline scenario → [`Design`], the result every later stage
 //!   (certification in `coreg-certify`, codegen, simulation) consumes;
 //! - [`discrete`]: the sampled-data law's constants ([`discrete::ControllerTables`]), the
@@ -29,11 +32,13 @@ pub mod care;
 pub mod design;
 pub mod discrete;
 pub mod exosystem;
+pub mod gain_synthesis;
 pub mod internal_model;
 pub mod linalg;
+pub mod lqr;
 pub mod place;
 pub mod rng;
 pub mod scenario;
 
-pub use design::{design, AgentDesign, Design, DesignError};
+pub use design::{design, design_with, AgentDesign, Design, DesignError};
 pub use scenario::{Scenario, ScenarioError};

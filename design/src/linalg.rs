@@ -56,6 +56,34 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex>, EigenError> {
     Ok(ev)
 }
 
+/// `cond₂(V)` of the eigenvector matrix of a general real square matrix, its columns
+/// scaled to unit norm (the sensitivity of the eigenvalues to perturbations, Bauer–Fike);
+/// ∞ for a defective (numerically) matrix.
+///
+/// # Errors
+/// [`EigenError`] if faer's eigendecomposition or the SVD of V does not converge.
+pub fn eigenvector_condition(a: MatRef<'_, f64>) -> Result<f64, EigenError> {
+    let n = a.nrows();
+    if n == 0 {
+        return Ok(1.0);
+    }
+    let evd = a.to_owned().eigen().map_err(|_| EigenError { dim: n })?;
+    let u = evd.U();
+    let scaled = Mat::<c64>::from_fn(n, n, |i, j| {
+        let norm = (0..n).map(|r| u[(r, j)].norm_sqr()).sum::<f64>().sqrt();
+        u[(i, j)] / norm
+    });
+    let s = scaled
+        .singular_values()
+        .map_err(|_| EigenError { dim: n })?;
+    let (largest, smallest) = (s[0], s[n - 1]);
+    Ok(if smallest > 0.0 {
+        largest / smallest
+    } else {
+        f64::INFINITY
+    })
+}
+
 /// Sorts complex numbers by real part, then imaginary part (total order on finite values).
 pub fn sort_complex(v: &mut [Complex]) {
     v.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
@@ -113,6 +141,21 @@ pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64, EigenError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [[1, 1], [0, 2]] has unit eigenvectors e₁ and (1, 1)/√2: VᵀV = [[1, c], [c, 1]]
+    /// with c = 1/√2, so cond(V) = √((1 + c)/(1 − c)) = 1 + √2; a symmetric matrix has
+    /// orthonormal eigenvectors, cond 1.
+    #[test]
+    fn eigenvector_conditions_match_the_closed_forms() {
+        let a = Mat::from_fn(2, 2, |i, j| [[1.0, 1.0], [0.0, 2.0]][i][j]);
+        let c = eigenvector_condition(a.as_ref()).unwrap();
+        assert!((c - (1.0 + 2f64.sqrt())).abs() < 1e-12, "{c}");
+        let mut rng = crate::rng::SplitMix64(7);
+        let b = Mat::from_fn(6, 6, |_, _| rng.normal());
+        let sym = symmetric_part(b.as_ref());
+        let c = eigenvector_condition(sym.as_ref()).unwrap();
+        assert!((c - 1.0).abs() < 1e-10, "{c}");
+    }
 
     #[test]
     fn the_symmetric_part_is_symmetric_and_keeps_the_quadratic_form() {

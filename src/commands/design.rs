@@ -8,7 +8,7 @@ use super::{load_scenario, CliError};
 use crate::output::{
     check_replaceable, json_marked, render_design, write_atomically, GENERATED_MARKER,
 };
-use coreg_design::design::design;
+use coreg_certify::synthesis::design;
 use std::path::Path;
 use std::process::ExitCode;
 

@@ -2,9 +2,11 @@
 
 pub mod certify;
 pub mod codegen;
+pub mod compare;
 pub mod configurations;
 pub mod design;
 pub mod simulate;
+pub mod tradeoff;
 
 use coreg_certify::CertifyError;
 use coreg_codegen::write::WriteError;
@@ -63,6 +65,12 @@ pub enum CliError {
     /// The generated crate could not be written.
     #[error("codegen: {0}")]
     CodegenWrite(#[from] WriteError),
+    /// The LMI synthesis of a trade-off found no gain.
+    #[error("trade-off: {0}")]
+    Synthesis(#[from] coreg_design::gain_synthesis::SynthesisFailure),
+    /// Robustness figures could not be computed.
+    #[error("robustness figures: {0}")]
+    Eigen(#[from] coreg_design::linalg::EigenError),
     /// A simulation could not be set up or run to the end.
     #[error("simulation: {0}")]
     Simulation(#[from] SimError),
@@ -88,7 +96,10 @@ impl CliError {
             CliError::Write { .. } => EXIT_BAD_INPUT,
             // A problem too large to process is the input's fault, not a numerical failure.
             CliError::Certify(CertifyError::Budget(_)) => EXIT_BAD_INPUT,
-            CliError::Design(_) | CliError::Certify(_) => EXIT_NUMERICAL,
+            CliError::Design(_)
+            | CliError::Certify(_)
+            | CliError::Synthesis(_)
+            | CliError::Eigen(_) => EXIT_NUMERICAL,
             CliError::Codegen(e) => match e {
                 CodegenError::InvalidCrateName { .. }
                 | CodegenError::Scenario(_)

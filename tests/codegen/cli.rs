@@ -1,7 +1,7 @@
 //! `coreg codegen` end to end: it writes the crate codegen renders, is idempotent, and
 //! never overwrites a file it did not generate.
 
-use super::support::{files_under, repo, TempDir, EXAMPLES};
+use super::support::{coreg, files_under, repo, text, TempDir, EXAMPLES};
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -13,10 +13,6 @@ fn coreg_codegen(out: &Path, extra: &[&str]) -> Output {
         .args(extra)
         .output()
         .expect("coreg runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
 }
 
 #[test]
@@ -110,14 +106,6 @@ fn paper_at(dir: &Path, h: &str) -> std::path::PathBuf {
     )
     .expect("write scenario");
     path
-}
-
-fn coreg(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_coreg"))
-        .current_dir(repo())
-        .args(args)
-        .output()
-        .expect("coreg runs")
 }
 
 #[test]

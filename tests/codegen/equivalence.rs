@@ -15,7 +15,7 @@
 //! controller started from that state, to the same 1e-12, for 100 random steps.
 
 use super::support::{repo, Rng};
-use coreg_design::design::design;
+use coreg_certify::synthesis::design;
 use coreg_design::scenario::Scenario;
 use coreg_sim::controller::{AgentController, CompensatorState, Neighbour, ReferenceController};
 use coreg_sim::metrics::max_or_nan;
@@ -289,4 +289,11 @@ equivalence_test!(
     coreg_controller_n2m3,
     "codegen/scenarios/n2m3.toml",
     3
+);
+equivalence_test!(
+    paper_lmi_matches_the_reference,
+    paper_lmi_recovers_by_reset_and_refuses_issue_9_inputs,
+    coreg_controller_paper_lmi,
+    "specs/paper-lmi.toml",
+    4
 );

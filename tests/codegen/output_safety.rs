@@ -5,7 +5,7 @@
 //! complete (plus at most a recognizable staging or backup directory, cleaned up by the
 //! next run).
 
-use super::support::{files_under, repo, tools_required, Rng, TempDir, EXAMPLES};
+use super::support::{coreg, files_under, repo, text, tools_required, Rng, TempDir, EXAMPLES};
 use coreg_codegen::write::{write_crate, write_crate_observed};
 use coreg_codegen::{GeneratedCrate, GeneratedFile, GENERATED_MARKER};
 use std::collections::BTreeMap;
@@ -13,18 +13,6 @@ use std::io::BufRead as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
-
-fn coreg(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_coreg"))
-        .current_dir(repo())
-        .args(args)
-        .output()
-        .expect("coreg runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
 
 /// Asserts exit status 2 and a refusal naming `file` on stderr.
 fn assert_refused(out: &Output, file: &str) {

@@ -3,6 +3,7 @@
 
 use coreg_design::rng::SplitMix64;
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The repository root (the root package's manifest directory).
@@ -21,7 +22,7 @@ pub struct Example {
 }
 
 /// Every checked-in example under `generated/`.
-pub const EXAMPLES: [Example; 3] = [
+pub const EXAMPLES: [Example; 4] = [
     Example {
         scenario: "specs/paper.toml",
         dir: "generated/paper",
@@ -36,6 +37,11 @@ pub const EXAMPLES: [Example; 3] = [
         scenario: "codegen/scenarios/n2m3.toml",
         dir: "generated/n2m3",
         name: "coreg-controller-n2m3",
+    },
+    Example {
+        scenario: "specs/paper-lmi.toml",
+        dir: "generated/paper-lmi",
+        name: "coreg-controller-paper-lmi",
     },
 ];
 
@@ -151,4 +157,18 @@ pub fn assert_rustfmt_clean(files: &[PathBuf]) {
 /// (`COREG_REQUIRE_TOOLS=1`, set by `.ci/run`, which installs every tool a test uses).
 pub fn tools_required() -> bool {
     std::env::var_os("COREG_REQUIRE_TOOLS").is_some_and(|v| v == "1")
+}
+
+/// Runs the `coreg` binary with `args` from the repository root.
+pub fn coreg(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_coreg"))
+        .current_dir(repo())
+        .args(args)
+        .output()
+        .expect("coreg runs")
+}
+
+/// Bytes (a process's output) as text, lossily.
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
 }

@@ -1,5 +1,5 @@
-//! The hostile corpus through every subcommand: `design`, `certify`, `codegen`, `simulate`
-//! each refuse every case (exit 2 naming the field, or 3 naming a figure), never exit 0,
+//! The hostile corpus through every subcommand: `design`, `certify`, `codegen`,
+//! `simulate`, `tradeoff`, `compare` each refuse every case (exit 2 naming the field, or 3 naming a figure), never exit 0,
 //! never panic (101), never hang, never exceed the memory limit, and write nothing.
 //!
 //! The cases live in `tests/hostile/corpus/` (checked in, one TOML file each, with a
@@ -178,7 +178,8 @@ fn check_case(i: usize, case: &Case, work: &Path) -> Vec<String> {
     std::fs::copy(corpus_dir().join(&name), &scenario).expect("copy case");
     let out_codegen = dir.join("out-codegen");
     let out_simulate = dir.join("out-simulate");
-    let runs: [(&str, Vec<&std::ffi::OsStr>); 4] = [
+    let out_svg = dir.join("tradeoff.svg");
+    let runs: [(&str, Vec<&std::ffi::OsStr>); 6] = [
         ("design", vec!["design".as_ref(), scenario.as_os_str()]),
         ("certify", vec!["certify".as_ref(), scenario.as_os_str()]),
         (
@@ -197,6 +198,16 @@ fn check_case(i: usize, case: &Case, work: &Path) -> Vec<String> {
                 scenario.as_os_str(),
                 "--out".as_ref(),
                 out_simulate.as_os_str(),
+            ],
+        ),
+        ("compare", vec!["compare".as_ref(), scenario.as_os_str()]),
+        (
+            "tradeoff",
+            vec![
+                "tradeoff".as_ref(),
+                scenario.as_os_str(),
+                "--svg".as_ref(),
+                out_svg.as_os_str(),
             ],
         ),
     ];
@@ -230,7 +241,7 @@ fn check_case(i: usize, case: &Case, work: &Path) -> Vec<String> {
             Some(code) => problems.push(format!("{what}: exit {code}: {first_line}")),
         }
     }
-    for out in [&out_codegen, &out_simulate] {
+    for out in [&out_codegen, &out_simulate, &out_svg] {
         if out.exists() {
             problems.push(format!(
                 "{name}: {} was written for invalid input",

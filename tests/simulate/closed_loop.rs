@@ -4,7 +4,7 @@
 //! (dense design matrices) is checked against the continuous-time law.
 
 use super::common::{
-    assert_converges, assert_finite_column, comparative, n2m3, paper, predicted_rate,
+    assert_converges, assert_finite_column, comparative, n2m3, paper, paper_lmi, predicted_rate,
     run_controllers, run_reference, Case, CONVERGED,
 };
 use super::generated;
@@ -37,6 +37,59 @@ fn paper_crate_converges_at_the_certified_rate() {
     let config = case.config(PAPER_HORIZON);
     let run = run_controllers(generated::Paper::for_config(&config), &config);
     assert_case_converges(case, &run, "generated/paper");
+}
+
+/// The LMI-synthesized gain (generated/paper-lmi) in closed loop: with the scenario's
+/// true parameters (in W) at the rate its certificate predicts at h, and with the agents
+/// at four vertices of the box s·W its synthesis certified (s = 7.81: γ3 down to 0.19,
+/// the agent nearly without input) to below 1e-6 within the time the decay rate the
+/// synthesis proved there (0.1 1/s, continuous loop) allows. The second run is outside
+/// what the sampled-data certificate covers (W only): it checks that the discrete law
+/// keeps the synthesized robustness.
+#[test]
+fn the_lmi_gain_converges_in_w_and_at_the_vertices_of_its_synthesized_box() {
+    let case = paper_lmi();
+    let run = run_controllers(
+        generated::PaperLmi::for_config(&case.config(horizon_for(case))),
+        &case.config(horizon_for(case)),
+    );
+    assert_case_converges(case, &run, "generated/paper-lmi");
+    let figures = case.design.agents[0].synthesis.expect("an LMI design");
+    let s = figures.box_scale;
+    let w = case.design.agents[0].uncertainty;
+    let mut config = case.config(((1e8f64).ln() / (0.8 * figures.decay_rate) + STRETCH).ceil());
+    // Four vertices: every combination of Δγ1, Δγ2 at their ends, Δγ3 at its low end
+    // (the least input gain) for three agents and its high end for one.
+    config.true_parameters = [(0, 0, 0), (1, 1, 0), (0, 1, 0), (1, 0, 1)]
+        .iter()
+        .map(|&(a, b, c)| {
+            let end =
+                |i: coreg_design::scenario::Interval, hi: u8| s * if hi == 1 { i.hi } else { i.lo };
+            case.design.agents[0]
+                .nominal
+                .perturbed([end(w.g1, a), end(w.g2, b), end(w.g3, c)])
+        })
+        .collect();
+    // As in the n2m3 case, h/4: at these vertices the estimator's O(h²) sampling floor
+    // (ζ − p, the sampled velocity against the plant's intersample motion, which grows
+    // with |γ1|, |γ2| up to 12.8 and 15.6 here) was measured at 1.1–2.0e-6 with h = 1 ms,
+    // at the convergence level; at h/4 it is 16 times lower.
+    config.sample_time /= N2M3_SAMPLE_DIVISOR;
+    let run = run_controllers(generated::PaperLmi::for_config(&config), &config);
+    // Convergence, not the rate: the synthesis proves V = xᵀPx decays at 2α, so the
+    // Euclidean norm over a window of length T may decay as slowly as
+    // α − ln √cond(P) / T, and P is far from the identity at these vertices; the rate
+    // itself is checked by eigenvalues at 10⁴ points of s·W in coreg-certify's tests.
+    let what = "generated/paper-lmi at vertices of its synthesized box";
+    for (m, &(name, column)) in run.summary.metrics.iter().zip(METRICS.iter()) {
+        assert_finite_column(&run, column, name, what);
+        assert!(
+            m.final_value < CONVERGED && m.worst_last_second < CONVERGED,
+            "{what}: {name} ends at {:.3e} (worst over the last second {:.3e})",
+            m.final_value,
+            m.worst_last_second
+        );
+    }
 }
 
 /// A horizon long enough for the case's certified rate to bring the

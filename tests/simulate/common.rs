@@ -1,8 +1,9 @@
 //! Shared fixtures: the shipped scenarios, their designs and certificates (computed
 //! once per test binary), runs of the reference controller, and the convergence check.
 
+use coreg_certify::synthesis::design;
 use coreg_certify::{certify, Certification, CertifyOptions};
-use coreg_design::design::{design, Design};
+use coreg_design::design::Design;
 use coreg_design::scenario::{Network, Scenario};
 use coreg_sim::controller::AgentController;
 use coreg_sim::distributed::{reference_controllers, Distributed};
@@ -87,6 +88,13 @@ pub fn comparative() -> &'static Case {
 pub fn n2m3() -> &'static Case {
     static CASE: OnceLock<Case> = OnceLock::new();
     CASE.get_or_init(|| Case::load(include_str!("../../codegen/scenarios/n2m3.toml")))
+}
+
+/// The paper's case with the LMI-synthesized gain (`specs/paper-lmi.toml`), whose
+/// generated crate is `generated/paper-lmi`.
+pub fn paper_lmi() -> &'static Case {
+    static CASE: OnceLock<Case> = OnceLock::new();
+    CASE.get_or_init(|| Case::load(include_str!("../../specs/paper-lmi.toml")))
 }
 
 /// The rate the certificate predicts for every metric: the slowest of the parts at the

@@ -116,3 +116,4 @@ fn to_array<const K: usize>(v: &[f64]) -> [f64; K] {
 generated_adapter!(Paper, coreg_controller_paper);
 generated_adapter!(Comparative, coreg_controller_comparative);
 generated_adapter!(N2m3, coreg_controller_n2m3);
+generated_adapter!(PaperLmi, coreg_controller_paper_lmi);

@@ -23,8 +23,9 @@
 use super::common::{certify_rates, envelope, Case, FLOOR_FACTOR, RATE_MARGIN, ROUND_OFF};
 use super::common::{comparative, n2m3, paper, run_reference};
 use coreg_certify::sampled::{necessary_check, SampledOptions};
+use coreg_certify::synthesis::design;
 use coreg_certify::Certification;
-use coreg_design::design::{design, Design};
+use coreg_design::design::Design;
 use coreg_design::scenario::{Network, Scenario};
 use coreg_sim::metrics::{envelope_decay_rate, METRICS};
 use coreg_sim::{Run, SimConfig};

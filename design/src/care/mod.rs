@@ -25,6 +25,10 @@
 //! solution. The spectrum of `H` is the closed-loop spectrum together with its mirror
 //! image `−λ̄`, and the stable invariant subspace of `H` is `range [I; X]`.
 //!
+//! [`solve_generalized_care`] solves the form with a cross term S and a nonsingular
+//! descriptor matrix E, `AᵀXE + EᵀXA − (EᵀXB + S)R⁻¹(BᵀXE + Sᵀ) + Q = 0`, by reduction
+//! to this one (`general`).
+//!
 //! # Method
 //!
 //! 1. **Validation**: shapes, finiteness, symmetry of `Q` and `R` (to `100 n ε ‖·‖_F`,
@@ -84,12 +88,14 @@
 //!   continuous-time algebraic Riccati equations (version 2.0)*, SLICOT Working Note
 //!   1999-14 (test data).
 
+mod general;
 mod lyapunov;
 mod schur;
 mod sign;
 #[cfg(test)]
 mod tests;
 
+pub use general::{solve_generalized_care, GeneralizedCareSolution};
 pub use lyapunov::{solve_lyapunov, LyapunovError};
 
 use crate::linalg::symmetric_part;
@@ -182,6 +188,33 @@ pub enum CareError {
         asymmetry: f64,
         /// The scaled tolerance `100 · max(n, 1) · ε · ‖M‖_F`.
         tolerance: f64,
+    },
+    /// An argument of [`solve_generalized_care`] has the wrong shape.
+    #[error("{which} must be {}×{}, got {}×{}", expected.0, expected.1, found.0, found.1)]
+    GeneralShape {
+        /// `"A"`, `"B"`, `"R"`, `"S"` or `"E"`.
+        which: &'static str,
+        /// The shape it must have.
+        expected: (usize, usize),
+        /// The shape it has.
+        found: (usize, usize),
+    },
+    /// An argument of [`solve_generalized_care`] has a non-finite entry.
+    #[error("{which} has a non-finite entry")]
+    GeneralNotFinite {
+        /// The argument.
+        which: &'static str,
+    },
+    /// `E` of the generalized CARE is singular to working precision
+    /// (`σ_min/σ_max ≤ n·ε`): a descriptor system, which the reduction to a standard
+    /// CARE cannot solve.
+    #[error(
+        "E is singular to working precision (σ_min/σ_max = {reciprocal_condition:e}); the \
+         generalized CARE is solved only for nonsingular E"
+    )]
+    SingularE {
+        /// `σ_min(E)/σ_max(E)`.
+        reciprocal_condition: f64,
     },
     /// The Cholesky factorization of `R` failed: `R` is not positive definite.
     #[error("R is not positive definite")]

@@ -1087,3 +1087,166 @@ fn lyapunov_singular_and_invalid_input() {
     );
     assert_eq!(empty.unwrap().nrows(), 0);
 }
+
+// ------------------------------------------------ generalized CARE (S, E)
+
+/// The scalar case by hand: a = 1, b = 1, e = 2, q = 1, r = 1, s = 1/2 gives
+/// 4x − (2x + 1/2)² + 1 = 0, i.e. 4x² − 2x − 3/4 = 0, x ∈ {3/4, −1/4}; the stabilizing
+/// root is 3/4 (K = 2x + 1/2 = 2, pencil eigenvalue (1 − 2)/2 = −1/2).
+#[test]
+fn generalized_scalar_case_has_the_closed_form_root() {
+    let sol = solve_generalized_care(
+        scalar(1.0).as_ref(),
+        scalar(1.0).as_ref(),
+        scalar(1.0).as_ref(),
+        scalar(1.0).as_ref(),
+        Some(scalar(0.5).as_ref()),
+        Some(scalar(2.0).as_ref()),
+    )
+    .unwrap();
+    assert!((sol.x[(0, 0)] - 0.75).abs() < 1e-14, "{:?}", sol.x);
+    assert!((sol.gain[(0, 0)] - 2.0).abs() < 1e-14);
+    assert!((sol.closed_loop_eigenvalues[0].re + 0.5).abs() < 1e-14);
+    assert!(sol.relative_residual < 1e-15);
+}
+
+/// With E = I and S = 0 it is the standard CARE: the same X as `solve_care`.
+#[test]
+fn generalized_with_identity_e_and_no_cross_term_is_the_standard_care() {
+    let mut rng = SplitMix64(7);
+    let n = 5;
+    let a = Mat::from_fn(n, n, |_, _| rng.normal());
+    let b = Mat::from_fn(n, 2, |_, _| rng.normal());
+    let q = Mat::<f64>::identity(n, n);
+    let r = Mat::<f64>::identity(2, 2);
+    let standard = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+    let general =
+        solve_generalized_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap();
+    let diff = (&general.x - &standard.x).norm_l2() / standard.x.norm_l2();
+    assert!(diff < 1e-13, "{diff}");
+}
+
+/// A nonsymmetric E and a cross term: X against a reference computed independently
+/// (numpy: Â = E⁻¹A, B̂ = E⁻¹B, A_s = Â − B̂R⁻¹Sᵀ, Q_s = Q − SR⁻¹Sᵀ, scipy 1.17's
+/// `solve_continuous_are(A_s, B̂, Q_s, R)`, X = E⁻ᵀX̃E⁻¹; its residual on the original
+/// equation 2.4e-14). scipy's own `e=` path returns a residual of 0.30 on this E, so it
+/// is not the reference.
+#[test]
+fn generalized_nonsymmetric_e_with_a_cross_term_matches_the_reference() {
+    let a = mat(&[&[0.0, 1.0, 0.0], &[0.0, 0.0, 1.0], &[-1.0, -2.0, 0.5]]);
+    let b = mat(&[&[0.0], &[0.0], &[1.0]]);
+    let e = mat(&[&[1.0, 0.2, 0.0], &[0.0, 1.5, 0.0], &[0.1, 0.0, 1.0]]);
+    let q = diag(&[2.0, 1.0, 0.5]);
+    let r = scalar(0.7);
+    let s = mat(&[&[0.1], &[0.0], &[0.2]]);
+    let sol = solve_generalized_care(
+        a.as_ref(),
+        b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        Some(s.as_ref()),
+        Some(e.as_ref()),
+    )
+    .unwrap();
+    let want = mat(&[
+        &[4.817852829319091, 2.8951739947131405, 0.471856884327143],
+        &[2.89517399471314, 3.671662568729345, 1.1212839113039321],
+        &[0.471856884327143, 1.1212839113039321, 1.5292380055035848],
+    ]);
+    let diff = (&sol.x - &want).norm_l2() / want.norm_l2();
+    assert!(diff < 1e-12, "{diff}: {:?}", sol.x);
+    let k = [1.0354009783964306, 2.5375674911733244, 2.470340007862264];
+    for (j, kj) in k.iter().enumerate() {
+        assert!((sol.gain[(0, j)] - kj).abs() < 1e-11 * kj.abs().max(1.0));
+    }
+    assert!(sol.relative_residual < 1e-14, "{}", sol.relative_residual);
+    // The pencil's eigenvalues (numpy): −0.69912, −0.62894 ± 1.24312i.
+    assert!((sol.closed_loop_eigenvalues[0].re - -0.699122706087766).abs() < 1e-10);
+}
+
+/// Seeded random well-conditioned problems: residual ≤ 1e-12 and a stable pencil.
+#[test]
+fn generalized_random_well_conditioned_cases_solve_to_a_small_residual() {
+    let mut rng = SplitMix64(1477);
+    for (n, m) in [(3, 1), (6, 2), (10, 3), (15, 4)] {
+        let a = Mat::from_fn(n, n, |_, _| rng.normal());
+        let b = Mat::from_fn(n, m, |_, _| rng.normal());
+        let c = Mat::from_fn(n, n, |_, _| rng.normal());
+        let q = c.transpose() * &c + Mat::<f64>::identity(n, n);
+        let rr = Mat::from_fn(m, m, |_, _| rng.normal());
+        let r = rr.transpose() * &rr + Mat::<f64>::identity(m, m);
+        let s = Mat::from_fn(n, m, |_, _| 0.1 * rng.normal());
+        let e = Mat::from_fn(
+            n,
+            n,
+            |i, j| if i == j { 1.0 } else { 0.0 } + 0.1 * rng.normal(),
+        );
+        let sol = solve_generalized_care(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            Some(s.as_ref()),
+            Some(e.as_ref()),
+        )
+        .unwrap();
+        assert!(
+            sol.relative_residual <= 1e-12,
+            "n = {n}: {}",
+            sol.relative_residual
+        );
+        assert!(
+            sol.closed_loop_eigenvalues.iter().all(|z| z.re < 0.0),
+            "n = {n}"
+        );
+        assert_eq!(sol.x, sol.x.transpose().to_owned());
+    }
+}
+
+#[test]
+fn generalized_refuses_a_singular_e_and_wrong_shapes() {
+    let a = diag(&[-1.0, -2.0]);
+    let b = mat(&[&[1.0], &[1.0]]);
+    let q = diag(&[1.0, 1.0]);
+    let r = scalar(1.0);
+    let singular = mat(&[&[1.0, 2.0], &[2.0, 4.0]]);
+    assert!(matches!(
+        solve_generalized_care(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            Some(singular.as_ref())
+        ),
+        Err(CareError::SingularE { .. })
+    ));
+    let s = mat(&[&[1.0, 0.0]]);
+    assert!(matches!(
+        solve_generalized_care(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            Some(s.as_ref()),
+            None
+        ),
+        Err(CareError::GeneralShape {
+            which: "S",
+            expected: (2, 1),
+            found: (1, 2)
+        })
+    ));
+    let e = mat(&[&[1.0, f64::NAN], &[0.0, 1.0]]);
+    assert!(matches!(
+        solve_generalized_care(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            Some(e.as_ref())
+        ),
+        Err(CareError::GeneralNotFinite { which: "E" })
+    ));
+}

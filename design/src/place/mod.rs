@@ -878,3 +878,27 @@ pub fn assemble_block_gain(
     }
     Ok(full)
 }
+
+/// The one axis gain `K_a` (1 × (m+3), read from axis 0) if `gain` is `I_n ⊗ K_a` in
+/// the axis order (the inverse of [`assemble_block_gain`] with equal axis gains) to
+/// rounding: every entry within `10⁻¹²·max|K_ij|` of it (a gain computed on the whole
+/// plant, e.g. by the Riccati solver, has off-block entries of that size). `None` for
+/// any other gain or a gain of the wrong size.
+pub fn common_axis_gain(n: usize, m: usize, gain: &Mat<f64>) -> Option<Mat<f64>> {
+    let k = m + 3;
+    if n == 0 || gain.nrows() != n || gain.ncols() != n * k {
+        return None;
+    }
+    let perm = axis_permutation(n, m);
+    let axis = Mat::from_fn(1, k, |_, i| gain[(0, perm[i])]);
+    let rebuilt = assemble_block_gain(n, m, &vec![axis.clone(); n]).ok()?;
+    let largest = (0..n)
+        .flat_map(|i| (0..n * k).map(move |j| (i, j)))
+        .map(|(i, j)| gain[(i, j)].abs())
+        .fold(0.0, f64::max);
+    let tolerance = 1e-12 * largest;
+    let close = (0..n)
+        .flat_map(|i| (0..n * k).map(move |j| (i, j)))
+        .all(|(i, j)| (rebuilt[(i, j)] - gain[(i, j)]).abs() <= tolerance);
+    close.then_some(axis)
+}

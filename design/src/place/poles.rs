@@ -234,27 +234,41 @@ pub(crate) fn split_axes(
     }
     let pair_count: Vec<usize> = real_count.iter().map(|&r| (k - r) / 2).collect();
     let mut groups: Vec<Vec<PoleItem>> = vec![Vec::with_capacity(k); n_axes];
-    deal(&reals, &real_count, &mut groups);
-    deal(&pairs, &pair_count, &mut groups);
+    deal(&reals, &real_count, &mut groups)?;
+    deal(&pairs, &pair_count, &mut groups)?;
     for grp in groups.iter_mut() {
         grp.sort_by(cmp_items);
     }
     Ok(groups)
 }
 
-/// Deals `src` in order round-robin over the groups, skipping full groups.
-fn deal(src: &[PoleItem], capacity: &[usize], groups: &mut [Vec<PoleItem>]) {
+/// Deals `src` in order round-robin over the groups, skipping full groups: item t goes
+/// to the first group at or after the one following item t−1's whose count is below
+/// its `capacity`.
+///
+/// # Errors
+/// [`PlaceError::CannotSplit`] if every group is full before `src` is dealt (the
+/// capacities sum to less than `src.len()`; [`split_axes`] never asks that).
+pub(super) fn deal(
+    src: &[PoleItem],
+    capacity: &[usize],
+    groups: &mut [Vec<PoleItem>],
+) -> Result<(), PlaceError> {
     let n = groups.len();
     let mut taken = vec![0usize; n];
     let mut g = 0;
     for &it in src {
-        let mut tries = 0;
-        while taken[g] >= capacity[g] && tries < n {
-            g = (g + 1) % n;
-            tries += 1;
-        }
-        groups[g].push(it);
-        taken[g] += 1;
-        g = (g + 1) % n;
+        let Some(free) = (0..n)
+            .map(|t| (g + t) % n)
+            .find(|&c| taken[c] < capacity[c])
+        else {
+            return Err(PlaceError::CannotSplit {
+                reason: "more poles than places on the axes".to_string(),
+            });
+        };
+        groups[free].push(it);
+        taken[free] += 1;
+        g = (free + 1) % n;
     }
+    Ok(())
 }

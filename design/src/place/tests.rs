@@ -1088,3 +1088,48 @@ fn companion_plant_with_a_perturbed_gain_misses_by_the_closed_form_error() {
         placed.gain
     );
 }
+
+/// `deal`'s rule by hand: capacities (1, 0, 2) take items 1, 2, 3 as group 0, (1 is
+/// empty), 2, then 2 again (group 0 is full), and a fourth item finds every group full.
+#[test]
+fn dealing_skips_full_groups_in_turn_and_refuses_an_overflow() {
+    use poles::PoleItem::Real;
+    let items = [Real(-1.0), Real(-2.0), Real(-3.0)];
+    let mut groups = vec![Vec::new(); 3];
+    poles::deal(&items, &[1, 0, 2], &mut groups).unwrap();
+    assert_eq!(
+        groups,
+        vec![vec![Real(-1.0)], vec![], vec![Real(-2.0), Real(-3.0)]]
+    );
+    // Round-robin from the group after the last one used: (2, 2) deals 1, 2, 1, 2.
+    let items = [Real(-1.0), Real(-2.0), Real(-3.0), Real(-4.0)];
+    let mut groups = vec![Vec::new(); 2];
+    poles::deal(&items, &[2, 2], &mut groups).unwrap();
+    assert_eq!(
+        groups,
+        vec![vec![Real(-1.0), Real(-3.0)], vec![Real(-2.0), Real(-4.0)]]
+    );
+    let mut groups = vec![Vec::new(); 3];
+    match poles::deal(&items, &[1, 0, 2], &mut groups) {
+        Err(PlaceError::CannotSplit { reason }) => assert!(reason.contains("more poles")),
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+/// `common_axis_gain` inverts `assemble_block_gain` for equal axis gains, and refuses a
+/// gain that differs between axes or couples them, or has the wrong size.
+#[test]
+fn a_common_axis_gain_is_recovered_exactly_and_only_from_block_gains() {
+    let (n, m) = (3, 1);
+    let axis = Mat::from_fn(1, 4, |_, j| -1.0 - j as f64);
+    let full = assemble_block_gain(n, m, &vec![axis.clone(); n]).unwrap();
+    assert_eq!(common_axis_gain(n, m, &full), Some(axis.clone()));
+    let mut other = vec![axis.clone(); n];
+    other[2][(0, 1)] = 0.5;
+    let differing = assemble_block_gain(n, m, &other).unwrap();
+    assert_eq!(common_axis_gain(n, m, &differing), None);
+    let mut coupled = full.clone();
+    coupled[(0, 1)] = 1e-9;
+    assert_eq!(common_axis_gain(n, m, &coupled), None);
+    assert_eq!(common_axis_gain(2, m, &full), None);
+}

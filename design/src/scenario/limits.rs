@@ -42,6 +42,16 @@ pub const MAX_POLE_MAGNITUDE: f64 = 1e6;
 /// the certification forms (squares stay below 1e36).
 pub const MAX_GAIN_ENTRY: f64 = 1e12;
 
+/// Largest |entry| of an LQR weight Q or R. Only the ratios of the weights matter to the
+/// gain; 1e12 keeps the Hamiltonian's entries (|Q| and |B R⁻¹ Bᵀ|) within 1e12 of the
+/// plant's, the range the sign-function solver is measured on (CAREX examples up to
+/// ‖H‖ ≈ 1e12).
+pub const MAX_WEIGHT: f64 = 1e12;
+
+/// Largest box scale s the LMI synthesis may be asked to cover (`control.lmi.scale`):
+/// the certificate's own scale searches stop there too.
+pub const MAX_BOX_SCALE: f64 = 1e6;
+
 /// Largest observer / estimator gain μ, μ' and link weight a_ij (1/s, dimensionless).
 /// The observer and estimator matrices −μ H_σ are stable, so a large μ costs accuracy
 /// (stiffness of e^{−μ H h}), not overflow; the bound matches [`MAX_MODEL_PARAMETER`], the

@@ -15,6 +15,7 @@
 //! (out of the supported ranges of [`limits`], inconsistent lengths, duplicate links).
 //! No input makes it panic.
 
+mod gain_methods;
 pub mod limits;
 mod raw;
 mod validate;
@@ -271,6 +272,59 @@ pub enum GainDesign {
         /// K, n × (2n + n(m+1)).
         gain: Mat<f64>,
     },
+    /// `[control.lqr]`: the linear-quadratic regulator of the nominal augmented plant,
+    /// `K = −R⁻¹B̄°ᵀX` with X the stabilizing solution of
+    /// `Ā°ᵀX + XĀ° − XB̄°R⁻¹B̄°ᵀX + Q = 0` (docs/model.md §M6).
+    Lqr {
+        /// State weight Q, k × k with k = n(m+3): symmetric, Q ⪰ 0.
+        q: Mat<f64>,
+        /// Input weight R, n × n: symmetric, R ≻ 0.
+        r: Mat<f64>,
+    },
+    /// `[control.lmi]`: robust state feedback synthesized by LMIs over the vertices of
+    /// the uncertainty box (solved by `coreg-certify`'s synthesis; the design crate alone
+    /// refuses it with [`crate::design::DesignError::Synthesis`]).
+    Lmi(LmiSynthesisSpec),
+}
+
+/// What the LMI synthesis optimizes (`control.lmi.objective`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LmiObjective {
+    /// `"scale"`: the largest box scale s such that one quadratic Lyapunov function
+    /// proves decay rate ≥ `decay_rate` at every vertex of s·W.
+    LargestBox {
+        /// The required decay rate α ≥ 0, 1/s.
+        decay_rate: f64,
+    },
+    /// `"rate"`: the largest decay rate α proved over the box `scale`·W.
+    FastestDecay {
+        /// The box scale s > 0 (1 = the scenario's W).
+        scale: f64,
+    },
+}
+
+/// A disk `|λ − center| < radius` of the complex plane the closed-loop poles must lie in
+/// (an LMI region, Chilali & Gahinet 1996), `control.lmi.pole_disk`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoleDisk {
+    /// Centre on the real axis (< 0), 1/s.
+    pub center: f64,
+    /// Radius (> 0), 1/s.
+    pub radius: f64,
+}
+
+/// `[control.lmi]`: the objective and constraints of the LMI gain synthesis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LmiSynthesisSpec {
+    /// What is maximized.
+    pub objective: LmiObjective,
+    /// `max_gain_norm`: a bound κ on ‖K‖₂ (enforced as `[κ²I Z; Zᵀ Y] ⪰ 0` with `Y ⪰ I`).
+    pub max_gain_norm: Option<f64>,
+    /// `pole_disk`: a disk every vertex closed loop's poles must lie in.
+    pub pole_disk: Option<PoleDisk>,
+    /// `max_damping_angle`, radians in (0, π/2): the poles lie in the sector
+    /// `|arg(−λ)| ≤ θ` (damping ratio ≥ cos θ).
+    pub max_damping_angle: Option<f64>,
 }
 
 /// `[control]`: gain design and the controller's sample time.

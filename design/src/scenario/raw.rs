@@ -123,6 +123,42 @@ pub(super) struct RawControl {
     pub sample_time: Option<f64>,
     pub pole_tolerance: Option<f64>,
     pub limits: Option<RawLimits>,
+    pub lqr: Option<RawLqr>,
+    pub lmi: Option<RawLmi>,
+}
+
+/// A weight matrix: a list (its diagonal) or a list of rows (the full matrix).
+#[derive(Debug, Clone)]
+pub(super) enum RawWeight {
+    /// The diagonal of a diagonal matrix.
+    Diagonal(Vec<f64>),
+    /// Every row.
+    Full(Vec<Vec<f64>>),
+}
+
+/// `[control.lqr]`.
+#[derive(Debug, Clone, Default)]
+pub(super) struct RawLqr {
+    pub q: Option<RawWeight>,
+    pub r: Option<RawWeight>,
+}
+
+/// `[control.lmi]`.
+#[derive(Debug, Clone, Default)]
+pub(super) struct RawLmi {
+    pub objective: Option<String>,
+    pub decay_rate: Option<f64>,
+    pub scale: Option<f64>,
+    pub max_gain_norm: Option<f64>,
+    pub pole_disk: Option<RawDisk>,
+    pub max_damping_angle: Option<f64>,
+}
+
+/// `pole_disk = { center, radius }`.
+#[derive(Debug, Clone, Default)]
+pub(super) struct RawDisk {
+    pub center: Option<f64>,
+    pub radius: Option<f64>,
 }
 
 /// `[control.limits]`.
@@ -424,6 +460,8 @@ fn control(p: &mut Problems, at: At<'_>) -> RawControl {
             "sample_time",
             "pole_tolerance",
             "limits",
+            "lqr",
+            "lmi",
         ],
     );
     RawControl {
@@ -452,6 +490,51 @@ fn control(p: &mut Problems, at: At<'_>) -> RawControl {
                 input_saturation: at.number(p, "input_saturation"),
             }
         }),
+        lqr: at.table(p, "lqr", |p, at| {
+            keys(p, &at, &["q", "r"]);
+            RawLqr {
+                q: at.get(p, "q", weight),
+                r: at.get(p, "r", weight),
+            }
+        }),
+        lmi: at.table(p, "lmi", |p, at| {
+            keys(
+                p,
+                &at,
+                &[
+                    "objective",
+                    "decay_rate",
+                    "scale",
+                    "max_gain_norm",
+                    "pole_disk",
+                    "max_damping_angle",
+                ],
+            );
+            RawLmi {
+                objective: at.string(p, "objective"),
+                decay_rate: at.number(p, "decay_rate"),
+                scale: at.number(p, "scale"),
+                max_gain_norm: at.number(p, "max_gain_norm"),
+                pole_disk: at.table(p, "pole_disk", |p, at| {
+                    keys(p, &at, &["center", "radius"]);
+                    RawDisk {
+                        center: at.number(p, "center"),
+                        radius: at.number(p, "radius"),
+                    }
+                }),
+                max_damping_angle: at.number(p, "max_damping_angle"),
+            }
+        }),
+    }
+}
+
+/// A weight matrix: an array of numbers (the diagonal) or an array of rows.
+fn weight(p: &mut Problems, field: &str, value: &Value) -> Option<RawWeight> {
+    let items = p.array(field, value)?;
+    if matches!(items.first(), Some(Value::Array(_))) {
+        p.number_rows(field, value).map(RawWeight::Full)
+    } else {
+        p.numbers(field, value).map(RawWeight::Diagonal)
     }
 }
 

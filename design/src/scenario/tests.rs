@@ -843,3 +843,133 @@ fn a_link_weight_bound_below_the_networks_own_links_is_refused() {
     let ok = Scenario::from_toml_str(&with_bound("2.5")).expect("at the heaviest link");
     assert_eq!(ok.control.limits.max_link_weight, Some(2.5));
 }
+
+/// The paper scenario with `[control]` holding only the sample time and `extra`.
+fn paper_control(extra: &str) -> String {
+    let start = PAPER.find("[control]").unwrap();
+    let end = start + PAPER[start..].find("\n[simulation]").unwrap();
+    format!(
+        "{}[control]\nsample_time = 0.001\n{extra}\n{}",
+        &PAPER[..start],
+        &PAPER[end..]
+    )
+}
+
+#[test]
+fn lmi_synthesis_settings_are_read_with_their_defaults() {
+    let s = Scenario::from_toml_str(&paper_control(
+        "[control.lmi]\nobjective = \"rate\"\nmax_gain_norm = 50\n\
+         pole_disk = { center = -10, radius = 9 }\nmax_damping_angle = 45",
+    ))
+    .unwrap();
+    let GainDesign::Lmi(spec) = s.control.gain_design else {
+        panic!("{:?}", s.control.gain_design)
+    };
+    assert_eq!(spec.objective, LmiObjective::FastestDecay { scale: 1.0 });
+    assert_eq!(spec.max_gain_norm, Some(50.0));
+    assert_eq!(
+        spec.pole_disk,
+        Some(PoleDisk {
+            center: -10.0,
+            radius: 9.0
+        })
+    );
+    assert_eq!(spec.max_damping_angle, Some(std::f64::consts::FRAC_PI_4));
+    // The objective defaults to "scale".
+    let s = Scenario::from_toml_str(&paper_control("[control.lmi]\ndecay_rate = 0.5")).unwrap();
+    assert!(matches!(
+        s.control.gain_design,
+        GainDesign::Lmi(LmiSynthesisSpec {
+            objective: LmiObjective::LargestBox { decay_rate: 0.5 },
+            max_gain_norm: None,
+            pole_disk: None,
+            max_damping_angle: None,
+        })
+    ));
+}
+
+#[test]
+fn bad_lmi_synthesis_settings_name_their_field() {
+    let cases = [
+        (
+            "objective = \"fast\"",
+            "control.lmi.objective",
+            "\"scale\" or \"rate\"",
+        ),
+        (
+            "objective = \"scale\"",
+            "control.lmi.decay_rate",
+            "is required",
+        ),
+        ("decay_rate = -1", "control.lmi.decay_rate", "≥ 0"),
+        (
+            "decay_rate = 1\nscale = 2",
+            "control.lmi.scale",
+            "does not apply",
+        ),
+        (
+            "objective = \"rate\"",
+            "control.lmi",
+            "needs `max_gain_norm` or `pole_disk`",
+        ),
+        (
+            "objective = \"rate\"\nmax_gain_norm = 9\ndecay_rate = 1",
+            "control.lmi.decay_rate",
+            "does not apply",
+        ),
+        (
+            "objective = \"rate\"\nmax_gain_norm = 9\nscale = 0",
+            "control.lmi.scale",
+            "positive",
+        ),
+        (
+            "decay_rate = 1\nmax_gain_norm = -3",
+            "control.lmi.max_gain_norm",
+            "positive",
+        ),
+        (
+            "decay_rate = 1\npole_disk = { center = 1, radius = 2 }",
+            "control.lmi.pole_disk.center",
+            "negative",
+        ),
+        (
+            "decay_rate = 1\npole_disk = { center = -1 }",
+            "control.lmi.pole_disk.radius",
+            "required",
+        ),
+        (
+            "decay_rate = 5\npole_disk = { center = -2, radius = 1 }",
+            "control.lmi.pole_disk",
+            "right of −decay_rate",
+        ),
+        (
+            "decay_rate = 1\nmax_damping_angle = 90",
+            "control.lmi.max_damping_angle",
+            "(0, 90)",
+        ),
+        (
+            "decay_rate = 1\ngain_bound = 3",
+            "control.lmi.gain_bound",
+            "unknown",
+        ),
+    ];
+    for (table, field, reason) in cases {
+        assert_problem(
+            &paper_control(&format!("[control.lmi]\n{table}")),
+            field,
+            reason,
+        );
+    }
+    // One way to obtain K.
+    assert_problem(
+        &paper_control("gain = [[1]]\n[control.lmi]\ndecay_rate = 1"),
+        "control",
+        "`gain` and `[control.lmi]`",
+    );
+    assert_problem(&paper_control(""), "control", "needs `poles`");
+    assert_problem(
+        &paper_control("placement = \"robust\"\n[control.lmi]\ndecay_rate = 1"),
+        "control.placement",
+        "applies only to placed `poles`",
+    );
+}

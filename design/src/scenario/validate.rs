@@ -4,6 +4,7 @@
 //! Values that are needed by later checks (n, N, m) fall back to `None` when invalid,
 //! and the checks that depend on them are skipped rather than reporting noise.
 
+use super::gain_methods;
 use super::limits::{
     short, MAX_AGENTS, MAX_DIMENSION, MAX_DWELL, MAX_GAIN, MAX_GAIN_ENTRY, MAX_HORIZON,
     MAX_MINIMUM_RATE, MAX_MODEL_PARAMETER, MAX_NOISE, MAX_PATH_ORDER, MAX_PLANT_STEPS,
@@ -586,21 +587,54 @@ fn control(
         MAX_SAMPLE_TIME,
     );
     let size = n.zip(m).map(|(n, m)| n * (m + 3));
-    let design = match (&raw.poles, &raw.gain) {
-        (Some(_), Some(_)) => {
+    let given: Vec<&str> = [
+        (raw.poles.is_some(), "`poles`"),
+        (raw.gain.is_some(), "`gain`"),
+        (raw.lqr.is_some(), "`[control.lqr]`"),
+        (raw.lmi.is_some(), "`[control.lmi]`"),
+    ]
+    .iter()
+    .filter_map(|&(present, name)| present.then_some(name))
+    .collect();
+    if given.len() > 1 {
+        p.push(
+            "control",
+            format!(
+                "give exactly one way to obtain K — `poles` (placement), `gain` (a given K), \
+                 `[control.lqr]` or `[control.lmi]` — got {}",
+                given.join(" and ")
+            ),
+        );
+    }
+    if raw.poles.is_none() {
+        if let Some(pl) = &raw.placement {
             p.push(
-                "control",
-                "give either `poles` (to place) or `gain` (a given K), not both",
+                "control.placement",
+                format!("applies only to placed `poles` (got {pl:?}); remove it"),
             );
-            None
         }
-        (None, None) => {
-            if !p.reported("control.poles") && !p.reported("control.gain") {
-                p.push("control", "needs `poles` (to place) or `gain` (a given K)");
+    }
+    let design = match (&raw.poles, &raw.gain, &raw.lqr, &raw.lmi) {
+        _ if given.len() > 1 => None,
+        (None, None, None, None) => {
+            if ![
+                "control.poles",
+                "control.gain",
+                "control.lqr",
+                "control.lmi",
+            ]
+            .iter()
+            .any(|f| p.reported(f))
+            {
+                p.push(
+                    "control",
+                    "needs `poles` (to place), `gain` (a given K), `[control.lqr]` or \
+                     `[control.lmi]`",
+                );
             }
             None
         }
-        (Some(raw_poles), None) => {
+        (Some(raw_poles), ..) => {
             let poles = poles(p, raw_poles, size);
             match raw.placement.as_deref().unwrap_or("robust") {
                 "robust" => poles.map(|poles| GainDesign::Robust { poles }),
@@ -614,13 +648,7 @@ fn control(
                 }
             }
         }
-        (None, Some(rows)) => {
-            if let Some(pl) = &raw.placement {
-                p.push(
-                    "control.placement",
-                    format!("does not apply to a given gain (got {pl:?}); remove it"),
-                );
-            }
+        (None, Some(rows), ..) => {
             let k = p.vectors(
                 "control.gain",
                 &Some(rows.clone()),
@@ -639,6 +667,8 @@ fn control(
                 _ => None,
             }
         }
+        (None, None, Some(lqr), _) => gain_methods::lqr(p, lqr, size, n),
+        (None, None, None, Some(lmi)) => gain_methods::lmi(p, lmi).map(GainDesign::Lmi),
     };
     let pole_tolerance = match raw.pole_tolerance {
         None => Some(ControlSpec::DEFAULT_POLE_TOLERANCE),
@@ -861,7 +891,8 @@ fn rate_time(p: &mut Problems, agents: &[AgentSpec], control: &ControlSpec) {
         GainDesign::Robust { poles } | GainDesign::PerAxis { poles } => {
             poles.iter().map(|z| z.norm()).fold(0.0, f64::max)
         }
-        GainDesign::Given { .. } => 0.0,
+        GainDesign::Lmi(spec) => spec.pole_disk.map_or(0.0, |d| d.center.abs() + d.radius),
+        GainDesign::Given { .. } | GainDesign::Lqr { .. } => 0.0,
     };
     let rate = plant.max(poles);
     let h = control.sample_time;

@@ -1,0 +1,286 @@
+//! Tests of the LMI gain synthesis: the encoding on programs with known solutions
+//! (feasible and infeasible), the paper case's figures against the certificate, the
+//! constraints, and the soundness of every synthesized gain at seeded points of the box
+//! it claims.
+
+use super::program::{Block, LmiProgram};
+use super::*;
+use crate::vertex::closed_loop_at;
+use coreg_design::design::GainSource;
+use coreg_design::linalg::eigenvalues;
+use coreg_design::rng::SplitMix64;
+use coreg_design::Scenario;
+
+const PAPER: &str = include_str!("../../../specs/paper.toml");
+
+/// The paper scenario with its `[control]` placement replaced by `[control.lmi]`.
+fn paper_with(lmi: &str) -> Scenario {
+    let start = PAPER.find("[control]").expect("paper has [control]");
+    let end = start
+        + PAPER[start..]
+            .find("\n[simulation]")
+            .expect("then [simulation]");
+    let text = format!(
+        "{}[control]\nsample_time = 0.001\n\n[control.lmi]\n{lmi}\n{}",
+        &PAPER[..start],
+        &PAPER[end..]
+    );
+    Scenario::from_toml_str(&text).expect("valid scenario")
+}
+
+/// minimize t subject to [t 1; 1 1] ⪰ 0: the Schur complement t − 1 ≥ 0 gives t = 1.
+#[test]
+fn a_program_with_a_known_optimum_is_solved_to_it() {
+    let program = LmiProgram {
+        variables: 1,
+        objective: vec![1.0],
+        blocks: vec![Block {
+            size: 2,
+            f: Box::new(|x| Mat::from_fn(2, 2, |i, j| if (i, j) == (0, 0) { x[0] } else { 1.0 })),
+        }],
+    };
+    let solution = program.solve("known optimum", None);
+    assert_eq!(solution.status, SdpStatus::Solved);
+    assert!((solution.x[0] - 1.0).abs() < 1e-6, "{}", solution.x[0]);
+    // The f64 residual is the block's smallest eigenvalue at x: 0 at t = 1, and −1/2 at
+    // t = 0 ([0 1; 1 1] has eigenvalues (1 ± √5)/2).
+    let at_zero = program.residual(&[0.0])[0].unwrap();
+    assert!((at_zero - (1.0 - 5f64.sqrt()) / 2.0).abs() < 1e-14);
+}
+
+/// x ⪰ 0 (a 2×2 block x·I) and −x − 1 ≥ 0 together: infeasible, a status.
+#[test]
+fn an_infeasible_program_is_a_status_not_an_error() {
+    let program = LmiProgram {
+        variables: 1,
+        objective: vec![0.0],
+        blocks: vec![
+            Block {
+                size: 2,
+                f: Box::new(|x| x[0] * Mat::<f64>::identity(2, 2)),
+            },
+            Block {
+                size: 1,
+                f: Box::new(|x| Mat::from_fn(1, 1, |_, _| -x[0] - 1.0)),
+            },
+        ],
+    };
+    let status = program.solve("infeasible", None).status;
+    assert!(
+        matches!(
+            status,
+            SdpStatus::PrimalInfeasible | SdpStatus::AlmostPrimalInfeasible
+        ),
+        "{status:?}"
+    );
+}
+
+/// The spectral abscissa at ≥ 10⁴ seeded points of s·W (and at its 8 vertices) is at most
+/// −α: the decay every synthesized figure claims, checked by eigenvalues alone.
+fn assert_sound(d: &Design, scale: f64, alpha: f64, points: usize, seed: u64) {
+    let agent = &d.agents[0];
+    let iv = agent.uncertainty.intervals();
+    let mut rng = SplitMix64::new(seed);
+    let mut worst = f64::NEG_INFINITY;
+    for t in 0..points + 8 {
+        let w: [f64; 3] = std::array::from_fn(|j| {
+            let (lo, hi) = (scale * iv[j].lo, scale * iv[j].hi);
+            if t < 8 {
+                if t >> j & 1 == 1 {
+                    hi
+                } else {
+                    lo
+                }
+            } else {
+                rng.uniform_in(lo, hi)
+            }
+        });
+        let m = closed_loop_at(d, agent, w);
+        let abscissa = eigenvalues(m.as_ref())
+            .unwrap()
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        worst = worst.max(abscissa);
+    }
+    // α is proved by a Lyapunov function, the abscissa is its lower bound: −abscissa ≥ α.
+    // The eigenvalues carry a rounding error of about k·ε·‖M‖ ≈ 1e-12 here.
+    assert!(
+        worst <= -alpha + 1e-9,
+        "spectral abscissa {worst} > −α = {}",
+        -alpha
+    );
+}
+
+/// `specs/paper.toml`'s placed gain: ‖K‖₂ from its SVD.
+fn placed_gain_norm() -> f64 {
+    let d = coreg_design::design(&Scenario::from_toml_str(PAPER).unwrap()).unwrap();
+    d.agents[0].gain.singular_values().unwrap()[0]
+}
+
+#[test]
+fn the_paper_box_is_certified_beyond_7_5_with_a_smaller_gain_than_placement() {
+    let s = paper_with("objective = \"scale\"\ndecay_rate = 0.1\nmax_gain_norm = 400");
+    let d = design(&s).expect("synthesis");
+    let a = &d.agents[0];
+    assert_eq!(a.gain_source, GainSource::Lmi);
+    let figures = a.synthesis.expect("figures recorded");
+    let placed = placed_gain_norm();
+    assert!(figures.box_scale >= 7.5, "{figures:?}");
+    // γ3° − 8·|Δγ3_lo| = 8 − 8 = 0: no gain survives s = 8.
+    assert!(figures.box_scale < 8.0);
+    assert!(
+        figures.gain_norm <= 400.0 && figures.gain_norm < placed,
+        "{figures:?} vs {placed}"
+    );
+    assert!(figures.decay_rate >= 0.1);
+    // The certificate, with its own Lyapunov search for the fixed K, agrees.
+    let c = crate::certify(&d, &s.network, &crate::CertifyOptions::default()).unwrap();
+    let r = &c.robustness[0];
+    assert!(
+        r.certified_scale >= 0.99 * figures.box_scale,
+        "certify s* = {} below the synthesis's {}",
+        r.certified_scale,
+        figures.box_scale
+    );
+    assert!(r.certified_scale >= 7.5 && r.hurwitz_scale >= r.certified_scale);
+    assert_sound(
+        &d,
+        figures.box_scale,
+        figures.decay_rate,
+        10_000,
+        0x5eed_0001,
+    );
+}
+
+#[test]
+fn the_rate_objective_over_the_paper_box_is_sound_and_within_its_gain_bound() {
+    let s = paper_with("objective = \"rate\"\nmax_gain_norm = 600");
+    let d = design(&s).expect("synthesis");
+    let figures = d.agents[0].synthesis.expect("figures");
+    assert_eq!(figures.box_scale, 1.0);
+    assert!(figures.gain_norm <= 600.0, "{figures:?}");
+    // At least what the placed gain (‖K‖₂ ≈ 600) is certified for over W, α* = 3.37.
+    assert!(figures.decay_rate >= 3.37, "{figures:?}");
+    assert_sound(&d, 1.0, figures.decay_rate, 10_000, 0x5eed_0002);
+}
+
+#[test]
+fn a_pole_disk_and_a_sector_hold_at_every_point_of_the_box() {
+    let s = paper_with(
+        "objective = \"scale\"\ndecay_rate = 0.5\npole_disk = { center = -6.0, radius = 5.5 }\n\
+         max_damping_angle = 60.0",
+    );
+    let d = design(&s).expect("synthesis");
+    let figures = d.agents[0].synthesis.expect("figures");
+    assert!(figures.box_scale > 1.0, "{figures:?}");
+    let agent = &d.agents[0];
+    let iv = agent.uncertainty.intervals();
+    let mut rng = SplitMix64::new(0x5eed_0003);
+    let tan = 60f64.to_radians().tan();
+    for _ in 0..2_000 {
+        let w: [f64; 3] =
+            std::array::from_fn(|j| figures.box_scale * rng.uniform_in(iv[j].lo, iv[j].hi));
+        for z in eigenvalues(closed_loop_at(&d, agent, w).as_ref()).unwrap() {
+            let in_disk = ((z.re + 6.0).powi(2) + z.im * z.im).sqrt() <= 5.5 + 1e-9;
+            let in_sector = z.im.abs() <= tan * -z.re + 1e-9;
+            assert!(in_disk && in_sector, "pole {z} at w = {w:?}");
+        }
+    }
+    assert_sound(
+        &d,
+        figures.box_scale,
+        figures.decay_rate,
+        2_000,
+        0x5eed_0004,
+    );
+}
+
+#[test]
+fn an_unreachable_gain_bound_is_a_typed_infeasibility() {
+    let s = paper_with("objective = \"scale\"\ndecay_rate = 0.1\nmax_gain_norm = 0.01");
+    match design(&s) {
+        Err(DesignError::Synthesis {
+            agent: 1,
+            source: SynthesisFailure::Infeasible { reason },
+        }) => assert!(reason.contains("nominal plant"), "{reason}"),
+        other => panic!("expected an infeasibility, got {other:?}"),
+    }
+}
+
+#[test]
+fn the_design_crate_alone_refuses_synthesis() {
+    let s = paper_with("objective = \"scale\"\ndecay_rate = 0.1");
+    assert!(matches!(
+        coreg_design::design(&s),
+        Err(DesignError::Synthesis {
+            agent: 1,
+            source: SynthesisFailure::Unavailable
+        })
+    ));
+}
+
+/// The paper's front: monotone in the bound, every gain within its bound, the points
+/// agreeing with a direct synthesis at the same bound, and the placed gain dominated:
+/// some bound below the placed ‖K‖₂ certifies a faster decay over W than its α* = 3.37.
+#[test]
+fn the_paper_front_is_monotone_and_dominates_the_placed_gain() {
+    use super::front::{tradeoff, TradeoffOptions};
+    let paper = Scenario::from_toml_str(PAPER).unwrap();
+    let placed = coreg_design::design(&paper).unwrap();
+    let placed_norm = placed_gain_norm();
+    let options = TradeoffOptions::default();
+    let front = tradeoff(&placed, &placed.agents[0], &options).unwrap();
+    assert_eq!(front.points.len(), 20);
+    let boxes: Vec<(f64, f64)> = front.points.iter().filter_map(|p| p.largest_box).collect();
+    let rates: Vec<(f64, f64)> = front
+        .points
+        .iter()
+        .filter_map(|p| p.fastest_decay)
+        .collect();
+    assert_eq!(
+        boxes.len(),
+        20,
+        "every bound above the smallest is feasible at s = 0"
+    );
+    // Over W (s = 1 > s*(κ₀) ≈ 0.01) the smallest bound may be infeasible; the next ones
+    // reach s*(κ) > 1 (the table in the README) and so stabilize W.
+    assert!(rates.len() >= 19, "{rates:?}");
+    for w in front.points.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        assert!(b.gain_bound > a.gain_bound);
+        if let (Some(x), Some(y)) = (a.largest_box, b.largest_box) {
+            assert!(y.0 >= x.0, "s* decreased: {x:?} → {y:?}");
+        }
+        if let (Some(x), Some(y)) = (a.fastest_decay, b.fastest_decay) {
+            assert!(y.0 >= x.0, "α* decreased: {x:?} → {y:?}");
+        }
+    }
+    for p in &front.points {
+        for (_, norm) in p.largest_box.iter().chain(&p.fastest_decay) {
+            assert!(*norm <= p.gain_bound * (1.0 + 1e-9), "{p:?}");
+        }
+    }
+    // s* approaches the hard limit 8 (γ3 reaches 0) from below.
+    let (s_last, _) = *boxes.last().unwrap();
+    assert!(s_last > 7.8 && s_last < 8.0, "{s_last}");
+    let dominating = front.points.iter().find(|p| {
+        p.gain_bound < placed_norm && p.fastest_decay.is_some_and(|(alpha, _)| alpha >= 3.37)
+    });
+    assert!(dominating.is_some(), "{front:#?}");
+    // One point against a synthesis of its own (no warm start): the same s* to the two
+    // bisections' tolerances (each a fraction of its bracket's upper end, at most 8).
+    let p = front.points[10];
+    let s = paper_with(&format!(
+        "objective = \"scale\"\ndecay_rate = 0.1\nmax_gain_norm = {}",
+        p.gain_bound
+    ));
+    let direct = design(&s).unwrap().agents[0].synthesis.unwrap();
+    let (s_front, _) = p.largest_box.unwrap();
+    let tolerance =
+        8.0 * (options.search.relative_tolerance + SynthesisOptions::default().relative_tolerance);
+    assert!(
+        (direct.box_scale - s_front).abs() <= tolerance,
+        "{direct:?} vs {p:?}"
+    );
+}
