@@ -268,7 +268,8 @@ pub(super) fn deal(
         };
         groups[free].push(it);
         taken[free] += 1;
-        g = (free + 1) % n;
+        // The search above takes indices mod n.
+        g = free + 1;
     }
     Ok(())
 }
