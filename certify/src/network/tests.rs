@@ -604,3 +604,23 @@ fn the_defaults_and_names_are_the_documented_ones() {
     assert_eq!(Part::Observer.as_str(), "observer");
     assert_eq!(Part::Estimator.as_str(), "estimator");
 }
+
+/// A sample time of 0 (or NaN, or negative) is refused as such, not reported as a dwell
+/// that is no whole number of samples; a dwell of exactly 100 samples counts 100.
+#[test]
+fn samples_per_dwell_refuse_a_zero_sample_time_by_name() {
+    for h in [0.0, -1e-3, f64::NAN] {
+        assert!(
+            matches!(
+                steps_per_dwell(0.1, h, 1e-9),
+                Err(DiscreteOutcome::InvalidSampleTime { .. })
+            ),
+            "h = {h}"
+        );
+    }
+    assert!(matches!(steps_per_dwell(0.1, 0.001, 1e-9), Ok(100)));
+    assert!(matches!(
+        steps_per_dwell(0.1, 0.003, 1e-9),
+        Err(DiscreteOutcome::NotCommensurate { .. })
+    ));
+}
