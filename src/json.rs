@@ -41,6 +41,7 @@ fn agent(d: &AgentDesign) -> Value {
             "box_scale": f.box_scale,
             "decay_rate": f.decay_rate,
             "gain_norm": f.gain_norm,
+            "peak_input_per_unit_error": f.peak_input_per_unit_error,
             "solves": f.solves,
         })),
     })

@@ -117,6 +117,10 @@ enum Command {
         /// Also write the plot (SVG) to this file.
         #[arg(long, value_name = "FILE.svg")]
         svg: Option<PathBuf>,
+        /// Also certify the largest sample time h_max of every fastest-decay gain and of
+        /// the scenario's own (the sampled-data certificate: a few LMI solves per point).
+        #[arg(long)]
+        h_max: bool,
     },
     /// Simulate the closed loop: the scenario's `[simulation]` run, or its named
     /// `[experiments]` (`--experiment NAME` or `all`); writes one CSV per run, SVG figures
@@ -180,6 +184,7 @@ fn main() -> ExitCode {
             scale,
             json,
             svg,
+            h_max,
         } => commands::tradeoff::run(
             &scenario,
             &commands::tradeoff::TradeoffArgs {
@@ -188,6 +193,7 @@ fn main() -> ExitCode {
                 scale,
                 json,
                 svg: svg.as_deref(),
+                h_max,
             },
         ),
     };

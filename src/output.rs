@@ -548,8 +548,9 @@ pub fn render_design(d: &Design) -> String {
             let _ = writeln!(
                 s,
                 "  LMI synthesis: one Lyapunov function proves decay rate {:.6} over {:.6}·W \
-                 (checked in f64), ‖K‖₂ = {:.6}, {} SDPs",
-                f.decay_rate, f.box_scale, f.gain_norm, f.solves
+                 (checked in f64), ‖K‖₂ = {:.6}, peak ‖u‖₂ ≤ {:.6} per unit initial \
+                 error, {} SDPs",
+                f.decay_rate, f.box_scale, f.gain_norm, f.peak_input_per_unit_error, f.solves
             );
         }
         let _ = writeln!(

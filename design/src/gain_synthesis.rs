@@ -45,6 +45,10 @@ pub struct SynthesisFigures {
     pub decay_rate: f64,
     /// `‖K‖₂`.
     pub gain_norm: f64,
+    /// The certified peak input per unit initial error: `‖u(t)‖₂ ≤ this · ‖x̄(0)‖₂` for
+    /// all t ≥ 0 and every w in s·W, from the invariant ellipsoids of `xᵀY⁻¹x`
+    /// (`√(λ_max(KYKᵀ)/λ_min(Y))`, at least `‖K‖₂`; docs/model.md §M6).
+    pub peak_input_per_unit_error: f64,
     /// The number of SDPs solved.
     pub solves: usize,
 }

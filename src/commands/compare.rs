@@ -85,6 +85,7 @@ fn methods(scenario: &Scenario, own: &Design) -> Vec<(String, GainDesign)> {
     let lmi = |objective| LmiSynthesisSpec {
         objective,
         max_gain_norm: Some(budget),
+        max_input: None,
         pole_disk: None,
         max_damping_angle: None,
     };

@@ -1,6 +1,7 @@
 //! `coreg tradeoff`: the Pareto front of LMI gain synthesis (certified box scale s*,
-//! certified decay rate α*, ‖K‖₂) for the scenario's agent models, with the scenario's
-//! own design marked on it; as a table, a JSON document, or an SVG plot.
+//! certified decay rate α*, ‖K‖₂, and with `--h-max` the certified largest sample time
+//! h_max of each fastest-decay gain) for the scenario's agent models, with the
+//! scenario's own design marked on it; as a table, a JSON document, or an SVG plot.
 //!
 //! The front comes from `coreg_certify::synthesis::front`; the scenario's own design
 //! (whatever its `[control]` method) is certified for its continuous-time α*, s* with
@@ -12,12 +13,14 @@
 
 use super::{load_scenario, CliError};
 use crate::output::{check_replaceable, first_line_marked, write_atomically, GENERATED_MARKER};
+use coreg_certify::sampled::largest_certified_sample_time;
 use coreg_certify::synthesis::front::{Front, FrontPoint, TradeoffOptions};
 use coreg_certify::synthesis::{design, LmiSynthesizer};
 use coreg_certify::{agent_robustness, CertifyOptions};
 use coreg_design::design::{AgentDesign, Design};
 use coreg_design::scenario::{GainDesign, LmiObjective};
 use coreg_sim::output::plot::{Figure, Panel, Series, Style};
+use faer::Mat;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -35,6 +38,8 @@ pub struct TradeoffArgs<'a> {
     pub json: bool,
     /// Write the plot here.
     pub svg: Option<&'a Path>,
+    /// Certify h_max of the fastest-decay gains and of the scenario's own.
+    pub h_max: bool,
 }
 
 /// The scenario's own design of one agent model, certified.
@@ -44,6 +49,58 @@ struct Marked {
     gain_norm: f64,
     certified_scale: f64,
     decay_rate: Option<f64>,
+    /// Certified h_max of the scenario's gain (with `--h-max`).
+    h_max: Option<f64>,
+}
+
+/// The sampled-data figure of a front: h_max of each fastest-decay gain (`None` where
+/// the point has no gain or `--h-max` was not given).
+type SampleTimes = Vec<Option<f64>>;
+
+/// The certified largest sample time of `agent` with its gain replaced by `gain`
+/// (`coreg_certify::sampled::largest_certified_sample_time` with the settings of
+/// `coreg certify`; 0 if none is certified).
+fn certified_h_max(design: &Design, agent: &AgentDesign, gain: &Mat<f64>) -> Result<f64, CliError> {
+    let candidate = AgentDesign {
+        gain: gain.clone(),
+        ..agent.clone()
+    };
+    // The certificate's own settings, so the scenario's figure is the one `certify`
+    // reports.
+    let (h_max, _, _) =
+        largest_certified_sample_time(design, &candidate, &CertifyOptions::default().sampled)?;
+    Ok(h_max)
+}
+
+/// h_max of every fastest-decay gain of `front`, on two threads.
+fn front_sample_times(design: &Design, front: &Front) -> Result<SampleTimes, CliError> {
+    let Some(agent) = design.agents.iter().find(|a| a.agent == front.agent) else {
+        return Ok(vec![None; front.gains.len()]);
+    };
+    let half = front.gains.len().div_ceil(2);
+    let run = |gains: &[coreg_certify::synthesis::front::PointGains]| {
+        gains
+            .iter()
+            .map(|g| {
+                g.fastest_decay
+                    .as_ref()
+                    .map(|k| certified_h_max(design, agent, k))
+                    .transpose()
+            })
+            .collect::<Result<SampleTimes, CliError>>()
+    };
+    let (first, second) = front.gains.split_at(half);
+    let (a, b) = std::thread::scope(|scope| {
+        let other = scope.spawn(|| run(second));
+        let mine = run(first);
+        let other = other
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (mine, other)
+    });
+    let mut all = a?;
+    all.extend(b?);
+    Ok(all)
 }
 
 fn spectral_norm(a: &AgentDesign) -> f64 {
@@ -119,19 +176,33 @@ pub fn run(scenario_path: &Path, args: &TradeoffArgs<'_>) -> Result<ExitCode, Cl
         ..TradeoffOptions::default()
     };
     let fronts = LmiSynthesizer::fronts(&own, &options)?;
+    let mut marked = marked;
+    let sample_times: Vec<SampleTimes> = if args.h_max {
+        for m in &mut marked {
+            if let Some(a) = own.agents.iter().find(|a| a.agent == m.agents[0]) {
+                m.h_max = Some(certified_h_max(&own, a, &a.gain)?);
+            }
+        }
+        fronts
+            .iter()
+            .map(|f| front_sample_times(&own, f))
+            .collect::<Result<_, _>>()?
+    } else {
+        fronts.iter().map(|f| vec![None; f.points.len()]).collect()
+    };
     if let Some(svg) = args.svg {
-        let text = plot(&scenario.name, &fronts, &marked);
+        let text = plot(&scenario.name, &fronts, &marked, &sample_times);
         check_replaceable(svg, &[scenario_path.to_owned()], "--svg", first_line_marked)?;
         write_atomically(svg, text.as_bytes())?;
     }
     if args.json {
-        let document = document(&scenario.name, &fronts, &marked);
+        let document = document(&scenario.name, &fronts, &marked, &sample_times);
         println!(
             "{}",
             serde_json::to_string_pretty(&document).unwrap_or_default()
         );
     } else {
-        print!("{}", table(&fronts, &marked));
+        print!("{}", table(&fronts, &marked, &sample_times));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -155,6 +226,7 @@ fn marked_designs(d: &Design) -> Result<Vec<Marked>, CliError> {
             gain_norm: spectral_norm(a),
             certified_scale: r.certified_scale,
             decay_rate: r.certificate.as_ref().map(|c| c.decay_rate),
+            h_max: None,
         });
     }
     Ok(out)
@@ -175,9 +247,20 @@ fn agents_text(agents: &[usize]) -> String {
     }
 }
 
-fn table(fronts: &[Front], marked: &[Marked]) -> String {
+fn h_max_text(h: Option<f64>) -> String {
+    h.map_or("—".into(), |h| {
+        if h > 0.0 {
+            format!("{h:.3e}")
+        } else {
+            "not certified".into()
+        }
+    })
+}
+
+fn table(fronts: &[Front], marked: &[Marked], sample_times: &[SampleTimes]) -> String {
     let mut s = String::new();
-    for (front, m) in fronts.iter().zip(marked) {
+    let with_h = sample_times.iter().flatten().any(Option::is_some);
+    for ((front, m), times) in fronts.iter().zip(marked).zip(sample_times) {
         let _ = writeln!(
             s,
             "LMI synthesis trade-off, {} (smallest ‖K‖₂ for decay {} on the nominal plant: {:.4}; {} SDPs)\n",
@@ -188,21 +271,35 @@ fn table(fronts: &[Front], marked: &[Marked]) -> String {
         );
         let _ = writeln!(
             s,
-            "| bound κ on ‖K‖₂ | s* at α = {} | its ‖K‖₂ | α* over {}·W | its ‖K‖₂ |",
-            front.decay_rate, front.scale
+            "| bound κ on ‖K‖₂ | s* at α = {} | its ‖K‖₂ | α* over {}·W | its ‖K‖₂ |{}",
+            front.decay_rate,
+            front.scale,
+            if with_h { " its h_max (s) |" } else { "" }
         );
-        let _ = writeln!(s, "| ---: | ---: | ---: | ---: | ---: |");
-        for p in &front.points {
+        let _ = writeln!(
+            s,
+            "| ---: | ---: | ---: | ---: | ---: |{}",
+            if with_h { " ---: |" } else { "" }
+        );
+        for (p, h) in front.points.iter().zip(times) {
             let (bs, bk) = fmt(p.largest_box);
             let (ra, rk) = fmt(p.fastest_decay);
-            let _ = writeln!(s, "| {:.2} | {bs} | {bk} | {ra} | {rk} |", p.gain_bound);
+            let h = if with_h {
+                format!(" {} |", h_max_text(*h))
+            } else {
+                String::new()
+            };
+            let _ = writeln!(s, "| {:.2} | {bs} | {bk} | {ra} | {rk} |{h}", p.gain_bound);
         }
         let alpha = m
             .decay_rate
             .map_or("not certified".to_string(), |a| format!("{a:.4}"));
+        let h = m.h_max.map_or(String::new(), |h| {
+            format!(", h_max = {} s", h_max_text(Some(h)))
+        });
         let _ = writeln!(
             s,
-            "\nThe scenario's design ({}): ‖K‖₂ = {:.2}, s* = {:.4}, α* = {alpha} 1/s.",
+            "\nThe scenario's design ({}): ‖K‖₂ = {:.2}, s* = {:.4}, α* = {alpha} 1/s{h}.",
             m.source, m.gain_norm, m.certified_scale
         );
         let (by_scale, by_rate) = dominating(front, m);
@@ -241,11 +338,25 @@ fn pair(x: Option<(f64, f64)>) -> Value {
     x.map_or(Value::Null, |(v, k)| json!({ "value": v, "gain_norm": k }))
 }
 
-fn document(name: &str, fronts: &[Front], marked: &[Marked]) -> Value {
+/// [`pair`] with the gain's certified h_max (`null` without `--h-max`).
+fn pair_with_h(x: Option<(f64, f64)>, h: Option<f64>) -> Value {
+    x.map_or(
+        Value::Null,
+        |(v, k)| json!({ "value": v, "gain_norm": k, "h_max": h }),
+    )
+}
+
+fn document(
+    name: &str,
+    fronts: &[Front],
+    marked: &[Marked],
+    sample_times: &[SampleTimes],
+) -> Value {
     let items: Vec<Value> = fronts
         .iter()
         .zip(marked)
-        .map(|(f, m)| {
+        .zip(sample_times)
+        .map(|((f, m), times)| {
             let (by_scale, by_rate) = dominating(f, m);
             json!({
                 "agents": m.agents,
@@ -253,16 +364,17 @@ fn document(name: &str, fronts: &[Front], marked: &[Marked]) -> Value {
                 "scale": f.scale,
                 "smallest_gain_norm": f.smallest_gain_norm,
                 "sdp_solves": f.solves,
-                "points": f.points.iter().map(|p| json!({
+                "points": f.points.iter().zip(times).map(|(p, h)| json!({
                     "gain_bound": p.gain_bound,
                     "largest_box": pair(p.largest_box),
-                    "fastest_decay": pair(p.fastest_decay),
+                    "fastest_decay": pair_with_h(p.fastest_decay, *h),
                 })).collect::<Vec<_>>(),
                 "scenario_design": {
                     "source": m.source,
                     "gain_norm": m.gain_norm,
                     "certified_scale": m.certified_scale,
                     "decay_rate": m.decay_rate,
+                    "h_max": m.h_max,
                     "dominated_in_decay_by": by_rate.map(|p| p.gain_bound),
                     "dominated_in_box_by": by_scale.map(|p| p.gain_bound),
                 },
@@ -272,7 +384,7 @@ fn document(name: &str, fronts: &[Front], marked: &[Marked]) -> Value {
     json!({ "scenario": name, "fronts": items })
 }
 
-fn plot(name: &str, fronts: &[Front], marked: &[Marked]) -> String {
+fn plot(name: &str, fronts: &[Front], marked: &[Marked], sample_times: &[SampleTimes]) -> String {
     let mut box_panel = Panel {
         title: "largest certified box".into(),
         x_label: "log10 ‖K‖₂".into(),
@@ -285,8 +397,41 @@ fn plot(name: &str, fronts: &[Front], marked: &[Marked]) -> String {
         y_label: "α* (1/s)".into(),
         ..Panel::default()
     };
-    for (i, (f, m)) in fronts.iter().zip(marked).enumerate() {
+    let mut h_panel = Panel {
+        title: "largest certified sample time of the α* gains".into(),
+        x_label: "log10 ‖K‖₂".into(),
+        y_label: "log10 h_max (s)".into(),
+        ..Panel::default()
+    };
+    for (i, ((f, m), times)) in fronts.iter().zip(marked).zip(sample_times).enumerate() {
         let label = agents_text(&m.agents);
+        let certified: Vec<(f64, f64)> = f
+            .points
+            .iter()
+            .zip(times)
+            .filter_map(|(p, h)| match (p.fastest_decay, h) {
+                (Some((_, k)), Some(h)) if *h > 0.0 => Some((k.log10(), h.log10())),
+                _ => None,
+            })
+            .collect();
+        if !certified.is_empty() {
+            h_panel.series.push(Series {
+                label: format!("LMI, {label} ({}·W)", f.scale),
+                x: certified.iter().map(|p| p.0).collect(),
+                y: certified.iter().map(|p| p.1).collect(),
+                color: 2 * i,
+                style: Style::Line,
+            });
+        }
+        if let Some(h) = m.h_max.filter(|h| *h > 0.0) {
+            h_panel.series.push(Series {
+                label: format!("scenario's {} gain", m.source),
+                x: vec![m.gain_norm.log10()],
+                y: vec![h.log10()],
+                color: 2 * i + 1,
+                style: Style::Squares,
+            });
+        }
         let series = |get: fn(&FrontPoint) -> Option<(f64, f64)>, what: String| {
             let pts: Vec<(f64, f64)> = f.points.iter().filter_map(get).collect();
             Series {
@@ -317,10 +462,14 @@ fn plot(name: &str, fronts: &[Front], marked: &[Marked]) -> String {
             rate_panel.series.push(design_point(a));
         }
     }
+    let mut panels = vec![box_panel, rate_panel];
+    if !h_panel.series.is_empty() {
+        panels.push(h_panel);
+    }
     let figure = Figure {
         title: format!("{name}: what a gain bound buys (LMI synthesis)"),
-        panels: vec![box_panel, rate_panel],
-        columns: 2,
+        columns: panels.len(),
+        panels,
         panel_width: 520.0,
         panel_height: 380.0,
     };

@@ -49,6 +49,58 @@ fn tradeoff_on_the_paper_finds_a_front_that_dominates_the_placed_gain() {
     assert!(plot.contains("fastest certified decay") && plot.trim_end().ends_with("</svg>"));
 }
 
+/// `--h-max`: every fastest-decay gain gets its certified sample-time bound, the
+/// scenario's own gain the figure `certify` reports for its agent loop, and the fast
+/// gains need faster sampling than the slow ones.
+#[test]
+fn tradeoff_with_h_max_certifies_the_sample_time_of_every_fastest_decay_gain() {
+    let out = coreg(&[
+        "tradeoff".as_ref(),
+        "specs/paper.toml".as_ref(),
+        "--points".as_ref(),
+        "3".as_ref(),
+        "--h-max".as_ref(),
+        "--json".as_ref(),
+    ]);
+    let doc = json_of(&out);
+    let front = &doc["fronts"][0];
+    let h: Vec<f64> = front["points"]
+        .as_array()
+        .expect("points")
+        .iter()
+        .map(|p| p["fastest_decay"]["h_max"].as_f64().expect("an h_max"))
+        .collect();
+    assert_eq!(h.len(), 3);
+    assert!(h.iter().all(|&h| h > 0.0 && h.is_finite()), "{h:?}");
+    assert!(
+        h[2] < h[0],
+        "the fastest gain should need the fastest sampling: {h:?}"
+    );
+    let own = front["scenario_design"]["h_max"]
+        .as_f64()
+        .expect("the scenario's h_max");
+    let certify = coreg(&["certify".as_ref(), "specs/paper.toml".as_ref()]);
+    let report = text(&certify.stdout);
+    let figure = report
+        .split("largest certified sample time h_max = ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|v| v.parse::<f64>().ok())
+        .expect("certify states the agent loop's h_max");
+    // certify prints 4 significant digits.
+    assert!((own - figure).abs() <= 5e-4 * figure, "{own} vs {figure}");
+    // Without the flag the figure is absent (null), not 0.
+    let plain = json_of(&coreg(&[
+        "tradeoff".as_ref(),
+        "specs/paper.toml".as_ref(),
+        "--points".as_ref(),
+        "2".as_ref(),
+        "--json".as_ref(),
+    ]));
+    assert!(plain["fronts"][0]["points"][0]["fastest_decay"]["h_max"].is_null());
+    assert!(plain["fronts"][0]["scenario_design"]["h_max"].is_null());
+}
+
 #[test]
 fn tradeoff_never_replaces_a_file_it_did_not_write_and_refuses_bad_arguments() {
     let tmp = TempDir::new("tradeoff-safety");

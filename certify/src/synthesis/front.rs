@@ -17,6 +17,7 @@ use super::{fastest_decay, largest_box, LmiSynthesizer, Reached, SynthesisOption
 use coreg_design::design::{AgentDesign, Design};
 use coreg_design::gain_synthesis::{SynthesisFailure, SynthesisProblem};
 use coreg_design::scenario::{LmiObjective, LmiSynthesisSpec};
+use faer::Mat;
 
 /// What a front is computed for.
 #[derive(Debug, Clone)]
@@ -65,6 +66,16 @@ pub struct FrontPoint {
     pub fastest_decay: Option<(f64, f64)>,
 }
 
+/// The synthesized gains of one point, for figures computed on top of the front (such
+/// as the sampled-data h_max of `coreg tradeoff --h-max`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointGains {
+    /// The gain of [`FrontPoint::largest_box`].
+    pub largest_box: Option<Mat<f64>>,
+    /// The gain of [`FrontPoint::fastest_decay`].
+    pub fastest_decay: Option<Mat<f64>>,
+}
+
 /// The front of one agent design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Front {
@@ -79,6 +90,8 @@ pub struct Front {
     pub smallest_gain_norm: f64,
     /// The points, by increasing bound.
     pub points: Vec<FrontPoint>,
+    /// Their gains, in the same order.
+    pub gains: Vec<PointGains>,
     /// SDPs solved.
     pub solves: usize,
 }
@@ -135,6 +148,7 @@ pub fn tradeoff(
             decay_rate: options.decay_rate,
         },
         max_gain_norm: None,
+        max_input: None,
         pole_disk: None,
         max_damping_angle: None,
     };
@@ -183,7 +197,7 @@ pub fn tradeoff(
                 reached
                     .as_ref()
                     .ok()
-                    .map(|r| (r.value, r.verified.gain_norm)),
+                    .map(|r| ((r.value, r.verified.gain_norm), r.verified.gain.clone())),
             );
             last = reached.ok();
         }
@@ -199,21 +213,29 @@ pub fn tradeoff(
         (boxes, rates)
     });
     solves += box_solves + rate_solves;
-    let points = bounds
+    let (points, gains) = bounds
         .iter()
         .zip(box_points.into_iter().zip(rate_points))
-        .map(|(&gain_bound, (largest_box, fastest_decay))| FrontPoint {
-            gain_bound,
-            largest_box,
-            fastest_decay,
+        .map(|(&gain_bound, (largest_box, fastest_decay))| {
+            let figures = FrontPoint {
+                gain_bound,
+                largest_box: largest_box.as_ref().map(|(f, _)| *f),
+                fastest_decay: fastest_decay.as_ref().map(|(f, _)| *f),
+            };
+            let gains = PointGains {
+                largest_box: largest_box.map(|(_, k)| k),
+                fastest_decay: fastest_decay.map(|(_, k)| k),
+            };
+            (figures, gains)
         })
-        .collect();
+        .unzip();
     Ok(Front {
         agent: agent.agent,
         decay_rate: options.decay_rate,
         scale: options.scale,
         smallest_gain_norm: smallest,
         points,
+        gains,
         solves,
     })
 }

@@ -18,13 +18,22 @@
 //!  [ cosθ (S_vᵀ − S_v)   sinθ (S_v + S_vᵀ) ] ⪰ 0          (|arg(−λ)| ≤ θ), S_v = A_v Y + B_v Z
 //! ```
 //!
+//! with `t ≤ (μ/r)²` too under `max_input = { bound = μ, initial_error = r }`,
 //! minimizing t. With `P = Y⁻¹` the second line is `M_vᵀP + PM_v + 2α′P ⪯ 0` (a
 //! congruence by P), affine in w, so the one Lyapunov function `xᵀPx` proves decay ≥ α′
 //! on the convex hull of the vertices — the whole box s·W — and `K = ZY⁻¹`. The gain
 //! block is the Schur complement `t I − Z Y⁻¹ Zᵀ ⪰ 0`, so `‖Z Y^{-1/2}‖₂ ≤ √t`, and with
 //! `Y ⪰ I`, `‖K‖₂ = ‖Z Y^{-1/2} · Y^{-1/2}‖₂ ≤ √t`. The region blocks are Chilali &
 //! Gahinet's (1996) disk and conic sector with the same Y, so every matrix of the hull
-//! has its poles in the region. The strict inequalities are imposed with a margin:
+//! has its poles in the region. **Input bound** (Boyd et al. §7.2.3): `xᵀPx` does not
+//! increase along any trajectory with w in the box, so from `‖x̄(0)‖₂ ≤ r` the state
+//! stays in the ellipsoid `{xᵀY⁻¹x ≤ r²/λ_min(Y)}`, on which
+//! `max ‖Kx‖₂ = r·‖ZY^{-1/2}‖₂/√λ_min(Y) ≤ r√t` — so `t ≤ (μ/r)²` proves
+//! `‖u(t)‖₂ ≤ μ` for all t ≥ 0; the figure recorded is the f64 value
+//! `r·√(KYKᵀ/λ_min(Y))` of the verified solution (`peak_input_per_unit_error` times r).
+//! The statement is about the agent's augmented loop as designed (the path known, the
+//! estimates exact, continuous time); the deployed controller adds the estimators'
+//! transients and sampling. The strict inequalities are imposed with a margin:
 //! `α′ = α + max(10⁻³α, 10⁻⁴)`.
 //!
 //! **Reduction to one axis (exact).** The augmented plant is n identical axes,
@@ -120,6 +129,7 @@ struct Verified {
     gain: Mat<f64>,
     decay_rate: f64,
     gain_norm: f64,
+    peak_input_per_unit_error: f64,
 }
 
 /// How one synthesis LMI ended.
@@ -262,8 +272,16 @@ fn program<'a>(
             )
         }),
     });
-    if let Some(kappa) = spec.max_gain_norm {
-        let bound = kappa * kappa;
+    // ‖K‖₂ ≤ √t ≤ κ, and the peak input r·√t ≤ μ (module docs): both bound t.
+    let t_bound = [
+        spec.max_gain_norm,
+        spec.max_input.map(|m| m.bound / m.initial_error),
+    ]
+    .into_iter()
+    .flatten()
+    .reduce(f64::min);
+    if let Some(root) = t_bound {
+        let bound = root * root;
         blocks.push(Block {
             size: 1,
             f: Box::new(move |x| Mat::from_fn(1, 1, |_, _| bound - x[layout.t_index()])),
@@ -314,6 +332,25 @@ fn spectral_norm(k: &Mat<f64>) -> f64 {
         .unwrap_or(f64::INFINITY)
 }
 
+/// The certified peak input per unit initial error of the gain `K_a = Z Y⁻¹` of one axis
+/// (the same on every axis): `xᵀY⁻¹x` does not increase along any trajectory in the box,
+/// so from `‖x̄(0)‖₂ ≤ 1` the state stays in `{xᵀY⁻¹x ≤ 1/λ_min(Y)}`, on which
+/// `max ‖Kx‖₂ = ‖K Y^{1/2}‖₂ / √λ_min(Y) = √(λ_max(KYKᵀ)/λ_min(Y))` (KYKᵀ is 1×1 per axis
+/// and block diagonal over the axes). `∞` if Y's eigenvalues fail or are not positive.
+fn peak_input_per_unit_error(axis_gain: &Mat<f64>, y: &Mat<f64>) -> f64 {
+    let lowest = y
+        .self_adjoint_eigenvalues(faer::Side::Lower)
+        .ok()
+        .and_then(|ev| ev.into_iter().reduce(f64::min));
+    // One input per axis: KYKᵀ is the scalar λ_max.
+    let kykt = axis_gain * y * axis_gain.transpose();
+    let top = kykt[(0, 0)];
+    match lowest {
+        Some(l) if l > 0.0 => (top / l).sqrt(),
+        _ => f64::INFINITY,
+    }
+}
+
 /// Solves and verifies the synthesis LMI at one box scale and decay rate.
 fn attempt(
     problem: &SynthesisProblem<'_>,
@@ -349,6 +386,7 @@ fn attempt(
     };
     // K_a = Z Y⁻¹ = (Y⁻¹ Zᵀ)ᵀ (Y symmetric), the same on every axis.
     let axis_gain = llt.solve(z.transpose()).transpose().to_owned();
+    let peak_input_per_unit_error = peak_input_per_unit_error(&axis_gain, &y);
     let Ok(gain) = assemble_block_gain(n, m, &vec![axis_gain; n]) else {
         return Attempt::Refused(solution.status, "the gain could not be assembled");
     };
@@ -369,7 +407,11 @@ fn attempt(
     let bound_ok = problem
         .spec
         .max_gain_norm
-        .is_none_or(|kappa| gain_norm <= kappa);
+        .is_none_or(|kappa| gain_norm <= kappa)
+        && problem
+            .spec
+            .max_input
+            .is_none_or(|m| m.initial_error * peak_input_per_unit_error <= m.bound);
     if !(min_eig_p > 0.0 && decay_rate >= alpha && decay_rate > 0.0 && bound_ok) {
         return Attempt::Refused(solution.status, "the gain fails the certificate's check");
     }
@@ -377,6 +419,7 @@ fn attempt(
         gain,
         decay_rate,
         gain_norm,
+        peak_input_per_unit_error,
     })
 }
 
@@ -613,6 +656,7 @@ impl GainSynthesizer for LmiSynthesizer {
                 box_scale,
                 decay_rate: found.decay_rate,
                 gain_norm: found.gain_norm,
+                peak_input_per_unit_error: found.peak_input_per_unit_error,
                 solves,
             },
             gain: found.gain,

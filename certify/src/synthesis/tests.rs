@@ -178,7 +178,7 @@ fn a_pole_disk_and_a_sector_hold_at_every_point_of_the_box() {
     let iv = agent.uncertainty.intervals();
     let mut rng = SplitMix64::new(0x5eed_0003);
     let tan = 60f64.to_radians().tan();
-    for _ in 0..2_000 {
+    for _ in 0..10_000 {
         let w: [f64; 3] =
             std::array::from_fn(|j| figures.box_scale * rng.uniform_in(iv[j].lo, iv[j].hi));
         for z in eigenvalues(closed_loop_at(&d, agent, w).as_ref()).unwrap() {
@@ -191,7 +191,7 @@ fn a_pole_disk_and_a_sector_hold_at_every_point_of_the_box() {
         &d,
         figures.box_scale,
         figures.decay_rate,
-        2_000,
+        10_000,
         0x5eed_0004,
     );
 }
@@ -283,4 +283,81 @@ fn the_paper_front_is_monotone_and_dominates_the_placed_gain() {
         (direct.box_scale - s_front).abs() <= tolerance,
         "{direct:?} vs {p:?}"
     );
+}
+
+/// The peak-input figure against closed forms: `√(KYKᵀ/λ_min(Y))`.
+#[test]
+fn the_peak_input_figure_is_the_invariant_ellipsoid_bound() {
+    let diag = |d: &[f64]| Mat::from_fn(d.len(), d.len(), |i, j| if i == j { d[i] } else { 0.0 });
+    let row = |r: &[f64]| Mat::from_fn(1, r.len(), |_, j| r[j]);
+    // Y = diag(4, 1): the ellipsoid through the unit ball is {xᵀY⁻¹x ≤ 1}; K = e₁ᵀ
+    // reaches √4 on it, K = e₂ᵀ only 1.
+    assert_eq!(
+        peak_input_per_unit_error(&row(&[1.0, 0.0]), &diag(&[4.0, 1.0])),
+        2.0
+    );
+    assert_eq!(
+        peak_input_per_unit_error(&row(&[0.0, 1.0]), &diag(&[4.0, 1.0])),
+        1.0
+    );
+    // Y = diag(2, 8), K = (1, 1): KYKᵀ = 10, λ_min = 2.
+    let v = peak_input_per_unit_error(&row(&[1.0, 1.0]), &diag(&[2.0, 8.0]));
+    assert!((v - 5f64.sqrt()).abs() <= 4.0 * f64::EPSILON, "{v}");
+    // A Y that is not positive definite proves nothing.
+    assert_eq!(
+        peak_input_per_unit_error(&row(&[1.0, 1.0]), &diag(&[1.0, 0.0])),
+        f64::INFINITY
+    );
+}
+
+/// `max_input`: the certified bound holds along simulated trajectories from initial
+/// errors on the sphere of its radius, at seeded points of the box, including the
+/// initial error that makes ‖u(0)‖₂ = r‖K‖₂ (so the figure is at least what is reached).
+#[test]
+fn the_input_bound_holds_along_trajectories_from_its_ball_of_initial_errors() {
+    let (bound, radius) = (50.0, 0.5);
+    let s = paper_with(&format!(
+        "objective = \"rate\"\nmax_input = {{ bound = {bound}, initial_error = {radius} }}"
+    ));
+    let d = design(&s).expect("synthesis");
+    let agent = &d.agents[0];
+    let figures = agent.synthesis.expect("figures");
+    let certified = radius * figures.peak_input_per_unit_error;
+    assert!(certified <= bound, "{figures:?}");
+    assert!(
+        figures.peak_input_per_unit_error >= figures.gain_norm,
+        "{figures:?}"
+    );
+    assert!(figures.decay_rate > 0.0);
+    let k = &agent.gain;
+    let states = k.ncols();
+    let svd = k.svd().expect("svd");
+    let worst_direction: Vec<f64> = (0..states).map(|i| svd.V()[(i, 0)]).collect();
+    let iv = agent.uncertainty.intervals();
+    let mut rng = SplitMix64::new(0x5eed_0005);
+    let (dt, steps) = (0.002, 1500);
+    let mut reached = 0.0_f64;
+    for trial in 0..200 {
+        let w: [f64; 3] = std::array::from_fn(|j| rng.uniform_in(iv[j].lo, iv[j].hi));
+        let step = coreg_design::linalg::expm((closed_loop_at(&d, agent, w) * dt).as_ref());
+        let direction: Vec<f64> = if trial % 10 == 0 {
+            worst_direction.clone()
+        } else {
+            (0..states).map(|_| rng.normal()).collect()
+        };
+        let norm = direction.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut x = Mat::from_fn(states, 1, |i, _| radius * direction[i] / norm);
+        for _ in 0..steps {
+            let u = k * &x;
+            reached = reached.max(u.norm_l2());
+            x = &step * &x;
+        }
+    }
+    // Rounding: ‖u‖ is formed from 12 products of size ≤ ‖K‖·r.
+    assert!(
+        reached <= certified * (1.0 + 1e-9),
+        "‖u‖ reached {reached} > certified {certified}"
+    );
+    let initial = radius * figures.gain_norm;
+    assert!(reached >= initial * (1.0 - 1e-9), "{reached} < {initial}");
 }

@@ -36,13 +36,24 @@
 //!    is exactly symmetric positive semidefinite.
 //! 2. **Scaling**: `X = ρ X̂` with `ρ` the power of four nearest `√(‖Q‖/‖G‖)`; the
 //!    scaled CARE has `Ĝ = ρG`, `Q̂ = Q/ρ` of about equal norm (exact in floating point).
-//! 3. **Solvability test**: eigenvalues of `Ĥ` (faer's QR algorithm); if one has
-//!    `|Re λ| ≤ 100 · 2n · ε · ‖Ĥ‖_F`, the equation has no stabilizing solution
-//!    ([`CareError::HamiltonianEigenvaluesOnImaginaryAxis`]). Rounding moves a
-//!    *defective* imaginary-axis eigenvalue (an uncontrollable or unobservable mode on
-//!    the axis gives a Jordan pair) off the axis by up to `O(√ε ‖Ĥ‖)`, so if a later
-//!    step breaks down (no convergence, unstable closed loop, residual too large) while
-//!    some `|Re λ| ≤ √ε ‖Ĥ‖_F`, that breakdown is reported as the same error.
+//!    **Balancing** (`balance`): a diagonal change of state coordinates `x = T x̃` by
+//!    powers of two, chosen to minimize the Frobenius norm of the Hamiltonian (a
+//!    symplectic similarity, so the spectrum and the Hamiltonian structure are kept);
+//!    every later step works on `Ã = T⁻¹AT`, `G̃ = T⁻¹ĜT⁻¹`, `Q̃ = TQ̂T`, and
+//!    `X̂ = T⁻¹X̃T⁻¹` is exact. Data whose states are in very different units (CAREX
+//!    4.4: `‖Ĥ‖_F = 8.6·10¹¹`, balanced `2.5·10⁶`) thereby gets tolerances that reflect
+//!    the problem, not the units.
+//! 3. **Solvability test** (`axis`): eigenvalues of the balanced `H̃` (faer's QR
+//!    algorithm); an eigenvalue is on the imaginary axis to working precision when
+//!    `|Re λ| ≤ 2n · ε · ‖H̃‖_F · κ(λ)`, `κ(λ)` its condition number (computed only for
+//!    eigenvalues within `100 · 2n · ε · ‖H̃‖_F` of the axis), and the equation then has no
+//!    stabilizing solution ([`CareError::HamiltonianEigenvaluesOnImaginaryAxis`], which
+//!    names the mode: uncontrollable, unobservable, both, or coupled through an
+//!    indefinite `Q`). So a well-conditioned eigenvalue at `|Re λ| = 5·10⁻¹³` (CAREX 2.8,
+//!    ε = 10⁻⁶) is solved, and a defective axis eigenvalue, which rounding splits by up
+//!    to `O(√ε ‖H̃‖)` but whose `κ` is huge, is refused. If a later step breaks down (no
+//!    convergence, unstable closed loop, residual too large) while some
+//!    `|Re λ| ≤ √ε ‖H̃‖_F`, that breakdown is reported as the same error.
 //! 4. **Matrix sign function** (Roberts 1980; structure-preserving form of Byers 1987):
 //!    Newton's iteration `Z ← (Z/c + c Z⁻¹)/2`, `Z₀ = Ĥ`, run on the symmetric matrix
 //!    `W = JZ` (`J = [0 I; −I 0]`) as `W ← (W/c + c·J W⁻¹ J)/2`, symmetrized every step
@@ -71,7 +82,9 @@
 //!
 //! # Cost
 //!
-//! `O(n³)` flops: the eigenvalue test ≈ `80 n³`, each sign step ≈ `16 n³` (typically
+//! `O(n³)` flops: balancing `O(n²)` per sweep (a few sweeps), the eigenvalue test ≈ `80 n³`
+//! (plus ≈ `(16/3)(2n)³` complex flops per eigenvalue within the coarse bound of the
+//! axis), each sign step ≈ `16 n³` (typically
 //! 6–12 steps), the least-squares solve ≈ `10 n³`, each Newton–Kleinman step ≈ `35 n³`
 //! (typically 0–2 steps). Memory `O(n²)`.
 //!
@@ -88,6 +101,8 @@
 //!   continuous-time algebraic Riccati equations (version 2.0)*, SLICOT Working Note
 //!   1999-14 (test data).
 
+mod axis;
+mod balance;
 mod general;
 mod lyapunov;
 mod schur;
@@ -95,6 +110,7 @@ mod sign;
 #[cfg(test)]
 mod tests;
 
+pub use axis::AxisModeCause;
 pub use general::{solve_generalized_care, GeneralizedCareSolution};
 pub use lyapunov::{solve_lyapunov, LyapunovError};
 
@@ -102,7 +118,9 @@ use crate::linalg::symmetric_part;
 use faer::{Mat, MatRef, Side};
 
 use crate::linalg::{eigenvalues, Complex, EigenError};
-use sign::{hamiltonian_gap, sign_function_solution};
+use axis::hamiltonian_gap;
+use balance::Balanced;
+use sign::sign_function_solution;
 
 /// The stabilizing solution of a CARE, with its quality measures.
 #[derive(Debug, Clone)]
@@ -122,6 +140,9 @@ pub struct CareSolution {
     pub refinement_steps: usize,
     /// The scaling `ρ` (a power of four) used internally: `X = ρ X̂`.
     pub scaling: f64,
+    /// The diagonal of the balancing `T` (powers of two) used internally:
+    /// `X̂ = T⁻¹X̃T⁻¹` (see the [module documentation](self), step 2).
+    pub state_scaling: Vec<f64>,
 }
 
 /// Tuning parameters of [`solve_care_with_options`]; [`Default`] suits almost all uses.
@@ -219,19 +240,27 @@ pub enum CareError {
     /// The Cholesky factorization of `R` failed: `R` is not positive definite.
     #[error("R is not positive definite")]
     RNotPositiveDefinite,
-    /// The Hamiltonian matrix has an eigenvalue on (or numerically on) the imaginary
-    /// axis, so no stabilizing solution exists: `(A, B)` has an uncontrollable mode or
-    /// `(Q, A)` an unobservable mode on the imaginary axis (or the problem is within
-    /// roundoff of such a case).
+    /// The Hamiltonian matrix has an eigenvalue on the imaginary axis to working
+    /// precision, so no stabilizing solution exists (or the problem is within roundoff
+    /// of one without): `(A, B)` has an uncontrollable mode or `(Q, A)` an unobservable
+    /// mode on the imaginary axis, or an indefinite `Q` puts the Hamiltonian there.
     #[error(
-        "Hamiltonian has an eigenvalue with |Re λ| = {min_abs_real_part:e} ≤ {tolerance:e}: \
-         an uncontrollable or unobservable mode on the imaginary axis, no stabilizing solution"
+        "no stabilizing solution: the Hamiltonian eigenvalues ±{min_abs_real_part:.3e} ± \
+         {frequency:.6e}i are on the imaginary axis to working precision (|Re λ| ≤ \
+         {tolerance:.3e}, the rounding bound scaled by the eigenvalue's condition number): \
+         {cause} at frequency ω = {frequency:.6e}"
     )]
     HamiltonianEigenvaluesOnImaginaryAxis {
-        /// Smallest `|Re λ|` over the eigenvalues of the (scaled) Hamiltonian.
+        /// `|Re λ|` of the critical eigenvalue of the (balanced, scaled) Hamiltonian.
         min_abs_real_part: f64,
-        /// The tolerance it was compared with.
+        /// The bound it was compared with: `2n ε ‖H̃‖_F κ(λ)`, or `√ε ‖H̃‖_F` when a
+        /// later step broke down near the axis.
         tolerance: f64,
+        /// `ω = |Im λ|` of that eigenvalue: the frequency of the mode on the axis, in
+        /// the reciprocal time unit of `A`.
+        frequency: f64,
+        /// Which property of the data puts the eigenvalue there.
+        cause: AxisModeCause,
     },
     /// The stable invariant subspace of the Hamiltonian is not of the form `range [I; X]`:
     /// `(A, B)` is not stabilizable (an uncontrollable mode in the open right half
@@ -315,47 +344,68 @@ pub fn solve_care_with_options(
             sign_iterations: 0,
             refinement_steps: 0,
             scaling: 1.0,
+            state_scaling: Vec::new(),
         });
     }
-    let gap = hamiltonian_gap(a, data.g_hat.as_ref(), data.q_hat.as_ref())?;
-    if gap.min_abs_real_part <= gap.tolerance {
-        return Err(gap.axis_error(gap.tolerance));
+    let balanced = balance::balance(a, data.g_hat.as_ref(), data.q_hat.as_ref());
+    let w_balanced = balance::rows_divided(&balanced.t, (&data.w * data.rho.sqrt()).as_ref());
+    let gap = hamiltonian_gap(
+        balanced.a.as_ref(),
+        balanced.g.as_ref(),
+        balanced.q.as_ref(),
+    )?;
+    let axis_error = |tolerance| {
+        gap.axis_error(
+            tolerance,
+            balanced.a.as_ref(),
+            w_balanced.as_ref(),
+            balanced.q.as_ref(),
+        )
+    };
+    if let Some(tolerance) = gap.on_axis {
+        return Err(axis_error(tolerance));
     }
-    match solve_validated(a, &data, options) {
+    match solve_validated(a, &data, &balanced, w_balanced.as_ref(), options) {
         // A breakdown while H has eigenvalues within √ε‖H‖ of the imaginary axis is
         // attributed to them: the problem is within roundoff of having such eigenvalues.
         Err(
             CareError::NoConvergence { .. }
             | CareError::NotStabilizable { .. }
             | CareError::InaccurateSolution { .. },
-        ) if gap.min_abs_real_part <= gap.ambiguous_below => {
-            Err(gap.axis_error(gap.ambiguous_below))
-        }
+        ) if gap.min_abs_real_part <= gap.ambiguous_below => Err(axis_error(gap.ambiguous_below)),
         result => result,
     }
 }
 
-/// Steps 4–7 of the method for validated, scaled data.
+/// Steps 4–7 of the method for validated, scaled data and its balanced form
+/// (`w_balanced` = `T⁻¹ W √ρ`, so `G̃ = W̃W̃ᵀ`).
 fn solve_validated(
     a: MatRef<'_, f64>,
     data: &CareData,
+    balanced: &Balanced,
+    w_balanced: MatRef<'_, f64>,
     options: &CareOptions,
 ) -> Result<CareSolution, CareError> {
-    let (x0, sign_iterations) = sign_function_solution(a, &data.g_hat, &data.q_hat, options)?;
+    let (x0, sign_iterations) =
+        sign_function_solution(balanced.a.as_ref(), &balanced.g, &balanced.q, options)?;
     if !x0.is_all_finite() {
         return Err(CareError::NotStabilizable {
             closed_loop_spectral_abscissa: f64::INFINITY,
         });
     }
     let rho = data.rho;
-    let w_hat = &data.w * rho.sqrt();
     let scaled = ResidualParts {
-        a,
-        w: w_hat.as_ref(),
-        q: data.q_hat.as_ref(),
+        a: balanced.a.as_ref(),
+        w: w_balanced,
+        q: balanced.q.as_ref(),
     };
-    let (x_hat, refinement_steps) = newton_kleinman(&scaled, x0, options.max_refinement_steps);
-    let x = &x_hat * rho;
+    let (x_balanced, refinement_steps) = newton_kleinman(&scaled, x0, options.max_refinement_steps);
+    let x = balance::unbalanced_solution(&balanced.t, x_balanced.as_ref()) * rho;
+    if !x.is_all_finite() {
+        return Err(CareError::Overflow {
+            what: "the solution X in the original coordinates",
+        });
+    }
 
     let parts = ResidualParts {
         a,
@@ -397,6 +447,7 @@ fn solve_validated(
         sign_iterations,
         refinement_steps,
         scaling: rho,
+        state_scaling: balanced.t.clone(),
     })
 }
 

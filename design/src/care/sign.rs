@@ -1,69 +1,11 @@
-//! The Hamiltonian matrix of the CARE: distance of its spectrum from the imaginary
-//! axis, and its stable invariant subspace by the matrix sign function.
+//! The stable invariant subspace of the CARE's Hamiltonian by the matrix sign function,
+//! and the solution `X` it defines.
 
 use crate::linalg::symmetric_part;
 use faer::linalg::solvers::{DenseSolveCore, SolveLstsq};
 use faer::{Mat, MatRef};
 
 use super::{CareError, CareOptions};
-use crate::linalg::eigenvalues;
-
-/// Distance of the Hamiltonian spectrum from the imaginary axis, with the tolerances
-/// it is judged by.
-pub(super) struct HamiltonianGap {
-    /// `min |Re λ(H)|` (0 if the stable eigenvalue count is not `n`).
-    pub(super) min_abs_real_part: f64,
-    /// `100 · 2n · ε · ‖H‖_F`: at or below, eigenvalues are on the axis.
-    pub(super) tolerance: f64,
-    /// `√ε · ‖H‖_F`: below, a defective axis eigenvalue perturbed by roundoff cannot be
-    /// told from a genuine one, so a breakdown is attributed to the axis.
-    pub(super) ambiguous_below: f64,
-}
-
-impl HamiltonianGap {
-    pub(super) fn axis_error(&self, tolerance: f64) -> CareError {
-        CareError::HamiltonianEigenvaluesOnImaginaryAxis {
-            min_abs_real_part: self.min_abs_real_part,
-            tolerance,
-        }
-    }
-}
-
-/// Eigenvalues of the Hamiltonian `[A −G; −Q −Aᵀ]` and their distance to the axis.
-pub(super) fn hamiltonian_gap(
-    a: MatRef<'_, f64>,
-    g: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-) -> Result<HamiltonianGap, CareError> {
-    let n = a.nrows();
-    let h = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => a[(i, j)],
-        (true, false) => -g[(i, j - n)],
-        (false, true) => -q[(i - n, j)],
-        (false, false) => -a[(j - n, i - n)],
-    });
-    let h_norm = h.norm_l2();
-    if !h_norm.is_finite() {
-        return Err(CareError::Overflow {
-            what: "the scaled Hamiltonian",
-        });
-    }
-    let spectrum = eigenvalues(h.as_ref())?;
-    let stable = spectrum.iter().filter(|z| z.re < 0.0).count();
-    let min_abs_real_part = if stable == n {
-        spectrum
-            .iter()
-            .map(|z| z.re.abs())
-            .fold(f64::INFINITY, f64::min)
-    } else {
-        0.0
-    };
-    Ok(HamiltonianGap {
-        min_abs_real_part,
-        tolerance: 100.0 * (2 * n) as f64 * f64::EPSILON * h_norm,
-        ambiguous_below: f64::EPSILON.sqrt() * h_norm,
-    })
-}
 
 /// Steps 4–5 of the method (see the module documentation of [`super`]): Newton's sign
 /// iteration on `W = JH`, then `X` from the least-squares solution of

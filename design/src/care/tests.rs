@@ -436,10 +436,19 @@ fn carex_2_5_eigenvalues_near_imaginary_axis() {
     }
     // ε = 0 (the collection's default): eigenvalues ±i on the axis, no stabilizing
     // solution (X = [2 1; 1 1] only gives a marginally stable closed loop).
+    // (A, B) is controllable and Q indefinite: the mode at ω = 1 is neither
+    // uncontrollable nor unobservable, the coupling puts H's eigenvalues ±i on the axis.
     let (a, b, q, r) = carex_2_5(0.0);
     let err = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap_err();
     assert!(
-        matches!(err, CareError::HamiltonianEigenvaluesOnImaginaryAxis { .. }),
+        matches!(
+            err,
+            CareError::HamiltonianEigenvaluesOnImaginaryAxis {
+                cause: AxisModeCause::Coupled,
+                frequency,
+                ..
+            } if (frequency - 1.0).abs() <= 1e-7
+        ),
         "{err}"
     );
 }
@@ -481,8 +490,10 @@ fn carex_2_7_and_2_8_residual_only() {
     }
     // 2.8: Arnold/Laub 1984, Ex. 2: poor separation of the closed-loop spectrum as
     // ε → 0 (default 1e-6). Two closed-loop eigenvalues are −ε²/2 ± i(1 − ε²/2 + …):
-    // at the default ε = 1e-6 they are within 5e-13 of the axis, at the roundoff level
-    // of the Hamiltonian test (≈ 1e-12 here); at ε = 1e-7 they are below it.
+    // at the default ε = 1e-6 they are within 5e-13 of the axis, 350 times the rounding
+    // level ε‖H‖_F = 1.4e-15 of this well-conditioned (κ(λ) ≈ 1) eigenvalue, so the
+    // solution exists and is computed; at ε = 1e-7 they are at 5e-15, below the test's
+    // 2n·ε‖H‖_F·κ = 1.1e-14: within roundoff of the axis, refused.
     let carex_2_8 = |eps: f64| {
         let a = mat(&[
             &[-eps, 1.0, 0.0, 0.0],
@@ -497,7 +508,7 @@ fn carex_2_7_and_2_8_residual_only() {
             scalar(1.0),
         )
     };
-    for eps in [1e-1, 1e-2, 1e-3, 1e-4] {
+    for eps in [1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
         let (a, b, q, r) = carex_2_8(eps);
         let sol = solve_checked(&a, &b, &q, &r, 1e-13);
         let slowest = sol
@@ -512,9 +523,23 @@ fn carex_2_7_and_2_8_residual_only() {
     }
     let (a, b, q, r) = carex_2_8(1e-7);
     let err = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap_err();
+    let CareError::HamiltonianEigenvaluesOnImaginaryAxis {
+        min_abs_real_part,
+        tolerance,
+        frequency,
+        ..
+    } = err
+    else {
+        panic!("{err}");
+    };
+    // The critical eigenvalue is the closed-loop pair −ε²/2 ± i (to rounding), compared
+    // with 2n·ε‖H‖_F·κ, κ ≈ 1 (‖H‖_F = √40).
+    assert!((frequency - 1.0).abs() <= 1e-6, "{frequency}");
+    assert!(min_abs_real_part <= 1e-14, "{min_abs_real_part:e}");
+    let rounding = 8.0 * EPS * 40f64.sqrt();
     assert!(
-        matches!(err, CareError::HamiltonianEigenvaluesOnImaginaryAxis { .. }),
-        "{err}"
+        tolerance >= rounding && tolerance <= 1.1 * rounding,
+        "{tolerance:e} vs {rounding:e}"
     );
 }
 
@@ -671,6 +696,46 @@ fn carex_4_3_coupled_springs() {
     solve_checked(&a, &b, &eye(n), &eye(2), 1e-13);
 }
 
+/// CAREX 4.4 (n = 421, m = 211, R = I) from `testdata/carex_4_4.txt` (see its header).
+fn carex_4_4() -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+    let text = include_str!("testdata/carex_4_4.txt");
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let mut read = |name: &str| -> Mat<f64> {
+        let header: Vec<&str> = lines.next().expect("header").split(' ').collect();
+        assert_eq!(header[0], name);
+        let [rows, cols, nonzeros] = [1, 2, 3].map(|k| header[k].parse::<usize>().expect("size"));
+        let mut m = Mat::zeros(rows, cols);
+        for _ in 0..nonzeros {
+            let entry: Vec<&str> = lines.next().expect("entry").split(' ').collect();
+            let (i, j) = (entry[0].parse::<usize>(), entry[1].parse::<usize>());
+            m[(i.expect("row"), j.expect("col"))] = entry[2].parse::<f64>().expect("value");
+        }
+        m
+    };
+    let (a, b, q) = (read("A"), read("B"), read("Q"));
+    let m = b.ncols();
+    (a, b, q, eye(m))
+}
+
+#[test]
+fn carex_4_4_badly_scaled_states_are_balanced_before_the_axis_test() {
+    // ‖A‖_F = 6.1e11 with entries from 1e-6 to 1e12: unbalanced, ‖Ĥ‖_F = 8.6e11 makes
+    // the coarse bound 100·2n·ε‖Ĥ‖_F = 16 against a true gap min|Re λ| = 0.016. After
+    // balancing ‖H̃‖_F ≈ 2.5e6 (the units of the states, not the problem, made the
+    // norm), and the problem solves to a backward error at the level of a few n·ε.
+    let (a, b, q, r) = carex_4_4();
+    assert_eq!((a.nrows(), b.ncols()), (421, 211));
+    let sol = solve_checked(&a, &b, &q, &r, 1e-12);
+    let (lo, hi) = sol
+        .state_scaling
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &t| {
+            (lo.min(t), hi.max(t))
+        });
+    assert!(hi / lo >= 2f64.powi(16), "balancing range {lo:e}..{hi:e}");
+    assert_psd(&sol.x, false);
+}
+
 // ---------------------------------------------------------------- edge cases
 
 #[test]
@@ -774,23 +839,47 @@ fn uncontrollable_unstable_mode_is_not_stabilizable() {
 
 #[test]
 fn imaginary_axis_modes_have_no_stabilizing_solution() {
-    let axis = |a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>| {
+    use AxisModeCause::{Uncontrollable, UncontrollableAndUnobservable, Unobservable};
+    let axis = |a: &Mat<f64>,
+                b: &Mat<f64>,
+                q: &Mat<f64>,
+                r: &Mat<f64>,
+                (omega, expected): (f64, AxisModeCause)| {
         let err = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap_err();
-        assert!(
-            matches!(err, CareError::HamiltonianEigenvaluesOnImaginaryAxis { .. }),
-            "{err}"
-        );
+        let CareError::HamiltonianEigenvaluesOnImaginaryAxis {
+            frequency, cause, ..
+        } = err
+        else {
+            panic!("{err}");
+        };
+        // A defective pair is split by up to √ε in the frequency as well.
+        assert!((frequency - omega).abs() <= 1e-7, "{frequency} vs {omega}");
+        assert_eq!(cause, expected, "{err}");
+        assert!(err.to_string().contains(&cause.to_string()), "{err}");
     };
     let oscillator = mat(&[&[0.0, 1.0], &[-1.0, 0.0]]);
     // Unobservable imaginary-axis modes (Q = 0): oscillator, and an integrator.
-    axis(&oscillator, &eye(2), &Mat::zeros(2, 2), &eye(2));
+    axis(
+        &oscillator,
+        &eye(2),
+        &Mat::zeros(2, 2),
+        &eye(2),
+        (1.0, Unobservable),
+    );
     axis(
         &mat(&[&[0.0, 2.0], &[-0.5, 0.0]]),
         &mat(&[&[1.0], &[0.0]]),
         &Mat::zeros(2, 2),
         &scalar(1.0),
+        (1.0, Unobservable),
     );
-    axis(&scalar(0.0), &scalar(1.0), &scalar(0.0), &scalar(1.0));
+    axis(
+        &scalar(0.0),
+        &scalar(1.0),
+        &scalar(0.0),
+        &scalar(1.0),
+        (0.0, Unobservable),
+    );
     // Unobservable through C: mode ±2i of a 4×4 system, Q = CᵀC with C blind to it.
     let a = mat(&[
         &[-1.0, 0.0, 0.0, 0.0],
@@ -800,10 +889,36 @@ fn imaginary_axis_modes_have_no_stabilizing_solution() {
     ]);
     let c = mat(&[&[1.0, 0.0, 0.0, 1.0]]);
     let b = Mat::from_fn(4, 1, |_, _| 1.0);
-    axis(&a, &b, &(c.transpose() * &c), &scalar(1.0));
+    axis(
+        &a,
+        &b,
+        &(c.transpose() * &c),
+        &scalar(1.0),
+        (2.0, Unobservable),
+    );
     // Uncontrollable imaginary-axis modes (defective Hamiltonian eigenvalues).
-    axis(&oscillator, &Mat::zeros(2, 1), &eye(2), &scalar(1.0));
-    axis(&scalar(0.0), &scalar(0.0), &scalar(1.0), &scalar(1.0));
+    axis(
+        &oscillator,
+        &Mat::zeros(2, 1),
+        &eye(2),
+        &scalar(1.0),
+        (1.0, Uncontrollable),
+    );
+    axis(
+        &scalar(0.0),
+        &scalar(0.0),
+        &scalar(1.0),
+        &scalar(1.0),
+        (0.0, Uncontrollable),
+    );
+    // Both: an integrator neither driven nor weighted.
+    axis(
+        &scalar(0.0),
+        &scalar(0.0),
+        &scalar(0.0),
+        &scalar(1.0),
+        (0.0, UncontrollableAndUnobservable),
+    );
     let a = mat(&[
         &[0.0, 1.0, 0.0, 0.0],
         &[-1.0, 0.0, 0.0, 0.0],
@@ -815,6 +930,7 @@ fn imaginary_axis_modes_have_no_stabilizing_solution() {
         &mat(&[&[0.0], &[0.0], &[1.0], &[1.0]]),
         &eye(4),
         &scalar(1.0),
+        (1.0, Uncontrollable),
     );
 }
 

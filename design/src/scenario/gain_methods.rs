@@ -8,8 +8,8 @@
 //! `8·k·ε·‖M‖₂` and "> 0" beyond it.
 
 use super::limits::{short, MAX_BOX_SCALE, MAX_GAIN_ENTRY, MAX_POLE_MAGNITUDE, MAX_WEIGHT};
-use super::raw::{RawDisk, RawLmi, RawLqr, RawWeight};
-use super::{GainDesign, LmiObjective, LmiSynthesisSpec, PoleDisk};
+use super::raw::{RawDisk, RawInputBound, RawLmi, RawLqr, RawWeight};
+use super::{GainDesign, InputBound, LmiObjective, LmiSynthesisSpec, PoleDisk};
 use coreg_input::{join, Problems};
 use faer::{Mat, Side};
 
@@ -246,11 +246,11 @@ pub(super) fn lmi(p: &mut Problems, raw: &RawLmi) -> Option<LmiSynthesisSpec> {
                 None => Some(1.0),
                 Some(s) => p.positive_up_to(&field("scale"), s, MAX_BOX_SCALE),
             };
-            if raw.max_gain_norm.is_none() && raw.pole_disk.is_none() {
+            if raw.max_gain_norm.is_none() && raw.pole_disk.is_none() && raw.max_input.is_none() {
                 p.push(
                     base,
-                    "objective \"rate\" needs `max_gain_norm` or `pole_disk`: without a bound \
-                     on the gain the certified decay rate grows without limit",
+                    "objective \"rate\" needs `max_gain_norm`, `max_input` or `pole_disk`: \
+                     without a bound on the gain the certified decay rate grows without limit",
                 );
             }
             scale.map(|scale| LmiObjective::FastestDecay { scale })
@@ -268,6 +268,10 @@ pub(super) fn lmi(p: &mut Problems, raw: &RawLmi) -> Option<LmiSynthesisSpec> {
         Some(x) => p
             .positive_up_to(&field("max_gain_norm"), x, MAX_GAIN_ENTRY)
             .map(Some),
+    };
+    let max_input = match &raw.max_input {
+        None => Some(None),
+        Some(m) => input_bound(p, &field("max_input"), m).map(Some),
     };
     let pole_disk = match &raw.pole_disk {
         None => Some(None),
@@ -293,6 +297,7 @@ pub(super) fn lmi(p: &mut Problems, raw: &RawLmi) -> Option<LmiSynthesisSpec> {
     let spec = LmiSynthesisSpec {
         objective: objective?,
         max_gain_norm: max_gain_norm?,
+        max_input: max_input?,
         pole_disk: pole_disk?,
         max_damping_angle: max_damping_angle?,
     };
@@ -314,6 +319,23 @@ pub(super) fn lmi(p: &mut Problems, raw: &RawLmi) -> Option<LmiSynthesisSpec> {
 }
 
 /// `pole_disk = { center < 0, radius > 0 }`.
+/// `max_input = { bound, initial_error }`, both positive and at most
+/// [`MAX_GAIN_ENTRY`] (their ratio bounds ‖K‖₂ like `max_gain_norm`).
+fn input_bound(p: &mut Problems, field: &str, raw: &RawInputBound) -> Option<InputBound> {
+    let mut read = |name: &str, value: &Option<f64>| {
+        let f = join(field, name);
+        p.required(&f, value)
+            .copied()
+            .and_then(|v| p.positive_up_to(&f, v, MAX_GAIN_ENTRY))
+    };
+    let bound = read("bound", &raw.bound);
+    let initial_error = read("initial_error", &raw.initial_error);
+    Some(InputBound {
+        bound: bound?,
+        initial_error: initial_error?,
+    })
+}
+
 fn disk(p: &mut Problems, field: &str, raw: &RawDisk) -> Option<PoleDisk> {
     let center_field = join(field, "center");
     let radius_field = join(field, "radius");

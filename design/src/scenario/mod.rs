@@ -313,6 +313,17 @@ pub struct PoleDisk {
     pub radius: f64,
 }
 
+/// `control.lmi.max_input`: `‖u(t)‖₂ ≤ bound` for all t ≥ 0, every w in the box and
+/// every initial augmented error `‖x̄(0)‖₂ ≤ initial_error` of the agent's loop
+/// `x̄' = (Ā(w) + B̄(w)K) x̄` (docs/model.md §M6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputBound {
+    /// The largest admissible ‖u‖₂ (> 0), in the unit of the input.
+    pub bound: f64,
+    /// The radius of the ball of initial augmented errors (> 0).
+    pub initial_error: f64,
+}
+
 /// `[control.lmi]`: the objective and constraints of the LMI gain synthesis.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LmiSynthesisSpec {
@@ -320,6 +331,9 @@ pub struct LmiSynthesisSpec {
     pub objective: LmiObjective,
     /// `max_gain_norm`: a bound κ on ‖K‖₂ (enforced as `[κ²I Z; Zᵀ Y] ⪰ 0` with `Y ⪰ I`).
     pub max_gain_norm: Option<f64>,
+    /// `max_input`: a bound on the input for every initial error in a ball, proved by an
+    /// invariant ellipsoid of the synthesis's Lyapunov function.
+    pub max_input: Option<InputBound>,
     /// `pole_disk`: a disk every vertex closed loop's poles must lie in.
     pub pole_disk: Option<PoleDisk>,
     /// `max_damping_angle`, radians in (0, π/2): the poles lie in the sector

@@ -150,8 +150,16 @@ pub(super) struct RawLmi {
     pub decay_rate: Option<f64>,
     pub scale: Option<f64>,
     pub max_gain_norm: Option<f64>,
+    pub max_input: Option<RawInputBound>,
     pub pole_disk: Option<RawDisk>,
     pub max_damping_angle: Option<f64>,
+}
+
+/// `max_input = { bound, initial_error }`.
+#[derive(Debug, Clone, Default)]
+pub(super) struct RawInputBound {
+    pub bound: Option<f64>,
+    pub initial_error: Option<f64>,
 }
 
 /// `pole_disk = { center, radius }`.
@@ -506,6 +514,7 @@ fn control(p: &mut Problems, at: At<'_>) -> RawControl {
                     "decay_rate",
                     "scale",
                     "max_gain_norm",
+                    "max_input",
                     "pole_disk",
                     "max_damping_angle",
                 ],
@@ -515,6 +524,13 @@ fn control(p: &mut Problems, at: At<'_>) -> RawControl {
                 decay_rate: at.number(p, "decay_rate"),
                 scale: at.number(p, "scale"),
                 max_gain_norm: at.number(p, "max_gain_norm"),
+                max_input: at.table(p, "max_input", |p, at| {
+                    keys(p, &at, &["bound", "initial_error"]);
+                    RawInputBound {
+                        bound: at.number(p, "bound"),
+                        initial_error: at.number(p, "initial_error"),
+                    }
+                }),
                 pole_disk: at.table(p, "pole_disk", |p, at| {
                     keys(p, &at, &["center", "radius"]);
                     RawDisk {

@@ -882,10 +882,25 @@ fn lmi_synthesis_settings_are_read_with_their_defaults() {
         GainDesign::Lmi(LmiSynthesisSpec {
             objective: LmiObjective::LargestBox { decay_rate: 0.5 },
             max_gain_norm: None,
+            max_input: None,
             pole_disk: None,
             max_damping_angle: None,
         })
     ));
+    let s = Scenario::from_toml_str(&paper_control(
+        "[control.lmi]\nobjective = \"rate\"\nmax_input = { bound = 30, initial_error = 0.5 }",
+    ))
+    .unwrap();
+    let GainDesign::Lmi(spec) = s.control.gain_design else {
+        panic!("{:?}", s.control.gain_design)
+    };
+    assert_eq!(
+        spec.max_input,
+        Some(InputBound {
+            bound: 30.0,
+            initial_error: 0.5
+        })
+    );
 }
 
 #[test]
@@ -910,7 +925,7 @@ fn bad_lmi_synthesis_settings_name_their_field() {
         (
             "objective = \"rate\"",
             "control.lmi",
-            "needs `max_gain_norm` or `pole_disk`",
+            "needs `max_gain_norm`, `max_input` or `pole_disk`",
         ),
         (
             "objective = \"rate\"\nmax_gain_norm = 9\ndecay_rate = 1",
@@ -926,6 +941,21 @@ fn bad_lmi_synthesis_settings_name_their_field() {
             "decay_rate = 1\nmax_gain_norm = -3",
             "control.lmi.max_gain_norm",
             "positive",
+        ),
+        (
+            "decay_rate = 1\nmax_input = { bound = 5 }",
+            "control.lmi.max_input.initial_error",
+            "is required",
+        ),
+        (
+            "decay_rate = 1\nmax_input = { bound = 0, initial_error = 1 }",
+            "control.lmi.max_input.bound",
+            "positive",
+        ),
+        (
+            "decay_rate = 1\nmax_input = { bound = 1, initial_error = 1, peak = 2 }",
+            "control.lmi.max_input.peak",
+            "unknown",
         ),
         (
             "decay_rate = 1\npole_disk = { center = 1, radius = 2 }",
