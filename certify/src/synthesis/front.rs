@@ -13,7 +13,7 @@
 //! the gain norm reported is the synthesized gain's own ‖K‖₂ (at most κ). The two sweeps
 //! (s* and α*) run on two threads.
 
-use super::{fastest_decay, largest_box, LmiSynthesizer, Reached, SynthesisOptions};
+use super::{fastest_decay, largest_box, LmiSynthesizer, Reached, Start, SynthesisOptions};
 use coreg_design::design::{AgentDesign, Design};
 use coreg_design::gain_synthesis::{SynthesisFailure, SynthesisProblem};
 use coreg_design::scenario::{LmiObjective, LmiSynthesisSpec};
@@ -172,9 +172,16 @@ pub fn tradeoff(
         .collect();
     // The two sweeps are independent: one thread each (the searches within a sweep are
     // sequential, each starting from the previous bound's result).
+    // Each search also gets a guess of its answer: the geometric extrapolation
+    // `v₂²/v₁` of the two previous values (the bounds are geometric, and α*(κ) grows
+    // roughly like a power of κ), times the ratio of answer to guess at the previous
+    // point (the curves bend smoothly, so the ratio changes slowly); `approach` probes
+    // either side of it before any wider search.
     let sweep = |boxes: bool| {
         let mut solves = 0;
         let mut last: Option<Reached> = None;
+        let mut before: Option<f64> = None;
+        let mut correction = 1.0;
         let mut out = Vec::with_capacity(bounds.len());
         for &gain_bound in &bounds {
             let spec = LmiSynthesisSpec {
@@ -182,17 +189,19 @@ pub fn tradeoff(
                 ..free
             };
             let problem = problem_for(design, agent, &spec);
+            let previous = last.as_ref().map(|r| r.value);
+            let guess =
+                previous.and_then(|latest| extrapolated(before, latest).map(|g| g * correction));
+            let start = last.take().map(|reached| Start { guess, reached });
+            before = previous;
             let reached = if boxes {
-                largest_box(
-                    &problem,
-                    options.decay_rate,
-                    last.take(),
-                    search,
-                    &mut solves,
-                )
+                largest_box(&problem, options.decay_rate, start, search, &mut solves)
             } else {
-                fastest_decay(&problem, options.scale, last.take(), search, &mut solves)
+                fastest_decay(&problem, options.scale, start, search, &mut solves)
             };
+            if let (Some(g), Ok(r)) = (guess, &reached) {
+                correction *= r.value / g;
+            }
             out.push(
                 reached
                     .as_ref()
@@ -238,6 +247,14 @@ pub fn tradeoff(
         gains,
         solves,
     })
+}
+
+/// `v₂²/v₁` for the values `v₁` (older) and `v₂` of two consecutive front points, when
+/// both are positive and the value grew.
+fn extrapolated(older: Option<f64>, latest: f64) -> Option<f64> {
+    older
+        .filter(|&v1| v1 > 0.0 && latest > v1)
+        .map(|v1| latest * (latest / v1))
 }
 
 impl LmiSynthesizer {

@@ -484,8 +484,60 @@ fn gallop(
     }
 }
 
+/// From a feasible `lo`, probes just below and just above `guess` (an extrapolation of
+/// a front's previous points, so usually within a few tolerances of the answer) and so
+/// brackets the answer within `6 × relative_tolerance` when the guess is good; when the
+/// answer lies above both probes it gallops on from there ([`gallop`], first step
+/// `fallback_step`). Every probe is a verified solve, so a bad guess costs at most two
+/// solves and never a wrong bracket (feasibility is monotone).
+#[allow(clippy::too_many_arguments)]
+fn approach(
+    mut lo: f64,
+    mut best: Verified,
+    guess: f64,
+    fallback_step: f64,
+    cap: f64,
+    solves: &mut usize,
+    options: &SynthesisOptions,
+    mut try_at: impl FnMut(f64) -> Attempt,
+) -> (f64, f64, Verified) {
+    let width = 3.0 * options.relative_tolerance * guess;
+    for probe in [guess - width, guess + width] {
+        if !(probe > lo && probe < cap) {
+            continue;
+        }
+        *solves += 1;
+        match try_at(probe) {
+            Attempt::Feasible(v) => {
+                lo = probe;
+                best = v;
+            }
+            Attempt::Refused(..) => return (lo, probe, best),
+        }
+    }
+    gallop(
+        lo,
+        best,
+        fallback_step.max(2.0 * width),
+        cap,
+        solves,
+        options,
+        try_at,
+    )
+}
+
 fn refused_text(at: &str, status: SdpStatus, why: &str) -> String {
     format!("{at}: {why} (solver status {status:?})")
+}
+
+/// Where a warm search starts: a value known feasible with its gain (the previous point
+/// of a front, feasible at the next, larger bound) and optionally a guess of the answer
+/// extrapolated from the points before ([`approach`]).
+pub(crate) struct Start {
+    /// The feasible value.
+    pub reached: Reached,
+    /// The extrapolated answer, if any.
+    pub guess: Option<f64>,
 }
 
 /// A verified point of a search: the box scale or decay rate reached and its gain.
@@ -505,14 +557,15 @@ pub(crate) struct Reached {
 fn largest_box(
     problem: &SynthesisProblem<'_>,
     alpha: f64,
-    start: Option<Reached>,
+    start: Option<Start>,
     options: &SynthesisOptions,
     solves: &mut usize,
 ) -> Result<Reached, SynthesisFailure> {
     let trace = options.trace.as_ref();
     let warm = start.is_some();
+    let guess = start.as_ref().and_then(|s| s.guess);
     let (lo, first) = match start {
-        Some(r) => (r.value, r.verified),
+        Some(s) => (s.reached.value, s.reached.verified),
         None => {
             *solves += 1;
             match attempt(problem, 0.0, alpha, trace) {
@@ -534,10 +587,11 @@ fn largest_box(
     };
     let cap = scale_limit(problem, options.max_scale);
     let try_at = |s| attempt(problem, s, alpha, trace);
-    let (lo, hi, first) = if warm {
-        gallop(lo, first, 0.2 * (cap - lo), cap, solves, options, try_at)
-    } else {
-        (lo, cap, first)
+    let step = 0.2 * (cap - lo);
+    let (lo, hi, first) = match guess {
+        Some(g) => approach(lo, first, g, step, cap, solves, options, try_at),
+        None if warm => gallop(lo, first, step, cap, solves, options, try_at),
+        None => (lo, cap, first),
     };
     let (value, verified) = bisect(lo, hi, first, solves, options, try_at);
     Ok(Reached { value, verified })
@@ -551,14 +605,15 @@ fn largest_box(
 fn fastest_decay(
     problem: &SynthesisProblem<'_>,
     scale: f64,
-    start: Option<Reached>,
+    start: Option<Start>,
     options: &SynthesisOptions,
     solves: &mut usize,
 ) -> Result<Reached, SynthesisFailure> {
     let trace = options.trace.as_ref();
     let warm = start.is_some();
+    let guess = start.as_ref().and_then(|s| s.guess);
     let (mut lo, mut best) = match start {
-        Some(r) => (r.value, r.verified),
+        Some(s) => (s.reached.value, s.reached.verified),
         None => {
             *solves += 1;
             match attempt(problem, scale, 0.0, trace) {
@@ -579,37 +634,23 @@ fn fastest_decay(
         }
     };
     let try_at = |a| attempt(problem, scale, a, trace);
-    let hi = match problem.spec.pole_disk {
-        Some(disk) if !warm => disk.radius - disk.center,
-        Some(disk) => {
-            let (l, h, b) = gallop(
-                lo,
-                best,
-                0.2 * lo,
-                disk.radius - disk.center,
-                solves,
-                options,
-                try_at,
-            );
+    let reach = problem.spec.pole_disk.map(|disk| disk.radius - disk.center);
+    let hi = match (reach, warm) {
+        (Some(reach), false) => reach,
+        (reach, true) => {
+            let (cap, step) = match reach {
+                Some(reach) => (reach, 0.2 * lo),
+                None => (MAX_RATE, 0.2 * lo.max(0.05)),
+            };
+            let (l, h, b) = match guess {
+                Some(g) => approach(lo, best, g, step, cap, solves, options, try_at),
+                None => gallop(lo, best, step, cap, solves, options, try_at),
+            };
             lo = l;
             best = b;
             h
         }
-        None if warm => {
-            let (l, h, b) = gallop(
-                lo,
-                best,
-                0.2 * lo.max(0.05),
-                MAX_RATE,
-                solves,
-                options,
-                try_at,
-            );
-            lo = l;
-            best = b;
-            h
-        }
-        None => {
+        (None, false) => {
             // Double from above the known rate until infeasible (capped).
             let mut hi = (2.0 * lo).max(1.0);
             let first = *solves;

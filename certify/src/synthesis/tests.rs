@@ -264,6 +264,19 @@ fn the_paper_front_is_monotone_and_dominates_the_placed_gain() {
     // s* approaches the hard limit 8 (γ3 reaches 0) from below.
     let (s_last, _) = *boxes.last().unwrap();
     assert!(s_last > 7.8 && s_last < 8.0, "{s_last}");
+    // The gains of the strongest bound, each at the box and rate it claims.
+    let last = front.points.len() - 1;
+    let with_gain = |gain: &Mat<f64>| {
+        let mut d = placed.clone();
+        d.agents[0].gain = gain.clone();
+        d
+    };
+    let (s_max, _) = front.points[last].largest_box.unwrap();
+    let box_gain = front.gains[last].largest_box.as_ref().unwrap();
+    assert_sound(&with_gain(box_gain), s_max, 0.1, 10_000, 0x5eed_0007);
+    let (alpha_max, _) = front.points[last].fastest_decay.unwrap();
+    let rate_gain = front.gains[last].fastest_decay.as_ref().unwrap();
+    assert_sound(&with_gain(rate_gain), 1.0, alpha_max, 10_000, 0x5eed_0008);
     let dominating = front.points.iter().find(|p| {
         p.gain_bound < placed_norm && p.fastest_decay.is_some_and(|(alpha, _)| alpha >= 3.37)
     });
@@ -360,4 +373,5 @@ fn the_input_bound_holds_along_trajectories_from_its_ball_of_initial_errors() {
     );
     let initial = radius * figures.gain_norm;
     assert!(reached >= initial * (1.0 - 1e-9), "{reached} < {initial}");
+    assert_sound(&d, 1.0, figures.decay_rate, 10_000, 0x5eed_0006);
 }
