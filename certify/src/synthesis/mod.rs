@@ -18,8 +18,14 @@
 //!  [ cosθ (S_vᵀ − S_v)   sinθ (S_v + S_vᵀ) ] ⪰ 0          (|arg(−λ)| ≤ θ), S_v = A_v Y + B_v Z
 //! ```
 //!
-//! with `t ≤ (μ/r)²` too under `max_input = { bound = μ, initial_error = r }`,
-//! minimizing t. With `P = Y⁻¹` the second line is `M_vᵀP + PM_v + 2α′P ⪯ 0` (a
+//! minimizing t, under `t ≤ κ²` for a gain bound κ and `t ≤ (μ/r)²` for an input bound
+//! (`max_input = { bound = μ, initial_error = r }`, below). As t appears in no other
+//! constraint, such a bound holds for some solution iff it holds for the minimizer, so
+//! it is checked on the verified minimizer (with what it proves: ‖K‖₂ ≤ κ by SVD, the
+//! peak input in f64) instead of entering the SDP as a block `κ² − t ≥ 0`, which with κ
+//! up to 10¹² is too badly scaled for the solver (it reported false infeasibility). The
+//! searches stay exact: feasibility under the bound is still monotone in s and α.
+//! With `P = Y⁻¹` the second line is `M_vᵀP + PM_v + 2α′P ⪯ 0` (a
 //! congruence by P), affine in w, so the one Lyapunov function `xᵀPx` proves decay ≥ α′
 //! on the convex hull of the vertices — the whole box s·W — and `K = ZY⁻¹`. The gain
 //! block is the Schur complement `t I − Z Y⁻¹ Zᵀ ⪰ 0`, so `‖Z Y^{-1/2}‖₂ ≤ √t`, and with
@@ -28,9 +34,9 @@
 //! has its poles in the region. **Input bound** (Boyd et al. §7.2.3): `xᵀPx` does not
 //! increase along any trajectory with w in the box, so from `‖x̄(0)‖₂ ≤ r` the state
 //! stays in the ellipsoid `{xᵀY⁻¹x ≤ r²/λ_min(Y)}`, on which
-//! `max ‖Kx‖₂ = r·‖ZY^{-1/2}‖₂/√λ_min(Y) ≤ r√t` — so `t ≤ (μ/r)²` proves
-//! `‖u(t)‖₂ ≤ μ` for all t ≥ 0; the figure recorded is the f64 value
-//! `r·√(KYKᵀ/λ_min(Y))` of the verified solution (`peak_input_per_unit_error` times r).
+//! `max ‖Kx‖₂ = r·‖ZY^{-1/2}‖₂/√λ_min(Y) ≤ r√t` — so the f64 value
+//! `r·√(KYKᵀ/λ_min(Y))` of the verified solution (`peak_input_per_unit_error` times r)
+//! at most μ proves `‖u(t)‖₂ ≤ μ` for all t ≥ 0.
 //! The statement is about the agent's augmented loop as designed (the path known, the
 //! estimates exact, continuous time); the deployed controller adds the estimators'
 //! transients and sampling. The strict inequalities are imposed with a margin:
@@ -272,21 +278,10 @@ fn program<'a>(
             )
         }),
     });
-    // ‖K‖₂ ≤ √t ≤ κ, and the peak input r·√t ≤ μ (module docs): both bound t.
-    let t_bound = [
-        spec.max_gain_norm,
-        spec.max_input.map(|m| m.bound / m.initial_error),
-    ]
-    .into_iter()
-    .flatten()
-    .reduce(f64::min);
-    if let Some(root) = t_bound {
-        let bound = root * root;
-        blocks.push(Block {
-            size: 1,
-            f: Box::new(move |x| Mat::from_fn(1, 1, |_, _| bound - x[layout.t_index()])),
-        });
-    }
+    // The bounds `t ≤ κ²`, `t ≤ (μ/r)²` are not blocks of the program: it minimizes t,
+    // and a bound on t is met by some solution iff it is met by the minimizer, so each is
+    // a check of the verified solution (`attempt`, [`t_limit`]). (A block `κ² − t ≥ 0`
+    // with κ up to 1e12 left Clarabel to report false infeasibility.)
     if let Some(disk) = spec.pole_disk {
         for (a, b) in v.a.iter().zip(&v.b) {
             blocks.push(Block {
@@ -322,6 +317,18 @@ fn program<'a>(
         objective,
         blocks,
     }
+}
+
+/// The bound on t of the module docs: `min(κ², (μ/r)²)` over the bounds given.
+fn t_limit(spec: &LmiSynthesisSpec) -> Option<f64> {
+    [
+        spec.max_gain_norm,
+        spec.max_input.map(|m| m.bound / m.initial_error),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|root| root * root)
+    .reduce(f64::min)
 }
 
 /// `‖K‖₂` by SVD (∞ if the SVD fails).
@@ -404,10 +411,14 @@ fn attempt(
         return Attempt::Refused(solution.status, "eigenvalues failed");
     };
     let gain_norm = spectral_norm(&gain);
-    let bound_ok = problem
-        .spec
-        .max_gain_norm
-        .is_none_or(|kappa| gain_norm <= kappa)
+    // The bounds: on the minimized t (the program's form of them, module docs), and on
+    // what they prove, ‖K‖₂ by SVD and the peak input in f64.
+    let t = x[layout.t_index()];
+    let bound_ok = t_limit(problem.spec).is_none_or(|limit| t <= limit)
+        && problem
+            .spec
+            .max_gain_norm
+            .is_none_or(|kappa| gain_norm <= kappa)
         && problem
             .spec
             .max_input

@@ -375,3 +375,24 @@ fn the_input_bound_holds_along_trajectories_from_its_ball_of_initial_errors() {
     assert!(reached >= initial * (1.0 - 1e-9), "{reached} < {initial}");
     assert_sound(&d, 1.0, figures.decay_rate, 10_000, 0x5eed_0006);
 }
+
+/// A bound far above any gain the synthesis needs (κ = 10¹², the largest accepted; an
+/// input bound of ratio 10²⁴) is no constraint: the synthesis must succeed, at least as
+/// fast as under a tight bound. (Written into the SDP as `κ² − t ≥ 0` it made Clarabel
+/// report infeasibility.)
+#[test]
+fn a_loose_bound_is_not_mistaken_for_infeasibility() {
+    let tight = design(&paper_with("objective = \"rate\"\nmax_gain_norm = 600")).unwrap();
+    let tight = tight.agents[0].synthesis.unwrap().decay_rate;
+    for lmi in [
+        "objective = \"rate\"\nmax_gain_norm = 1e12",
+        "objective = \"rate\"\nmax_input = { bound = 1e12, initial_error = 1e-12 }",
+    ] {
+        let d = design(&paper_with(lmi)).unwrap_or_else(|e| panic!("{lmi}: {e}"));
+        let figures = d.agents[0].synthesis.unwrap();
+        assert!(figures.decay_rate >= tight, "{lmi}: {figures:?} vs {tight}");
+        assert_sound(&d, 1.0, figures.decay_rate, 10_000, 0x5eed_0009);
+    }
+    let d = design(&paper_with("decay_rate = 0.1\nmax_gain_norm = 1e12")).unwrap();
+    assert!(d.agents[0].synthesis.unwrap().box_scale > 7.8);
+}
