@@ -204,6 +204,12 @@ pub(crate) fn split_axes(
         .copied()
         .filter(|i| matches!(i, PoleItem::Pair { .. }))
         .collect();
+    let total = reals.len() + 2 * pairs.len();
+    if Some(total) != n_axes.checked_mul(k) {
+        return Err(PlaceError::CannotSplit {
+            reason: format!("{total} poles cannot fill {n_axes} axes of order {k}"),
+        });
+    }
     let odd = k % 2;
     if reals.len() < n_axes * odd {
         return Err(PlaceError::CannotSplit {
@@ -214,24 +220,15 @@ pub(crate) fn split_axes(
             ),
         });
     }
-    // Real-pole counts per axis: `k mod 2` each, then the rest two at a time, round-robin.
-    let mut real_count = vec![odd; n_axes];
-    let mut rest = reals.len() - n_axes * odd;
-    let mut g = 0;
-    let mut guard = 0;
-    while rest > 0 {
-        if real_count[g] + 2 <= k {
-            real_count[g] += 2;
-            rest -= 2;
-        }
-        g = (g + 1) % n_axes;
-        guard += 1;
-        if guard > 4 * (items.len() + n_axes) {
-            return Err(PlaceError::CannotSplit {
-                reason: "the real poles do not fit the axes".to_string(),
-            });
-        }
-    }
+    // Real-pole counts per axis: `k mod 2` each, then the rest two at a time, round-robin
+    // from the first axis. The total is n_axes · k, so the rest is even (n_axes·k and
+    // n_axes·(k mod 2) have the parity of reals.len()) and at most n_axes·(k − k mod 2):
+    // the round-robin never meets a full axis, and axis g receives
+    // ⌊extra/n_axes⌋ (+1 for the first extra mod n_axes) of the extra two-pole shares.
+    let extra = (reals.len() - n_axes * odd) / 2;
+    let real_count: Vec<usize> = (0..n_axes)
+        .map(|g| odd + 2 * (extra / n_axes + usize::from(g < extra % n_axes)))
+        .collect();
     let pair_count: Vec<usize> = real_count.iter().map(|&r| (k - r) / 2).collect();
     let mut groups: Vec<Vec<PoleItem>> = vec![Vec::with_capacity(k); n_axes];
     deal(&reals, &real_count, &mut groups)?;

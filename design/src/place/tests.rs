@@ -816,18 +816,49 @@ fn perturbed_gain_reports_the_independently_known_pole_error() {
     assert!(pl.max_relative_pole_error <= 4.0 * f64::EPSILON);
 }
 
-/// `split_axes` with more real poles than the axes hold (an inconsistent call: the
-/// caller's total is not `n_axes · k`) is a typed error after a bounded number of
-/// steps, not an endless deal.
+/// `split_axes` with a total that is not `n_axes · k` (an inconsistent call: more real
+/// poles than the axes hold, fewer poles, or an overflowing product) is a typed error.
 #[test]
 fn real_poles_that_do_not_fit_the_axes_are_refused() {
     let reals = poles::classify(&[c(-1.0, 0.0), c(-2.0, 0.0), c(-3.0, 0.0)]).unwrap();
-    match poles::split_axes(&reals, 1, 1) {
-        Err(PlaceError::CannotSplit { reason }) => {
-            assert_eq!(reason, "the real poles do not fit the axes");
+    for (n_axes, k, total) in [(1, 1, 3), (1, 4, 3), (2, 1, 3), (usize::MAX, 2, 3)] {
+        match poles::split_axes(&reals, n_axes, k) {
+            Err(PlaceError::CannotSplit { reason }) => assert_eq!(
+                reason,
+                format!("{total} poles cannot fill {n_axes} axes of order {k}")
+            ),
+            other => panic!("{other:?}"),
         }
-        other => panic!("{other:?}"),
     }
+    // A pair counts twice: −1 ± i and −2 fill one axis of order 3 exactly.
+    let mixed = poles::classify(&[c(-1.0, 1.0), c(-1.0, -1.0), c(-2.0, 0.0)]).unwrap();
+    assert_eq!(poles::split_axes(&mixed, 1, 3).unwrap()[0].len(), 2);
+    assert!(matches!(
+        poles::split_axes(&mixed, 1, 2),
+        Err(PlaceError::CannotSplit { .. })
+    ));
+}
+
+/// The real poles are shared out `k mod 2` per axis and then two at a time from the
+/// first axis: 7 reals and 1 pair over 3 axes of order 3 give the axes 3, 3, 1 reals
+/// (the pair goes to the third); 8 reals over 2 axes of order 4 give 4 each.
+#[test]
+fn real_poles_are_shared_two_at_a_time_from_the_first_axis() {
+    let mut poles: Vec<Complex> = (1..=7).map(|i| c(-f64::from(i), 0.0)).collect();
+    poles.extend([c(-1.0, 2.0), c(-1.0, -2.0)]);
+    let groups = poles::split_axes(&poles::classify(&poles).unwrap(), 3, 3).unwrap();
+    let reals: Vec<usize> = groups
+        .iter()
+        .map(|g| {
+            g.iter()
+                .filter(|i| matches!(i, poles::PoleItem::Real(_)))
+                .count()
+        })
+        .collect();
+    assert_eq!(reals, vec![3, 3, 1]);
+    let even: Vec<Complex> = (1..=8).map(|i| c(-f64::from(i), 0.0)).collect();
+    let groups = poles::split_axes(&poles::classify(&even).unwrap(), 2, 4).unwrap();
+    assert!(groups.iter().all(|g| g.len() == 4));
 }
 
 /// The matching's two tie rules, on exact binary numbers: a requested pole takes the
