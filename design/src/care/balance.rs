@@ -83,12 +83,14 @@ pub(super) fn balance(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>
                 let t2 = 2f64.powi(2 * e);
                 grow * t2 + shrink / t2 + grow4 * t2 * t2 + shrink4 / (t2 * t2)
             };
+            // Steps that keep the exponent within ±MAX_EXPONENT.
+            let (most, least) = (MAX_EXPONENT - exponent[k], -MAX_EXPONENT - exponent[k]);
             let mut step = 0_i32;
-            while (exponent[k] + step).abs() < MAX_EXPONENT && f(step + 1) < 0.95 * f(step) {
+            while step < most && f(step + 1) < 0.95 * f(step) {
                 step += 1;
             }
             if step == 0 {
-                while (exponent[k] + step).abs() < MAX_EXPONENT && f(step - 1) < 0.95 * f(step) {
+                while step > least && f(step - 1) < 0.95 * f(step) {
                     step -= 1;
                 }
             }
@@ -181,6 +183,119 @@ mod tests {
                 assert!(after <= 1e-3 * before, "n = {n}: {after:e} vs {before:e}");
             }
         }
+    }
+
+    /// The contract of the sweeps, checked from the balanced data alone: no pair's
+    /// scaling by 2 or by ½ lowers its part of ‖H̃‖_F² by 5 % or more (or the pair is
+    /// one-sided, or at the exponent limit).
+    fn assert_locally_optimal(b: &Balanced) {
+        let n = b.a.nrows();
+        for k in 0..n {
+            let off = |m: &Mat<f64>, column: bool| -> f64 {
+                (0..n)
+                    .filter(|&i| i != k)
+                    .map(|i| if column { m[(i, k)] } else { m[(k, i)] }.powi(2))
+                    .sum()
+            };
+            let up = [
+                2.0 * (off(&b.a, true) + off(&b.q, true)),
+                b.q[(k, k)].powi(2),
+            ];
+            let down = [
+                2.0 * (off(&b.a, false) + off(&b.g, false)),
+                b.g[(k, k)].powi(2),
+            ];
+            if up == [0.0; 2] || down == [0.0; 2] || b.t[k].log2().abs() >= 128.0 {
+                continue;
+            }
+            let f = |t2: f64| up[0] * t2 + down[0] / t2 + up[1] * t2 * t2 + down[1] / (t2 * t2);
+            for t2 in [4.0, 0.25] {
+                assert!(
+                    f(t2) >= 0.95 * f(1.0),
+                    "pair {k} can still improve: {:?}",
+                    b.t
+                );
+            }
+        }
+    }
+
+    /// Badly scaled chains whose Q and G touch only the ends (zero diagonals elsewhere), a
+    /// pair whose two `t`-growing terms are equal, and random data: every result is a
+    /// fixed point of the sweeps.
+    #[test]
+    fn balanced_data_admits_no_further_improving_step() {
+        let n = 6;
+        let a = Mat::from_fn(n, n, |i, j| match (i as i64 - j as i64, i) {
+            (1, _) => 2f64.powi(3 * i as i32),
+            (-1, _) => 2f64.powi(-3 * j as i32),
+            _ => 0.0,
+        });
+        let q = Mat::from_fn(n, n, |i, j| if (i, j) == (0, 0) { 1.0 } else { 0.0 });
+        let g = Mat::from_fn(
+            n,
+            n,
+            |i, j| if (i, j) == (n - 1, n - 1) { 1.0 } else { 0.0 },
+        );
+        let b = balance(a.as_ref(), g.as_ref(), q.as_ref());
+        assert!(b.t.iter().any(|&t| t != 1.0), "{:?}", b.t);
+        assert_locally_optimal(&b);
+        // Pair 0 with its two t-growing terms equal, 2(Ã₁₀² + Q̃₂₀²) = Q̃₀₀² = 4, and a
+        // large G̃₀₀ pulling t₀ up, while pairs 1 and 2 are one-sided (so nothing else
+        // moves and the equality persists); then the mirror case, the t-shrinking terms
+        // equal (2(Ã₀₁² + G̃₀₂²) = G̃₀₀² = 4) and a large Q̃₀₀ pulling t₀ down.
+        let big = 2f64.powi(20);
+        let entries = |list: &[((usize, usize), f64)]| {
+            Mat::from_fn(3, 3, |i, j| {
+                list.iter()
+                    .find(|(at, _)| *at == (i, j) || *at == (j, i))
+                    .map_or(0.0, |&(_, v)| v)
+            })
+        };
+        let a = Mat::from_fn(3, 3, |i, j| if (i, j) == (1, 0) { 1.0 } else { 0.0 });
+        let q = entries(&[((0, 0), 2.0), ((0, 2), 1.0)]);
+        let g = entries(&[((0, 0), big)]);
+        let b = balance(a.as_ref(), g.as_ref(), q.as_ref());
+        assert!(b.t[0] > 1.0 && b.t[1] == 1.0 && b.t[2] == 1.0, "{:?}", b.t);
+        assert_locally_optimal(&b);
+        let a = Mat::from_fn(3, 3, |i, j| if (i, j) == (0, 1) { 1.0 } else { 0.0 });
+        let q = entries(&[((0, 0), big)]);
+        let g = entries(&[((0, 0), 2.0), ((0, 2), 1.0)]);
+        let b = balance(a.as_ref(), g.as_ref(), q.as_ref());
+        assert!(b.t[0] < 1.0 && b.t[1] == 1.0 && b.t[2] == 1.0, "{:?}", b.t);
+        assert_locally_optimal(&b);
+        let mut rng = SplitMix64::new(0xba1a_0002);
+        for n in [1, 3, 8] {
+            let a = Mat::from_fn(n, n, |_, _| {
+                rng.normal() * 2f64.powi((rng.normal() * 10.0) as i32)
+            });
+            let bq = Mat::from_fn(n, 1, |_, _| rng.normal());
+            let bg = Mat::from_fn(n, 1, |_, _| rng.normal());
+            let b = balance(
+                a.as_ref(),
+                (&bg * bg.transpose()).as_ref(),
+                (&bq * bq.transpose()).as_ref(),
+            );
+            assert_locally_optimal(&b);
+        }
+    }
+
+    /// Data whose optimum lies beyond 2^±128 (Ã₀₁ = 2^300, Ã₁₀ = 2^−300 and nothing else
+    /// want t₀/t₁ = 2^300): the exponents stop exactly at the limits, and the scaled data
+    /// is still exact.
+    #[test]
+    fn the_scaling_stops_at_the_exponent_limit() {
+        let a = Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 1) => 2f64.powi(300),
+            (1, 0) => 2f64.powi(-300),
+            _ => 0.0,
+        });
+        let zero = Mat::<f64>::zeros(2, 2);
+        let b = balance(a.as_ref(), zero.as_ref(), zero.as_ref());
+        let exponents: Vec<f64> = b.t.iter().map(|t| t.log2()).collect();
+        assert!(exponents.iter().all(|e| e.abs() <= 128.0), "{exponents:?}");
+        assert_eq!(exponents, vec![128.0, -128.0]);
+        assert_eq!(b.a[(0, 1)], a[(0, 1)] * b.t[1] / b.t[0]);
+        assert!(b.a.is_all_finite() && b.g.is_all_finite() && b.q.is_all_finite());
     }
 
     /// A pair with nothing on one side (a state with no coupling into Q or A's column)
