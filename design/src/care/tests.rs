@@ -527,11 +527,15 @@ fn carex_2_7_and_2_8_residual_only() {
         min_abs_real_part,
         tolerance,
         frequency,
-        ..
+        cause,
     } = err
     else {
         panic!("{err}");
     };
+    // Q = 𝟙𝟙ᵀ ⪰ 0: a mode within roundoff of the axis is nearly uncontrollable or nearly
+    // unobservable (A's two oscillators, −ε ± i and ε ± i, share one input and one
+    // weighted output), never coupled.
+    assert_ne!(cause, AxisModeCause::Coupled);
     // The critical eigenvalue is the closed-loop pair −ε²/2 ± i (to rounding), compared
     // with 2n·ε‖H‖_F·κ, κ ≈ 1 (‖H‖_F = √40).
     assert!((frequency - 1.0).abs() <= 1e-6, "{frequency}");
