@@ -251,7 +251,7 @@ pub fn tradeoff(
 
 /// `v₂²/v₁` for the values `v₁` (older) and `v₂` of two consecutive front points, when
 /// both are positive and the value grew.
-fn extrapolated(older: Option<f64>, latest: f64) -> Option<f64> {
+pub(super) fn extrapolated(older: Option<f64>, latest: f64) -> Option<f64> {
     older
         .filter(|&v1| v1 > 0.0 && latest > v1)
         .map(|v1| latest * (latest / v1))

@@ -396,3 +396,164 @@ fn a_loose_bound_is_not_mistaken_for_infeasibility() {
     let d = design(&paper_with("decay_rate = 0.1\nmax_gain_norm = 1e12")).unwrap();
     assert!(d.agents[0].synthesis.unwrap().box_scale > 7.8);
 }
+
+/// A feasibility that holds exactly for values ≤ 1, with a placeholder gain.
+fn feasible_up_to_one(x: f64) -> Attempt {
+    if x <= 1.0 {
+        Attempt::Feasible(Verified {
+            gain: Mat::zeros(1, 1),
+            decay_rate: x,
+            gain_norm: 0.0,
+            peak_input_per_unit_error: 0.0,
+        })
+    } else {
+        Attempt::Refused(SdpStatus::PrimalInfeasible, "above 1")
+    }
+}
+
+/// `approach` around a guess: a good guess brackets the answer between its two probes
+/// (two solves), a low one gallops on from the upper probe, a high one stops at the lower
+/// probe; the bracket always holds the answer 1.
+#[test]
+fn approach_brackets_the_answer_around_its_guess() {
+    let options = SynthesisOptions {
+        relative_tolerance: 1e-3,
+        ..SynthesisOptions::default()
+    };
+    let start = || match feasible_up_to_one(0.5) {
+        Attempt::Feasible(v) => v,
+        Attempt::Refused(..) => unreachable!(),
+    };
+    let mut solves = 0;
+    let (lo, hi, _) = approach(
+        0.5,
+        start(),
+        1.0,
+        0.1,
+        10.0,
+        &mut solves,
+        &options,
+        feasible_up_to_one,
+    );
+    assert_eq!(solves, 2);
+    assert!(
+        (lo - 0.997).abs() < 1e-12 && (hi - 1.003).abs() < 1e-12,
+        "{lo} {hi}"
+    );
+    // Too low: both probes (0.7976, 0.8024) are feasible, and the gallop from the upper
+    // one (steps 0.1, 0.2) finds the bracket (0.9024, 1.1024).
+    let mut solves = 0;
+    let (lo, hi, _) = approach(
+        0.5,
+        start(),
+        0.8,
+        0.1,
+        10.0,
+        &mut solves,
+        &options,
+        feasible_up_to_one,
+    );
+    assert!(
+        (lo - 0.9024).abs() < 1e-12 && (hi - 1.1024).abs() < 1e-12,
+        "{lo} {hi}"
+    );
+    assert_eq!(solves, 2 + 2);
+    // A guess at or below the known value skips the probes it cannot use.
+    let mut solves = 0;
+    let (lo, hi, _) = approach(
+        0.5,
+        start(),
+        0.5,
+        0.4,
+        10.0,
+        &mut solves,
+        &options,
+        feasible_up_to_one,
+    );
+    assert!(
+        (lo - 0.9015).abs() < 1e-12 && (hi - 1.7015).abs() < 1e-12,
+        "{lo} {hi}"
+    );
+    assert_eq!(solves, 1 + 2);
+    // Too high: the first probe fails, and the bracket is (0.5, 1.994).
+    let mut solves = 0;
+    let (lo, hi, _) = approach(
+        0.5,
+        start(),
+        2.0,
+        0.1,
+        10.0,
+        &mut solves,
+        &options,
+        feasible_up_to_one,
+    );
+    assert_eq!((lo, solves), (0.5, 1));
+    assert!((hi - 1.994).abs() < 1e-12, "{hi}");
+    // A guess beyond the cap leaves the search to the gallop, which stops at the cap.
+    let mut solves = 0;
+    let (lo, hi, _) = approach(
+        0.5,
+        start(),
+        50.0,
+        0.1,
+        0.9,
+        &mut solves,
+        &options,
+        feasible_up_to_one,
+    );
+    assert!(lo >= 0.5 && lo <= 0.9 && hi == 0.9, "{lo} {hi}");
+}
+
+#[test]
+fn extrapolation_is_geometric_and_only_for_growing_positive_values() {
+    use super::front::extrapolated;
+    assert_eq!(extrapolated(Some(2.0), 4.0), Some(8.0));
+    assert_eq!(extrapolated(Some(4.0), 2.0), None);
+    assert_eq!(extrapolated(Some(4.0), 4.0), None);
+    assert_eq!(extrapolated(Some(0.0), 1.0), None);
+    assert_eq!(extrapolated(Some(-1.0), 1.0), None);
+    assert_eq!(extrapolated(None, 3.0), None);
+}
+
+/// The SDP counts a synthesis and a front report are the solves made: one trace line each.
+#[test]
+fn the_reported_solve_counts_are_the_solves_made() {
+    use super::front::{tradeoff, TradeoffOptions};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Arc;
+    let counted = || {
+        let count = Arc::new(AtomicUsize::new(0));
+        let sink = Arc::clone(&count);
+        let trace = crate::sdp::SolverTrace::new(move |_| {
+            sink.fetch_add(1, Ordering::SeqCst);
+        });
+        (count, trace)
+    };
+    let (count, trace) = counted();
+    let synthesizer = LmiSynthesizer {
+        options: SynthesisOptions {
+            trace: Some(trace),
+            ..SynthesisOptions::default()
+        },
+    };
+    let s = paper_with("objective = \"scale\"\ndecay_rate = 0.1\nmax_gain_norm = 400");
+    let d = design_with(&s, &synthesizer).unwrap();
+    assert_eq!(
+        d.agents[0].synthesis.unwrap().solves,
+        count.load(Ordering::SeqCst)
+    );
+    let paper = Scenario::from_toml_str(PAPER).unwrap();
+    let placed = coreg_design::design(&paper).unwrap();
+    let (count, trace) = counted();
+    let defaults = TradeoffOptions::default();
+    let options = TradeoffOptions {
+        points: 4,
+        search: SynthesisOptions {
+            trace: Some(trace),
+            ..defaults.search.clone()
+        },
+        ..defaults
+    };
+    let front = tradeoff(&placed, &placed.agents[0], &options).unwrap();
+    assert_eq!(front.solves, count.load(Ordering::SeqCst));
+}
