@@ -501,7 +501,7 @@ fn approach_brackets_the_answer_around_its_guess() {
         &options,
         feasible_up_to_one,
     );
-    assert!(lo >= 0.5 && lo <= 0.9 && hi == 0.9, "{lo} {hi}");
+    assert!((0.5..=0.9).contains(&lo) && hi == 0.9, "{lo} {hi}");
 }
 
 #[test]
