@@ -172,16 +172,12 @@ pub fn tradeoff(
         .collect();
     // The two sweeps are independent: one thread each (the searches within a sweep are
     // sequential, each starting from the previous bound's result).
-    // Each search also gets a guess of its answer: the geometric extrapolation
-    // `v₂²/v₁` of the two previous values (the bounds are geometric, and α*(κ) grows
-    // roughly like a power of κ), times the ratio of answer to guess at the previous
-    // point (the curves bend smoothly, so the ratio changes slowly); `approach` probes
-    // either side of it before any wider search.
+    // Each search also gets a guess of its answer ([`Guesses`]), which `approach` probes
+    // either side of before any wider search.
     let sweep = |boxes: bool| {
         let mut solves = 0;
         let mut last: Option<Reached> = None;
-        let mut before: Option<f64> = None;
-        let mut correction = 1.0;
+        let mut guesses = Guesses::default();
         let mut out = Vec::with_capacity(bounds.len());
         for &gain_bound in &bounds {
             let spec = LmiSynthesisSpec {
@@ -189,18 +185,15 @@ pub fn tradeoff(
                 ..free
             };
             let problem = problem_for(design, agent, &spec);
-            let previous = last.as_ref().map(|r| r.value);
-            let guess =
-                previous.and_then(|latest| extrapolated(before, latest).map(|g| g * correction));
+            let guess = last.as_ref().and_then(|r| guesses.next(r.value));
             let start = last.take().map(|reached| Start { guess, reached });
-            before = previous;
             let reached = if boxes {
                 largest_box(&problem, options.decay_rate, start, search, &mut solves)
             } else {
                 fastest_decay(&problem, options.scale, start, search, &mut solves)
             };
             if let (Some(g), Ok(r)) = (guess, &reached) {
-                correction *= r.value / g;
+                guesses.record(g, r.value);
             }
             out.push(
                 reached
@@ -247,6 +240,41 @@ pub fn tradeoff(
         gains,
         solves,
     })
+}
+
+/// The guesses of a sweep: the geometric extrapolation `v₂²/v₁` of the two previous
+/// values (the bounds are geometric, and α*(κ) grows roughly like a power of κ), times
+/// the ratio of answer to guess at the last guessed point (the curves bend smoothly, so
+/// the ratio changes slowly).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Guesses {
+    /// The value before the latest.
+    before: Option<f64>,
+    /// The product of answer/guess over the guessed points.
+    correction: f64,
+}
+
+impl Default for Guesses {
+    fn default() -> Self {
+        Self {
+            before: None,
+            correction: 1.0,
+        }
+    }
+}
+
+impl Guesses {
+    /// The guess for the point after the one whose value is `latest` (and remembers it).
+    pub(super) fn next(&mut self, latest: f64) -> Option<f64> {
+        let guess = extrapolated(self.before, latest).map(|g| g * self.correction);
+        self.before = Some(latest);
+        guess
+    }
+
+    /// Corrects later guesses by the answer `actual` to `guess`.
+    pub(super) fn record(&mut self, guess: f64, actual: f64) {
+        self.correction *= actual / guess;
+    }
 }
 
 /// `v₂²/v₁` for the values `v₁` (older) and `v₂` of two consecutive front points, when

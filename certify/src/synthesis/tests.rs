@@ -513,6 +513,15 @@ fn extrapolation_is_geometric_and_only_for_growing_positive_values() {
     assert_eq!(extrapolated(Some(0.0), 1.0), None);
     assert_eq!(extrapolated(Some(-1.0), 1.0), None);
     assert_eq!(extrapolated(None, 3.0), None);
+    // A sweep's guesses: none until two values are known, then v₂²/v₁ times the running
+    // answer/guess ratio.
+    let mut g = super::front::Guesses::default();
+    assert_eq!(g.next(1.0), None);
+    assert_eq!(g.next(2.0), Some(4.0));
+    g.record(4.0, 3.0);
+    assert_eq!(g.next(3.0), Some(4.5 * 0.75));
+    g.record(4.0, 2.0);
+    assert_eq!(g.next(4.0), Some(16.0 / 3.0 * 0.375));
 }
 
 /// The SDP counts a synthesis and a front report are the solves made: one trace line each.
