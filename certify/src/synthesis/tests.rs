@@ -134,6 +134,13 @@ fn the_paper_box_is_certified_beyond_7_5_with_a_smaller_gain_than_placement() {
         "{figures:?} vs {placed}"
     );
     assert!(figures.decay_rate >= 0.1);
+    // The bound is √t ≤ κ, and the peak input per unit error is at most √t (Y ⪰ I and the
+    // gain block), so it is below κ too; a gain accepted on ‖K‖₂ ≤ κ alone (s = 7.90,
+    // ‖K‖₂ = 388) has a peak of 773.
+    assert!(
+        figures.peak_input_per_unit_error <= 400.0 * (1.0 + 1e-6),
+        "{figures:?}"
+    );
     // The certificate, with its own Lyapunov search for the fixed K, agrees.
     let c = crate::certify(&d, &s.network, &crate::CertifyOptions::default()).unwrap();
     let r = &c.robustness[0];
@@ -316,11 +323,19 @@ fn the_peak_input_figure_is_the_invariant_ellipsoid_bound() {
     // Y = diag(2, 8), K = (1, 1): KYKᵀ = 10, λ_min = 2.
     let v = peak_input_per_unit_error(&row(&[1.0, 1.0]), &diag(&[2.0, 8.0]));
     assert!((v - 5f64.sqrt()).abs() <= 4.0 * f64::EPSILON, "{v}");
-    // A Y that is not positive definite proves nothing.
-    assert_eq!(
-        peak_input_per_unit_error(&row(&[1.0, 1.0]), &diag(&[1.0, 0.0])),
-        f64::INFINITY
-    );
+    // A Y that is not positive definite proves nothing: ∞, also where KYKᵀ/λ_min would be
+    // 0/0 (K in the null space) or −0 (a negative eigenvalue).
+    for (k, y) in [
+        ([1.0, 1.0], [1.0, 0.0]),
+        ([1.0, 0.0], [0.0, 1.0]),
+        ([1.0, 1.0], [1.0, -1.0]),
+    ] {
+        assert_eq!(
+            peak_input_per_unit_error(&row(&k), &diag(&y)),
+            f64::INFINITY,
+            "{k:?} {y:?}"
+        );
+    }
 }
 
 /// `max_input`: the certified bound holds along simulated trajectories from initial
