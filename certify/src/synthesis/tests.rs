@@ -352,6 +352,15 @@ fn the_input_bound_holds_along_trajectories_from_its_ball_of_initial_errors() {
     let figures = agent.synthesis.expect("figures");
     let certified = radius * figures.peak_input_per_unit_error;
     assert!(certified <= bound, "{figures:?}");
+    // In the program the input bound is t ≤ (μ/r)², the same constraint as a gain bound
+    // κ = μ/r = 100: the two syntheses are the same SDPs and must agree exactly.
+    let by_norm = design(&paper_with("objective = \"rate\"\nmax_gain_norm = 100")).unwrap();
+    let same = by_norm.agents[0].synthesis.unwrap();
+    assert_eq!(
+        (same.decay_rate, same.gain_norm),
+        (figures.decay_rate, figures.gain_norm)
+    );
+    assert_eq!(by_norm.agents[0].gain, agent.gain);
     assert!(
         figures.peak_input_per_unit_error >= figures.gain_norm,
         "{figures:?}"
