@@ -513,6 +513,32 @@ fn approach_brackets_the_answer_around_its_guess() {
     );
     assert_eq!((lo, solves), (0.5, 1));
     assert!((hi - 1.994).abs() < 1e-12, "{hi}");
+    // A probe that lands exactly on the known value or on the cap is not made.
+    let width = 3.0 * options.relative_tolerance * 1.0;
+    let mut solves = 0;
+    let (lo, hi, _) = approach(
+        1.0 - width,
+        start(),
+        1.0,
+        0.1,
+        10.0,
+        &mut solves,
+        &options,
+        feasible_up_to_one,
+    );
+    assert_eq!((lo, hi, solves), (1.0 - width, 1.0 + width, 1));
+    let mut solves = 0;
+    let (lo, hi, _) = approach(
+        0.5,
+        start(),
+        1.0,
+        0.1,
+        1.0 + width,
+        &mut solves,
+        &options,
+        feasible_up_to_one,
+    );
+    assert_eq!((lo, hi, solves), (1.0 - width, 1.0 + width, 1));
     // A guess beyond the cap leaves the search to the gallop, which stops at the cap.
     let mut solves = 0;
     let (lo, hi, _) = approach(
