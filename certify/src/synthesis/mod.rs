@@ -649,10 +649,7 @@ fn fastest_decay(
     let hi = match (reach, warm) {
         (Some(reach), false) => reach,
         (reach, true) => {
-            let (cap, step) = match reach {
-                Some(reach) => (reach, 0.2 * lo),
-                None => (MAX_RATE, 0.2 * lo.max(0.05)),
-            };
+            let (cap, step) = (reach.unwrap_or(MAX_RATE), 0.2 * lo.max(0.05));
             let (l, h, b) = match guess {
                 Some(g) => approach(lo, best, g, step, cap, solves, options, try_at),
                 None => gallop(lo, best, step, cap, solves, options, try_at),

@@ -616,3 +616,19 @@ fn the_reported_solve_counts_are_the_solves_made() {
     let front = tradeoff(&placed, &placed.agents[0], &options).unwrap();
     assert_eq!(front.solves, count.load(Ordering::SeqCst));
 }
+
+/// The rate objective inside a pole disk: the decay search is capped by the disk's reach
+/// `radius − center` (11.5 here), and the rate found is sound and inside it.
+#[test]
+fn the_rate_objective_within_a_pole_disk_is_capped_by_its_reach() {
+    let d = design(&paper_with(
+        "objective = \"rate\"\npole_disk = { center = -6.0, radius = 5.5 }",
+    ))
+    .expect("synthesis");
+    let figures = d.agents[0].synthesis.expect("figures");
+    assert!(
+        figures.decay_rate > 1.0 && figures.decay_rate < 11.5,
+        "{figures:?}"
+    );
+    assert_sound(&d, 1.0, figures.decay_rate, 10_000, 0x5eed_000a);
+}
