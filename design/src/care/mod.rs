@@ -55,19 +55,19 @@
 //!    convergence, unstable closed loop, residual too large) while some
 //!    `|Re λ| ≤ √ε ‖H̃‖_F`, that breakdown is reported as the same error.
 //! 4. **Matrix sign function** (Roberts 1980; structure-preserving form of Byers 1987):
-//!    Newton's iteration `Z ← (Z/c + c Z⁻¹)/2`, `Z₀ = Ĥ`, run on the symmetric matrix
+//!    Newton's iteration `Z ← (Z/c + c Z⁻¹)/2`, `Z₀ = H̃`, run on the symmetric matrix
 //!    `W = JZ` (`J = [0 I; −I 0]`) as `W ← (W/c + c·J W⁻¹ J)/2`, symmetrized every step
 //!    so every iterate is exactly Hamiltonian. Determinant scaling
 //!    `c = |det Z|^{1/2n}` while the relative change exceeds 10⁻²; stop once it is below
 //!    `√ε` (plus one quadratically convergent step) or stagnates at roundoff level.
-//! 5. **Subspace**: with `S = sign(Ĥ)`, the stable subspace is `ker(S + I)`, so `X̂`
-//!    solves the overdetermined consistent system `[S₁₂; S₂₂ + I] X̂ = −[S₁₁ + I; S₂₁]`,
+//! 5. **Subspace**: with `S = sign(H̃)`, the stable subspace is `ker(S + I)`, so `X̃`
+//!    solves the overdetermined consistent system `[S₁₂; S₂₂ + I] X̃ = −[S₁₁ + I; S₂₁]`,
 //!    solved by Householder QR least squares and symmetrized.
-//! 6. **Refinement**: Newton–Kleinman steps (Kleinman 1968) in correction form,
-//!    `(A − ĜX̂)ᵀN + N(A − ĜX̂) = −Res(X̂)`, `X̂ ← X̂ + N`, each a Lyapunov equation
-//!    solved by [`solve_lyapunov`] (Bartels & Stewart 1972, on a real Schur form),
-//!    accepted only while the residual decreases, stopped when it stops decreasing by
-//!    at least a factor 2.
+//! 6. **Refinement**: Newton–Kleinman steps (Kleinman 1968) in correction form on the
+//!    balanced data, `(Ã − G̃X̃)ᵀN + N(Ã − G̃X̃) = −Res(X̃)`, `X̃ ← X̃ + N`, each a Lyapunov
+//!    equation solved by [`solve_lyapunov`] (Bartels & Stewart 1972, on a real Schur
+//!    form), accepted only while the residual decreases, stopped when it stops
+//!    decreasing by at least a factor 2; then `X = ρ T⁻¹X̃T⁻¹`.
 //! 7. **Verification**: relative residual (see [`care_relative_residual`]) at most
 //!    [`CareOptions::residual_tolerance`] and closed-loop eigenvalues of `A − GX`
 //!    strictly in the left half plane.
