@@ -36,14 +36,12 @@
 //! vectorisation (off-diagonal entries × √2), Clarabel's convention.
 
 use super::barrier::BarrierOutcome;
-use crate::sdp::{LmiBackend, SdpStatus, SolverOptions, SolverTrace};
+use crate::sdp::{solve_with_clarabel, LmiBackend, SdpStatus, SolverOptions, SolverTrace};
 use coreg_design::linalg::{symmetric_part, EigenError};
 // Clarabel through coreg-lapack, which also links the BLAS/LAPACK symbols its SDP
 // support needs (implemented on faer; no system library).
 use coreg_lapack::clarabel::algebra::CscMatrix;
-use coreg_lapack::clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT,
-};
+use coreg_lapack::clarabel::solver::SupportedConeT;
 use faer::{Mat, Side};
 
 /// How one Clarabel solve ended, mapped to a verdict.
@@ -217,35 +215,13 @@ fn solve_sdp(
     let mut cones: Vec<SupportedConeT<f64>> = vec![SupportedConeT::PSDTriangleConeT(k)];
     cones.push(SupportedConeT::ZeroConeT(nv * d));
     cones.extend((0..nv).map(|_| SupportedConeT::PSDTriangleConeT(k)));
-    let settings = match DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(200)
-        .direct_solve_method("qdldl".into())
-        .build()
-    {
-        Ok(s) => s,
-        Err(e) => {
-            SolverTrace::emit(trace, || format!("clarabel: settings refused: {e}"));
-            return (SdpStatus::SetupFailed, Vec::new());
-        }
-    };
-    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
-        Ok(s) => s,
-        Err(e) => {
-            SolverTrace::emit(trace, || format!("clarabel: setup refused: {e}"));
-            return (SdpStatus::SetupFailed, Vec::new());
-        }
-    };
-    solver.solve();
-    let status = SdpStatus::from_clarabel(solver.solution.status);
-    SolverTrace::emit(trace, || {
-        format!(
-            "clarabel: common-Lyapunov LMI (k = {k}, {nv} vertices, α = {alpha:.6e}): {status:?} \
-             after {} iterations, {:.3e} s",
-            solver.solution.iterations, solver.solution.solve_time
-        )
-    });
-    (status, solver.solution.x[..d].to_vec())
+    solve_with_clarabel(
+        (&p, &q, &a, &b),
+        &cones,
+        d,
+        || format!("common-Lyapunov LMI (k = {k}, {nv} vertices, α = {alpha:.6e})"),
+        trace,
+    )
 }
 
 fn unpack(k: usize, x: &[f64]) -> Mat<f64> {

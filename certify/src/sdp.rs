@@ -5,7 +5,10 @@
 //! [`SolverTrace`] that receives progress lines). The library never prints and reads no
 //! environment: a caller that wants solver progress passes a trace.
 
-use coreg_lapack::clarabel::solver::SolverStatus;
+use coreg_lapack::clarabel::algebra::CscMatrix;
+use coreg_lapack::clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
 use std::fmt;
 use std::sync::Arc;
 
@@ -162,4 +165,49 @@ pub struct SolverOptions {
     pub lmi_backend: LmiBackend,
     /// Where progress lines go (`None`: nowhere).
     pub trace: Option<SolverTrace>,
+}
+
+/// Solves `min ½xᵀPx + qᵀx` s.t. `Ax + s = b`, `s ∈ cones` with the certificate's Clarabel
+/// settings (silent, at most 200 iterations, the QDLDL direct solver) and sends one trace
+/// line, `clarabel: {label}: {status} after {n} iterations, {t} s`. Returns the status and
+/// the first `keep` entries of the primal solution; [`SdpStatus::SetupFailed`] and no
+/// entries (with a trace line saying why) if Clarabel refuses the settings or the data.
+pub(crate) fn solve_with_clarabel(
+    problem: (&CscMatrix<f64>, &[f64], &CscMatrix<f64>, &[f64]),
+    cones: &[SupportedConeT<f64>],
+    keep: usize,
+    label: impl FnOnce() -> String,
+    trace: Option<&SolverTrace>,
+) -> (SdpStatus, Vec<f64>) {
+    let (p, q, a, b) = problem;
+    let settings = match DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .direct_solve_method("qdldl".into())
+        .build()
+    {
+        Ok(s) => s,
+        Err(e) => {
+            SolverTrace::emit(trace, || format!("clarabel: settings refused: {e}"));
+            return (SdpStatus::SetupFailed, Vec::new());
+        }
+    };
+    let mut solver = match DefaultSolver::new(p, q, a, b, cones, settings) {
+        Ok(s) => s,
+        Err(e) => {
+            SolverTrace::emit(trace, || format!("clarabel: setup refused: {e}"));
+            return (SdpStatus::SetupFailed, Vec::new());
+        }
+    };
+    solver.solve();
+    let status = SdpStatus::from_clarabel(solver.solution.status);
+    SolverTrace::emit(trace, || {
+        format!(
+            "clarabel: {}: {status:?} after {} iterations, {:.3e} s",
+            label(),
+            solver.solution.iterations,
+            solver.solution.solve_time
+        )
+    });
+    (status, solver.solution.x[..keep].to_vec())
 }

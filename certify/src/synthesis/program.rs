@@ -15,11 +15,9 @@
 //! [`LmiProgram::residual`] evaluates every block at a point in f64 directly from its
 //! closure (not from the encoding), the check every solution is put to.
 
-use crate::sdp::{SdpStatus, SolverTrace};
+use crate::sdp::{solve_with_clarabel, SdpStatus, SolverTrace};
 use coreg_lapack::clarabel::algebra::CscMatrix;
-use coreg_lapack::clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT,
-};
+use coreg_lapack::clarabel::solver::SupportedConeT;
 use faer::{Mat, Side};
 
 /// `x ↦ F(x)`: an affine symmetric matrix function of the variables.
@@ -140,46 +138,15 @@ impl LmiProgram<'_> {
                 SupportedConeT::PSDTriangleConeT(block.size)
             }
         }));
-        let settings = match DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(200)
-            .direct_solve_method("qdldl".into())
-            .build()
-        {
-            Ok(s) => s,
-            Err(e) => {
-                SolverTrace::emit(trace, || format!("clarabel: settings refused: {e}"));
-                return ProgramSolution {
-                    status: SdpStatus::SetupFailed,
-                    x: Vec::new(),
-                };
-            }
-        };
-        let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
-            Ok(s) => s,
-            Err(e) => {
-                SolverTrace::emit(trace, || format!("clarabel: setup refused: {e}"));
-                return ProgramSolution {
-                    status: SdpStatus::SetupFailed,
-                    x: Vec::new(),
-                };
-            }
-        };
-        solver.solve();
-        let status = SdpStatus::from_clarabel(solver.solution.status);
-        SolverTrace::emit(trace, || {
-            format!(
-                "clarabel: {label} ({d} variables, {} blocks): {status:?} after {} iterations, \
-                 {:.3e} s",
-                self.blocks.len(),
-                solver.solution.iterations,
-                solver.solution.solve_time
-            )
-        });
-        ProgramSolution {
-            status,
-            x: solver.solution.x[..d].to_vec(),
-        }
+        let blocks = self.blocks.len();
+        let (status, x) = solve_with_clarabel(
+            (&p, &q, &a, &b),
+            &cones,
+            d,
+            || format!("{label} ({d} variables, {blocks} blocks)"),
+            trace,
+        );
+        ProgramSolution { status, x }
     }
 
     /// The smallest eigenvalue of every block at `x`, from the blocks' closures in f64
