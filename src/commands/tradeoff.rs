@@ -166,7 +166,7 @@ pub fn run(scenario_path: &Path, args: &TradeoffArgs<'_>) -> Result<ExitCode, Cl
             _ => 0.1,
         });
     let own = design(&scenario)?;
-    let marked = marked_designs(&own)?;
+    let mut marked = marked_designs(&own)?;
     let options = TradeoffOptions {
         points: args.points,
         decay_rate,
@@ -176,7 +176,6 @@ pub fn run(scenario_path: &Path, args: &TradeoffArgs<'_>) -> Result<ExitCode, Cl
         ..TradeoffOptions::default()
     };
     let fronts = LmiSynthesizer::fronts(&own, &options)?;
-    let mut marked = marked;
     let sample_times: Vec<SampleTimes> = if args.h_max {
         for m in &mut marked {
             if let Some(a) = own.agents.iter().find(|a| a.agent == m.agents[0]) {

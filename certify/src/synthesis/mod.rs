@@ -537,6 +537,27 @@ fn approach(
     )
 }
 
+/// Where a search starts: the warm start's value and gain, or else the value 0 proved
+/// by `first` (one solve), whose refusal is [`SynthesisFailure::Infeasible`] with the
+/// reason `what`.
+fn starting_point(
+    start: Option<Start>,
+    solves: &mut usize,
+    first: impl FnOnce() -> Attempt,
+    what: impl FnOnce() -> String,
+) -> Result<(f64, Verified), SynthesisFailure> {
+    if let Some(s) = start {
+        return Ok((s.reached.value, s.reached.verified));
+    }
+    *solves += 1;
+    match first() {
+        Attempt::Feasible(v) => Ok((0.0, v)),
+        Attempt::Refused(status, why) => Err(SynthesisFailure::Infeasible {
+            reason: refused_text(&what(), status, why),
+        }),
+    }
+}
+
 fn refused_text(at: &str, status: SdpStatus, why: &str) -> String {
     format!("{at}: {why} (solver status {status:?})")
 }
@@ -575,27 +596,17 @@ fn largest_box(
     let trace = options.trace.as_ref();
     let warm = start.is_some();
     let guess = start.as_ref().and_then(|s| s.guess);
-    let (lo, first) = match start {
-        Some(s) => (s.reached.value, s.reached.verified),
-        None => {
-            *solves += 1;
-            match attempt(problem, 0.0, alpha, trace) {
-                Attempt::Feasible(v) => (0.0, v),
-                Attempt::Refused(status, why) => {
-                    return Err(SynthesisFailure::Infeasible {
-                        reason: refused_text(
-                            &format!(
-                                "even the nominal plant (box scale 0) admits no gain with \
-                                 decay rate {alpha} within the constraints"
-                            ),
-                            status,
-                            why,
-                        ),
-                    })
-                }
-            }
-        }
-    };
+    let (lo, first) = starting_point(
+        start,
+        solves,
+        || attempt(problem, 0.0, alpha, trace),
+        || {
+            format!(
+                "even the nominal plant (box scale 0) admits no gain with decay rate {alpha} \
+                 within the constraints"
+            )
+        },
+    )?;
     let cap = scale_limit(problem, options.max_scale);
     let try_at = |s| attempt(problem, s, alpha, trace);
     let step = 0.2 * (cap - lo);
@@ -623,27 +634,12 @@ fn fastest_decay(
     let trace = options.trace.as_ref();
     let warm = start.is_some();
     let guess = start.as_ref().and_then(|s| s.guess);
-    let (mut lo, mut best) = match start {
-        Some(s) => (s.reached.value, s.reached.verified),
-        None => {
-            *solves += 1;
-            match attempt(problem, scale, 0.0, trace) {
-                Attempt::Feasible(v) => (0.0, v),
-                Attempt::Refused(status, why) => {
-                    return Err(SynthesisFailure::Infeasible {
-                        reason: refused_text(
-                            &format!(
-                                "no gain stabilizes the box scaled by {scale} within the \
-                                 constraints"
-                            ),
-                            status,
-                            why,
-                        ),
-                    })
-                }
-            }
-        }
-    };
+    let (mut lo, mut best) = starting_point(
+        start,
+        solves,
+        || attempt(problem, scale, 0.0, trace),
+        || format!("no gain stabilizes the box scaled by {scale} within the constraints"),
+    )?;
     let try_at = |a| attempt(problem, scale, a, trace);
     let reach = problem.spec.pole_disk.map(|disk| disk.radius - disk.center);
     let hi = match (reach, warm) {

@@ -444,113 +444,54 @@ fn approach_brackets_the_answer_around_its_guess() {
         relative_tolerance: 1e-3,
         ..SynthesisOptions::default()
     };
-    let start = || match feasible_up_to_one(0.5) {
-        Attempt::Feasible(v) => v,
-        Attempt::Refused(..) => unreachable!(),
+    // `approach` from the known value `lo` with `guess`, first gallop step `step` and
+    // `cap`: the bracket and the solves it took.
+    let run = |lo: f64, guess: f64, step: f64, cap: f64| {
+        let Attempt::Feasible(known) = feasible_up_to_one(lo) else {
+            unreachable!("the known value is feasible")
+        };
+        let mut solves = 0;
+        let (lo, hi, _) = approach(
+            lo,
+            known,
+            guess,
+            step,
+            cap,
+            &mut solves,
+            &options,
+            feasible_up_to_one,
+        );
+        (lo, hi, solves)
     };
-    let mut solves = 0;
-    let (lo, hi, _) = approach(
-        0.5,
-        start(),
-        1.0,
-        0.1,
-        10.0,
-        &mut solves,
-        &options,
-        feasible_up_to_one,
-    );
+    let near = |x: f64, y: f64| (x - y).abs() < 1e-12;
+    let (lo, hi, solves) = run(0.5, 1.0, 0.1, 10.0);
     assert_eq!(solves, 2);
-    assert!(
-        (lo - 0.997).abs() < 1e-12 && (hi - 1.003).abs() < 1e-12,
-        "{lo} {hi}"
-    );
+    assert!(near(lo, 0.997) && near(hi, 1.003), "{lo} {hi}");
     // Too low: both probes (0.7976, 0.8024) are feasible, and the gallop from the upper
     // one (steps 0.1, 0.2) finds the bracket (0.9024, 1.1024).
-    let mut solves = 0;
-    let (lo, hi, _) = approach(
-        0.5,
-        start(),
-        0.8,
-        0.1,
-        10.0,
-        &mut solves,
-        &options,
-        feasible_up_to_one,
-    );
-    assert!(
-        (lo - 0.9024).abs() < 1e-12 && (hi - 1.1024).abs() < 1e-12,
-        "{lo} {hi}"
-    );
+    let (lo, hi, solves) = run(0.5, 0.8, 0.1, 10.0);
+    assert!(near(lo, 0.9024) && near(hi, 1.1024), "{lo} {hi}");
     assert_eq!(solves, 2 + 2);
     // A guess at or below the known value skips the probes it cannot use.
-    let mut solves = 0;
-    let (lo, hi, _) = approach(
-        0.5,
-        start(),
-        0.5,
-        0.4,
-        10.0,
-        &mut solves,
-        &options,
-        feasible_up_to_one,
-    );
-    assert!(
-        (lo - 0.9015).abs() < 1e-12 && (hi - 1.7015).abs() < 1e-12,
-        "{lo} {hi}"
-    );
+    let (lo, hi, solves) = run(0.5, 0.5, 0.4, 10.0);
+    assert!(near(lo, 0.9015) && near(hi, 1.7015), "{lo} {hi}");
     assert_eq!(solves, 1 + 2);
     // Too high: the first probe fails, and the bracket is (0.5, 1.994).
-    let mut solves = 0;
-    let (lo, hi, _) = approach(
-        0.5,
-        start(),
-        2.0,
-        0.1,
-        10.0,
-        &mut solves,
-        &options,
-        feasible_up_to_one,
-    );
+    let (lo, hi, solves) = run(0.5, 2.0, 0.1, 10.0);
     assert_eq!((lo, solves), (0.5, 1));
-    assert!((hi - 1.994).abs() < 1e-12, "{hi}");
+    assert!(near(hi, 1.994), "{hi}");
     // A probe that lands exactly on the known value or on the cap is not made.
     let width = 3.0 * options.relative_tolerance * 1.0;
-    let mut solves = 0;
-    let (lo, hi, _) = approach(
-        1.0 - width,
-        start(),
-        1.0,
-        0.1,
-        10.0,
-        &mut solves,
-        &options,
-        feasible_up_to_one,
+    assert_eq!(
+        run(1.0 - width, 1.0, 0.1, 10.0),
+        (1.0 - width, 1.0 + width, 1)
     );
-    assert_eq!((lo, hi, solves), (1.0 - width, 1.0 + width, 1));
-    let mut solves = 0;
-    let (lo, hi, _) = approach(
-        0.5,
-        start(),
-        1.0,
-        0.1,
-        1.0 + width,
-        &mut solves,
-        &options,
-        feasible_up_to_one,
+    assert_eq!(
+        run(0.5, 1.0, 0.1, 1.0 + width),
+        (1.0 - width, 1.0 + width, 1)
     );
-    assert_eq!((lo, hi, solves), (1.0 - width, 1.0 + width, 1));
     // A guess beyond the cap leaves the search to the gallop, which stops at the cap.
-    let mut solves = 0;
-    let (lo, hi, _) = approach(
-        0.5,
-        start(),
-        50.0,
-        0.1,
-        0.9,
-        &mut solves,
-        &options,
-        feasible_up_to_one,
-    );
+    let (lo, hi, _) = run(0.5, 50.0, 0.1, 0.9);
     assert!((0.5..=0.9).contains(&lo) && hi == 0.9, "{lo} {hi}");
 }
 
