@@ -7,7 +7,8 @@
 //!   so an agent hears at most one neighbour per sample;
 //! - `d3`: three messages (the leader and two agents), a denser graph.
 //!
-//! The generated crate is timed both directly (`paper`) and behind the simulator's
+//! The generated crate is timed directly in f64 (`paper`) and in f32 (`paper-f32`,
+//! `coreg codegen --precision f32`, the same inputs rounded to f32), and behind the simulator's
 //! [`AgentController`] adapter of the verification tests (`paper-adapter`, what the
 //! closed-loop runs drive: it copies the borrowed messages into fixed-size ones).
 //!
@@ -20,6 +21,7 @@
 //! ≥ 10× faster than the reference controller.
 
 use coreg_controller_paper as paper;
+use coreg_controller_paper_f32 as paper_f32;
 use coreg_sim::controller::{AgentController, Neighbour, ReferenceController};
 use coreg_sim::distributed::initial_compensator_states;
 use coreg_sim::SimConfig;
@@ -46,14 +48,16 @@ mod generated;
 /// control      n²(s + 2)             u = K1 col(ζ, v) + K2 z: n rows of 2n + ns FMAs
 /// coefficients 2(s + 1)              c_j = h^j/j!: one multiply for c_j, one for h^{j+1}
 /// injection    s(s + 1)/2 + s        μ F(h) ℓ: triangular FMAs, then × μ per row
-/// per axis     n(s² + 3s + 4)        ê: 2 sub; E η and E z: s(s+1) FMAs; + F ℓ Σ and
-///                                    + g ê: 2s FMAs; ζ ← ζ + (v + μ' Σ) h: 2 FMAs
+/// per axis     n(s² + 15s + 11)      ê: 2 sub; the steps of η and z from the higher
+///                                    slots: s(s−1) FMAs; + F ℓ Σ and + g ê: 2s FMAs;
+///                                    ζ's step (v h + μ' Σ): 2 FMAs; each of the 2s + 1
+///                                    entries added with its carry: 1 add + TwoSum (6)
 /// ```
 ///
-/// total `2n·d_L + 5n·d_A + n²(s+2) + n(s² + 3s + 4) + s(s+1)/2 + 3s + 2`.
+/// total `2n·d_L + 5n·d_A + n²(s+2) + n(s² + 15s + 11) + s(s+1)/2 + 3s + 2`.
 /// Finiteness checks (comparisons, no arithmetic) are not counted, so this is a lower
 /// bound on the work, not a model of the instruction count. For the paper (n = 3,
-/// m = 1) with one agent message it is 104.
+/// m = 1) with one agent message it is 176 (104 before compensated summation).
 ///
 /// The time bound printed from it assumes one scalar FMA per cycle at the nominal
 /// clock; a superscalar core (two FP ports, SSE2 pairs, turbo above the `cpu MHz` a VM
@@ -64,7 +68,7 @@ fn step_flops(n: usize, m: usize, leaders: usize, agents: usize) -> usize {
     let control = n * n * (s + 2);
     let coefficients = 2 * (s + 1);
     let injection = s * (s + 1) / 2 + s;
-    let axes = n * (s * s + 3 * s + 4);
+    let axes = n * (s * s + 15 * s + 11);
     messages + control + coefficients + injection + axes
 }
 
@@ -157,6 +161,24 @@ impl Inputs {
         leader.chain(agents).collect()
     }
 
+    fn paper_f32_messages(&self) -> Vec<paper_f32::Neighbour> {
+        let arr = |v: &[f64]| -> paper_f32::Vector { std::array::from_fn(|k| v[k] as f32) };
+        let leader = self
+            .leader_path
+            .iter()
+            .map(|path| paper_f32::Neighbour::Leader {
+                weight: 1.0,
+                path: arr(path),
+            });
+        let agents = self.agents.iter().map(|m| paper_f32::Neighbour::Agent {
+            weight: m.weight as f32,
+            path_estimate: arr(&m.path_estimate),
+            pseudo_position: arr(&m.pseudo_position),
+            relative_position: arr(&m.relative_position),
+        });
+        leader.chain(agents).collect()
+    }
+
     fn paper_messages(&self) -> Vec<paper::Neighbour> {
         let arr = |v: &[f64]| -> paper::Vector { v.try_into().expect("n entries") };
         let leader = self
@@ -234,6 +256,31 @@ fn controller_step(c: &mut Criterion) {
                 black_box(
                     generated
                         .step(black_box(&velocity), black_box(&messages), black_box(dt))
+                        .expect("valid step"),
+                )
+            })
+        });
+
+        let narrow = |v: &[f64]| -> Vec<f32> { v.iter().map(|&x| x as f32).collect() };
+        let velocity_f32: paper_f32::Vector = std::array::from_fn(|k| inputs.velocity[k] as f32);
+        let messages_f32 = inputs.paper_f32_messages();
+        let mut single = paper_f32::Controller::with_state(
+            1,
+            narrow(&initial.eta).try_into().expect("n(m+1)"),
+            narrow(&initial.zeta).try_into().expect("n"),
+            narrow(&initial.z).try_into().expect("n(m+1)"),
+        )
+        .expect("agent 1");
+        let dt_f32 = dt as f32;
+        group.bench_function(format!("paper-f32/{label}"), |b| {
+            b.iter(|| {
+                black_box(
+                    single
+                        .step(
+                            black_box(&velocity_f32),
+                            black_box(&messages_f32),
+                            black_box(dt_f32),
+                        )
                         .expect("valid step"),
                 )
             })

@@ -13,7 +13,7 @@ mod commands;
 mod json;
 mod output;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -23,6 +23,42 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+/// `--precision` of `coreg codegen`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum PrecisionArg {
+    /// Single precision.
+    F32,
+    /// Double precision.
+    F64,
+}
+
+/// `--lang` of `coreg codegen`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum LanguageArg {
+    /// A no_std Rust crate.
+    Rust,
+    /// C99.
+    C,
+}
+
+impl From<LanguageArg> for coreg_codegen::Language {
+    fn from(l: LanguageArg) -> Self {
+        match l {
+            LanguageArg::Rust => coreg_codegen::Language::Rust,
+            LanguageArg::C => coreg_codegen::Language::C,
+        }
+    }
+}
+
+impl From<PrecisionArg> for coreg_codegen::Precision {
+    fn from(p: PrecisionArg) -> Self {
+        match p {
+            PrecisionArg::F32 => coreg_codegen::Precision::F32,
+            PrecisionArg::F64 => coreg_codegen::Precision::F64,
+        }
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -74,7 +110,8 @@ enum Command {
         #[arg(long)]
         name: Option<String>,
         /// Make the crate its own workspace (an empty `[workspace]` table), to build it
-        /// on its own inside another workspace's directory.
+        /// on its own inside another workspace's directory (Rust crates; C sources have
+        /// no manifest, so it changes nothing for `--lang c`).
         #[arg(long)]
         standalone: bool,
         /// Write the crate even if the controller at its sample time is not certified
@@ -82,6 +119,14 @@ enum Command {
         /// status 1 if a claim does not pass).
         #[arg(long)]
         allow_uncertified: bool,
+        /// Floating-point type of the controller: f64 (the design's own) or f32 (for
+        /// single-precision FPUs; refused for a design too ill-conditioned for it).
+        #[arg(long, value_enum, default_value_t = PrecisionArg::F64)]
+        precision: PrecisionArg,
+        /// Language of the generated code: a no_std Rust crate, or a C99 header and
+        /// source pair with a README and an example program.
+        #[arg(long, value_enum, default_value_t = LanguageArg::Rust)]
+        lang: LanguageArg,
     },
     /// The ways to obtain K side by side on the scenario: its own [control], the LQR
     /// (Q = I, R = I) and LMI syntheses held to its gain norm; certified α*, s*, s_H,
@@ -164,12 +209,16 @@ fn main() -> ExitCode {
             name,
             standalone,
             allow_uncertified,
+            precision,
+            lang,
         } => commands::codegen::run(
             &scenario,
             &out,
             name.as_deref(),
             standalone,
             allow_uncertified,
+            precision.into(),
+            lang.into(),
         ),
         Command::Simulate {
             scenario,

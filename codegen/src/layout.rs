@@ -64,6 +64,54 @@ pub fn f64_literal(x: f64) -> Option<String> {
     }
 }
 
+/// The shortest literal that parses back to exactly `x as f32` (`x` rounded to the
+/// nearest `f32`), always recognisable as a floating-point literal (a `.` or an
+/// exponent), with the sign of `-0.0` kept: the literal of a table entry in an `f32`
+/// crate.
+///
+/// Returns `None` for NaN and infinities and for a finite `x` beyond the `f32` range
+/// (which rounds to an infinity).
+pub fn f32_literal(x: f64) -> Option<String> {
+    // The cast rounds to nearest (ties to even); out of range it gives an infinity.
+    let y = x as f32;
+    if !y.is_finite() {
+        return None;
+    }
+    let s = format!("{y:?}");
+    if s.contains(['.', 'e', 'E']) {
+        Some(s)
+    } else {
+        Some(format!("{s}.0"))
+    }
+}
+
+/// [`truncated_literal`] for an `f32` constant: the decimal cut toward zero to
+/// `significant` digits, then, if the nearest `f32` to that decimal is farther from zero
+/// than the decimal's f64 value (the f64 crate's constant; it happens only within one
+/// `f32` step), the next `f32` toward zero. So the recorded bound never exceeds, in
+/// magnitude, the f64 crate's figure, which never exceeds the certified `x`. Returns
+/// `None` for NaN, infinities and values beyond the `f32` range.
+pub fn truncated_f32_literal(x: f64, significant: usize) -> Option<String> {
+    let decimal = truncated_literal(x, significant)?;
+    let wide: f64 = decimal.parse().ok()?;
+    let mut y: f32 = decimal.parse().ok()?;
+    if !y.is_finite() {
+        return None;
+    }
+    if f64::from(y).abs() > wide.abs() {
+        // One step toward zero: for a finite non-zero y the bit pattern minus one.
+        y = f32::from_bits(y.to_bits() - 1);
+    }
+    let s = format!("{y:e}");
+    let (mantissa, exponent) = s.split_once('e')?;
+    let mantissa = if mantissa.contains('.') {
+        mantissa.to_owned()
+    } else {
+        format!("{mantissa}.0")
+    };
+    Some(format!("{mantissa}e{exponent}"))
+}
+
 /// A literal of `x` cut toward zero to `significant` significant digits (≥ 1), in
 /// scientific form with a `.` in the mantissa (`4.46e-2`, `5.0e0`): for recording
 /// certified figures on the safe side (a truncated bound is never larger than the
@@ -265,6 +313,77 @@ mod tests {
             let t = truncated_literal(x, 3).unwrap();
             let back: f64 = t.parse().unwrap();
             assert!(back <= x && back > x * (1.0 - 1e-2), "{x} -> {t}");
+        }
+    }
+
+    #[test]
+    fn f32_literals_are_the_nearest_f32_and_round_trip() {
+        let mut rng = Rng::seeded(24);
+        let specials = [0.0, -0.0, 0.1, 1.0 / 3.0, 1e-7, 5e-324, f64::from(f32::MAX)];
+        for x in specials
+            .into_iter()
+            .chain((0..10_000).map(|_| f64::from_bits(rng.next()) % 1e30))
+        {
+            let Some(s) = f32_literal(x) else {
+                assert!(!x.is_finite(), "{x} has no f32 literal");
+                continue;
+            };
+            assert!(s.contains(['.', 'e']), "{s} is not a float literal");
+            // The literal is exactly the cast: round to nearest, ties to even.
+            assert_eq!(
+                s.parse::<f32>().map(f32::to_bits),
+                Ok((x as f32).to_bits()),
+                "{s}"
+            );
+            // Nearest: no other f32 is closer to x.
+            let y = f64::from(x as f32);
+            for neighbour in [
+                f32::from_bits((x as f32).to_bits().wrapping_add(1)),
+                f32::from_bits((x as f32).to_bits().wrapping_sub(1)),
+            ] {
+                if neighbour.is_finite() {
+                    assert!((f64::from(neighbour) - x).abs() >= (y - x).abs(), "{x}");
+                }
+            }
+        }
+        assert_eq!(f32_literal(0.1).as_deref(), Some("0.1"));
+        assert_eq!(f32_literal(-0.0).as_deref(), Some("-0.0"));
+        assert_eq!(f32_literal(2.0).as_deref(), Some("2.0"));
+        // Beyond the f32 range (the cast gives an infinity) there is no literal.
+        assert_eq!(f32_literal(1e39), None);
+        assert_eq!(f32_literal(-f64::MAX), None);
+        assert_eq!(f32_literal(f64::NAN), None);
+    }
+
+    #[test]
+    fn truncated_f32_literals_never_exceed_the_f64_figure() {
+        // 0.0333 is not an f32: its nearest f32 is above it, so one step toward zero.
+        assert_eq!(
+            truncated_f32_literal(0.033_34, 3).as_deref(),
+            Some("3.3299997e-2")
+        );
+        assert_eq!(truncated_f32_literal(0.5, 3).as_deref(), Some("5.0e-1"));
+        assert_eq!(
+            truncated_f32_literal(-0.033_34, 3).as_deref(),
+            Some("-3.3299997e-2")
+        );
+        assert_eq!(truncated_f32_literal(f64::NAN, 3), None);
+        assert_eq!(truncated_f32_literal(1e39, 3), None);
+        let mut rng = Rng::seeded(7);
+        for _ in 0..10_000 {
+            let x = (f64::from_bits(rng.next()) % 1e30).abs();
+            if !x.is_finite() || x < 1e-30 {
+                continue;
+            }
+            let wide: f64 = truncated_literal(x, 3).unwrap().parse().unwrap();
+            let t = truncated_f32_literal(x, 3).unwrap();
+            let narrow = f64::from(t.parse::<f32>().unwrap());
+            assert!(narrow <= wide && wide <= x, "{x}: {t} against {wide}");
+            // At most one f32 step below the decimal.
+            assert!(
+                wide - narrow <= 2.0 * f64::from(f32::EPSILON) * wide,
+                "{x}: {t}"
+            );
         }
     }
 

@@ -18,8 +18,10 @@
 //! function of the inputs: no timestamps, no paths, no hash-map order. The one default it
 //! picks, the link-weight bound, is a selection (the largest link weight of the network).
 
+pub mod c;
 pub mod hash;
 pub mod layout;
+pub mod mission;
 pub mod write;
 
 use coreg_certify::summary::Deployment;
@@ -27,10 +29,12 @@ use coreg_certify::synthesis::design;
 use coreg_certify::{
     certify as run_certification, Certification, CertifyError, CertifyOptions, Claim, Verdict,
 };
-use coreg_design::design::DesignError;
+use coreg_design::design::{Design, DesignError};
 use coreg_design::discrete::ControllerTables;
+use coreg_design::rounding::{control_rounding, ControlRounding, RoundingError};
 use coreg_design::scenario::{ControllerLimits, Scenario, ScenarioError};
 use layout::{const_item, f64_literal, Node};
+use mission::Mission;
 use std::fmt::Write as _;
 
 /// The marker on the first line of every generated file; [`write::write_crate`] only
@@ -54,6 +58,41 @@ const TEMPLATES: [(&str, &str); 4] = [
     ("src/lib.rs", include_str!("../../templates/lib.rs.tera")),
 ];
 
+/// The templates of the C back end (`--lang c`): template name, source, and the output
+/// path (`{}` is the file stem, the crate name with `_` for `-`).
+const C_TEMPLATES: [(&str, &str, &str); 4] = [
+    (
+        "c/controller.h",
+        include_str!("../../templates/c/controller.h.tera"),
+        "{}.h",
+    ),
+    (
+        "c/controller.c",
+        include_str!("../../templates/c/controller.c.tera"),
+        "{}.c",
+    ),
+    (
+        "c/example.c",
+        include_str!("../../templates/c/example.c.tera"),
+        "example.c",
+    ),
+    (
+        "c/README.md",
+        include_str!("../../templates/c/README.md.tera"),
+        "README.md",
+    ),
+];
+
+/// The language of the generated code (`coreg codegen --lang`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Language {
+    /// A `no_std` Rust crate (the default).
+    #[default]
+    Rust,
+    /// A C99 header and source pair, a README and an example program.
+    C,
+}
+
 /// Where a design came from, as recorded in the generated crate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Provenance {
@@ -68,7 +107,26 @@ pub struct Provenance {
     /// The certificate's typed figures about the deployed controller, if certification
     /// was run (recorded as constants: [`certificate_items`]).
     pub deployment: Option<Deployment>,
+    /// The control-rounding figure of the worst agent in the crate's precision
+    /// ([`coreg_design::rounding`]), if it was computed (always for `f32` crates made by
+    /// [`generate_for_scenario`]).
+    pub control_rounding: Option<AgentRounding>,
 }
+
+/// The control-rounding figure ([`coreg_design::rounding::ControlRounding`]) of one agent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentRounding {
+    /// The agent (1-based).
+    pub agent: usize,
+    /// Its figure.
+    pub rounding: ControlRounding,
+}
+
+/// The largest control-rounding figure `F` ([`coreg_design::rounding`]) accepted for an
+/// `f32` crate: beyond it the worst rounding of the control could more than double
+/// (`1/(1 − F) > 2`) the state error from any other source, and at `F ≥ 1` the loop is
+/// no longer guaranteed stable under it.
+pub const MAX_CONTROL_ROUNDING: f64 = 0.5;
 
 impl Provenance {
     /// The provenance of a design of `scenario_name` made from `scenario_text` by this
@@ -80,6 +138,66 @@ impl Provenance {
             toolkit_version: TOOLKIT_VERSION.to_owned(),
             certification,
             deployment: None,
+            control_rounding: None,
+        }
+    }
+}
+
+/// The floating-point type of a generated controller (`coreg codegen --precision`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// `f32`, for the single-precision FPUs of most flight computers (Cortex-M4F, M7,
+    /// M33): every table entry is the design's f64 value rounded to the nearest `f32`,
+    /// and every operation of the law is an `f32` operation.
+    F32,
+    /// `f64`, the design's own precision (the default).
+    #[default]
+    F64,
+}
+
+impl Precision {
+    /// The Rust type name, `"f32"` or `"f64"`.
+    pub fn type_name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+
+    /// The unsigned integer type of the type's bit pattern (`to_bits`).
+    fn bits_type(self) -> &'static str {
+        match self {
+            Precision::F32 => "u32",
+            Precision::F64 => "u64",
+        }
+    }
+
+    /// The unit roundoff u = 2^−p of the type (p = 24 or 53 significand bits): every
+    /// operation's result is the exact one times `1 + δ`, `|δ| ≤ u`.
+    pub fn unit_roundoff(self) -> f64 {
+        match self {
+            Precision::F32 => f64::from(f32::EPSILON) / 2.0,
+            Precision::F64 => f64::EPSILON / 2.0,
+        }
+    }
+
+    /// The default bound on the leader's path samples: the square root of the type's
+    /// range (2^512 for f64, 2^64 for f32), so a path value times any factor up to the
+    /// same size stays finite.
+    pub fn default_max_path_magnitude(self) -> f64 {
+        match self {
+            Precision::F32 => Limits::DEFAULT_MAX_PATH_MAGNITUDE_F32,
+            Precision::F64 => Limits::DEFAULT_MAX_PATH_MAGNITUDE,
+        }
+    }
+
+    /// The literal of `x` in this type ([`layout::f64_literal`] or
+    /// [`layout::f32_literal`]); `None` if `x` has none (NaN, infinite, or beyond the
+    /// type's range).
+    pub fn literal(self, x: f64) -> Option<String> {
+        match self {
+            Precision::F32 => layout::f32_literal(x),
+            Precision::F64 => f64_literal(x),
         }
     }
 }
@@ -93,6 +211,10 @@ pub struct CodegenOptions {
     /// on its own even inside another workspace's directory. Leave it off for a crate
     /// that is a member of (or a path dependency inside) an enclosing workspace.
     pub standalone: bool,
+    /// The floating-point type of the controller.
+    pub precision: Precision,
+    /// The language of the generated code.
+    pub language: Language,
 }
 
 /// Where the value of a [`Bound`] came from.
@@ -137,6 +259,10 @@ impl Limits {
     /// drive the compensator state to where its products overflow.
     pub const DEFAULT_MAX_PATH_MAGNITUDE: f64 = 1.3407807929942597e154;
 
+    /// 2^64 = √(2^128), the default path bound of an `f32` controller, for the same
+    /// reason as [`Limits::DEFAULT_MAX_PATH_MAGNITUDE`] in the `f32` range.
+    pub const DEFAULT_MAX_PATH_MAGNITUDE_F32: f64 = 1.8446744073709552e19;
+
     /// 1: the default link-weight bound of a scenario whose network has no link (the
     /// scenario format's default weight).
     pub const DEFAULT_LINK_WEIGHT_WITHOUT_LINKS: f64 = 1.0;
@@ -146,8 +272,8 @@ impl Limits {
     /// network (the largest adjacency entry `a_ij` over its subgraphs, a plain selection:
     /// the certificate covers no larger weight), or
     /// [`Limits::DEFAULT_LINK_WEIGHT_WITHOUT_LINKS`] if it has no link;
-    /// `max_path_magnitude` is [`Limits::DEFAULT_MAX_PATH_MAGNITUDE`]; no saturation.
-    pub fn for_scenario(scenario: &Scenario) -> Self {
+    /// `max_path_magnitude` is [`Precision::default_max_path_magnitude`]; no saturation.
+    pub fn for_scenario(scenario: &Scenario, precision: Precision) -> Self {
         // A selection, not arithmetic: the heaviest link the scenario lists (no dense
         // (N+1)² adjacency per subgraph).
         let largest = scenario.network.heaviest_link();
@@ -156,12 +282,16 @@ impl Limits {
         } else {
             Self::DEFAULT_LINK_WEIGHT_WITHOUT_LINKS
         };
-        Self::resolve(&scenario.control.limits, default_weight)
+        Self::resolve(&scenario.control.limits, default_weight, precision)
     }
 
-    /// `given` where set, else the defaults with `default_link_weight` as the link-weight
-    /// bound.
-    pub fn resolve(given: &ControllerLimits, default_link_weight: f64) -> Self {
+    /// `given` where set, else the defaults of `precision` with `default_link_weight` as
+    /// the link-weight bound.
+    pub fn resolve(
+        given: &ControllerLimits,
+        default_link_weight: f64,
+        precision: Precision,
+    ) -> Self {
         let bound = |x: Option<f64>, default: f64| match x {
             Some(value) => Bound {
                 value,
@@ -174,7 +304,10 @@ impl Limits {
         };
         Self {
             max_link_weight: bound(given.max_link_weight, default_link_weight),
-            max_path_magnitude: bound(given.max_path_magnitude, Self::DEFAULT_MAX_PATH_MAGNITUDE),
+            max_path_magnitude: bound(
+                given.max_path_magnitude,
+                precision.default_max_path_magnitude(),
+            ),
             input_saturation: given.input_saturation,
         }
     }
@@ -218,6 +351,16 @@ pub enum CodegenError {
         /// Which entry.
         what: String,
     },
+    /// A finite table entry or limit lies beyond the range of the requested precision.
+    #[error("{what} = {value:e} is beyond the {precision} range; generate with --precision f64")]
+    OutOfRange {
+        /// Which entry.
+        what: String,
+        /// Its value.
+        value: f64,
+        /// The type, `f32`.
+        precision: &'static str,
+    },
     /// A limit is not a finite number greater than 0.
     #[error("controller limit {what} must be finite and > 0, got {value:e}")]
     InvalidLimit {
@@ -257,6 +400,32 @@ pub enum CodegenError {
     /// Certification could not run to the end ([`generate_for_scenario`] only).
     #[error("{0}")]
     Certify(#[from] CertifyError),
+    /// A gain is too ill-conditioned for the requested precision: its control-rounding
+    /// figure exceeds [`MAX_CONTROL_ROUNDING`] ([`generate_for_scenario`] only).
+    #[error(
+        "agent {agent}'s gain is too ill-conditioned for {precision}: the control-rounding \
+         figure F = γ_k ‖|K|‖₂ ‖T‖∞ = {figure:.3e} exceeds {limit} (γ_k = {gamma:.3e}, \
+         ‖|K|‖₂ = {gain_norm:.3e}, ‖T‖∞ ≈ {peak:.3e}); generate with --precision f64"
+    )]
+    IllConditioned {
+        /// The agent (1-based).
+        agent: usize,
+        /// The type refused.
+        precision: &'static str,
+        /// F.
+        figure: f64,
+        /// [`MAX_CONTROL_ROUNDING`].
+        limit: f64,
+        /// γ_k.
+        gamma: f64,
+        /// ‖|K|‖₂.
+        gain_norm: f64,
+        /// The estimate of ‖T‖∞.
+        peak: f64,
+    },
+    /// The control-rounding figure could not be computed.
+    #[error("{0}")]
+    Rounding(#[from] RoundingError),
 }
 
 /// Names Cargo or rustc reserve, which cannot be package names.
@@ -405,36 +574,61 @@ fn string_item(indent: usize, decl: &str, literal: &str) -> String {
 /// The items `examples/usage.rs` imports from the generated crate.
 const EXAMPLE_IMPORTS: &str = "Controller, Neighbour, Vector, AGENT_COUNT, DIMENSION, SAMPLE_TIME";
 
-/// `use krate::{items};` as rustfmt lays it out: on one line if it fits in 100 columns,
-/// else the items on one indented line of their own (they fit: crate names are at most
-/// 64 characters and the items are fixed).
+/// `use krate::{items};` as rustfmt lays it out: on one line if it takes at most 98
+/// columns (rustfmt wraps a braced `use` list of 99 or 100 columns, measured with
+/// rustfmt 1.9; the unit tests run it on every length around the limit), else the items
+/// on one indented line of their own (they fit: crate names are at most 64 characters
+/// and the items are fixed).
 fn use_item(krate: &str, items: &str) -> String {
     let one = format!("use {krate}::{{{items}}};");
-    if one.chars().count() <= 100 {
+    if one.chars().count() <= 98 {
         one
     } else {
         format!("use {krate}::{{\n    {items},\n}};")
     }
 }
 
-fn literal(x: f64, what: impl FnOnce() -> String) -> Result<String, CodegenError> {
-    f64_literal(x).ok_or_else(|| CodegenError::NonFinite { what: what() })
+/// The literal of `x` in `precision`: [`CodegenError::NonFinite`] for NaN and
+/// infinities, [`CodegenError::OutOfRange`] for a finite value beyond the type's range.
+fn literal(
+    x: f64,
+    precision: Precision,
+    what: impl FnOnce() -> String,
+) -> Result<String, CodegenError> {
+    if !x.is_finite() {
+        return Err(CodegenError::NonFinite { what: what() });
+    }
+    precision
+        .literal(x)
+        .ok_or_else(|| CodegenError::OutOfRange {
+            what: what(),
+            value: x,
+            precision: precision.type_name(),
+        })
 }
 
-fn row(values: &[f64], what: impl Fn(usize) -> String) -> Result<Node, CodegenError> {
+fn row(
+    values: &[f64],
+    precision: Precision,
+    what: impl Fn(usize) -> String,
+) -> Result<Node, CodegenError> {
     let items = values
         .iter()
         .enumerate()
-        .map(|(k, &x)| literal(x, || what(k)))
+        .map(|(k, &x)| literal(x, precision, || what(k)))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Node::row(items))
 }
 
-fn matrix(rows: &[Vec<f64>], what: &dyn Fn(usize, usize) -> String) -> Result<Node, CodegenError> {
+fn matrix(
+    rows: &[Vec<f64>],
+    precision: Precision,
+    what: &dyn Fn(usize, usize) -> String,
+) -> Result<Node, CodegenError> {
     let rows = rows
         .iter()
         .enumerate()
-        .map(|(r, values)| row(values, |c| what(r, c)))
+        .map(|(r, values)| row(values, precision, |c| what(r, c)))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Node::List(rows))
 }
@@ -512,6 +706,34 @@ fn check_tables(t: &ControllerTables) -> Result<(), CodegenError> {
     Ok(())
 }
 
+/// Checks the path's and the links' sizes and indices against n, m and N.
+fn check_mission(mission: &Mission, t: &ControllerTables) -> Result<(), CodegenError> {
+    let fail = |what: String| Err(CodegenError::InconsistentTables(what));
+    if mission.path.len() != t.order + 1 || mission.path.iter().any(|a| a.len() != t.dimension) {
+        return fail(format!(
+            "the path needs m + 1 = {} coefficients of n = {} entries",
+            t.order + 1,
+            t.dimension
+        ));
+    }
+    if mission.subgraph_count == 0 {
+        return fail("the schedule has no subgraph".into());
+    }
+    if let Some(l) = mission.links.iter().find(|l| {
+        l.subgraph >= mission.subgraph_count
+            || l.to == 0
+            || l.to > t.agent_count
+            || l.from > t.agent_count
+            || l.from == l.to
+    }) {
+        return fail(format!(
+            "link {} → {} of subgraph {} does not fit {} agents and {} subgraphs",
+            l.from, l.to, l.subgraph, t.agent_count, mission.subgraph_count
+        ));
+    }
+    Ok(())
+}
+
 /// Significant digits of the certified figures a crate records (cut toward zero).
 pub const CERTIFIED_DIGITS: usize = 3;
 
@@ -524,9 +746,17 @@ pub const CERTIFIED_DIGITS: usize = 3;
 ///
 /// # Errors
 /// [`CodegenError::NonFinite`] for a non-finite figure.
-pub fn certificate_items(deployment: Option<&Deployment>) -> Result<String, CodegenError> {
+pub fn certificate_items(
+    deployment: Option<&Deployment>,
+    precision: Precision,
+) -> Result<String, CodegenError> {
+    let float = precision.type_name();
     let fig = |x: f64, what: &str| {
-        layout::truncated_literal(x, CERTIFIED_DIGITS).ok_or_else(|| CodegenError::NonFinite {
+        let text = match precision {
+            Precision::F64 => layout::truncated_literal(x, CERTIFIED_DIGITS),
+            Precision::F32 => layout::truncated_f32_literal(x, CERTIFIED_DIGITS),
+        };
+        text.ok_or_else(|| CodegenError::NonFinite {
             what: what.to_owned(),
         })
     };
@@ -572,7 +802,7 @@ pub fn certificate_items(deployment: Option<&Deployment>) -> Result<String, Code
         out,
         "/// Largest sample time (s) the sufficient conditions prove: each agent's loop for every\n\
          /// sampling interval up to it, the observer and estimator at steps that divide the dwell.\n\
-         pub const CERTIFIED_SAMPLE_TIME_MAX: Option<f64> = {h_max};"
+         pub const CERTIFIED_SAMPLE_TIME_MAX: Option<{float}> = {h_max};"
     );
     let _ = writeln!(
         out,
@@ -583,12 +813,12 @@ pub fn certificate_items(deployment: Option<&Deployment>) -> Result<String, Code
         out,
         "/// Largest sample time (s) at which every configuration the certificate checked is still\n\
          /// stable: beyond it the controller is known to fail somewhere (a necessary bound).\n\
-         pub const NECESSARY_SAMPLE_TIME_BOUND: Option<f64> = {h_nec};"
+         pub const NECESSARY_SAMPLE_TIME_BOUND: Option<{float}> = {h_nec};"
     );
     let _ = writeln!(
         out,
         "/// Certified convergence rate (1/s) at [`SAMPLE_TIME`], the slowest part's.\n\
-         pub const PREDICTED_RATE: Option<f64> = {rate};"
+         pub const PREDICTED_RATE: Option<{float}> = {rate};"
     );
     let _ = writeln!(out, "/// The claims of the certificate that did not pass.");
     out.push_str(&const_item(
@@ -610,7 +840,11 @@ pub fn certificate_items(deployment: Option<&Deployment>) -> Result<String, Code
 }
 
 /// The template variables of the limits: each bound's literal and where it came from.
-fn insert_limits(ctx: &mut tera::Context, limits: &Limits) -> Result<(), CodegenError> {
+fn insert_limits(
+    ctx: &mut tera::Context,
+    limits: &Limits,
+    precision: Precision,
+) -> Result<(), CodegenError> {
     let check = |what: &str, value: f64| {
         if value.is_finite() && value > 0.0 {
             Ok(())
@@ -626,8 +860,10 @@ fn insert_limits(ctx: &mut tera::Context, limits: &Limits) -> Result<(), Codegen
     if let Some(s) = limits.input_saturation {
         check("input_saturation", s)?;
     }
-    let weight = literal(limits.max_link_weight.value, || "max_link_weight".into())?;
-    let path = literal(limits.max_path_magnitude.value, || {
+    let weight = literal(limits.max_link_weight.value, precision, || {
+        "max_link_weight".into()
+    })?;
+    let path = literal(limits.max_path_magnitude.value, precision, || {
         "max_path_magnitude".into()
     })?;
     ctx.insert(
@@ -644,10 +880,16 @@ fn insert_limits(ctx: &mut tera::Context, limits: &Limits) -> Result<(), Codegen
         "max_path_magnitude_origin",
         match limits.max_path_magnitude.source {
             BoundSource::Scenario => "`control.limits.max_path_magnitude` of the scenario",
-            BoundSource::Default => {
-                "the default 2^512 = √(2^1024): a path value times any factor up to the same \
-                 size stays finite, so no admitted path drives the state to overflow"
-            }
+            BoundSource::Default => match precision {
+                Precision::F64 => {
+                    "the default 2^512 = √(2^1024): a path value times any factor up to the \
+                     same size stays finite, so no admitted path drives the state to overflow"
+                }
+                Precision::F32 => {
+                    "the default 2^64 = √(2^128): a path value times any factor up to the \
+                     same size stays finite, so no admitted path drives the state to overflow"
+                }
+            },
         },
     );
     // The examples' link weight: 1, or the bound if that is smaller (a selection).
@@ -661,7 +903,7 @@ fn insert_limits(ctx: &mut tera::Context, limits: &Limits) -> Result<(), Codegen
     ctx.insert("max_path_magnitude", &path);
     match limits.input_saturation {
         Some(s) => {
-            let s = literal(s, || "input_saturation".into())?;
+            let s = literal(s, precision, || "input_saturation".into())?;
             ctx.insert("input_saturation_const", &format!("Some({s})"));
             ctx.insert(
                 "saturation_text",
@@ -682,7 +924,8 @@ fn insert_limits(ctx: &mut tera::Context, limits: &Limits) -> Result<(), Codegen
     Ok(())
 }
 
-/// Renders the crate of `tables` with the plausibility `limits`.
+/// Renders the crate of `tables` (with the scenario's path and schedule, `mission`) and
+/// the plausibility `limits`.
 ///
 /// # Errors
 /// [`CodegenError::InvalidCrateName`], [`CodegenError::InconsistentTables`],
@@ -690,14 +933,63 @@ fn insert_limits(ctx: &mut tera::Context, limits: &Limits) -> Result<(), Codegen
 /// [`CodegenError::Template`] only for a broken template.
 pub fn generate(
     tables: &ControllerTables,
+    mission: &Mission,
     limits: &Limits,
     provenance: &Provenance,
     options: &CodegenOptions,
 ) -> Result<GeneratedCrate, CodegenError> {
     validate_crate_name(&options.crate_name)?;
     check_tables(tables)?;
+    check_mission(mission, tables)?;
     let t = tables;
+    let p = options.precision;
+    let float = p.type_name();
     let mut ctx = tera::Context::new();
+    ctx.insert("float", float);
+    ctx.insert("bits", p.bits_type());
+    // Message magnitudes of the tests far above any default limit, within the type.
+    let (huge, large) = match p {
+        Precision::F64 => ("1e300", "1e200"),
+        Precision::F32 => ("1e30", "1e20"),
+    };
+    ctx.insert("huge", huge);
+    ctx.insert("large", large);
+    ctx.insert(
+        "rounding_text",
+        &match provenance.control_rounding {
+            Some(r) => format!(
+                "F = {:.3e} (agent {}; γ_k = {:.3e}, ‖|K|‖₂ = {:.3e}, ‖T‖∞ ≈ {:.3e})",
+                r.rounding.figure,
+                r.agent,
+                r.rounding.gamma,
+                r.rounding.abs_gain_norm,
+                r.rounding.peak_disturbance_gain
+            ),
+            None => "not computed".to_owned(),
+        },
+    );
+    ctx.insert("rounding_limit", &MAX_CONTROL_ROUNDING.to_string());
+    ctx.insert(
+        "precision_flag",
+        match p {
+            Precision::F64 => "",
+            Precision::F32 => " --precision f32",
+        },
+    );
+    ctx.insert(
+        "precision_text",
+        match p {
+            Precision::F64 => {
+                "with a shortest round-trip literal: the constants are bit for bit the design's."
+            }
+            Precision::F32 => {
+                "rounded to the nearest `f32` and written with a shortest round-trip `f32` \
+                 literal: each constant is the design's to within half an `f32` step (relative \
+                 2^−24), and every operation of the law is an `f32` operation (`--precision \
+                 f32`; no `f64` anywhere in its code)."
+            }
+        },
+    );
     ctx.insert("marker", GENERATED_MARKER);
     ctx.insert("version", &one_line(&provenance.toolkit_version));
     ctx.insert("crate_name", &options.crate_name);
@@ -744,9 +1036,9 @@ pub fn generate(
     );
     ctx.insert(
         "certificate_items",
-        &certificate_items(provenance.deployment.as_ref())?,
+        &certificate_items(provenance.deployment.as_ref(), p)?,
     );
-    insert_limits(&mut ctx, limits)?;
+    insert_limits(&mut ctx, limits, p)?;
     ctx.insert("taylor_degree", &coreg_design::discrete::TAYLOR_DEGREE);
     ctx.insert("max_halvings", &coreg_design::discrete::MAX_HALVINGS);
     ctx.insert("dimension", &t.dimension);
@@ -754,17 +1046,17 @@ pub fn generate(
     ctx.insert("agent_count", &t.agent_count);
     ctx.insert("gain_sets", &t.gains.len());
     ctx.insert("states", &(t.dimension * (t.order + 1)));
-    ctx.insert("observer_mu", &literal(t.observer_mu, || "μ".into())?);
-    ctx.insert("estimator_mu", &literal(t.estimator_mu, || "μ'".into())?);
+    ctx.insert("observer_mu", &literal(t.observer_mu, p, || "μ".into())?);
+    ctx.insert("estimator_mu", &literal(t.estimator_mu, p, || "μ'".into())?);
     ctx.insert(
         "sample_time",
-        &literal(t.sample_time, || "sample time".into())?,
+        &literal(t.sample_time, p, || "sample time".into())?,
     );
     ctx.insert(
         "observer_injection",
         &const_item(
-            "pub const OBSERVER_INJECTION: [f64; AXIS_STATES]",
-            &row(&t.observer_injection, |k| {
+            &format!("pub const OBSERVER_INJECTION: [{float}; AXIS_STATES]"),
+            &row(&t.observer_injection, p, |k| {
                 format!("observer injection ℓ[{k}]")
             })?,
         ),
@@ -772,8 +1064,8 @@ pub fn generate(
     ctx.insert(
         "inverse_factorials",
         &const_item(
-            "pub const INVERSE_FACTORIALS: [f64; AXIS_STATES + 1]",
-            &row(&t.inverse_factorials, |k| format!("1/{k}!"))?,
+            &format!("pub const INVERSE_FACTORIALS: [{float}; AXIS_STATES + 1]"),
+            &row(&t.inverse_factorials, p, |k| format!("1/{k}!"))?,
         ),
     );
     let state_gains = t
@@ -781,7 +1073,7 @@ pub fn generate(
         .iter()
         .enumerate()
         .map(|(s, g)| {
-            matrix(&g.state_gain, &|r, c| {
+            matrix(&g.state_gain, p, &|r, c| {
                 format!("K1[{r}][{c}] of gain set {s}")
             })
         })
@@ -789,7 +1081,7 @@ pub fn generate(
     ctx.insert(
         "state_gains",
         &const_item(
-            "pub const STATE_GAINS: [[[f64; PLANT_STATES]; DIMENSION]; GAIN_SETS]",
+            &format!("pub const STATE_GAINS: [[[{float}; PLANT_STATES]; DIMENSION]; GAIN_SETS]"),
             &Node::List(state_gains),
         ),
     );
@@ -798,7 +1090,7 @@ pub fn generate(
         .iter()
         .enumerate()
         .map(|(s, g)| {
-            matrix(&g.compensator_gain, &|r, c| {
+            matrix(&g.compensator_gain, p, &|r, c| {
                 format!("K2[{r}][{c}] of gain set {s}")
             })
         })
@@ -806,7 +1098,7 @@ pub fn generate(
     ctx.insert(
         "compensator_gains",
         &const_item(
-            "pub const COMPENSATOR_GAINS: [[[f64; STATES]; DIMENSION]; GAIN_SETS]",
+            &format!("pub const COMPENSATOR_GAINS: [[[{float}; STATES]; DIMENSION]; GAIN_SETS]"),
             &Node::List(compensator_gains),
         ),
     );
@@ -821,11 +1113,12 @@ pub fn generate(
         "offsets",
         &const_item(
             "pub const OFFSETS: [Vector; AGENT_COUNT]",
-            &matrix(&t.offsets, &|i, a| {
+            &matrix(&t.offsets, p, &|i, a| {
                 format!("offset of agent {} axis {a}", i + 1)
             })?,
         ),
     );
+    insert_mission(&mut ctx, mission, p)?;
     let mut agents = Vec::with_capacity(t.agent_count);
     for (i, (gain_set, offset)) in t.agent_gain.iter().zip(&t.offsets).enumerate() {
         let mut text = String::from("(");
@@ -834,7 +1127,7 @@ pub fn generate(
                 text,
                 "{}{}",
                 if a > 0 { ", " } else { "" },
-                literal(*x, || "offset".into())?
+                literal(*x, p, || "offset".into())?
             );
         }
         text.push(')');
@@ -848,16 +1141,35 @@ pub fn generate(
 
     let mut engine = tera::Tera::default();
     engine.autoescape_on(Vec::new());
-    engine
-        .add_raw_templates(TEMPLATES)
-        .map_err(|e| template_error("(all)", &e))?;
-    let mut files = TEMPLATES
-        .iter()
-        .map(|(path, _)| {
+    let outputs: Vec<(String, String)> = match options.language {
+        Language::Rust => {
             engine
-                .render(path, &ctx)
+                .add_raw_templates(TEMPLATES)
+                .map_err(|e| template_error("(all)", &e))?;
+            TEMPLATES
+                .iter()
+                .map(|(path, _)| ((*path).to_owned(), (*path).to_owned()))
+                .collect()
+        }
+        Language::C => {
+            insert_c_context(&mut ctx, t, limits, provenance, p, &lib_name)?;
+            insert_c_mission(&mut ctx, mission, p)?;
+            engine
+                .add_raw_templates(C_TEMPLATES.iter().map(|(name, text, _)| (*name, *text)))
+                .map_err(|e| template_error("(all)", &e))?;
+            C_TEMPLATES
+                .iter()
+                .map(|(name, _, path)| ((*name).to_owned(), path.replace("{}", &lib_name)))
+                .collect()
+        }
+    };
+    let mut files = outputs
+        .iter()
+        .map(|(template, path)| {
+            engine
+                .render(template, &ctx)
                 .map(|contents| GeneratedFile {
-                    path: (*path).to_owned(),
+                    path: path.clone(),
                     contents,
                 })
                 .map_err(|e| template_error(path, &e))
@@ -868,6 +1180,337 @@ pub fn generate(
         name: options.crate_name.clone(),
         files,
     })
+}
+
+/// The template variables of the path and the schedule (Rust items).
+fn insert_mission(
+    ctx: &mut tera::Context,
+    mission: &Mission,
+    p: Precision,
+) -> Result<(), CodegenError> {
+    let float = p.type_name();
+    ctx.insert(
+        "path_coefficients",
+        &const_item(
+            "pub const PATH_COEFFICIENTS: [Vector; AXIS_STATES]",
+            &matrix(&mission.path, p, &|k, a| {
+                format!("path coefficient a_{k}[{a}]")
+            })?,
+        ),
+    );
+    ctx.insert("subgraph_count", &mission.subgraph_count);
+    ctx.insert(
+        "dwell_const",
+        &match mission.dwell {
+            Some(d) => format!("Some({})", literal(d, p, || "dwell".into())?),
+            None => "None".to_owned(),
+        },
+    );
+    ctx.insert(
+        "samples_per_dwell_const",
+        &match mission.samples_per_dwell {
+            Some(k) => format!("Some({k})"),
+            None => "None".to_owned(),
+        },
+    );
+    let links = &mission.links;
+    ctx.insert("link_count", &links.len());
+    let column = |name: &str, ty: &str, items: Vec<String>| {
+        const_item(
+            &format!("pub const {name}: [{ty}; LINK_COUNT]"),
+            &Node::row(items),
+        )
+    };
+    ctx.insert(
+        "link_subgraph",
+        &column(
+            "LINK_SUBGRAPH",
+            "usize",
+            links.iter().map(|l| l.subgraph.to_string()).collect(),
+        ),
+    );
+    ctx.insert(
+        "link_from",
+        &column(
+            "LINK_FROM",
+            "usize",
+            links.iter().map(|l| l.from.to_string()).collect(),
+        ),
+    );
+    ctx.insert(
+        "link_to",
+        &column(
+            "LINK_TO",
+            "usize",
+            links.iter().map(|l| l.to.to_string()).collect(),
+        ),
+    );
+    let weights = links
+        .iter()
+        .map(|l| {
+            literal(l.weight, p, || {
+                format!("weight of link {} → {}", l.from, l.to)
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    ctx.insert("link_weight", &column("LINK_WEIGHT", float, weights));
+    Ok(())
+}
+
+/// The template variables of the C back end: names, the type, and every table as a C
+/// initializer (formatting only, [`c`]).
+fn insert_c_context(
+    ctx: &mut tera::Context,
+    t: &ControllerTables,
+    limits: &Limits,
+    provenance: &Provenance,
+    p: Precision,
+    lib_name: &str,
+) -> Result<(), CodegenError> {
+    let lit = |x: f64, what: &dyn Fn() -> String| -> Result<String, CodegenError> {
+        if !x.is_finite() {
+            return Err(CodegenError::NonFinite { what: what() });
+        }
+        c::c_literal(x, p).ok_or_else(|| CodegenError::OutOfRange {
+            what: what(),
+            value: x,
+            precision: p.type_name(),
+        })
+    };
+    let c_row = |values: &[f64], what: &dyn Fn(usize) -> String| -> Result<Node, CodegenError> {
+        let items = values
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| lit(x, &|| what(k)))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Node::row(items))
+    };
+    ctx.insert("p", lib_name);
+    ctx.insert("P", &lib_name.to_ascii_uppercase());
+    ctx.insert("c_name", lib_name);
+    ctx.insert(
+        "c_real",
+        match p {
+            Precision::F64 => "double",
+            Precision::F32 => "float",
+        },
+    );
+    ctx.insert(
+        "c_bits",
+        match p {
+            Precision::F64 => "uint64_t",
+            Precision::F32 => "uint32_t",
+        },
+    );
+    for (key, x) in [("zero", 0.0), ("one", 1.0), ("half", 0.5)] {
+        ctx.insert(key, &lit(x, &|| key.to_owned())?);
+    }
+    ctx.insert("axis_states", &(t.order + 1));
+    ctx.insert("plant_states", &(2 * t.dimension));
+    ctx.insert("c_observer_mu", &lit(t.observer_mu, &|| "μ".into())?);
+    ctx.insert("c_estimator_mu", &lit(t.estimator_mu, &|| "μ'".into())?);
+    ctx.insert(
+        "c_sample_time",
+        &lit(t.sample_time, &|| "sample time".into())?,
+    );
+    ctx.insert(
+        "c_max_link_weight",
+        &lit(limits.max_link_weight.value, &|| "max_link_weight".into())?,
+    );
+    ctx.insert(
+        "c_max_path_magnitude",
+        &lit(limits.max_path_magnitude.value, &|| {
+            "max_path_magnitude".into()
+        })?,
+    );
+    ctx.insert(
+        "c_saturation_active",
+        if limits.input_saturation.is_some() {
+            "true"
+        } else {
+            "false"
+        },
+    );
+    ctx.insert(
+        "c_saturation",
+        &lit(limits.input_saturation.unwrap_or(0.0), &|| {
+            "input_saturation".into()
+        })?,
+    );
+    let example_weight = if limits.max_link_weight.value < 1.0 {
+        limits.max_link_weight.value
+    } else {
+        1.0
+    };
+    ctx.insert(
+        "c_example_weight",
+        &lit(example_weight, &|| "the example's weight".into())?,
+    );
+    ctx.insert(
+        "c_observer_injection",
+        &c::c_initializer(
+            &c_row(&t.observer_injection, &|k| {
+                format!("observer injection ℓ[{k}]")
+            })?,
+            0,
+        ),
+    );
+    ctx.insert(
+        "c_inverse_factorials",
+        &c::c_initializer(&c_row(&t.inverse_factorials, &|k| format!("1/{k}!"))?, 0),
+    );
+    let gains = |which: &dyn Fn(&coreg_design::discrete::GainTable) -> &Vec<Vec<f64>>,
+                 name: &str|
+     -> Result<String, CodegenError> {
+        let sets = t
+            .gains
+            .iter()
+            .enumerate()
+            .map(|(s, g)| {
+                let rows = which(g)
+                    .iter()
+                    .enumerate()
+                    .map(|(r, values)| {
+                        c_row(values, &|c| format!("{name}[{r}][{c}] of gain set {s}"))
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                Ok(Node::List(rows))
+            })
+            .collect::<Result<Vec<_>, CodegenError>>()?;
+        Ok(c::c_initializer(&Node::List(sets), 0))
+    };
+    ctx.insert("c_state_gains", &gains(&|g| &g.state_gain, "K1")?);
+    ctx.insert(
+        "c_compensator_gains",
+        &gains(&|g| &g.compensator_gain, "K2")?,
+    );
+    ctx.insert(
+        "c_agent_gain_set",
+        &c::c_initializer(&Node::row(t.agent_gain.iter().map(usize::to_string)), 0),
+    );
+    let offsets = t
+        .offsets
+        .iter()
+        .enumerate()
+        .map(|(i, o)| c_row(o, &|a| format!("offset of agent {} axis {a}", i + 1)))
+        .collect::<Result<Vec<_>, _>>()?;
+    ctx.insert("c_offsets", &c::c_initializer(&Node::List(offsets), 0));
+    // The certificate's figures, cut toward zero as in the Rust crates; −1: none.
+    let d = provenance.deployment.as_ref();
+    let figure = |x: Option<f64>, what: &str| -> Result<String, CodegenError> {
+        let text = match x {
+            None => return lit(-1.0, &|| what.to_owned()),
+            Some(x) => match p {
+                Precision::F64 => layout::truncated_literal(x, CERTIFIED_DIGITS),
+                Precision::F32 => {
+                    layout::truncated_f32_literal(x, CERTIFIED_DIGITS).map(|s| format!("{s}f"))
+                }
+            },
+        };
+        text.ok_or_else(|| CodegenError::NonFinite {
+            what: what.to_owned(),
+        })
+    };
+    ctx.insert(
+        "c_h_max",
+        &figure(
+            d.and_then(|d| d.certified_sample_time_max.map(|x| x.0)),
+            "h_max",
+        )?,
+    );
+    ctx.insert(
+        "c_h_nec",
+        &figure(
+            d.and_then(|d| d.necessary_sample_time_bound.map(|x| x.0)),
+            "necessary h bound",
+        )?,
+    );
+    ctx.insert(
+        "c_rate",
+        &figure(d.and_then(|d| d.predicted_rate.map(|x| x.0)), "rate")?,
+    );
+    ctx.insert(
+        "c_certified",
+        if d.is_some_and(|d| d.sample_time_certified) {
+            "true"
+        } else {
+            "false"
+        },
+    );
+    ctx.insert("c_scenario", &c::c_string(&provenance.scenario_name));
+    Ok(())
+}
+
+/// The C template variables of the path and the schedule.
+fn insert_c_mission(
+    ctx: &mut tera::Context,
+    mission: &Mission,
+    p: Precision,
+) -> Result<(), CodegenError> {
+    let lit = |x: f64, what: &dyn Fn() -> String| -> Result<String, CodegenError> {
+        if !x.is_finite() {
+            return Err(CodegenError::NonFinite { what: what() });
+        }
+        c::c_literal(x, p).ok_or_else(|| CodegenError::OutOfRange {
+            what: what(),
+            value: x,
+            precision: p.type_name(),
+        })
+    };
+    let rows = mission
+        .path
+        .iter()
+        .enumerate()
+        .map(|(k, row)| {
+            let items = row
+                .iter()
+                .enumerate()
+                .map(|(a, &x)| lit(x, &|| format!("path coefficient a_{k}[{a}]")))
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(Node::row(items))
+        })
+        .collect::<Result<Vec<_>, CodegenError>>()?;
+    ctx.insert(
+        "c_path_coefficients",
+        &c::c_initializer(&Node::List(rows), 0),
+    );
+    ctx.insert(
+        "c_dwell",
+        &lit(mission.dwell.unwrap_or(-1.0), &|| "dwell".into())?,
+    );
+    ctx.insert(
+        "c_samples_per_dwell",
+        &mission.samples_per_dwell.unwrap_or(0),
+    );
+    // C has no empty arrays: a schedule without links keeps one unused entry.
+    ctx.insert("c_link_table_size", &mission.links.len().max(1));
+    let links = if mission.links.is_empty() {
+        vec![format!("{{ 0, 0, 0, {} }}", lit(0.0, &|| "weight".into())?)]
+    } else {
+        mission
+            .links
+            .iter()
+            .map(|l| {
+                let w = lit(l.weight, &|| {
+                    format!("weight of link {} → {}", l.from, l.to)
+                })?;
+                Ok(format!("{{ {}, {}, {}, {w} }}", l.subgraph, l.from, l.to))
+            })
+            .collect::<Result<Vec<_>, CodegenError>>()?
+    };
+    ctx.insert(
+        "c_links",
+        &format!(
+            "{{
+    {},
+}}",
+            links.join(
+                ",
+    "
+            )
+        ),
+    );
+    Ok(())
 }
 
 fn template_error(template: &str, e: &tera::Error) -> CodegenError {
@@ -917,28 +1560,92 @@ pub enum CertificationPolicy {
     Skip,
 }
 
-/// The design, certification (per `policy`) and rendering of one validated scenario:
-/// what `coreg codegen` does between reading the file and writing the crate.
+/// What [`generate_for_scenario`] makes of a scenario: the options of [`CodegenOptions`]
+/// with the name optional, and the certification policy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ScenarioCodegen<'a> {
+    /// The package name (default: [`default_crate_name`] of the scenario).
+    pub crate_name: Option<&'a str>,
+    /// [`CodegenOptions::standalone`].
+    pub standalone: bool,
+    /// Whether to certify, and what to do with an uncertified sample time.
+    pub policy: CertificationPolicy,
+    /// [`CodegenOptions::precision`].
+    pub precision: Precision,
+    /// [`CodegenOptions::language`].
+    pub language: Language,
+}
+
+impl ScenarioCodegen<'_> {
+    /// The defaults of `coreg codegen` with `policy`: default name, not standalone, f64,
+    /// Rust.
+    pub fn with_policy(policy: CertificationPolicy) -> Self {
+        Self {
+            crate_name: None,
+            standalone: false,
+            policy,
+            precision: Precision::F64,
+            language: Language::Rust,
+        }
+    }
+}
+
+/// The design, certification (per `request.policy`) and rendering of one validated
+/// scenario: what `coreg codegen` does between reading the file and writing the crate.
 ///
-/// `crate_name` defaults to [`default_crate_name`] of the scenario. When certification
-/// runs (with the scenario's `[certification]` requirements), its
+/// When certification runs (with the scenario's `[certification]` requirements), its
 /// [`certification_summary`] and typed figures are recorded in the crate and the
 /// certification is returned too.
 ///
 /// # Errors
-/// [`CodegenError::Design`], [`CodegenError::Certify`], [`CodegenError::Uncertified`]
-/// (policy [`CertificationPolicy::Require`] only), and the errors of [`generate`].
+/// [`CodegenError::InvalidCrateName`] and [`CodegenError::IllConditioned`] (before the
+/// certification runs), [`CodegenError::Design`], [`CodegenError::Certify`],
+/// [`CodegenError::Uncertified`] (policy [`CertificationPolicy::Require`] only), and the
+/// errors of [`generate`].
 pub fn generate_for_scenario(
     scenario: &Scenario,
     scenario_text: &str,
-    crate_name: Option<&str>,
-    standalone: bool,
-    policy: CertificationPolicy,
+    request: &ScenarioCodegen<'_>,
 ) -> Result<(GeneratedCrate, Option<Certification>), CodegenError> {
-    let crate_name = crate_name.map_or_else(|| default_crate_name(&scenario.name), str::to_owned);
+    let crate_name = request
+        .crate_name
+        .map_or_else(|| default_crate_name(&scenario.name), str::to_owned);
     // A bad name is refused before the design and its certification are spent on it.
     validate_crate_name(&crate_name)?;
     let result = design(scenario)?;
+    // So is a gain too ill-conditioned for the precision (milliseconds, against the
+    // certification's seconds).
+    precision_check(&result, request.precision)?;
+    let certification = certify_for_policy(&result, scenario, request.policy)?;
+    let options = CodegenOptions {
+        crate_name,
+        standalone: request.standalone,
+        precision: request.precision,
+        language: request.language,
+    };
+    let krate = render_design(
+        &result,
+        certification.as_ref(),
+        scenario,
+        scenario_text,
+        &options,
+    )?;
+    Ok((krate, certification))
+}
+
+/// The certification of `design` that `policy` asks for: `None` for
+/// [`CertificationPolicy::Skip`], else the certificate with the scenario's
+/// `[certification]` requirements.
+///
+/// # Errors
+/// [`CodegenError::Certify`] if certification cannot run to the end;
+/// [`CodegenError::Uncertified`] under [`CertificationPolicy::Require`] when the
+/// design's sample time is not certified.
+pub fn certify_for_policy(
+    design: &Design,
+    scenario: &Scenario,
+    policy: CertificationPolicy,
+) -> Result<Option<Certification>, CodegenError> {
     let certification = match policy {
         CertificationPolicy::Skip => None,
         CertificationPolicy::Require | CertificationPolicy::Record => {
@@ -946,7 +1653,7 @@ pub fn generate_for_scenario(
                 minimum_rate: scenario.certification.minimum_rate,
                 ..CertifyOptions::default()
             };
-            Some(run_certification(&result, &scenario.network, &options)?)
+            Some(run_certification(design, &scenario.network, &options)?)
         }
     };
     if let (CertificationPolicy::Require, Some(c)) = (policy, &certification) {
@@ -964,37 +1671,107 @@ pub fn generate_for_scenario(
             });
         }
     }
-    let tables = ControllerTables::from_design(&result);
+    Ok(certification)
+}
+
+/// The crate of `design` (made from `scenario`, whose file text is `scenario_text`) with
+/// its `certification` recorded, in `options.precision`: what [`generate_for_scenario`]
+/// does after the design and the certification, for callers that render one design
+/// several ways (names, precisions) without certifying it again.
+///
+/// # Errors
+/// [`CodegenError::IllConditioned`] (and [`CodegenError::Rounding`]) from
+/// [`precision_check`], and the errors of [`generate`].
+pub fn render_design(
+    design: &Design,
+    certification: Option<&Certification>,
+    scenario: &Scenario,
+    scenario_text: &str,
+    options: &CodegenOptions,
+) -> Result<GeneratedCrate, CodegenError> {
+    let rounding = precision_check(design, options.precision)?;
+    let tables = ControllerTables::from_design(design);
     let mut provenance = Provenance::new(
         &scenario.name,
         scenario_text,
-        certification.as_ref().map(certification_summary),
+        certification.map(certification_summary),
     );
-    provenance.deployment = certification.as_ref().map(|c| c.deployment.clone());
-    let options = CodegenOptions {
-        crate_name,
-        standalone,
-    };
-    let limits = Limits::for_scenario(scenario);
-    Ok((
-        generate(&tables, &limits, &provenance, &options)?,
-        certification,
-    ))
+    provenance.deployment = certification.map(|c| c.deployment.clone());
+    provenance.control_rounding = rounding;
+    let limits = Limits::for_scenario(scenario, options.precision);
+    let mission = Mission::from_scenario(scenario);
+    generate(&tables, &mission, &limits, &provenance, options)
 }
 
-/// [`generate_for_scenario`] from the scenario's TOML text, with `policy`.
+/// Whether `design` may be generated in `precision`: for `f32`, the worst agent's
+/// control-rounding figure ([`worst_control_rounding`]) must not exceed
+/// [`MAX_CONTROL_ROUNDING`]; `f64` (the design's own precision) always may (`None`).
+///
+/// # Errors
+/// [`CodegenError::IllConditioned`] naming the agent and the figure;
+/// [`CodegenError::Rounding`] if the figure cannot be computed.
+pub fn precision_check(
+    design: &Design,
+    precision: Precision,
+) -> Result<Option<AgentRounding>, CodegenError> {
+    if precision == Precision::F64 {
+        return Ok(None);
+    }
+    let worst = worst_control_rounding(design, precision)?;
+    let r = worst.rounding;
+    if r.figure > MAX_CONTROL_ROUNDING {
+        return Err(CodegenError::IllConditioned {
+            agent: worst.agent,
+            precision: precision.type_name(),
+            figure: r.figure,
+            limit: MAX_CONTROL_ROUNDING,
+            gamma: r.gamma,
+            gain_norm: r.abs_gain_norm,
+            peak: r.peak_disturbance_gain,
+        });
+    }
+    Ok(Some(worst))
+}
+
+/// The agent whose gain has the largest control-rounding figure in `precision`, and the
+/// figure (agents with the same nominal model share a gain and a figure; the first such
+/// agent is named).
+///
+/// # Errors
+/// [`CodegenError::Rounding`] if a figure cannot be computed.
+pub fn worst_control_rounding(
+    design: &Design,
+    precision: Precision,
+) -> Result<AgentRounding, CodegenError> {
+    let mut worst: Option<AgentRounding> = None;
+    for agent in &design.agents {
+        let rounding = control_rounding(
+            agent.augmented_a.as_ref(),
+            agent.augmented_b.as_ref(),
+            agent.gain.as_ref(),
+            precision.unit_roundoff(),
+        )?;
+        if worst.is_none_or(|w| rounding.figure > w.rounding.figure) {
+            worst = Some(AgentRounding {
+                agent: agent.agent,
+                rounding,
+            });
+        }
+    }
+    worst.ok_or_else(|| CodegenError::InconsistentTables("the design has no agents".into()))
+}
+
+/// [`generate_for_scenario`] from the scenario's TOML text.
 ///
 /// # Errors
 /// [`CodegenError::Scenario`] for invalid text, and the errors of
 /// [`generate_for_scenario`].
 pub fn generate_from_scenario(
     scenario_text: &str,
-    crate_name: Option<&str>,
-    standalone: bool,
-    policy: CertificationPolicy,
+    request: &ScenarioCodegen<'_>,
 ) -> Result<GeneratedCrate, CodegenError> {
     let scenario = Scenario::from_toml_str(scenario_text)?;
-    generate_for_scenario(&scenario, scenario_text, crate_name, standalone, policy).map(|(c, _)| c)
+    generate_for_scenario(&scenario, scenario_text, request).map(|(c, _)| c)
 }
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 
 use super::*;
 use coreg_design::discrete::GainTable;
+use mission::Mission;
 
 /// Tables of the given sizes with varied, deterministic entries.
 pub(crate) fn synthetic_tables(
@@ -57,15 +58,22 @@ pub(crate) fn synthetic_tables(
     }
 }
 
+/// The placeholder path and schedule of synthetic tables.
+pub(crate) fn at_rest(t: &ControllerTables) -> Mission {
+    Mission::at_rest(t.dimension, t.order)
+}
+
 /// The default limits with link-weight bound 1 (a scenario of unit weights).
 pub(crate) fn limits() -> Limits {
-    Limits::resolve(&ControllerLimits::default(), 1.0)
+    Limits::resolve(&ControllerLimits::default(), 1.0, Precision::F64)
 }
 
 pub(crate) fn options(name: &str) -> CodegenOptions {
     CodegenOptions {
         crate_name: name.into(),
         standalone: false,
+        precision: Precision::F64,
+        language: Language::Rust,
     }
 }
 
@@ -95,7 +103,14 @@ fn file<'a>(c: &'a GeneratedCrate, path: &str) -> &'a str {
 fn renders_every_file_with_the_marker() {
     let t = synthetic_tables(3, 1, 4, 1, 1);
     let p = Provenance::new("paper", "text", None);
-    let c = generate(&t, &limits(), &p, &options("coreg-controller-x")).expect("renders");
+    let c = generate(
+        &t,
+        &at_rest(&t),
+        &limits(),
+        &p,
+        &options("coreg-controller-x"),
+    )
+    .expect("renders");
     let paths: Vec<_> = c.files.iter().map(|f| f.path.as_str()).collect();
     assert_eq!(
         paths,
@@ -120,9 +135,17 @@ fn renders_every_file_with_the_marker() {
 fn output_is_a_pure_function_of_the_inputs() {
     let t = synthetic_tables(2, 3, 3, 2, 9);
     let p = Provenance::new("s", "scenario text", Some("all 7 claims PASS".into()));
-    let a = generate(&t, &limits(), &p, &options("coreg-controller-s")).expect("renders");
+    let a = generate(
+        &t,
+        &at_rest(&t),
+        &limits(),
+        &p,
+        &options("coreg-controller-s"),
+    )
+    .expect("renders");
     let b = generate(
         &t.clone(),
+        &at_rest(&t.clone()),
         &limits(),
         &p.clone(),
         &options("coreg-controller-s"),
@@ -130,7 +153,14 @@ fn output_is_a_pure_function_of_the_inputs() {
     .expect("renders");
     assert_eq!(a, b);
     let other = Provenance::new("s", "scenario text.", None);
-    let c = generate(&t, &limits(), &other, &options("coreg-controller-s")).expect("renders");
+    let c = generate(
+        &t,
+        &at_rest(&t),
+        &limits(),
+        &other,
+        &options("coreg-controller-s"),
+    )
+    .expect("renders");
     assert_ne!(file(&a, "src/lib.rs"), file(&c, "src/lib.rs"));
     assert!(file(&a, "src/lib.rs").contains("Some(VERDICT)"));
     assert!(file(&c, "src/lib.rs").contains("CERTIFICATION: Option<&str> = None;"));
@@ -141,6 +171,7 @@ fn every_table_entry_is_written_bit_for_bit() {
     let t = synthetic_tables(2, 2, 3, 2, 4);
     let c = generate(
         &t,
+        &at_rest(&t),
         &limits(),
         &Provenance::new("s", "", None),
         &options("coreg-controller-s"),
@@ -165,7 +196,14 @@ fn standalone_crates_declare_an_empty_workspace() {
     let t = synthetic_tables(1, 0, 1, 1, 2);
     let mut o = options("coreg-controller-one");
     o.standalone = true;
-    let c = generate(&t, &limits(), &Provenance::new("one", "", None), &o).expect("renders");
+    let c = generate(
+        &t,
+        &at_rest(&t),
+        &limits(),
+        &Provenance::new("one", "", None),
+        &o,
+    )
+    .expect("renders");
     assert!(file(&c, "Cargo.toml").ends_with("\n[workspace]\n"));
 }
 
@@ -188,29 +226,50 @@ fn generated_code_is_rustfmt_clean_for_many_shapes() {
             } else {
                 ("s", None)
             };
+            // Names whose `use` line in the example lands on every length around rustfmt's
+            // limit (`use NAME::{EXAMPLE_IMPORTS};` of 96 to 101 columns), and long ones.
+            let use_line = |name_len: usize| name_len + 9 + EXAMPLE_IMPORTS.len();
             let name = if k % 3 == 0 {
                 format!("{}-{k}", &long_name[..50])
+            } else if k % 3 == 1 && k < 20 {
+                let target = 96 + (k / 3) % 6;
+                let len = (1..=64).find(|&l| use_line(l) == target).expect("a length");
+                format!("a{}", "b".repeat(len - 1))
             } else {
                 default_crate_name(&format!("n{n}m{m}"))
             };
-            // Long literals in the limits (and a weight bound below 1, which the examples use).
-            let limits = if k % 4 == 1 {
+            let precision = if k % 2 == 1 {
+                Precision::F32
+            } else {
+                Precision::F64
+            };
+            // Long literals in the limits (and a weight bound below 1, which the examples
+            // use), the longest of each type.
+            let limits = if k % 4 == 1 || k % 4 == 3 {
+                let (weight, path, saturation) = match precision {
+                    Precision::F64 => (0.30000000000000004, 1.2345678901234567e-300, f64::MAX),
+                    Precision::F32 => (0.3, 1.2345678e-30, f64::from(f32::MAX)),
+                };
                 Limits::resolve(
                     &ControllerLimits {
-                        max_link_weight: Some(0.30000000000000004),
-                        max_path_magnitude: Some(1.2345678901234567e-300),
-                        input_saturation: Some(1.7976931348623157e308),
+                        max_link_weight: Some(weight),
+                        max_path_magnitude: Some(path),
+                        input_saturation: Some(saturation),
                     },
                     1.0,
+                    precision,
                 )
             } else {
                 limits()
             };
+            let mut opts = options(&name);
+            opts.precision = precision;
             let c = generate(
                 &t,
+                &at_rest(&t),
                 &limits,
                 &Provenance::new(scenario, "", verdict),
-                &options(&name),
+                &opts,
             )
             .expect("renders");
             for f in c.files.iter().filter(|f| f.path.ends_with(".rs")) {
@@ -243,43 +302,43 @@ fn inconsistent_or_non_finite_tables_are_typed_errors() {
     let mut t = good.clone();
     t.agent_gain[1] = 5;
     assert!(matches!(
-        generate(&t, &limits(), &p, &o),
+        generate(&t, &at_rest(&t), &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.gains[0].compensator_gain[1].pop();
     assert!(matches!(
-        generate(&t, &limits(), &p, &o),
+        generate(&t, &at_rest(&t), &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.inverse_factorials.push(0.0);
     assert!(matches!(
-        generate(&t, &limits(), &p, &o),
+        generate(&t, &at_rest(&t), &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.offsets.pop();
     assert!(matches!(
-        generate(&t, &limits(), &p, &o),
+        generate(&t, &at_rest(&t), &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.sample_time = 0.0;
     assert!(matches!(
-        generate(&t, &limits(), &p, &o),
+        generate(&t, &at_rest(&t), &limits(), &p, &o),
         Err(CodegenError::InconsistentTables(_))
     ));
     let mut t = good.clone();
     t.gains[0].state_gain[1][2] = f64::NAN;
-    match generate(&t, &limits(), &p, &o) {
+    match generate(&t, &at_rest(&t), &limits(), &p, &o) {
         Err(CodegenError::NonFinite { what }) => assert_eq!(what, "K1[1][2] of gain set 0"),
         other => panic!("{other:?}"),
     }
     let mut t = good;
     t.offsets[1][0] = f64::INFINITY;
     assert!(matches!(
-        generate(&t, &limits(), &p, &o),
+        generate(&t, &at_rest(&t), &limits(), &p, &o),
         Err(CodegenError::NonFinite { .. })
     ));
 }
@@ -311,6 +370,7 @@ fn crate_names_are_checked_and_defaulted() {
     assert!(matches!(
         generate(
             &t,
+            &at_rest(&t),
             &limits(),
             &Provenance::new("s", "", None),
             &options("bad name")
@@ -324,6 +384,7 @@ fn write_crate_protects_foreign_files_and_removes_stale_generated_ones() {
     let t = synthetic_tables(2, 1, 2, 1, 8);
     let c = generate(
         &t,
+        &at_rest(&t),
         &limits(),
         &Provenance::new("s", "", None),
         &options("coreg-controller-s"),
@@ -421,7 +482,8 @@ fn scenario_limits_are_compiled_in_and_documented() {
     };
     let c = generate(
         &t,
-        &Limits::resolve(&given, 1.0),
+        &at_rest(&t),
+        &Limits::resolve(&given, 1.0, Precision::F64),
         &Provenance::new("s", "", None),
         &options("coreg-controller-s"),
     )
@@ -446,7 +508,7 @@ fn scenario_limits_are_compiled_in_and_documented() {
 fn default_limits_refuse_the_issue_9_inputs() {
     // specs/paper.toml gives no [control.limits]: every link weight of its network is 1.
     let scenario = Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("paper");
-    let limits = Limits::for_scenario(&scenario);
+    let limits = Limits::for_scenario(&scenario, Precision::F64);
     assert_eq!(
         limits.max_link_weight,
         Bound {
@@ -462,6 +524,7 @@ fn default_limits_refuse_the_issue_9_inputs() {
     assert!(f64::MAX > limits.max_path_magnitude.value);
     let c = generate(
         &synthetic_tables(3, 1, 4, 1, 1),
+        &at_rest(&synthetic_tables(3, 1, 4, 1, 1)),
         &limits,
         &Provenance::new("paper", "", None),
         &options("coreg-controller-paper"),
@@ -490,14 +553,19 @@ fn the_default_link_weight_bound_is_the_largest_link_of_the_network() {
     let scenario = Scenario::from_toml_str(&text).expect("valid scenario");
     // The heaviest link of any subgraph (2 — 3, weight 2.5; every other link weighs 1 or
     // 0.5). A link may appear once per graph, so no weights add up.
-    assert_eq!(Limits::for_scenario(&scenario).max_link_weight.value, 2.5);
+    assert_eq!(
+        Limits::for_scenario(&scenario, Precision::F64)
+            .max_link_weight
+            .value,
+        2.5
+    );
     let given = text.replace(
         "sample_time = 0.001",
         "sample_time = 0.001\n[control.limits]\nmax_link_weight = 7.0",
     );
     let scenario = Scenario::from_toml_str(&given).expect("valid scenario");
     assert_eq!(
-        Limits::for_scenario(&scenario).max_link_weight,
+        Limits::for_scenario(&scenario, Precision::F64).max_link_weight,
         Bound {
             value: 7.0,
             source: BoundSource::Scenario
@@ -533,9 +601,203 @@ fn invalid_limits_are_typed_errors() {
             "input_saturation",
         ),
     ] {
-        match generate(&t, &Limits::resolve(&given, 1.0), &p, &o) {
+        match generate(
+            &t,
+            &at_rest(&t),
+            &Limits::resolve(&given, 1.0, Precision::F64),
+            &p,
+            &o,
+        ) {
             Err(CodegenError::InvalidLimit { what: w, .. }) => assert_eq!(w, what),
             other => panic!("{what}: {other:?}"),
         }
+    }
+}
+
+/// The n = 2, m = 3 scenario with its poles spread over a wider range (the k-th of the
+/// 12 times `30^(k/11)`) and a finer sample time: a gain of ‖K‖ ≈ 1e8.
+fn ill_conditioned_scenario() -> String {
+    let text = include_str!("../scenarios/n2m3.toml");
+    let poles = [
+        -2.0, -2.5, -3.0, -3.5, -4.0, -4.5, -5.0, -5.5, -6.0, -6.5, -7.0, -7.5f64,
+    ];
+    let spread: Vec<String> = poles
+        .iter()
+        .enumerate()
+        .map(|(k, p)| format!("{:?}", p * 30f64.powf(k as f64 / 11.0)))
+        .collect();
+    let start = text.find("poles = [").expect("the scenario lists poles");
+    let end = start + text[start..].find(']').expect("the list ends") + 1;
+    format!(
+        "{}poles = [{}]{}",
+        &text[..start],
+        spread.join(", "),
+        &text[end..]
+    )
+    .replace("sample_time = 0.001", "sample_time = 0.0001")
+}
+
+#[test]
+fn an_ill_conditioned_gain_is_refused_in_f32_with_its_figure_and_rendered_in_f64() {
+    let text = ill_conditioned_scenario();
+    let refused = generate_from_scenario(
+        &text,
+        &ScenarioCodegen {
+            precision: Precision::F32,
+            ..ScenarioCodegen::with_policy(CertificationPolicy::Skip)
+        },
+    );
+    let Err(CodegenError::IllConditioned {
+        agent,
+        precision,
+        figure,
+        limit,
+        gamma,
+        gain_norm,
+        peak,
+    }) = refused
+    else {
+        panic!("expected a refusal, got {refused:?}");
+    };
+    assert_eq!((precision, limit), ("f32", MAX_CONTROL_ROUNDING));
+    assert!(figure > limit && figure.is_finite(), "{figure}");
+    assert!(gain_norm > 1e7, "{gain_norm}");
+    assert_eq!(figure, gamma * gain_norm * peak);
+    // The refused agent is the worst one: its figure is the largest of the design's.
+    let scenario = Scenario::from_toml_str(&text).expect("valid scenario");
+    let d = design(&scenario).expect("design");
+    let figures: Vec<f64> = d
+        .agents
+        .iter()
+        .map(|a| {
+            control_rounding(
+                a.augmented_a.as_ref(),
+                a.augmented_b.as_ref(),
+                a.gain.as_ref(),
+                Precision::F32.unit_roundoff(),
+            )
+            .expect("figure")
+            .figure
+        })
+        .collect();
+    let largest = figures.iter().copied().fold(0.0, f64::max);
+    assert_eq!(figures[agent - 1], largest);
+    assert_eq!(figure, largest);
+    let message = refused.unwrap_err().to_string();
+    for part in [
+        format!("agent {agent}"),
+        "too ill-conditioned for f32".to_owned(),
+        "--precision f64".to_owned(),
+    ] {
+        assert!(message.contains(&part), "{message}");
+    }
+    // The same design in f64 is rendered (its figure is not asked for).
+    generate_from_scenario(
+        &text,
+        &ScenarioCodegen {
+            precision: Precision::F64,
+            ..ScenarioCodegen::with_policy(CertificationPolicy::Skip)
+        },
+    )
+    .expect("the f64 crate renders");
+}
+
+#[test]
+fn the_paper_design_is_accepted_in_f32_and_records_its_figure() {
+    let text = include_str!("../../specs/paper.toml");
+    let c = generate_from_scenario(
+        text,
+        &ScenarioCodegen {
+            precision: Precision::F32,
+            ..ScenarioCodegen::with_policy(CertificationPolicy::Skip)
+        },
+    )
+    .expect("the paper design is well conditioned for f32");
+    let lib = file(&c, "src/lib.rs");
+    assert!(lib.contains("Control-rounding figure"));
+    let scenario = Scenario::from_toml_str(text).expect("paper");
+    let worst = worst_control_rounding(&design(&scenario).expect("design"), Precision::F32)
+        .expect("figures");
+    assert!(worst.rounding.figure < MAX_CONTROL_ROUNDING);
+    assert!(lib.contains(&format!(
+        "F = {:.3e} (agent {}",
+        worst.rounding.figure, worst.agent
+    )));
+    assert_eq!(constant(lib, "pub const SAMPLE_TIME: f32 = "), "0.001");
+    // The f64 check is no check: f64 is the design's own precision.
+    assert_eq!(
+        precision_check(&design(&scenario).expect("design"), Precision::F64),
+        Ok(None)
+    );
+}
+
+#[test]
+fn f32_crates_have_the_f32_defaults_and_refuse_values_beyond_the_f32_range() {
+    let scenario = Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("paper");
+    let limits = Limits::for_scenario(&scenario, Precision::F32);
+    assert_eq!(limits.max_path_magnitude.value, 2f64.powi(64));
+    assert_eq!(
+        limits.max_path_magnitude.value,
+        Precision::F32.default_max_path_magnitude()
+    );
+    let mut o = options("coreg-controller-paper");
+    o.precision = Precision::F32;
+    let t = synthetic_tables(3, 1, 4, 1, 1);
+    let c = generate(
+        &t,
+        &at_rest(&t),
+        &limits,
+        &Provenance::new("paper", "", None),
+        &o,
+    )
+    .expect("renders");
+    let lib = file(&c, "src/lib.rs");
+    assert_eq!(
+        constant(lib, "pub const MAX_PATH_MAGNITUDE: f32 = "),
+        "1.8446744e19"
+    );
+    assert!(lib.contains("pub type Vector = [f32; DIMENSION];"));
+    assert!(lib.contains("key: [u32; 3],"));
+    // A limit beyond the f32 range is refused by name; the f64 crate takes it.
+    let given = ControllerLimits {
+        max_path_magnitude: Some(1e300),
+        ..ControllerLimits::default()
+    };
+    match generate(
+        &t,
+        &at_rest(&t),
+        &Limits::resolve(&given, 1.0, Precision::F32),
+        &Provenance::new("paper", "", None),
+        &o,
+    ) {
+        Err(CodegenError::OutOfRange {
+            what,
+            value,
+            precision: "f32",
+        }) => assert_eq!((what.as_str(), value), ("max_path_magnitude", 1e300)),
+        other => panic!("expected OutOfRange, got {other:?}"),
+    }
+    generate(
+        &t,
+        &at_rest(&t),
+        &Limits::resolve(&given, 1.0, Precision::F64),
+        &Provenance::new("paper", "", None),
+        &options("coreg-controller-paper"),
+    )
+    .expect("in the f64 range");
+    // So is a table entry, with its name.
+    let mut big = t.clone();
+    big.gains[0].state_gain[1][2] = -1e39;
+    match generate(
+        &big,
+        &at_rest(&big),
+        &limits,
+        &Provenance::new("paper", "", None),
+        &o,
+    ) {
+        Err(e @ CodegenError::OutOfRange { .. }) => {
+            assert!(e.to_string().contains("K1[1][2] of gain set 0"), "{e}")
+        }
+        other => panic!("expected OutOfRange, got {other:?}"),
     }
 }

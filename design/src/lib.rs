@@ -20,6 +20,8 @@
 //!   (certification in `coreg-certify`, codegen, simulation) consumes;
 //! - [`discrete`]: the sampled-data law's constants ([`discrete::ControllerTables`]), the
 //!   single definition the generated code and the reference controller implement;
+//! - [`rounding`]: how much a control law loses in a shorter floating-point type (the
+//!   figure behind refusing `f32` for an ill-conditioned gain);
 //! - [`linalg`]: small dense helpers (Kronecker products, eigenvalues, `expm`);
 //! - [`rng`]: the workspace's one seeded random stream.
 //!
@@ -38,6 +40,7 @@ pub mod linalg;
 pub mod lqr;
 pub mod place;
 pub mod rng;
+pub mod rounding;
 pub mod scenario;
 
 pub use design::{design, design_with, AgentDesign, Design, DesignError};

@@ -20,7 +20,7 @@ use crate::rng::Rng;
 use coreg_design::scenario::{Edge, Graph, Network};
 
 /// Relative tolerance of the integer dwell test and of switch-instant comparisons.
-const SWITCH_TOLERANCE: f64 = 1e-9;
+const SWITCH_TOLERANCE: f64 = Network::DWELL_TOLERANCE;
 
 /// One subgraph's incoming links per agent, in flat arrays (no allocation to read).
 #[derive(Debug, Clone, PartialEq)]
@@ -118,12 +118,7 @@ impl Schedule {
             Network::Static(_) => None,
             Network::Switching { dwell, .. } => Some(*dwell),
         };
-        let dwell_samples = dwell.and_then(|d| {
-            let ratio = d / sample_time;
-            let r = ratio.round();
-            ((ratio - r).abs() <= SWITCH_TOLERANCE * ratio.max(1.0) && r >= 1.0)
-                .then_some(r as usize)
-        });
+        let dwell_samples = network.samples_per_dwell(sample_time);
         Self {
             graphs,
             dwell,

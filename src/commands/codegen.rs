@@ -14,11 +14,14 @@
 
 use super::{load_scenario, CliError, EXIT_CLAIM_FAILED};
 use coreg_codegen::write::{check_destination, write_crate_observed};
-use coreg_codegen::{generate_for_scenario, CertificationPolicy};
+use coreg_codegen::{
+    generate_for_scenario, CertificationPolicy, Language, Precision, ScenarioCodegen,
+};
 use std::path::Path;
 use std::process::ExitCode;
 
-/// Runs `coreg codegen <scenario> --out DIR [--name NAME] [--standalone] [--allow-uncertified]`.
+/// Runs `coreg codegen <scenario> --out DIR [--name NAME] [--standalone] [--allow-uncertified]
+/// [--precision f32|f64] [--lang rust|c]`.
 ///
 /// The design is always certified first. Without `--allow-uncertified`, a design whose
 /// sample time is not certified is refused (exit [`EXIT_CLAIM_FAILED`], nothing
@@ -30,6 +33,8 @@ pub fn run(
     name: Option<&str>,
     standalone: bool,
     allow_uncertified: bool,
+    precision: Precision,
+    language: Language,
 ) -> Result<ExitCode, CliError> {
     refuse_input_inside(scenario_path, out)?;
     let super::LoadedScenario { scenario, text, .. } = load_scenario(scenario_path)?;
@@ -41,7 +46,14 @@ pub fn run(
     } else {
         CertificationPolicy::Require
     };
-    let (krate, certification) = generate_for_scenario(&scenario, &text, name, standalone, policy)?;
+    let request = ScenarioCodegen {
+        crate_name: name,
+        standalone,
+        policy,
+        precision,
+        language,
+    };
+    let (krate, certification) = generate_for_scenario(&scenario, &text, &request)?;
     let delay = std::env::var("COREG_TEST_WRITE_DELAY_MS")
         .ok()
         .and_then(|v| v.parse::<u64>().ok());
@@ -56,8 +68,12 @@ pub fn run(
     for note in &summary.recovered {
         eprintln!("note: {note}");
     }
+    let what = match language {
+        Language::Rust => "crate",
+        Language::C => "C sources of",
+    };
     println!(
-        "crate {} in {}: {} file(s) written, {} unchanged, {} stale removed",
+        "{what} {} in {}: {} file(s) written, {} unchanged, {} stale removed",
         krate.name,
         out.display(),
         summary.written.len(),

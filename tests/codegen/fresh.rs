@@ -7,7 +7,7 @@
 
 use super::support::{assert_rustfmt_clean, tools_required, Rng, TempDir, EXAMPLES};
 use coreg_codegen::write::write_crate;
-use coreg_codegen::{generate_from_scenario, CertificationPolicy};
+use coreg_codegen::{generate_from_scenario, CertificationPolicy, Precision, ScenarioCodegen};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
@@ -99,32 +99,44 @@ fn a_random_new_setting_generates_a_crate_whose_tests_pass() {
     let (n, m) = (rng.range(1, 5), rng.range(0, 5));
     eprintln!("fresh setting: seed {seed}, n = {n}, m = {m}");
     let text = scenario_text(&mut rng, n, m);
-    let krate = generate_from_scenario(&text, None, true, CertificationPolicy::Skip)
-        .unwrap_or_else(|e| panic!("seed {seed}: {e}\nscenario:\n{text}"));
-    let lib = krate
-        .files
-        .iter()
-        .find(|f| f.path == "src/lib.rs")
-        .expect("lib.rs");
-    // The scenario's limits are compiled in; the crate's own tests enforce them.
-    for item in [
-        "pub const MAX_PATH_MAGNITUDE: f64 = 10000.0;",
-        "pub const INPUT_SATURATION: Option<f64> = Some(50.0);",
-    ] {
-        assert!(lib.contents.contains(item), "lib.rs lacks `{item}`");
+    // Both precisions: the f32 crate's own tests hold it to tolerances derived from f32's
+    // unit roundoff, in the same random setting.
+    for precision in [Precision::F64, Precision::F32] {
+        let float = precision.type_name();
+        let krate = generate_from_scenario(
+            &text,
+            &ScenarioCodegen {
+                standalone: true,
+                precision,
+                ..ScenarioCodegen::with_policy(CertificationPolicy::Skip)
+            },
+        )
+        .unwrap_or_else(|e| panic!("seed {seed}, {float}: {e}\nscenario:\n{text}"));
+        let lib = krate
+            .files
+            .iter()
+            .find(|f| f.path == "src/lib.rs")
+            .expect("lib.rs");
+        // The scenario's limits are compiled in; the crate's own tests enforce them.
+        for item in [
+            format!("pub const MAX_PATH_MAGNITUDE: {float} = 10000.0;"),
+            format!("pub const INPUT_SATURATION: Option<{float}> = Some(50.0);"),
+        ] {
+            assert!(lib.contents.contains(&item), "lib.rs lacks `{item}`");
+        }
+        let tmp = TempDir::new("fresh");
+        let dir = tmp.path().join("crate");
+        write_crate(&dir, &krate).expect("writes the crate");
+        assert_rustfmt_clean(&[dir.join("src/lib.rs"), dir.join("examples/usage.rs")]);
+        let out = cargo(&dir, &tmp.path().join("target"), &["test"]);
+        assert_success(
+            &format!("`cargo test` of the n = {n}, m = {m} {float} crate (seed {seed})"),
+            &out,
+        );
+        // The unit tests and the doc test both ran.
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.matches("test result: ok.").count() >= 2, "{stdout}");
     }
-    let tmp = TempDir::new("fresh");
-    let dir = tmp.path().join("crate");
-    write_crate(&dir, &krate).expect("writes the crate");
-    assert_rustfmt_clean(&[dir.join("src/lib.rs"), dir.join("examples/usage.rs")]);
-    let out = cargo(&dir, &tmp.path().join("target"), &["test"]);
-    assert_success(
-        &format!("`cargo test` of the n = {n}, m = {m} crate (seed {seed})"),
-        &out,
-    );
-    // The unit tests and the doc test both ran.
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.matches("test result: ok.").count() >= 2, "{stdout}");
 }
 
 /// Whether the standard library for `target` is installed in the active toolchain.
@@ -149,9 +161,12 @@ fn a_generated_crate_builds_for_a_bare_metal_target() {
     let example = &EXAMPLES[0];
     let krate = generate_from_scenario(
         &example.scenario_text(),
-        Some(example.name),
-        true,
-        CertificationPolicy::Skip,
+        &ScenarioCodegen {
+            crate_name: Some(example.name),
+            standalone: true,
+            precision: example.precision,
+            ..ScenarioCodegen::with_policy(CertificationPolicy::Skip)
+        },
     )
     .expect("paper crate");
     let lib = krate
@@ -196,9 +211,12 @@ fn a_generated_crate_links_into_a_no_std_static_library() {
     let example = &EXAMPLES[0];
     let krate = generate_from_scenario(
         &example.scenario_text(),
-        Some(example.name),
-        false,
-        CertificationPolicy::Skip,
+        &ScenarioCodegen {
+            crate_name: Some(example.name),
+            standalone: false,
+            precision: example.precision,
+            ..ScenarioCodegen::with_policy(CertificationPolicy::Skip)
+        },
     )
     .expect("paper crate");
     let tmp = TempDir::new("no-std-probe");

@@ -1,20 +1,46 @@
 //! The checked-in examples under `generated/` are exactly what codegen produces now.
 
 use super::support::{assert_rustfmt_clean, files_under, repo, TempDir, EXAMPLES};
+use coreg_certify::synthesis::design;
 use coreg_codegen::write::write_crate;
-use coreg_codegen::{generate_from_scenario, CertificationPolicy};
+use coreg_codegen::{
+    certify_for_policy, render_design, CertificationPolicy, CodegenOptions, Language,
+};
+use coreg_design::Scenario;
 
 #[test]
 fn regenerating_every_example_reproduces_generated_byte_for_byte() {
-    for example in &EXAMPLES {
+    // Each scenario is designed and certified once, then rendered for every example made
+    // from it (the paper's f64 and f32 crates share one certification).
+    let mut scenarios: Vec<&str> = EXAMPLES.iter().map(|e| e.scenario).collect();
+    scenarios.sort_unstable();
+    scenarios.dedup();
+    let mut prepared = Vec::new();
+    for file in scenarios {
+        let example = EXAMPLES
+            .iter()
+            .find(|e| e.scenario == file)
+            .expect("listed");
         let text = example.scenario_text();
-        let krate = generate_from_scenario(
-            &text,
-            Some(example.name),
-            false,
-            CertificationPolicy::Record,
-        )
-        .unwrap_or_else(|e| panic!("{}: {e}", example.scenario));
+        let scenario = Scenario::from_toml_str(&text).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let result = design(&scenario).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let certification = certify_for_policy(&result, &scenario, CertificationPolicy::Record)
+            .unwrap_or_else(|e| panic!("{file}: {e}"));
+        prepared.push((file, text, scenario, result, certification));
+    }
+    for example in &EXAMPLES {
+        let (_, text, scenario, result, certification) = prepared
+            .iter()
+            .find(|p| p.0 == example.scenario)
+            .expect("prepared above");
+        let options = CodegenOptions {
+            crate_name: example.name.to_owned(),
+            standalone: false,
+            precision: example.precision,
+            language: example.language,
+        };
+        let krate = render_design(result, certification.as_ref(), scenario, text, &options)
+            .unwrap_or_else(|e| panic!("{}: {e}", example.dir));
         let tmp = TempDir::new("staleness");
         write_crate(tmp.path(), &krate).expect("writes into a fresh directory");
         let checked_in = repo().join(example.dir);
@@ -42,6 +68,7 @@ fn regenerating_every_example_reproduces_generated_byte_for_byte() {
 fn every_example_is_rustfmt_clean() {
     let files: Vec<_> = EXAMPLES
         .iter()
+        .filter(|e| e.language == Language::Rust)
         .flat_map(|e| {
             let dir = repo().join(e.dir);
             [dir.join("src/lib.rs"), dir.join("examples/usage.rs")]

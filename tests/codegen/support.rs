@@ -1,6 +1,7 @@
 //! Helpers shared by the codegen tests: repository paths, temporary directories, a small
 //! seeded random number generator and the checked-in examples.
 
+use coreg_codegen::{Language, Precision};
 use coreg_design::rng::SplitMix64;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -19,37 +20,85 @@ pub struct Example {
     pub dir: &'static str,
     /// Cargo package name.
     pub name: &'static str,
+    /// The floating-point type it is generated in.
+    pub precision: Precision,
+    /// The language it is generated in.
+    pub language: Language,
 }
 
 /// Every checked-in example under `generated/`.
-pub const EXAMPLES: [Example; 4] = [
+pub const EXAMPLES: [Example; 8] = [
     Example {
         scenario: "specs/paper.toml",
         dir: "generated/paper",
         name: "coreg-controller-paper",
+        precision: Precision::F64,
+        language: Language::Rust,
     },
     Example {
         scenario: "specs/comparative.toml",
         dir: "generated/comparative",
         name: "coreg-controller-comparative",
+        precision: Precision::F64,
+        language: Language::Rust,
     },
     Example {
         scenario: "codegen/scenarios/n2m3.toml",
         dir: "generated/n2m3",
         name: "coreg-controller-n2m3",
+        precision: Precision::F64,
+        language: Language::Rust,
     },
     Example {
         scenario: "specs/paper-lmi.toml",
         dir: "generated/paper-lmi",
         name: "coreg-controller-paper-lmi",
+        precision: Precision::F64,
+        language: Language::Rust,
+    },
+    Example {
+        scenario: "specs/paper.toml",
+        dir: "generated/paper-f32",
+        name: "coreg-controller-paper-f32",
+        precision: Precision::F32,
+        language: Language::Rust,
+    },
+    Example {
+        scenario: "specs/comparative.toml",
+        dir: "generated/comparative-f32",
+        name: "coreg-controller-comparative-f32",
+        precision: Precision::F32,
+        language: Language::Rust,
+    },
+    Example {
+        scenario: "codegen/scenarios/n2m3.toml",
+        dir: "generated/n2m3-f32",
+        name: "coreg-controller-n2m3-f32",
+        precision: Precision::F32,
+        language: Language::Rust,
+    },
+    Example {
+        scenario: "specs/paper.toml",
+        dir: "generated/paper-c",
+        name: "coreg-controller-paper",
+        precision: Precision::F64,
+        language: Language::C,
     },
 ];
 
 impl Example {
     /// The command that regenerates this example.
     pub fn refresh_command(&self) -> String {
+        let precision = match self.precision {
+            Precision::F64 => "",
+            Precision::F32 => " --precision f32",
+        };
+        let language = match self.language {
+            Language::Rust => "",
+            Language::C => " --lang c",
+        };
         format!(
-            "cargo run --release -- codegen {} --out {} --name {}",
+            "cargo run --release -- codegen {} --out {} --name {}{language}{precision}",
             self.scenario, self.dir, self.name
         )
     }

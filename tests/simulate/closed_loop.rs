@@ -18,7 +18,7 @@ use coreg_sim::{Run, SimConfig};
 
 /// Horizon of the paper case: the observer (certified 0.54 1/s) needs about 35 s to
 /// bring an initial error of ~10 below 1e-6.
-const PAPER_HORIZON: f64 = 40.0;
+pub(super) const PAPER_HORIZON: f64 = 40.0;
 /// Horizon of the m = 2 case (observer certified 0.37 1/s).
 const COMPARATIVE_HORIZON: f64 = 60.0;
 /// Length of the final stretch over which decay rates are measured.
@@ -106,7 +106,7 @@ fn horizon_for(case: &Case) -> f64 {
 const N2M3_SAMPLE_DIVISOR: f64 = 4.0;
 
 /// The config of the n2m3 case's run (horizon from its certificate, h/4).
-fn n2m3_config(case: &Case) -> SimConfig {
+pub(super) fn n2m3_config(case: &Case) -> SimConfig {
     let mut config = case.config(horizon_for(case));
     config.sample_time /= N2M3_SAMPLE_DIVISOR;
     config
@@ -127,11 +127,17 @@ fn n2m3_crate_converges_at_the_certified_rate() {
 /// run-time argument of every controller).
 const COMPARATIVE_SAMPLE_DIVISOR: f64 = 8.0;
 
+/// The config of the comparative case's run (60 s, h/8).
+pub(super) fn comparative_config(case: &Case) -> SimConfig {
+    let mut config = case.config(COMPARATIVE_HORIZON);
+    config.sample_time /= COMPARATIVE_SAMPLE_DIVISOR;
+    config
+}
+
 #[test]
 fn comparative_crate_converges_at_the_certified_rate() {
     let case = comparative();
-    let mut config = case.config(COMPARATIVE_HORIZON);
-    config.sample_time /= COMPARATIVE_SAMPLE_DIVISOR;
+    let config = comparative_config(case);
     let run = run_controllers(generated::Comparative::for_config(&config), &config);
     assert_case_converges(case, &run, "generated/comparative (m = 2)");
 }

@@ -167,16 +167,31 @@ pub fn envelope(run: &Run, column: usize, t: f64, window: f64) -> f64 {
 /// one; about ln(20)/rate seconds before the end, if it is still decaying), and a metric
 /// whose final level is at round-off is exempt.
 pub fn assert_converges(run: &Run, predicted: f64, stretch: f64, period: f64, what: &str) {
+    assert_converges_to(run, predicted, stretch, period, &[CONVERGED; 4], what);
+}
+
+/// [`assert_converges`] with a level per metric (in [`METRICS`] order) in place of
+/// [`CONVERGED`]: for runs whose floor is set by something other than f64 round-off (the
+/// f32 controllers).
+pub fn assert_converges_to(
+    run: &Run,
+    predicted: f64,
+    stretch: f64,
+    period: f64,
+    levels: &[f64; 4],
+    what: &str,
+) {
     assert!(
         predicted > 0.0,
         "{what}: certificate predicts no convergence ({predicted})"
     );
     let t_end = run.summary.horizon;
     let times = run.trace.times();
-    for (m, &(name, column)) in run.summary.metrics.iter().zip(METRICS.iter()) {
+    for ((m, &(name, column)), &level) in run.summary.metrics.iter().zip(METRICS.iter()).zip(levels)
+    {
         assert!(
-            m.final_value < CONVERGED && m.worst_last_second < CONVERGED,
-            "{what}: {name} ends at {:.3e} (worst over the last second {:.3e}), not below {CONVERGED:e}",
+            m.final_value < level && m.worst_last_second < level,
+            "{what}: {name} ends at {:.3e} (worst over the last second {:.3e}), not below {level:e}",
             m.final_value,
             m.worst_last_second
         );
@@ -193,8 +208,11 @@ pub fn assert_converges(run: &Run, predicted: f64, stretch: f64, period: f64, wh
             .filter(|&t| t >= period)
             .find(|&t| envelope(run, column, t, period) <= FLOOR_FACTOR * final_level)
             .unwrap_or(t_end);
-        let t1 = t2 - stretch;
-        assert!(t1 >= period, "{what}: {name} reaches its final level after {t2:.1} s: no stretch of {stretch} s to measure");
+        // A metric that reaches its floor early (an f32 floor, far above round-off, met
+        // by a part faster than the slowest) is measured over the stretch it has, if
+        // that holds at least one period of the schedule after the first.
+        let t1 = (t2 - stretch).max(period);
+        assert!(t2 - t1 >= period, "{what}: {name} reaches its final level after {t2:.1} s: no stretch of one period ({period} s) after the first to measure");
         let rate = envelope_decay_rate(&run.trace, column, t1, t2, period);
         // The envelopes at t1 and t2 exist and are finite (checked by `envelope`), so a
         // NaN rate fails the comparison below (NaN ≥ x is false) with the message.

@@ -17,6 +17,7 @@
 //! - [`baseline`]: the comparison law on the static and the switching graph;
 //! - [`noise`]: bounded errors under measurement noise; reproducibility;
 //! - [`offset`]: the constant offset `e_i → −c` and its removal by an absolute fix;
+//! - [`precision`]: the f32 crates in closed loop beside the f64 ones, their floors;
 //! - [`sampled`]: the sampled-data certificate at 0.5, 0.9 and 1 × its certified sample
 //!   time (exact discrete maps at 10⁴ points, vertex simulations at the certified rate),
 //!   and a diverging vertex simulation at 1.5 × the necessary bound.
@@ -28,4 +29,5 @@ mod generated;
 mod network;
 mod noise;
 mod offset;
+mod precision;
 mod sampled;

@@ -242,6 +242,26 @@ impl Network {
         }
     }
 
+    /// Relative tolerance of [`Network::samples_per_dwell`]'s whole-number test.
+    pub const DWELL_TOLERANCE: f64 = 1e-9;
+
+    /// `dwell / sample_time` when it is a whole number ≥ 1 (to within a relative
+    /// [`Network::DWELL_TOLERANCE`], so `0.3 / 0.1 = 2.9999999999999996` counts as 3),
+    /// else `None`; `None` for a static network. With it the subgraph active at sample k
+    /// is `(k div samples) mod K`, in integers, hitting every switch instant exactly.
+    pub fn samples_per_dwell(&self, sample_time: f64) -> Option<usize> {
+        let Network::Switching { dwell, .. } = self else {
+            return None;
+        };
+        let ratio = dwell / sample_time;
+        let whole = ratio.round();
+        let fits = ratio.is_finite()
+            && whole >= 1.0
+            && whole < usize::MAX as f64
+            && (ratio - whole).abs() <= Self::DWELL_TOLERANCE * ratio.max(1.0);
+        fits.then_some(whole as usize)
+    }
+
     /// Index of the subgraph active at time `t ≥ 0` (always 0 for a static network).
     pub fn active_index(&self, t: f64) -> usize {
         match self {

@@ -36,6 +36,11 @@
 //! and multiplications only: no transcendental function, no libm) and cached while `dt`
 //! and the link weights stay the same.
 //!
+//! Every state entry advances by adding its step with compensated summation (Knuth's
+//! TwoSum; the rounding error of each update is carried to the next), so the small
+//! steps of a fine sample time are not lost against large entries: the state is kept to
+//! about twice the type's precision.
+//!
 //! Error order: the internal-model update is the exact zero-order-hold discretization;
 //! the observer and estimator updates are exact for the free motion and for the agent's
 //! own coupling and hold the neighbours' messages over the step (global error O(h)). The
@@ -194,6 +199,90 @@ pub const OFFSETS: [Vector; AGENT_COUNT] = [
     [5.0, 0.0, -3.0],
     [-5.0, 0.0, -3.0],
 ];
+
+/// The leader's path `r_0(t) = Σ_k a_k t^k` (eq. 3, the scenario's `[path] coefficients`):
+/// `PATH_COEFFICIENTS[k]` is `a_k`. [`leader_path`] evaluates it, for the agent that acts
+/// as or relays the leader.
+#[allow(clippy::approx_constant)]
+pub const PATH_COEFFICIENTS: [Vector; AXIS_STATES] = [[-10.0, 5.0, 0.0], [2.0, 4.0, 1.0]];
+
+/// `r_0(t)` by Horner's rule from [`PATH_COEFFICIENTS`].
+pub fn leader_path(t: f64) -> Vector {
+    let mut r = PATH_COEFFICIENTS[ORDER];
+    for k in (0..ORDER).rev() {
+        for (x, a) in r.iter_mut().zip(&PATH_COEFFICIENTS[k]) {
+            *x = *x * t + a;
+        }
+    }
+    r
+}
+
+/// Number of subgraphs the network switches through, in turn (1: a static network).
+pub const SUBGRAPH_COUNT: usize = 6;
+/// How long each subgraph is active (s); `None` for a static network.
+pub const DWELL: Option<f64> = Some(0.1);
+/// `DWELL / SAMPLE_TIME` when it is a whole number (what the certificate's analysis of
+/// the switching assumes), else `None`.
+pub const SAMPLES_PER_DWELL: Option<usize> = Some(100);
+// [`subgraph_at_sample`] divides by both: neither is zero.
+const _: () = assert!(SUBGRAPH_COUNT >= 1);
+const _: () = assert!(!matches!(SAMPLES_PER_DWELL, Some(0)));
+/// Number of directed links over all subgraphs ([`links`]).
+pub const LINK_COUNT: usize = 10;
+/// The subgraph of each link (links sorted by subgraph, then receiver, then sender).
+pub const LINK_SUBGRAPH: [usize; LINK_COUNT] = [0, 1, 1, 2, 2, 3, 3, 4, 5, 5];
+/// The sending node of each link (0 = leader, j = agent j).
+pub const LINK_FROM: [usize; LINK_COUNT] = [0, 2, 1, 3, 2, 4, 3, 0, 4, 1];
+/// The receiving agent of each link (1-based).
+pub const LINK_TO: [usize; LINK_COUNT] = [1, 1, 2, 2, 3, 3, 4, 3, 1, 4];
+/// The weight `a_ij` of each link.
+#[allow(clippy::approx_constant)]
+pub const LINK_WEIGHT: [f64; LINK_COUNT] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+
+/// One directed link of the network: in subgraph `subgraph`, agent `to` hears node `from`
+/// (0 is the leader) with weight `a_ij = weight`. A link between two agents that the
+/// scenario declares undirected appears once in each direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    /// The subgraph (0-based, in switching order).
+    pub subgraph: usize,
+    /// The sending node.
+    pub from: usize,
+    /// The receiving agent.
+    pub to: usize,
+    /// The link weight.
+    pub weight: f64,
+}
+
+/// Every link of every subgraph, sorted by subgraph, then receiver, then sender.
+pub fn links() -> impl Iterator<Item = Link> {
+    (0..LINK_COUNT).map(|i| Link {
+        subgraph: LINK_SUBGRAPH[i],
+        from: LINK_FROM[i],
+        to: LINK_TO[i],
+        weight: LINK_WEIGHT[i],
+    })
+}
+
+/// The links agent `agent` (1-based) hears in subgraph `subgraph`: the messages it
+/// should receive in a sample where that subgraph is active.
+pub fn links_into(agent: usize, subgraph: usize) -> impl Iterator<Item = Link> {
+    links().filter(move |l| l.to == agent && l.subgraph == subgraph)
+}
+
+/// The subgraph active at sample `k` (time `k · SAMPLE_TIME` from the start of the
+/// schedule): `(k div SAMPLES_PER_DWELL) mod SUBGRAPH_COUNT` in integers, hitting every
+/// switch exactly; for a dwell that is not a whole number of samples, from the time
+/// `k · SAMPLE_TIME / DWELL` truncated; always 0 for a static network.
+pub fn subgraph_at_sample(k: u64) -> usize {
+    let count = SUBGRAPH_COUNT as u64;
+    let period = match (SAMPLES_PER_DWELL, DWELL) {
+        (Some(samples), _) => k / samples as u64,
+        (None, Some(dwell)) => (k as f64 * SAMPLE_TIME / dwell) as u64,
+        (None, None) => 0,
+    };
+    (period % count) as usize
+}
 
 /// Where this crate came from.
 pub mod provenance {
@@ -412,7 +501,47 @@ pub struct Controller {
     eta: StateVector,
     zeta: Vector,
     z: StateVector,
+    carry: Carry,
     coupling: Coupling,
+}
+
+/// The low-order parts of the state that compensated summation keeps: the state is
+/// `eta + carry.eta` (and so on), to about twice the type's precision. Each update adds
+/// a small step to a large state entry (`η ← η + h η' + …` and `ζ ← ζ + h v + …`).
+/// Rounded alone, every sample would lose up to half a unit in the last place of the
+/// entry, and the losses would add up over the samples (in f32, the observer and the
+/// formation would settle at about 1e-3 of their initial error on the paper's path).
+/// Carried, each loss is added back at the next update (Knuth's TwoSum gives the
+/// rounding error of a sum exactly).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Carry {
+    eta: StateVector,
+    zeta: Vector,
+    z: StateVector,
+}
+
+impl Carry {
+    /// A state given in the type: nothing carried.
+    const ZERO: Carry = Carry {
+        eta: [0.0; STATES],
+        zeta: [0.0; DIMENSION],
+        z: [0.0; STATES],
+    };
+}
+
+/// `(s, e)` with `s = fl(x + y)` and `s + e = x + y` exactly (Knuth's TwoSum, 6
+/// operations, no branch, correct whatever the magnitudes).
+fn two_sum(x: f64, y: f64) -> (f64, f64) {
+    let s = x + y;
+    let y_part = s - x;
+    let x_part = s - y_part;
+    (s, (x - x_part) + (y - y_part))
+}
+
+/// The entry `value + carry` (a state entry and its carried part) advanced by `step`:
+/// the new entry and its new carried part.
+fn compensated_add(value: f64, carry: f64, step: f64) -> (f64, f64) {
+    two_sum(value, step + carry)
 }
 
 /// The coupling responses of the last step, with the `(dt, d_i, d'_i)` they belong to
@@ -463,7 +592,7 @@ impl Coupling {
 /// [`TAYLOR_DEGREE`] Taylor series, then squared s times (`(E, f)² = (E², E f + f)`).
 #[allow(clippy::needless_range_loop)] // the index arithmetic mirrors the equations
 fn held_input_response<const K: usize>(a: &[[f64; K]; K], b: &[f64; K], h: f64) -> [f64; K] {
-    let mut norm = 0.0f64;
+    let mut norm: f64 = 0.0;
     for c in 0..K {
         let mut col = 0.0;
         for r in 0..K {
@@ -612,6 +741,7 @@ impl Controller {
             eta,
             zeta,
             z,
+            carry: Carry::ZERO,
             coupling: Coupling::EMPTY,
         })
     }
@@ -637,6 +767,7 @@ impl Controller {
         self.eta = eta;
         self.zeta = zeta;
         self.z = z;
+        self.carry = Carry::ZERO;
         self.coupling = Coupling::EMPTY;
         Ok(())
     }
@@ -651,7 +782,9 @@ impl Controller {
         self.gain_set
     }
 
-    /// The current compensator state `(η_i, ζ_i, z_i)`.
+    /// The current compensator state `(η_i, ζ_i, z_i)`, each entry rounded to the type
+    /// (the low-order parts compensated summation carries, at most half a unit in the
+    /// last place of each entry, stay internal; [`Controller::reset`] clears them).
     pub fn state(&self) -> (&StateVector, &Vector, &StateVector) {
         (&self.eta, &self.zeta, &self.z)
     }
@@ -770,27 +903,42 @@ impl Controller {
         };
         let injection = coupling.observer;
 
+        // Each entry advances by its step, added with its carried part (`Carry`): the
+        // step of slot `row` is the free motion of the higher slots (c_0 = 1 leaves the
+        // entry itself) plus the coupling, or the held error's integral for z.
         let mut eta = [0.0; STATES];
         let mut zeta = [0.0; DIMENSION];
         let mut z = [0.0; STATES];
+        let mut carry = Carry::ZERO;
         for a in 0..DIMENSION {
             let base = a * AXIS_STATES;
             // ê_i = ζ_i − r_i − r_fi (eq. 27).
             let error = self.zeta[a] - path_estimate[a] - self.offset[a];
             for row in 0..AXIS_STATES {
-                let mut eta_acc = 0.0;
-                let mut z_acc = 0.0;
-                for col in row..AXIS_STATES {
-                    eta_acc += coefficients[col - row] * self.eta[base + col];
-                    z_acc += coefficients[col - row] * self.z[base + col];
+                let slot = base + row;
+                let mut eta_step = injection[row] * observer_sum[a];
+                let mut z_step = coefficients[AXIS_STATES - row] * error;
+                for col in row + 1..AXIS_STATES {
+                    eta_step += coefficients[col - row] * self.eta[base + col];
+                    z_step += coefficients[col - row] * self.z[base + col];
                 }
-                eta[base + row] = eta_acc + injection[row] * observer_sum[a];
-                z[base + row] = z_acc + coefficients[AXIS_STATES - row] * error;
+                (eta[slot], carry.eta[slot]) =
+                    compensated_add(self.eta[slot], self.carry.eta[slot], eta_step);
+                (z[slot], carry.z[slot]) =
+                    compensated_add(self.z[slot], self.carry.z[slot], z_step);
             }
-            zeta[a] = self.zeta[a] + velocity[a] * dt + estimator_sum[a] * coupling.estimator;
+            let zeta_step = velocity[a] * dt + estimator_sum[a] * coupling.estimator;
+            (zeta[a], carry.zeta[a]) = compensated_add(self.zeta[a], self.carry.zeta[a], zeta_step);
         }
 
-        if !(all_finite(&control) && all_finite(&eta) && all_finite(&zeta) && all_finite(&z)) {
+        if !(all_finite(&control)
+            && all_finite(&eta)
+            && all_finite(&zeta)
+            && all_finite(&z)
+            && all_finite(&carry.eta)
+            && all_finite(&carry.zeta)
+            && all_finite(&carry.z))
+        {
             return Err(StepError::NonFiniteResult);
         }
         if let Some(limit) = INPUT_SATURATION {
@@ -801,6 +949,7 @@ impl Controller {
         self.eta = eta;
         self.zeta = zeta;
         self.z = z;
+        self.carry = carry;
         self.coupling = coupling;
         Ok(Output {
             control,
@@ -814,6 +963,9 @@ mod tests {
     use super::*;
 
     const ZERO: Vector = [0.0; DIMENSION];
+    /// The unit roundoff u of f64: every operation's result is the exact one times
+    /// `1 + δ`, `|δ| ≤ u`. The tolerances below are derived from it.
+    const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
     /// The link weight of the tests: 1, or [`MAX_LINK_WEIGHT`] if that is smaller.
     const WEIGHT: f64 = if MAX_LINK_WEIGHT < 1.0 {
         MAX_LINK_WEIGHT
@@ -867,13 +1019,60 @@ mod tests {
             if j > 0 {
                 factorial *= j as f64;
             }
-            assert!((inverse * factorial - 1.0).abs() <= 1e-15);
+            // j! is rounded at most once per factor (exact while it fits the mantissa),
+            // 1/j! and the product once each: |error| ≤ (j + 2)u to first order.
+            let tolerance = (j as f64 + 3.0) * UNIT_ROUNDOFF;
+            assert!((inverse * factorial - 1.0).abs() <= tolerance);
         }
         assert!(AGENT_GAIN_SET.iter().all(|&set| set < GAIN_SETS));
         for agent in 1..=AGENT_COUNT {
             let controller = Controller::new(agent).expect("every agent has tables");
             assert_eq!(controller.agent(), agent);
             assert_eq!(controller.gain_set(), AGENT_GAIN_SET[agent - 1]);
+        }
+    }
+
+    #[test]
+    fn the_path_and_the_schedule_are_consistent() {
+        assert_eq!(leader_path(0.0), PATH_COEFFICIENTS[0]);
+        // r_0(1) = Σ_k a_k, summed in the same order as Horner's rule.
+        let mut sum = PATH_COEFFICIENTS[ORDER];
+        for k in (0..ORDER).rev() {
+            for (x, a) in sum.iter_mut().zip(&PATH_COEFFICIENTS[k]) {
+                *x += a;
+            }
+        }
+        assert_eq!(leader_path(1.0), sum);
+        if DWELL.is_none() {
+            assert_eq!((SUBGRAPH_COUNT, SAMPLES_PER_DWELL), (1, None));
+        }
+        let mut previous = None;
+        for link in links() {
+            assert!(link.subgraph < SUBGRAPH_COUNT);
+            assert!((1..=AGENT_COUNT).contains(&link.to) && link.from <= AGENT_COUNT);
+            assert_ne!(link.from, link.to);
+            assert!(link.weight > 0.0 && link.weight <= MAX_LINK_WEIGHT);
+            let key = (link.subgraph, link.to, link.from);
+            assert!(previous < Some(key), "links sorted, each once");
+            previous = Some(key);
+        }
+        assert_eq!(links().count(), LINK_COUNT);
+        let mut heard = 0;
+        for subgraph in 0..SUBGRAPH_COUNT {
+            for agent in 1..=AGENT_COUNT {
+                heard += links_into(agent, subgraph).count();
+            }
+        }
+        assert_eq!(heard, LINK_COUNT);
+        assert_eq!(subgraph_at_sample(0), 0);
+        if let Some(samples) = SAMPLES_PER_DWELL {
+            let samples = samples as u64;
+            let period = samples * SUBGRAPH_COUNT as u64;
+            for k in [0, samples - 1, samples, 3 * samples + 1, period - 1] {
+                let expected = (k / samples) % SUBGRAPH_COUNT as u64;
+                assert_eq!(subgraph_at_sample(k) as u64, expected);
+                assert_eq!(subgraph_at_sample(k + period), subgraph_at_sample(k));
+            }
         }
     }
 
@@ -909,7 +1108,14 @@ mod tests {
         }
         let expected = free_motion(&initial, 1.0);
         let (eta, _, _) = agent.state();
-        assert!(max_distance(eta, &expected) <= 1e-12 * max_abs(&expected));
+        // Every quantity is positive (no cancellation) and h = 1/8 is exact. A step's
+        // coefficient h^j/j! carries 2 roundings and its sum of at most m + 1 products
+        // m + 2 more: (m + 4)u per step relative, 8(m + 4)u over the 8 steps; the
+        // reference's terms t/(d − k + 1) carry 2 roundings each over m + 1 factors and
+        // its sum m + 2 more: (3m + 4)u. Twice the first-order total, (11m + 36)u:
+        let m = ORDER as f64;
+        let tolerance = 2.0 * (11.0 * m + 36.0) * UNIT_ROUNDOFF;
+        assert!(max_distance(eta, &expected) <= tolerance * max_abs(&expected));
     }
 
     #[test]
@@ -1053,8 +1259,9 @@ mod tests {
             core::array::from_fn(|k| scale * (1.0 + (k % AXIS_STATES) as f64));
         let mut agent = Controller::new(1).expect("agent 1");
         let initial_error = max_abs(&leader);
-        let mut t = 0.0;
-        for _ in 0..STEPS {
+        for k in 0..STEPS {
+            // t_k = k h, one rounding (a running sum would drift by k roundings).
+            let t = k as f64 * SAMPLE_TIME;
             let path: Vector = core::array::from_fn(|a| free_motion(&leader, t)[a * AXIS_STATES]);
             let message = Neighbour::Leader {
                 weight: WEIGHT,
@@ -1063,9 +1270,14 @@ mod tests {
             agent
                 .step(&ZERO, &[message], SAMPLE_TIME)
                 .expect("valid step");
-            t += SAMPLE_TIME;
+            let expected = free_motion(&leader, (k + 1) as f64 * SAMPLE_TIME);
+            // Converged: within 1e-6 of the initial error, above the rounding floor. Each
+            // step rounds η at most (m + 4) times relative to |η|, and the observer's
+            // error dynamics sum those roundings over about 1/(1 − ρ) steps (ρ its
+            // contraction per step); 2^12 u |η| covers (m + 4)/(1 − ρ) up to 2^12.
+            let floor = 4096.0 * UNIT_ROUNDOFF * max_abs(&expected);
             let (eta, _, _) = agent.state();
-            if max_distance(eta, &free_motion(&leader, t)) <= 1e-6 * initial_error {
+            if max_distance(eta, &expected) <= 1e-6 * initial_error + floor {
                 return;
             }
         }
@@ -1095,10 +1307,20 @@ mod tests {
         }
         let (_, zeta1, _) = first.state();
         let (_, zeta2, _) = second.state();
+        // The rounding floor: with c = μ' a h, the disagreement e = (ζ_1 − p_1) − (ζ_2 − p_2)
+        // contracts by 1 − 2(1 − e^{−c}) ≤ 1 − 3c/2 per step (c ≤ 1/2, checked), and each
+        // step adds at most 3 roundings of |ζ| ≤ Z to each agent's update, 6uZ to e: the
+        // floor is below 6uZ/(3c/2) = 4uZ/c. Twice that, the 2uZ of the final
+        // subtractions, and the transient e^{−40} × (the initial |e| ≤ Z):
+        let c = ESTIMATOR_MU * WEIGHT * SAMPLE_TIME;
+        assert!(c <= 0.5, "the derivation below assumes c = μ' a h ≤ 1/2");
+        let largest_position = max_abs(&p1).max(max_abs(&p2));
+        let z_bound = 3.0 + 2.0 * largest_position;
+        let tolerance = (8.0 / c + 2.0) * UNIT_ROUNDOFF * z_bound + 4.3e-18 * z_bound;
         for a in 0..DIMENSION {
             let offset1 = zeta1[a] - p1[a];
             let offset2 = zeta2[a] - p2[a];
-            assert!((offset1 - offset2).abs() <= 1e-9);
+            assert!((offset1 - offset2).abs() <= tolerance);
         }
     }
 
@@ -1111,7 +1333,8 @@ mod tests {
             weight: WEIGHT,
             path: ZERO,
         };
-        // Just above the bound, and the weight of issue 9 (1e300, refused by default).
+        // Just above the bound, a weight of issue 9's kind (1e300, refused by default)
+        // and the largest f64.
         for weight in [just_above(MAX_LINK_WEIGHT), 1e300, f64::MAX] {
             if !(weight.is_finite() && weight > MAX_LINK_WEIGHT) {
                 continue;

@@ -1,0 +1,128 @@
+//! Tests of the control-rounding figure: closed forms of `γ_k`, `‖|K|‖` and `‖T‖_∞`,
+//! and a brute-force frequency scan as the independent reference of the peak.
+
+use super::*;
+
+const U32: f64 = 5.960464477539063e-8; // 2^-24
+
+fn mat(rows: &[&[f64]]) -> Mat<f64> {
+    Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
+}
+
+#[test]
+fn a_first_order_loop_has_the_closed_form_figure() {
+    // ẋ = u, u = −c x: T(s) = 1/(s + c), peak 1/c at ω = 0; |K| = c; k = 1, so
+    // F = γ_1 = u/(1 − u).
+    for c in [0.5, 3.0, 1e4] {
+        let r = control_rounding(
+            mat(&[&[0.0]]).as_ref(),
+            mat(&[&[1.0]]).as_ref(),
+            mat(&[&[-c]]).as_ref(),
+            U32,
+        )
+        .expect("a Hurwitz loop");
+        assert_eq!(r.products_per_row, 1);
+        assert_eq!(r.gamma, U32 / (1.0 - U32));
+        assert!((r.abs_gain_norm - c).abs() <= 4.0 * f64::EPSILON * c);
+        assert!((r.peak_disturbance_gain * c - 1.0).abs() <= 1e-12, "{r:?}");
+        assert_eq!(r.peak_frequency, 0.0);
+        assert!((r.figure / r.gamma - 1.0).abs() <= 1e-12);
+    }
+}
+
+/// `σ_max((iω − A_cl)⁻¹ B)` of the position–velocity loop `ẍ = u`,
+/// `u = −ω₀² x − 2ζω₀ ẋ`, in closed form: the response to u is `(1, iω)/p(iω)`,
+/// `p(s) = s² + 2ζω₀ s + ω₀²`, a vector of norm `√(1 + ω²)/|p(iω)|`.
+fn oscillator_gain(omega0: f64, zeta: f64, omega: f64) -> f64 {
+    let re = omega0 * omega0 - omega * omega;
+    let im = 2.0 * zeta * omega0 * omega;
+    (1.0 + omega * omega).sqrt() / (re * re + im * im).sqrt()
+}
+
+#[test]
+fn a_lightly_damped_loop_peaks_at_its_resonance() {
+    for (omega0, zeta) in [(2.0, 0.05), (10.0, 0.01), (0.3, 0.2)] {
+        let a = mat(&[&[0.0, 1.0], &[0.0, 0.0]]);
+        let b = mat(&[&[0.0], &[1.0]]);
+        let k = mat(&[&[-omega0 * omega0, -2.0 * zeta * omega0]]);
+        let r = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
+        // The reference: a brute-force scan, 10⁶ points over four decades around ω₀.
+        let mut reference: f64 = oscillator_gain(omega0, zeta, 0.0);
+        for i in 0..1_000_000 {
+            let omega = omega0 * 10f64.powf(-2.0 + 4.0 * i as f64 / 999_999.0);
+            reference = reference.max(oscillator_gain(omega0, zeta, omega));
+        }
+        let relative = (r.peak_disturbance_gain - reference).abs() / reference;
+        assert!(
+            relative <= 1e-9,
+            "ω₀ {omega0}, ζ {zeta}: {r:?} vs {reference}"
+        );
+        // The estimate is a value of the function: never above the supremum.
+        assert!(r.peak_disturbance_gain <= reference * (1.0 + 1e-12));
+        let abs_norm = (omega0.powi(4) + 4.0 * zeta * zeta * omega0 * omega0).sqrt();
+        assert!((r.abs_gain_norm - abs_norm).abs() <= 1e-12 * abs_norm);
+        assert_eq!(r.gamma, 2.0 * U32 / (1.0 - 2.0 * U32));
+        let figure = r.gamma * r.abs_gain_norm * r.peak_disturbance_gain;
+        assert_eq!(r.figure, figure);
+    }
+}
+
+#[test]
+fn cancelling_gains_count_with_their_magnitudes() {
+    // K = [3, ±3] with B = 0 (the loop is ẋ = −x): |K| is the same for both signs, norm 3√2.
+    let a = mat(&[&[-1.0, 0.0], &[0.0, -1.0]]);
+    let b = mat(&[&[0.0], &[0.0]]);
+    let plus = control_rounding(a.as_ref(), b.as_ref(), mat(&[&[3.0, 3.0]]).as_ref(), U32)
+        .expect("Hurwitz");
+    let minus = control_rounding(a.as_ref(), b.as_ref(), mat(&[&[3.0, -3.0]]).as_ref(), U32)
+        .expect("Hurwitz");
+    assert_eq!(plus.abs_gain_norm, minus.abs_gain_norm);
+    assert!((plus.abs_gain_norm - 3.0 * 2f64.sqrt()).abs() <= 1e-14);
+    // B = 0: nothing the control does reaches the state.
+    assert_eq!(plus.peak_disturbance_gain, 0.0);
+    assert_eq!(plus.figure, 0.0);
+}
+
+#[test]
+fn unstable_loops_bad_roundoffs_and_shapes_are_refused() {
+    let a = mat(&[&[0.0]]);
+    let b = mat(&[&[1.0]]);
+    assert!(matches!(
+        control_rounding(a.as_ref(), b.as_ref(), mat(&[&[1.0]]).as_ref(), U32),
+        Err(RoundingError::NotHurwitz(x)) if x == 1.0
+    ));
+    // A pole on the axis is not Hurwitz either.
+    assert!(matches!(
+        control_rounding(a.as_ref(), b.as_ref(), mat(&[&[0.0]]).as_ref(), U32),
+        Err(RoundingError::NotHurwitz(_))
+    ));
+    for u in [0.0, -1e-8, 1.0, f64::NAN] {
+        assert!(matches!(
+            control_rounding(a.as_ref(), b.as_ref(), mat(&[&[-1.0]]).as_ref(), u),
+            Err(RoundingError::UnitRoundoff { products: 1, .. })
+        ));
+    }
+    assert!(matches!(
+        control_rounding(a.as_ref(), b.as_ref(), mat(&[&[f64::NAN]]).as_ref(), U32),
+        Err(RoundingError::NonFinite("the gain"))
+    ));
+    assert!(matches!(
+        control_rounding(a.as_ref(), b.as_ref(), mat(&[&[-1.0, 0.0]]).as_ref(), U32),
+        Err(RoundingError::Shape(_))
+    ));
+}
+
+#[test]
+fn the_figure_scales_with_the_unit_roundoff_and_the_gain() {
+    // The same loop in f64 and f32: F scales with γ_k alone.
+    let a = mat(&[&[0.0, 1.0], &[0.0, 0.0]]);
+    let b = mat(&[&[0.0], &[1.0]]);
+    let k = mat(&[&[-4.0, -1.0]]);
+    let single = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
+    let double =
+        control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), f64::EPSILON / 2.0).expect("Hurwitz");
+    assert_eq!(single.peak_disturbance_gain, double.peak_disturbance_gain);
+    let ratio = single.figure / double.figure;
+    let expected = single.gamma / double.gamma;
+    assert!((ratio / expected - 1.0).abs() <= 1e-12);
+}
