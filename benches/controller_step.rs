@@ -8,7 +8,9 @@
 //! - `d3`: three messages (the leader and two agents), a denser graph.
 //!
 //! The generated crate is timed directly in f64 (`paper`) and in f32 (`paper-f32`,
-//! `coreg codegen --precision f32`, the same inputs rounded to f32), and behind the simulator's
+//! `coreg codegen --precision f32`, the same inputs rounded to f32), the C back end's
+//! twins likewise (`paper-c`, `paper-c-f32`: `generated/paper-c*`, compiled by `build.rs`
+//! with `-O2 -ffp-contract=off`, called through FFI), and behind the simulator's
 //! [`AgentController`] adapter of the verification tests (`paper-adapter`, what the
 //! closed-loop runs drive: it copies the borrowed messages into fixed-size ones).
 //!
@@ -30,6 +32,96 @@ use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use std::hint::black_box;
 
 mod support;
+
+/// The C controllers of the paper (`generated/paper-c`, `generated/paper-c-f32`, compiled
+/// by `build.rs`), declared with the layouts of their headers (n = 3, m = 1).
+macro_rules! c_controller {
+    ($module:ident, $real:ty, $bits:ty, $init:literal, $step:literal) => {
+        mod $module {
+            /// `<p>_message`.
+            #[repr(C)]
+            #[derive(Clone, Copy)]
+            pub struct Message {
+                /// 0: leader, 1: agent (a C enum, `int`-sized).
+                pub sender: std::ffi::c_int,
+                pub weight: $real,
+                pub path: [$real; 3],
+                pub pseudo_position: [$real; 3],
+                pub relative_position: [$real; 3],
+            }
+
+            #[repr(C)]
+            struct Coupling {
+                key: [$bits; 3],
+                observer: [$real; 2],
+                estimator: $real,
+            }
+
+            /// `<p>_controller` (fields private to the C code).
+            #[repr(C)]
+            pub struct Controller {
+                agent: usize,
+                gain_set: usize,
+                eta: [$real; 6],
+                zeta: [$real; 3],
+                z: [$real; 6],
+                eta_carry: [$real; 6],
+                zeta_carry: [$real; 3],
+                z_carry: [$real; 6],
+                coupling: Coupling,
+            }
+
+            extern "C" {
+                #[link_name = $init]
+                fn init(
+                    c: *mut Controller,
+                    agent: usize,
+                    eta: *const $real,
+                    zeta: *const $real,
+                    z: *const $real,
+                ) -> std::ffi::c_int;
+                #[link_name = $step]
+                fn step(
+                    c: *mut Controller,
+                    velocity: *const $real,
+                    messages: *const Message,
+                    count: usize,
+                    dt: $real,
+                    control: *mut $real,
+                    index: *mut usize,
+                ) -> std::ffi::c_int;
+            }
+
+            impl Controller {
+                /// Agent `agent` from the state `(eta, zeta, z)`.
+                pub fn new(agent: usize, eta: &[$real; 6], zeta: &[$real; 3], z: &[$real; 6]) -> Box<Self> {
+                    let mut c = Box::new(std::mem::MaybeUninit::<Controller>::uninit());
+                    // SAFETY: the C function initialises every field of the struct it is
+                    // given (or returns an error, checked); the pointers are to arrays of
+                    // the sizes the header declares.
+                    unsafe {
+                        let status = init(c.as_mut_ptr(), agent, eta.as_ptr(), zeta.as_ptr(), z.as_ptr());
+                        assert_eq!(status, 0, "init");
+                        Box::from_raw(Box::into_raw(c).cast::<Controller>())
+                    }
+                }
+
+                /// One step; the status code (0 on success).
+                pub fn step(&mut self, velocity: &[$real; 3], messages: &[Message], dt: $real, control: &mut [$real; 3]) -> std::ffi::c_int {
+                    let mut index = 0;
+                    // SAFETY: every pointer is to an array of the size the header declares;
+                    // `messages` has `messages.len()` entries.
+                    unsafe {
+                        step(self, velocity.as_ptr(), messages.as_ptr(), messages.len(), dt, control.as_mut_ptr(), &mut index)
+                    }
+                }
+            }
+        }
+    };
+}
+
+c_controller!(c_f64, f64, u64, "coreg_controller_paper_init", "coreg_controller_paper_step");
+c_controller!(c_f32, f32, u32, "coreg_controller_paper_f32_init", "coreg_controller_paper_f32_step");
 
 #[allow(dead_code)] // the bench drives only the paper adapter
 #[path = "../tests/simulate/generated.rs"]
@@ -283,6 +375,63 @@ fn controller_step(c: &mut Criterion) {
                         )
                         .expect("valid step"),
                 )
+            })
+        });
+
+        // The C twins, on the same inputs (f32: the same rounding as the Rust f32 crate).
+        let c_messages = || -> (Vec<c_f64::Message>, Vec<c_f32::Message>) {
+            let mut wide = Vec::new();
+            let mut thin = Vec::new();
+            let arr = |v: &[f64]| -> [f64; 3] { std::array::from_fn(|k| v[k]) };
+            let arr32 = |v: &[f64]| -> [f32; 3] { std::array::from_fn(|k| v[k] as f32) };
+            if let Some(path) = &inputs.leader_path {
+                wide.push(c_f64::Message { sender: 0, weight: 1.0, path: arr(path), pseudo_position: [0.0; 3], relative_position: [0.0; 3] });
+                thin.push(c_f32::Message { sender: 0, weight: 1.0, path: arr32(path), pseudo_position: [0.0; 3], relative_position: [0.0; 3] });
+            }
+            for m in &inputs.agents {
+                wide.push(c_f64::Message { sender: 1, weight: m.weight, path: arr(&m.path_estimate), pseudo_position: arr(&m.pseudo_position), relative_position: arr(&m.relative_position) });
+                thin.push(c_f32::Message { sender: 1, weight: m.weight as f32, path: arr32(&m.path_estimate), pseudo_position: arr32(&m.pseudo_position), relative_position: arr32(&m.relative_position) });
+            }
+            (wide, thin)
+        };
+        let (wide_messages, thin_messages) = c_messages();
+        let state64 = |v: &[f64]| -> [f64; 6] { std::array::from_fn(|k| v[k]) };
+        let state32 = |v: &[f64]| -> [f32; 6] { std::array::from_fn(|k| v[k] as f32) };
+        let mut c_wide = c_f64::Controller::new(
+            1,
+            &state64(&initial.eta),
+            &std::array::from_fn(|k| initial.zeta[k]),
+            &state64(&initial.z),
+        );
+        let mut c_thin = c_f32::Controller::new(
+            1,
+            &state32(&initial.eta),
+            &std::array::from_fn(|k| initial.zeta[k] as f32),
+            &state32(&initial.z),
+        );
+        let c_velocity: [f64; 3] = std::array::from_fn(|k| inputs.velocity[k]);
+        let mut c_control = [0.0f64; 3];
+        group.bench_function(format!("paper-c/{label}"), |b| {
+            b.iter(|| {
+                let status = c_wide.step(
+                    black_box(&c_velocity),
+                    black_box(&wide_messages),
+                    black_box(dt),
+                    &mut c_control,
+                );
+                black_box((status, &c_control))
+            })
+        });
+        let mut c_control32 = [0.0f32; 3];
+        group.bench_function(format!("paper-c-f32/{label}"), |b| {
+            b.iter(|| {
+                let status = c_thin.step(
+                    black_box(&velocity_f32),
+                    black_box(&thin_messages),
+                    black_box(dt_f32),
+                    &mut c_control32,
+                );
+                black_box((status, &c_control32))
             })
         });
 

@@ -801,3 +801,87 @@ fn f32_crates_have_the_f32_defaults_and_refuse_values_beyond_the_f32_range() {
         other => panic!("expected OutOfRange, got {other:?}"),
     }
 }
+
+#[test]
+fn the_mission_is_the_scenarios_path_and_schedule() {
+    let scenario = Scenario::from_toml_str(include_str!("../../specs/paper.toml")).expect("paper");
+    let m = Mission::from_scenario(&scenario);
+    assert_eq!(m.path, scenario.path);
+    assert_eq!((m.dwell, m.samples_per_dwell), (Some(0.1), Some(100)));
+    assert_eq!(m.subgraph_count, 6);
+    // G1: 0 → 1, G2: 1 — 2, G3: 2 — 3, G4: 3 — 4, G5: 0 → 3, G6: 1 — 4 (an undirected
+    // link once in each direction), sorted by subgraph, receiver, sender.
+    let expected = [
+        (0, 0, 1),
+        (1, 2, 1),
+        (1, 1, 2),
+        (2, 3, 2),
+        (2, 2, 3),
+        (3, 4, 3),
+        (3, 3, 4),
+        (4, 0, 3),
+        (5, 4, 1),
+        (5, 1, 4),
+    ];
+    let links: Vec<(usize, usize, usize)> =
+        m.links.iter().map(|l| (l.subgraph, l.from, l.to)).collect();
+    assert_eq!(links, expected);
+    assert!(m.links.iter().all(|l| l.weight == 1.0));
+    // A static network: no dwell, one graph; a dwell that is no whole number of samples.
+    let fixed = include_str!("../scenarios/n2m3.toml");
+    let scenario = Scenario::from_toml_str(fixed).expect("n2m3");
+    let m = Mission::from_scenario(&scenario);
+    if matches!(scenario.network, coreg_design::scenario::Network::Static(_)) {
+        assert_eq!(
+            (m.dwell, m.samples_per_dwell, m.subgraph_count),
+            (None, None, 1)
+        );
+    }
+    let odd = include_str!("../../specs/paper.toml").replace("dwell = 0.1", "dwell = 0.1005");
+    let m = Mission::from_scenario(&Scenario::from_toml_str(&odd).expect("valid"));
+    assert_eq!((m.dwell, m.samples_per_dwell), (Some(0.1005), None));
+}
+
+#[test]
+fn inconsistent_missions_are_refused() {
+    let t = synthetic_tables(2, 1, 3, 1, 5);
+    let p = Provenance::new("s", "", None);
+    let o = options("coreg-controller-s");
+    let mut short = at_rest(&t);
+    short.path.pop();
+    let mut narrow = at_rest(&t);
+    narrow.path[0].pop();
+    let mut none = at_rest(&t);
+    none.subgraph_count = 0;
+    let link = |subgraph, from, to| mission::Link {
+        subgraph,
+        from,
+        to,
+        weight: 1.0,
+    };
+    let mut cases = vec![short, narrow, none];
+    for bad in [
+        link(1, 0, 1),
+        link(0, 0, 0),
+        link(0, 0, 4),
+        link(0, 4, 1),
+        link(0, 2, 2),
+    ] {
+        let mut m = at_rest(&t);
+        m.links.push(bad);
+        cases.push(m);
+    }
+    for m in &cases {
+        assert!(
+            matches!(
+                generate(&t, m, &limits(), &p, &o),
+                Err(CodegenError::InconsistentTables(_))
+            ),
+            "{m:?}"
+        );
+    }
+    // The edges of the valid ranges are accepted.
+    let mut edge = at_rest(&t);
+    edge.links = vec![link(0, 0, 1), link(0, 3, 2), link(0, 1, 3)];
+    generate(&t, &edge, &limits(), &p, &o).expect("valid links");
+}

@@ -27,7 +27,7 @@ pub struct Example {
 }
 
 /// Every checked-in example under `generated/`.
-pub const EXAMPLES: [Example; 8] = [
+pub const EXAMPLES: [Example; 9] = [
     Example {
         scenario: "specs/paper.toml",
         dir: "generated/paper",
@@ -82,6 +82,13 @@ pub const EXAMPLES: [Example; 8] = [
         dir: "generated/paper-c",
         name: "coreg-controller-paper",
         precision: Precision::F64,
+        language: Language::C,
+    },
+    Example {
+        scenario: "specs/paper.toml",
+        dir: "generated/paper-c-f32",
+        name: "coreg-controller-paper-f32",
+        precision: Precision::F32,
         language: Language::C,
     },
 ];

@@ -13,6 +13,8 @@
 //! - [`closed_loop`]: the generated crates on their scenarios (paper, comparative,
 //!   n2m3), nominal and with random true parameters in W; the reference controller
 //!   against the continuous-time law;
+//! - [`c_closed_loop`]: the generated C controllers (loaded from a library compiled at
+//!   test time) in the paper's closed loop, bit for bit like the Rust crate;
 //! - [`network`]: a random jointly connected schedule, and one breaking Assumption 1;
 //! - [`baseline`]: the comparison law on the static and the switching graph;
 //! - [`noise`]: bounded errors under measurement noise; reproducibility;
@@ -23,6 +25,7 @@
 //!   and a diverging vertex simulation at 1.5 × the necessary bound.
 
 mod baseline;
+mod c_closed_loop;
 mod closed_loop;
 mod common;
 mod generated;

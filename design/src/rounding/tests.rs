@@ -1,5 +1,5 @@
-//! Tests of the control-rounding figure: closed forms of `γ_k`, `‖|K|‖` and `‖T‖_∞`,
-//! and a brute-force frequency scan as the independent reference of the peak.
+//! Tests of the control-rounding figure against closed forms of `γ_k`, `‖|K|‖` and
+//! `‖T‖_∞` (first-order loop; the peak of a lightly damped second-order loop).
 
 use super::*;
 
@@ -46,18 +46,28 @@ fn a_lightly_damped_loop_peaks_at_its_resonance() {
         let b = mat(&[&[0.0], &[1.0]]);
         let k = mat(&[&[-omega0 * omega0, -2.0 * zeta * omega0]]);
         let r = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
-        // The reference: a brute-force scan, 10⁶ points over four decades around ω₀.
-        let mut reference: f64 = oscillator_gain(omega0, zeta, 0.0);
-        for i in 0..1_000_000 {
-            let omega = omega0 * 10f64.powf(-2.0 + 4.0 * i as f64 / 999_999.0);
-            reference = reference.max(oscillator_gain(omega0, zeta, omega));
+        // The reference in closed form: with x = ω², a = ω₀², b = 4ζ²ω₀², the squared
+        // gain (1 + x)/((a − x)² + b x) has derivative zero where
+        // x² + 2x − ((a + 1)² − 1 − b) = 0, i.e. x* = √((a + 1)² − b) − 1; the supremum
+        // is there (x* > 0) or at ω = 0.
+        let (a, b) = (omega0 * omega0, 4.0 * zeta * zeta * omega0 * omega0);
+        let x_star = ((a + 1.0) * (a + 1.0) - b).sqrt() - 1.0;
+        let mut reference = oscillator_gain(omega0, zeta, 0.0);
+        if x_star > 0.0 {
+            reference = reference.max(oscillator_gain(omega0, zeta, x_star.sqrt()));
         }
         let relative = (r.peak_disturbance_gain - reference).abs() / reference;
         assert!(
             relative <= 1e-9,
             "ω₀ {omega0}, ζ {zeta}: {r:?} vs {reference}"
         );
-        // The estimate is a value of the function: never above the supremum.
+        // The estimate is the function's value at the frequency it reports, so never
+        // above the supremum (beyond rounding).
+        let at_peak = oscillator_gain(omega0, zeta, r.peak_frequency);
+        assert!(
+            (r.peak_disturbance_gain / at_peak - 1.0).abs() <= 1e-12,
+            "{r:?}"
+        );
         assert!(r.peak_disturbance_gain <= reference * (1.0 + 1e-12));
         let abs_norm = (omega0.powi(4) + 4.0 * zeta * zeta * omega0 * omega0).sqrt();
         assert!((r.abs_gain_norm - abs_norm).abs() <= 1e-12 * abs_norm);

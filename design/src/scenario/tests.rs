@@ -1003,3 +1003,38 @@ fn bad_lmi_synthesis_settings_name_their_field() {
         "applies only to placed `poles`",
     );
 }
+
+#[test]
+fn samples_per_dwell_are_whole_numbers_within_the_tolerance() {
+    let switching = |dwell: f64| Network::Switching {
+        subgraphs: vec![Graph {
+            agents: 1,
+            edges: Vec::new(),
+        }],
+        dwell,
+    };
+    // 0.3 / 0.1 = 2.9999999999999996 is 3; 0.1 / 0.001 = 100.00000000000001 is 100.
+    assert_eq!(switching(0.3).samples_per_dwell(0.1), Some(3));
+    assert_eq!(switching(0.1).samples_per_dwell(0.001), Some(100));
+    assert_eq!(switching(0.1).samples_per_dwell(0.1), Some(1));
+    // Within the relative tolerance, and just outside it.
+    let h = 0.001;
+    assert_eq!(
+        switching(100.0 * h * (1.0 + 0.5 * Network::DWELL_TOLERANCE)).samples_per_dwell(h),
+        Some(100)
+    );
+    assert_eq!(
+        switching(100.0 * h * (1.0 + 4.0 * Network::DWELL_TOLERANCE)).samples_per_dwell(h),
+        None
+    );
+    // Not whole, shorter than a sample, no sample time, or a static network.
+    assert_eq!(switching(0.1005).samples_per_dwell(0.001), None);
+    assert_eq!(switching(0.0005).samples_per_dwell(0.001), None);
+    assert_eq!(switching(0.1).samples_per_dwell(0.0), None);
+    assert_eq!(switching(0.1).samples_per_dwell(f64::NAN), None);
+    let fixed = Network::Static(Graph {
+        agents: 1,
+        edges: Vec::new(),
+    });
+    assert_eq!(fixed.samples_per_dwell(0.001), None);
+}
