@@ -5,14 +5,22 @@ use super::support::{coreg, files_under, repo, text, TempDir, EXAMPLES};
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn coreg_codegen(out: &Path, extra: &[&str]) -> Output {
+/// A one-agent, one-axis scenario that designs and certifies in a fraction of a second,
+/// for the tests where the paper's design is not the point (refusals, flags).
+const TINY: &str = "tests/codegen/fixtures/tiny.toml";
+
+fn coreg_codegen_of(scenario: &str, out: &Path, extra: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_coreg"))
         .current_dir(repo())
-        .args(["codegen", EXAMPLES[0].scenario, "--out"])
+        .args(["codegen", scenario, "--out"])
         .arg(out)
         .args(extra)
         .output()
         .expect("coreg runs")
+}
+
+fn coreg_codegen(out: &Path, extra: &[&str]) -> Output {
+    coreg_codegen_of(EXAMPLES[0].scenario, out, extra)
 }
 
 #[test]
@@ -39,6 +47,7 @@ fn codegen_writes_the_example_crate_and_is_idempotent() {
 fn codegen_refuses_a_directory_with_foreign_files_and_writes_nothing() {
     let tmp = TempDir::new("cli-foreign");
     let dir = tmp.path().join("crate");
+    let coreg_codegen = |dir: &Path, extra: &[&str]| coreg_codegen_of(TINY, dir, extra);
     assert!(coreg_codegen(&dir, &[]).status.success());
     // A generated file edited by hand but keeping its header, to see nothing is written.
     let lib = dir.join("src/lib.rs");
@@ -88,10 +97,44 @@ fn codegen_rejects_a_bad_crate_name() {
 fn codegen_standalone_adds_an_empty_workspace_table() {
     let tmp = TempDir::new("cli-standalone");
     let dir = tmp.path().join("crate");
-    assert!(coreg_codegen(&dir, &["--standalone"]).status.success());
+    assert!(coreg_codegen_of(TINY, &dir, &["--standalone"])
+        .status
+        .success());
     let manifest = std::fs::read_to_string(dir.join("Cargo.toml")).expect("manifest");
     assert!(manifest.contains("\n[workspace]\n"));
-    assert!(manifest.contains("name = \"coreg-controller-paper\""));
+    assert!(manifest.contains("name = \"coreg-controller-tiny\""));
+}
+
+#[test]
+fn codegen_writes_c_sources_and_f32_crates_and_refuses_an_unknown_precision() {
+    let tmp = TempDir::new("cli-lang");
+    let c = tmp.path().join("c");
+    let out = coreg_codegen_of(TINY, &c, &["--lang", "c", "--precision", "f32"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("C sources of coreg-controller-tiny"));
+    assert_eq!(
+        files_under(&c),
+        [
+            "README.md",
+            "coreg_controller_tiny.c",
+            "coreg_controller_tiny.h",
+            "example.c"
+        ]
+    );
+    let header = std::fs::read_to_string(c.join("coreg_controller_tiny.h")).expect("header");
+    assert!(header.contains("typedef float coreg_controller_tiny_real;"));
+    let rust = tmp.path().join("rust");
+    let out = coreg_codegen_of(TINY, &rust, &["--precision", "f32"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let lib = std::fs::read_to_string(rust.join("src/lib.rs")).expect("lib.rs");
+    assert!(lib.contains("pub type Vector = [f32; DIMENSION];"));
+    for bad in [["--precision", "f16"], ["--lang", "fortran"]] {
+        let dir = tmp.path().join("bad");
+        let out = coreg_codegen_of(TINY, &dir, &bad);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        assert!(text(&out.stderr).contains(bad[0]), "{}", text(&out.stderr));
+        assert!(!dir.exists());
+    }
 }
 
 /// `specs/paper.toml` with `sample_time` replaced, written into `dir`.

@@ -25,7 +25,7 @@
 
 use super::support::{repo, Rng, EXAMPLES};
 use coreg_certify::synthesis::design;
-use coreg_codegen::Precision;
+use coreg_codegen::{Language, Precision};
 use coreg_design::scenario::Scenario;
 use coreg_sim::controller::{AgentController, CompensatorState, Neighbour, ReferenceController};
 use coreg_sim::metrics::max_or_nan;
@@ -229,7 +229,10 @@ fn the_f32_crates_name_no_f64() {
     assert_eq!(names_f64("f64_literal and af64"), None);
     assert_eq!(names_f64("(f64::MAX)"), Some(1));
     let mut checked = 0;
-    for example in EXAMPLES.iter().filter(|e| e.precision == Precision::F32) {
+    let rust_f32 = |e: &&super::support::Example| {
+        e.precision == Precision::F32 && e.language == Language::Rust
+    };
+    for example in EXAMPLES.iter().filter(rust_f32) {
         let dir = repo().join(example.dir);
         for file in ["src/lib.rs", "examples/usage.rs"] {
             let text = std::fs::read_to_string(dir.join(file)).expect("generated file");
