@@ -149,7 +149,7 @@ mod generated;
 /// total `2n·d_L + 5n·d_A + n²(s+2) + n(s² + 15s + 11) + s(s+1)/2 + 3s + 2`.
 /// Finiteness checks (comparisons, no arithmetic) are not counted, so this is a lower
 /// bound on the work, not a model of the instruction count. For the paper (n = 3,
-/// m = 1) with one agent message it is 176 (104 before compensated summation).
+/// m = 1) with one agent message it is 197 (104 before compensated summation).
 ///
 /// The time bound printed from it assumes one scalar FMA per cycle at the nominal
 /// clock; a superscalar core (two FP ports, SSE2 pairs, turbo above the `cpu MHz` a VM
@@ -419,7 +419,7 @@ fn controller_step(c: &mut Criterion) {
                     black_box(dt),
                     &mut c_control,
                 );
-                black_box((status, &c_control))
+                black_box((status, c_control))
             })
         });
         let mut c_control32 = [0.0f32; 3];
@@ -431,7 +431,7 @@ fn controller_step(c: &mut Criterion) {
                     black_box(dt_f32),
                     &mut c_control32,
                 );
-                black_box((status, &c_control32))
+                black_box((status, c_control32))
             })
         });
 

@@ -10,11 +10,18 @@ use crate::Precision;
 /// end (it always has a `.` or an exponent, so it is a C floating constant), with the
 /// suffix `f` for `float`. `None` where [`Precision::literal`] has none.
 pub fn c_literal(x: f64, precision: Precision) -> Option<String> {
-    let text = precision.literal(x)?;
-    Some(match precision {
+    precision
+        .literal(x)
+        .map(|text| with_suffix(text, precision))
+}
+
+/// A literal of the Rust back end (`1.5`, `1e-7`) as a C constant of `precision`: the
+/// suffix `f` for `float`, none for `double`.
+pub fn with_suffix(text: String, precision: Precision) -> String {
+    match precision {
         Precision::F64 => text,
         Precision::F32 => format!("{text}f"),
-    })
+    }
 }
 
 /// `node` as a C initializer: `{ a, b }` for a row, nested rows one per line, indented

@@ -1257,6 +1257,16 @@ fn insert_mission(
     Ok(())
 }
 
+/// The C literal of `x` in `precision` ([`c::c_literal`]), with the errors of
+/// [`literal`].
+fn c_literal_of(
+    x: f64,
+    precision: Precision,
+    what: &dyn Fn() -> String,
+) -> Result<String, CodegenError> {
+    literal(x, precision, what).map(|text| c::with_suffix(text, precision))
+}
+
 /// The template variables of the C back end: names, the type, and every table as a C
 /// initializer (formatting only, [`c`]).
 fn insert_c_context(
@@ -1267,16 +1277,7 @@ fn insert_c_context(
     p: Precision,
     lib_name: &str,
 ) -> Result<(), CodegenError> {
-    let lit = |x: f64, what: &dyn Fn() -> String| -> Result<String, CodegenError> {
-        if !x.is_finite() {
-            return Err(CodegenError::NonFinite { what: what() });
-        }
-        c::c_literal(x, p).ok_or_else(|| CodegenError::OutOfRange {
-            what: what(),
-            value: x,
-            precision: p.type_name(),
-        })
-    };
+    let lit = |x: f64, what: &dyn Fn() -> String| c_literal_of(x, p, what);
     let c_row = |values: &[f64], what: &dyn Fn(usize) -> String| -> Result<Node, CodegenError> {
         let items = values
             .iter()
@@ -1447,16 +1448,7 @@ fn insert_c_mission(
     mission: &Mission,
     p: Precision,
 ) -> Result<(), CodegenError> {
-    let lit = |x: f64, what: &dyn Fn() -> String| -> Result<String, CodegenError> {
-        if !x.is_finite() {
-            return Err(CodegenError::NonFinite { what: what() });
-        }
-        c::c_literal(x, p).ok_or_else(|| CodegenError::OutOfRange {
-            what: what(),
-            value: x,
-            precision: p.type_name(),
-        })
-    };
+    let lit = |x: f64, what: &dyn Fn() -> String| c_literal_of(x, p, what);
     let rows = mission
         .path
         .iter()

@@ -5,7 +5,9 @@
 //! The random setting is drawn from a seed, `COREG_FRESH_SEED` if set, else a fixed one,
 //! so a failure is reproducible; the test prints the seed and the setting.
 
-use super::support::{assert_rustfmt_clean, tools_required, Rng, TempDir, EXAMPLES};
+use super::support::{
+    assert_rustfmt_clean, target_installed, tools_required, Rng, TempDir, EXAMPLES,
+};
 use coreg_codegen::write::write_crate;
 use coreg_codegen::{generate_from_scenario, CertificationPolicy, Precision, ScenarioCodegen};
 use std::fmt::Write as _;
@@ -137,19 +139,6 @@ fn a_random_new_setting_generates_a_crate_whose_tests_pass() {
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert!(stdout.matches("test result: ok.").count() >= 2, "{stdout}");
     }
-}
-
-/// Whether the standard library for `target` is installed in the active toolchain.
-fn target_installed(target: &str) -> bool {
-    let Ok(out) = Command::new("rustc").args(["--print", "sysroot"]).output() else {
-        return false;
-    };
-    let sysroot = String::from_utf8_lossy(&out.stdout).trim().to_owned();
-    Path::new(&sysroot)
-        .join("lib/rustlib")
-        .join(target)
-        .join("lib")
-        .is_dir()
 }
 
 /// `#![no_std]` in the generated `lib.rs` is what guarantees the crate needs no `std`

@@ -209,6 +209,19 @@ pub fn assert_rustfmt_clean(files: &[PathBuf]) {
     );
 }
 
+/// Whether the standard library for `target` is installed in the active toolchain.
+pub fn target_installed(target: &str) -> bool {
+    let Ok(out) = Command::new("rustc").args(["--print", "sysroot"]).output() else {
+        return false;
+    };
+    let sysroot = String::from_utf8_lossy(&out.stdout).trim().to_owned();
+    Path::new(&sysroot)
+        .join("lib/rustlib")
+        .join(target)
+        .join("lib")
+        .is_dir()
+}
+
 /// Whether a missing tool must fail the test instead of skipping it
 /// (`COREG_REQUIRE_TOOLS=1`, set by `.ci/run`, which installs every tool a test uses).
 pub fn tools_required() -> bool {

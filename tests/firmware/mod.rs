@@ -9,7 +9,7 @@
 //! Tools: the rustup target and `qemu-system-arm`. Without them the test says which is
 //! missing and passes, unless `COREG_REQUIRE_TOOLS=1` (`.ci/run` installs both).
 
-use crate::codegen::support::{repo, tools_required};
+use crate::codegen::support::{repo, target_installed, tools_required};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -33,18 +33,6 @@ fn require(present: bool, tool: &str, install: &str) -> Option<()> {
     );
     eprintln!("{tool} is missing: the on-target test is skipped ({install})");
     None
-}
-
-fn target_installed() -> bool {
-    let Ok(out) = Command::new("rustc").args(["--print", "sysroot"]).output() else {
-        return false;
-    };
-    let sysroot = String::from_utf8_lossy(&out.stdout).trim().to_owned();
-    Path::new(&sysroot)
-        .join("lib/rustlib")
-        .join(TARGET)
-        .join("lib")
-        .is_dir()
 }
 
 fn qemu_present() -> bool {
@@ -274,7 +262,7 @@ fn check_output(output: &str, host: &[Vec<String>; 2], what: &str) -> Figures {
 #[test]
 fn the_paper_controller_runs_on_an_emulated_cortex_m4f_bit_for_bit_like_the_host() {
     if require(
-        target_installed(),
+        target_installed(TARGET),
         &format!("the rustup target {TARGET}"),
         &format!("rustup target add {TARGET}"),
     )
