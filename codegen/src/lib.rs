@@ -1726,8 +1726,8 @@ pub fn precision_check(
 }
 
 /// The agent whose gain has the largest control-rounding figure in `precision`, and the
-/// figure (agents with the same nominal model share a gain and a figure; the first such
-/// agent is named).
+/// figure (agents with the same nominal model share a gain and a figure, computed once;
+/// the first such agent is named).
 ///
 /// # Errors
 /// [`CodegenError::Rounding`] if a figure cannot be computed.
@@ -1736,7 +1736,17 @@ pub fn worst_control_rounding(
     precision: Precision,
 ) -> Result<AgentRounding, CodegenError> {
     let mut worst: Option<AgentRounding> = None;
-    for agent in &design.agents {
+    // One figure per distinct gain (agents of one nominal model share it): the first
+    // agent of each gain set of the tables.
+    let sets = ControllerTables::from_design(design).agent_gain;
+    let firsts = design
+        .agents
+        .iter()
+        .zip(&sets)
+        .enumerate()
+        .filter(|(i, (_, set))| !sets[..*i].contains(set))
+        .map(|(_, (agent, _))| agent);
+    for agent in firsts {
         let rounding = control_rounding(
             agent.augmented_a.as_ref(),
             agent.augmented_b.as_ref(),

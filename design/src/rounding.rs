@@ -46,6 +46,12 @@ const DECADES_BEYOND_POLES: f64 = 2.0;
 /// Golden-section iterations of the refinement (the bracket shrinks by 0.618 each).
 const REFINEMENT_STEPS: usize = 60;
 
+/// The largest loop [`control_rounding`] evaluates, in states k: every frequency point is
+/// a dense complex LU of k × k (about 8k³/3 real flops), and a figure takes about 600
+/// points, so k = 600 is ≈ 3e11 flops, a minute on one core; larger loops are refused
+/// ([`RoundingError::TooLarge`]) rather than left running.
+pub const MAX_STATES: usize = 600;
+
 /// The rounding figure of one gain ([`control_rounding`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlRounding {
@@ -87,14 +93,25 @@ pub enum RoundingError {
     /// An eigenvalue or singular value computation failed.
     #[error("control rounding: {0}")]
     Numerics(String),
+    /// The loop has more than [`MAX_STATES`] states.
+    #[error(
+        "control rounding: a loop of {states} states is beyond the {limit} this figure evaluates"
+    )]
+    TooLarge {
+        /// k.
+        states: usize,
+        /// [`MAX_STATES`].
+        limit: usize,
+    },
 }
 
 /// The rounding figure of the control `u = gain · x` for the plant `ẋ = a x + b u`,
 /// computed in a type of unit roundoff `unit_roundoff` (module docs).
 ///
 /// # Errors
-/// [`RoundingError`] for mismatched shapes, a unit roundoff outside `(0, 1/k)`,
-/// non-finite entries, a loop that is not Hurwitz, or a failed decomposition.
+/// [`RoundingError`] for mismatched shapes, a loop of more than [`MAX_STATES`] states, a
+/// unit roundoff outside `(0, 1/k)`, non-finite entries, a loop that is not Hurwitz, or
+/// a failed decomposition.
 pub fn control_rounding(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -112,6 +129,12 @@ pub fn control_rounding(
             gain.nrows(),
             gain.ncols()
         )));
+    }
+    if k > MAX_STATES {
+        return Err(RoundingError::TooLarge {
+            states: k,
+            limit: MAX_STATES,
+        });
     }
     let ku = k as f64 * unit_roundoff;
     if !(unit_roundoff > 0.0 && ku < 1.0) {

@@ -116,10 +116,61 @@ fn unstable_loops_bad_roundoffs_and_shapes_are_refused() {
         control_rounding(a.as_ref(), b.as_ref(), mat(&[&[f64::NAN]]).as_ref(), U32),
         Err(RoundingError::NonFinite("the gain"))
     ));
+    // Each shape condition on its own: a not square, b or the gain of the wrong size.
+    let a2 = mat(&[&[-1.0, 0.0], &[0.0, -1.0]]);
+    let b2 = mat(&[&[1.0], &[0.0]]);
+    let k2 = mat(&[&[-1.0, 0.0]]);
+    control_rounding(a2.as_ref(), b2.as_ref(), k2.as_ref(), U32).expect("consistent");
+    let wide = mat(&[&[-1.0, 0.0, 0.0], &[0.0, -1.0, 0.0]]);
+    let b3 = mat(&[&[1.0], &[0.0], &[0.0]]);
+    let k_two_rows = mat(&[&[-1.0, 0.0], &[0.0, -1.0]]);
+    for (a, b, k) in [
+        (&wide, &b2, &k2),
+        (&a2, &b3, &k2),
+        (&a2, &b2, &k_two_rows),
+        (&a2, &b2, &mat(&[&[-1.0, 0.0, 0.0]])),
+    ] {
+        assert!(
+            matches!(
+                control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32),
+                Err(RoundingError::Shape(_))
+            ),
+            "{a:?} {b:?} {k:?}"
+        );
+    }
+    // Non-finite entries of a and b are named too.
+    let nan_a = mat(&[&[f64::NAN]]);
     assert!(matches!(
-        control_rounding(a.as_ref(), b.as_ref(), mat(&[&[-1.0, 0.0]]).as_ref(), U32),
-        Err(RoundingError::Shape(_))
+        control_rounding(nan_a.as_ref(), b.as_ref(), mat(&[&[-1.0]]).as_ref(), U32),
+        Err(RoundingError::NonFinite("a"))
     ));
+    let inf_b = mat(&[&[f64::INFINITY]]);
+    assert!(matches!(
+        control_rounding(a.as_ref(), inf_b.as_ref(), mat(&[&[-1.0]]).as_ref(), U32),
+        Err(RoundingError::NonFinite("b"))
+    ));
+    // A unit roundoff just below 1/k is accepted, at 1/k refused.
+    let half = 0.5 - f64::EPSILON;
+    assert!(control_rounding(a2.as_ref(), b2.as_ref(), k2.as_ref(), half).is_ok());
+    assert!(matches!(
+        control_rounding(a2.as_ref(), b2.as_ref(), k2.as_ref(), 0.5),
+        Err(RoundingError::UnitRoundoff { products: 2, .. })
+    ));
+}
+
+#[test]
+fn loops_beyond_the_work_limit_are_refused_by_size() {
+    let k = MAX_STATES + 1;
+    let a = Mat::<f64>::from_fn(k, k, |i, j| if i == j { -1.0 } else { 0.0 });
+    let b = Mat::<f64>::zeros(k, 1);
+    let gain = Mat::<f64>::zeros(1, k);
+    assert_eq!(
+        control_rounding(a.as_ref(), b.as_ref(), gain.as_ref(), U32),
+        Err(RoundingError::TooLarge {
+            states: k,
+            limit: MAX_STATES
+        })
+    );
 }
 
 #[test]
