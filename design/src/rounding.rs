@@ -28,11 +28,11 @@
 //!
 //! `γ_k` and `‖ |K| ‖₂` are computed (the latter from an SVD). `‖T‖_∞ = sup_ω σ_max(T(iω))`
 //! is **estimated from below** by a dense logarithmic frequency grid spanning the
-//! closed-loop pole magnitudes (and ω = 0), refined by golden-section search around the
-//! grid's best point: the figure is a conditioning measure for deciding whether a type is
-//! adequate, not a certificate (the peaks of a Hurwitz loop are at most as sharp as its
-//! poles' damping, which the grid's density resolves for the damping ratios placements
-//! produce). The rounding of the compensator's own updates (observer, estimator,
+//! closed-loop pole magnitudes (and ω = 0) together with every pole's damped and natural
+//! frequency (where a lightly damped mode's resonance sits, however narrow), refined by
+//! golden-section search within a grid step of the best of them: the figure is a
+//! conditioning measure for deciding whether a type is adequate, not a certificate (a
+//! test checks that a resonance 1/25 of a grid step wide is found). The rounding of the compensator's own updates (observer, estimator,
 //! internal model) is not part of `F`; it is measured by the closed-loop verification.
 
 use crate::linalg::{eigenvalues, Complex};
@@ -212,18 +212,25 @@ fn peak_gain(
     let smallest = magnitudes.clone().fold(f64::INFINITY, f64::min);
     let largest = magnitudes.fold(0.0, f64::max);
     let mut best = (0.0, disturbance_gain(closed, b, 0.0));
-    let mut grid = Vec::new();
+    // The candidates: the logarithmic grid, and every pole's damped and natural
+    // frequency (a lightly damped mode's resonance, far narrower than a grid step, sits
+    // there).
+    let mut candidates = Vec::new();
     if largest > 0.0 {
         let low = smallest.log10() - DECADES_BEYOND_POLES;
         let high = largest.log10() + DECADES_BEYOND_POLES;
         let count = ((high - low) * POINTS_PER_DECADE as f64).ceil() as usize + 1;
         for i in 0..count {
-            let omega = 10f64.powf(low + (high - low) * i as f64 / (count - 1) as f64);
-            let gain = disturbance_gain(closed, b, omega);
-            grid.push((omega, gain));
-            if gain > best.1 {
-                best = (omega, gain);
-            }
+            candidates.push(10f64.powf(low + (high - low) * i as f64 / (count - 1) as f64));
+        }
+        for z in poles {
+            candidates.extend([z.im.abs(), z.norm()].into_iter().filter(|&w| w > 0.0));
+        }
+    }
+    for &omega in &candidates {
+        let gain = disturbance_gain(closed, b, omega);
+        if gain > best.1 {
+            best = (omega, gain);
         }
     }
     if !best.1.is_finite() {
@@ -232,12 +239,12 @@ fn peak_gain(
             best.0
         )));
     }
-    // Golden-section refinement in log ω between the best grid point's neighbours.
-    if let Some(at) = grid.iter().position(|&(w, _)| w == best.0) {
-        let lo = grid[at.saturating_sub(1)].0.ln();
-        let hi = grid[(at + 1).min(grid.len() - 1)].0.ln();
+    // Golden-section refinement in log ω within one grid step either side of the best
+    // candidate (none at ω = 0).
+    if best.0 > 0.0 {
+        let step = std::f64::consts::LN_10 / POINTS_PER_DECADE as f64;
         let ratio = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut x0, mut x1) = (lo, hi);
+        let (mut x0, mut x1) = (best.0.ln() - step, best.0.ln() + step);
         for _ in 0..REFINEMENT_STEPS {
             let c = x1 - ratio * (x1 - x0);
             let d = x0 + ratio * (x1 - x0);

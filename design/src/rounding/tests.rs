@@ -187,3 +187,49 @@ fn the_figure_scales_with_the_unit_roundoff_and_the_gain() {
     let expected = single.gamma / double.gamma;
     assert!((ratio / expected - 1.0).abs() <= 1e-12);
 }
+
+#[test]
+fn the_higher_of_two_resonances_is_found_even_when_it_is_narrow() {
+    // Two decoupled oscillators, one input each: a broad resonance at ω = 1 (ζ = 0.2)
+    // and a narrow, higher one at ω = 20 (ζ = 0.002), 1/25 of a grid step wide.
+    let (w1, z1, w2, z2) = (1.0, 0.2, 20.0, 0.002);
+    let a = mat(&[
+        &[0.0, 1.0, 0.0, 0.0],
+        &[0.0, 0.0, 0.0, 0.0],
+        &[0.0, 0.0, 0.0, 1.0],
+        &[0.0, 0.0, 0.0, 0.0],
+    ]);
+    let b = mat(&[&[0.0, 0.0], &[1.0, 0.0], &[0.0, 0.0], &[0.0, 1.0]]);
+    let k = mat(&[
+        &[-w1 * w1, -2.0 * z1 * w1, 0.0, 0.0],
+        &[0.0, 0.0, -w2 * w2, -2.0 * z2 * w2],
+    ]);
+    let r = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
+    // T(iω) is block diagonal with orthogonal columns (1, iω)/p_r(iω), so
+    // σ_max = √(1 + ω²) max_r 1/|p_r(iω)|, p_r(s) = s² + 2ζ_r ω_r s + ω_r².
+    let gain = |omega: f64| {
+        let inv = |w: f64, z: f64| {
+            let (re, im) = (w * w - omega * omega, 2.0 * z * w * omega);
+            1.0 / (re * re + im * im).sqrt()
+        };
+        (1.0 + omega * omega).sqrt() * inv(w1, z1).max(inv(w2, z2))
+    };
+    // The reference: a scan of 2·10⁵ points within ±1 % of each resonance.
+    let mut reference: f64 = 0.0;
+    for w in [w1, w2] {
+        for i in 0..100_000 {
+            let omega = w * (0.99 + 0.02 * i as f64 / 99_999.0);
+            reference = reference.max(gain(omega));
+        }
+    }
+    assert!((r.peak_frequency / w2 - 1.0).abs() < 1e-3, "{r:?}");
+    assert!(
+        r.peak_disturbance_gain >= reference * (1.0 - 1e-6),
+        "{r:?} vs {reference}"
+    );
+    let at_peak = gain(r.peak_frequency);
+    assert!(
+        (r.peak_disturbance_gain / at_peak - 1.0).abs() <= 1e-12,
+        "{r:?}"
+    );
+}
