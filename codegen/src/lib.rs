@@ -1606,8 +1606,8 @@ pub fn generate_for_scenario(
     validate_crate_name(&crate_name)?;
     let result = design(scenario)?;
     // So is a gain too ill-conditioned for the precision (milliseconds, against the
-    // certification's seconds).
-    precision_check(&result, request.precision)?;
+    // certification's seconds); the figure is computed once and recorded as it is.
+    let rounding = precision_check(&result, request.precision)?;
     let certification = certify_for_policy(&result, scenario, request.policy)?;
     let options = CodegenOptions {
         crate_name,
@@ -1615,9 +1615,10 @@ pub fn generate_for_scenario(
         precision: request.precision,
         language: request.language,
     };
-    let krate = render_design(
+    let krate = render_checked(
         &result,
         certification.as_ref(),
+        rounding,
         scenario,
         scenario_text,
         &options,
@@ -1682,6 +1683,25 @@ pub fn render_design(
     options: &CodegenOptions,
 ) -> Result<GeneratedCrate, CodegenError> {
     let rounding = precision_check(design, options.precision)?;
+    render_checked(
+        design,
+        certification,
+        rounding,
+        scenario,
+        scenario_text,
+        options,
+    )
+}
+
+/// [`render_design`] once [`precision_check`] has passed with figure `rounding`.
+fn render_checked(
+    design: &Design,
+    certification: Option<&Certification>,
+    rounding: Option<AgentRounding>,
+    scenario: &Scenario,
+    scenario_text: &str,
+    options: &CodegenOptions,
+) -> Result<GeneratedCrate, CodegenError> {
     let tables = ControllerTables::from_design(design);
     let mut provenance = Provenance::new(
         &scenario.name,

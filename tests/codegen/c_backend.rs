@@ -15,7 +15,7 @@
 //! IEEE operations in the same order (the C is compiled with `-ffp-contract=off`, so no
 //! multiply-add is fused), so nothing less than equality is expected.
 
-use super::support::{repo, tools_required, Rng, TempDir};
+use super::support::{c_compiler, repo, tools_required, Rng, TempDir};
 use coreg_codegen::{
     generate_from_scenario, CertificationPolicy, GeneratedCrate, Language, Precision,
     ScenarioCodegen,
@@ -36,22 +36,6 @@ const STRICT: [&str; 9] = [
     "-Wshadow",
     "-Wstrict-prototypes",
 ];
-
-/// The C compiler, or `None` (with a message) when there is none and tools are optional.
-fn c_compiler() -> Option<String> {
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_owned());
-    match Command::new(&cc).arg("--version").output() {
-        Ok(out) if out.status.success() => Some(cc),
-        _ => {
-            assert!(
-                !tools_required(),
-                "C compiler `{cc}` not found (COREG_REQUIRE_TOOLS=1): install one (e.g. gcc)"
-            );
-            eprintln!("C compiler `{cc}` not found: skipped (install gcc or set CC)");
-            None
-        }
-    }
-}
 
 /// The paper scenario's C files in `precision` (certification skipped: the stepping does
 /// not depend on it).

@@ -222,6 +222,24 @@ pub fn target_installed(target: &str) -> bool {
         .is_dir()
 }
 
+/// The C compiler (`$CC` or `cc`), or `None` with a message when there is none and
+/// tools are optional (`COREG_REQUIRE_TOOLS` unset); with it set, a missing compiler
+/// fails the test naming the tool.
+pub fn c_compiler() -> Option<String> {
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_owned());
+    match Command::new(&cc).arg("--version").output() {
+        Ok(out) if out.status.success() => Some(cc),
+        _ => {
+            assert!(
+                !tools_required(),
+                "C compiler `{cc}` not found (COREG_REQUIRE_TOOLS=1): install one (e.g. gcc)"
+            );
+            eprintln!("C compiler `{cc}` not found: skipped (install gcc or set CC)");
+            None
+        }
+    }
+}
+
 /// Whether a missing tool must fail the test instead of skipping it
 /// (`COREG_REQUIRE_TOOLS=1`, set by `.ci/run`, which installs every tool a test uses).
 pub fn tools_required() -> bool {

@@ -237,19 +237,9 @@ impl AgentController for CAgent {
 
 #[test]
 fn the_c_controllers_run_the_paper_closed_loop_bit_for_bit_like_the_rust_crate() {
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_owned());
-    if !Command::new(&cc)
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success())
-    {
-        assert!(
-            !crate::codegen::support::tools_required(),
-            "C compiler `{cc}` not found (COREG_REQUIRE_TOOLS=1)"
-        );
-        eprintln!("C compiler `{cc}` not found: the C closed loop is skipped");
+    let Some(cc) = crate::codegen::support::c_compiler() else {
         return;
-    }
+    };
     let tmp = crate::codegen::support::TempDir::new("c-closed-loop");
     std::fs::create_dir_all(tmp.path()).expect("temp dir");
     let source = crate::codegen::support::repo().join("generated/paper-c/coreg_controller_paper.c");
