@@ -119,9 +119,10 @@ pub fn control_rounding(
     unit_roundoff: f64,
 ) -> Result<ControlRounding, RoundingError> {
     let k = a.nrows();
-    if a.ncols() != k || b.nrows() != k || gain.nrows() != b.ncols() || gain.ncols() != k {
+    if k == 0 || a.ncols() != k || b.nrows() != k || gain.nrows() != b.ncols() || gain.ncols() != k
+    {
         return Err(RoundingError::Shape(format!(
-            "a is {}×{}, b {}×{}, gain {}×{}: expected k×k, k×n, n×k",
+            "a is {}×{}, b {}×{}, gain {}×{}: expected k×k, k×n, n×k with k ≥ 1",
             a.nrows(),
             a.ncols(),
             b.nrows(),
@@ -208,36 +209,32 @@ fn peak_gain(
     b: MatRef<'_, f64>,
     poles: &[Complex],
 ) -> Result<(f64, f64), RoundingError> {
-    let magnitudes = poles.iter().map(|z| z.norm()).filter(|&r| r > 0.0);
+    // The poles of a Hurwitz loop (the caller's check) are at least one and all nonzero,
+    // so the grid's ends are finite.
+    let magnitudes = poles.iter().map(|z| z.norm());
     let smallest = magnitudes.clone().fold(f64::INFINITY, f64::min);
     let largest = magnitudes.fold(0.0, f64::max);
     let mut best = (0.0, disturbance_gain(closed, b, 0.0));
     // The candidates: the logarithmic grid, and every pole's damped and natural
     // frequency (a lightly damped mode's resonance, far narrower than a grid step, sits
     // there).
-    let mut candidates = Vec::new();
-    if largest > 0.0 {
-        let low = smallest.log10() - DECADES_BEYOND_POLES;
-        let high = largest.log10() + DECADES_BEYOND_POLES;
-        let count = ((high - low) * POINTS_PER_DECADE as f64).ceil() as usize + 1;
-        for i in 0..count {
-            candidates.push(10f64.powf(low + (high - low) * i as f64 / (count - 1) as f64));
-        }
-        for z in poles {
-            candidates.extend([z.im.abs(), z.norm()].into_iter().filter(|&w| w > 0.0));
-        }
+    let low = smallest.log10() - DECADES_BEYOND_POLES;
+    let high = largest.log10() + DECADES_BEYOND_POLES;
+    let count = ((high - low) * POINTS_PER_DECADE as f64).ceil() as usize + 1;
+    let mut candidates: Vec<f64> = (0..count)
+        .map(|i| 10f64.powf(low + (high - low) * i as f64 / (count - 1) as f64))
+        .collect();
+    for z in poles {
+        candidates.extend([z.im.abs(), z.norm()]);
     }
-    for &omega in &candidates {
-        let gain = disturbance_gain(closed, b, omega);
+    // The largest gain seen and where; a NaN gain is never kept (it compares false).
+    let keep = |best: &mut (f64, f64), omega: f64, gain: f64| {
         if gain > best.1 {
-            best = (omega, gain);
+            *best = (omega, gain);
         }
-    }
-    if !best.1.is_finite() {
-        return Err(RoundingError::Numerics(format!(
-            "the disturbance response is not finite at ω = {:e} rad/s",
-            best.0
-        )));
+    };
+    for &omega in &candidates {
+        keep(&mut best, omega, disturbance_gain(closed, b, omega));
     }
     // Golden-section refinement in log ω within one grid step either side of the best
     // candidate (none at ω = 0).
@@ -252,17 +249,22 @@ fn peak_gain(
                 disturbance_gain(closed, b, c.exp()),
                 disturbance_gain(closed, b, d.exp()),
             );
-            for (x, g) in [(c, gc), (d, gd)] {
-                if g.is_finite() && g > best.1 {
-                    best = (x.exp(), g);
-                }
-            }
+            keep(&mut best, c.exp(), gc);
+            keep(&mut best, d.exp(), gd);
             if gc > gd {
                 x1 = d;
             } else {
                 x0 = c;
             }
         }
+    }
+    // A NaN or infinite gain anywhere it was kept (or at ω = 0, where the search starts)
+    // is a numerical failure, not a figure.
+    if !best.1.is_finite() {
+        return Err(RoundingError::Numerics(format!(
+            "the disturbance response is not finite at ω = {:e} rad/s",
+            best.0
+        )));
     }
     Ok(best)
 }

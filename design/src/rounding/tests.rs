@@ -233,3 +233,83 @@ fn the_higher_of_two_resonances_is_found_even_when_it_is_narrow() {
         "{r:?}"
     );
 }
+
+#[test]
+fn a_peak_between_two_decades_of_real_poles_is_found_by_the_grid() {
+    // ẍ = u with the position scaled by ε (x₁ = ε·position), u = −(100/ε) x₁ − 101 ẋ:
+    // real poles at −1 and −100, and T(s) = (ε, s)/((s + 1)(s + 100)). With ε = 10⁻²
+    // the response is band-pass: its peak, near ω = 10, is a decade from either pole
+    // frequency (the only other candidates), beyond the refinement's reach of them, so
+    // only the logarithmic grid finds it.
+    let eps = 1e-2;
+    let a = mat(&[&[0.0, eps], &[0.0, 0.0]]);
+    let b = mat(&[&[0.0], &[1.0]]);
+    let k = mat(&[&[-100.0 / eps, -101.0]]);
+    let r = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
+    let gain = |omega: f64| {
+        let (re, im) = (100.0 - omega * omega, 101.0 * omega);
+        (eps * eps + omega * omega).sqrt() / (re * re + im * im).sqrt()
+    };
+    // Closed form: with x = ω², c = ε², a = 100, b = 101², the squared gain
+    // (c + x)/((a − x)² + b x) has derivative zero where x² + 2cx − (a² + 2ac − bc) = 0,
+    // i.e. x* = √((a + c)² − bc) − c.
+    let (ca, cb, cc) = (100.0_f64, 101.0_f64 * 101.0, eps * eps);
+    let x_star = ((ca + cc) * (ca + cc) - cb * cc).sqrt() - cc;
+    let reference = gain(x_star.sqrt());
+    // The candidates other than the grid give at most the gain at ω = 1: 0.71 of the peak.
+    assert!(gain(0.0).max(gain(1.0)).max(gain(100.0)) < 0.75 * reference);
+    assert!(
+        (r.peak_disturbance_gain / reference - 1.0).abs() <= 1e-9,
+        "{r:?} vs {reference}"
+    );
+    assert!(
+        (r.peak_frequency / x_star.sqrt() - 1.0).abs() <= 1e-3,
+        "{r:?}"
+    );
+}
+
+#[test]
+fn an_empty_loop_is_refused_as_a_shape() {
+    let empty = Mat::<f64>::zeros(0, 0);
+    let b = Mat::<f64>::zeros(0, 1);
+    let k = Mat::<f64>::zeros(1, 0);
+    assert!(matches!(
+        control_rounding(empty.as_ref(), b.as_ref(), k.as_ref(), U32),
+        Err(RoundingError::Shape(m)) if m.contains("k ≥ 1")
+    ));
+}
+
+#[test]
+fn the_refinement_stays_on_the_peak_it_starts_from() {
+    // Two decoupled oscillators a factor 3 apart: a broad resonance at ω = 1 (ζ = 0.3)
+    // and a higher, sharper one at ω = 3 (ζ = 0.05). The refinement searches within one
+    // grid step of the best candidate; a window as wide as a decade would hold both
+    // peaks, and a golden-section search there need not converge to the higher one.
+    let (w1, z1, w2, z2) = (1.0, 0.3, 3.0, 0.05);
+    let a = mat(&[
+        &[0.0, 1.0, 0.0, 0.0],
+        &[0.0, 0.0, 0.0, 0.0],
+        &[0.0, 0.0, 0.0, 1.0],
+        &[0.0, 0.0, 0.0, 0.0],
+    ]);
+    let b = mat(&[&[0.0, 0.0], &[1.0, 0.0], &[0.0, 0.0], &[0.0, 1.0]]);
+    let k = mat(&[
+        &[-w1 * w1, -2.0 * z1 * w1, 0.0, 0.0],
+        &[0.0, 0.0, -w2 * w2, -2.0 * z2 * w2],
+    ]);
+    let r = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
+    // σ_max(T(iω)) = max_r oscillator_gain(ω_r, ζ_r, ω) (orthogonal columns); the
+    // second mode's closed-form peak (as in the lightly damped test) is the supremum.
+    let (ca, cb) = (w2 * w2, 4.0 * z2 * z2 * w2 * w2);
+    let omega_star = (((ca + 1.0) * (ca + 1.0) - cb).sqrt() - 1.0).sqrt();
+    let reference = oscillator_gain(w2, z2, omega_star);
+    let first_peak = (0..20_000)
+        .map(|i| oscillator_gain(w1, z1, 2.0 * i as f64 / 20_000.0))
+        .fold(0.0, f64::max);
+    assert!(first_peak < 0.8 * reference && oscillator_gain(w1, z1, omega_star) < reference);
+    assert!(
+        (r.peak_disturbance_gain / reference - 1.0).abs() <= 1e-9,
+        "{r:?} vs {reference}"
+    );
+    assert!((r.peak_frequency / omega_star - 1.0).abs() <= 1e-3, "{r:?}");
+}
