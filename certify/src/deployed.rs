@@ -233,3 +233,6 @@ pub fn sample_time_figures(
         candidates_checked: checked,
     })
 }
+
+#[cfg(test)]
+mod tests;

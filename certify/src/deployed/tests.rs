@@ -1,0 +1,164 @@
+//! Tests of the deployed sample-time search: the swarm finding's two predicates, and the
+//! certified h_max and necessary bound of the paper's scheme when the agent loop is taken
+//! to allow steps the network or the swarm does not (loop reports given, not solved).
+
+use super::*;
+use crate::network::certify_part;
+use crate::sampled::NecessaryCheck;
+use crate::swarm::check_swarm;
+use crate::swarm::SwarmOptions;
+use coreg_design::design::design;
+use coreg_design::scenario::Scenario;
+
+const PAPER: &str = include_str!("../../../specs/paper.toml");
+
+fn paper() -> (Design, Network) {
+    let s = Scenario::from_toml_str(PAPER).expect("the paper's scenario");
+    (design(&s).expect("the paper's design"), s.network)
+}
+
+/// A loop report whose only figures are `h_max` and `h_nec` (what the search reads).
+fn loop_report(certified_h_max: f64, necessary_bound: f64) -> SampledLoopReport {
+    SampledLoopReport {
+        agent: 1,
+        necessary: NecessaryCheck {
+            sample_time: certified_h_max,
+            worst_spectral_radius: 0.5,
+            worst_w: [0.0; 3],
+            worst_is_vertex: true,
+            points_checked: 8,
+            rate_per_second: 1.0,
+        },
+        necessary_bound,
+        certified_h_max,
+        certificate_h_max: None,
+        tightness: certified_h_max / necessary_bound,
+        certificate_at_h: None,
+        rate_at_h: 0.0,
+        solves: 0,
+    }
+}
+
+/// `ρ` of the swarm's exact discrete dynamics at `h`, straight from the swarm check.
+fn swarm_radius(d: &Design, net: &Network, h: f64) -> f64 {
+    match check_swarm(d, net, h, &SwarmOptions::default()).expect("the swarm check") {
+        SwarmOutcome::Checked(c) => c.worst_spectral_radius,
+        other => panic!("h = {h}: {other:?}"),
+    }
+}
+
+/// Whether the observer and the estimator meet their margins at `h`.
+fn network_parts_met(d: &Design, net: &Network, h: f64) -> bool {
+    [NetworkPart::Observer, NetworkPart::Estimator]
+        .into_iter()
+        .all(|part| {
+            let opts = NetworkOptions::at_sample_time(h);
+            certify_part(d, net, part, &opts)
+                .expect("the network check")
+                .outcome
+                == PartOutcome::Met
+        })
+}
+
+#[test]
+fn a_swarm_finding_converges_or_is_refuted_only_when_checked() {
+    let (d, net) = paper();
+    let opts = SwarmOptions::default();
+    // The paper's swarm contracts at 50 ms and diverges at 100 ms (ρ read directly).
+    assert!(swarm_radius(&d, &net, 0.05) < 1.0);
+    assert!(swarm_radius(&d, &net, 0.1) > 1.0);
+    let at = |h: f64| swarm_finding(&d, &net, h, &opts).expect("no eigenvalue failure");
+    let (contracts, diverges) = (at(0.05), at(0.1));
+    assert!(
+        contracts.converges() && !contracts.refuted(),
+        "{contracts:?}"
+    );
+    assert!(!diverges.converges() && diverges.refuted(), "{diverges:?}");
+    // 30 ms does not divide the 0.1 s dwell: no check, so neither verdict.
+    let not_commensurate = at(0.03);
+    assert_eq!(not_commensurate, SwarmFinding::NotCommensurate);
+    for finding in [
+        not_commensurate,
+        SwarmFinding::NotApplicable("γ3 = 0".into()),
+    ] {
+        assert!(!finding.converges() && !finding.refuted(), "{finding:?}");
+    }
+}
+
+#[test]
+fn the_swarm_limits_the_step_when_the_loop_allows_the_whole_dwell() {
+    // The loop is taken to be certified up to the dwell (0.1 s) and refuted only at 1 s.
+    // Candidates are 0.1/q. At q = 1 the network parts pass but the swarm diverges; at
+    // q = 2 everything passes: certified 50 ms, limited by the swarm, which is refuted
+    // at 100 ms (below the loop's 1 s).
+    let (d, net) = paper();
+    for h in [0.1, 0.05] {
+        assert!(network_parts_met(&d, &net, h), "h = {h}");
+    }
+    assert!(swarm_radius(&d, &net, 0.1) > 1.0 && swarm_radius(&d, &net, 0.05) < 1.0);
+    let net_opts = NetworkOptions::at_sample_time(0.001);
+    let opts = SwarmOptions::default();
+    let figures = |loop_max: f64, loop_nec: f64| {
+        sample_time_figures(
+            &d,
+            &net,
+            &[loop_report(loop_max, loop_nec)],
+            &net_opts,
+            &opts,
+        )
+        .expect("no eigenvalue failure")
+    };
+    let f = figures(0.1, 1.0);
+    assert_eq!(f.certified_max, Some((0.05, Part::Swarm)), "{f:?}");
+    assert_eq!(f.necessary_bound, Some((0.1, Part::Swarm)), "{f:?}");
+    assert_eq!(f.candidates_checked, 2);
+    // A loop refuted at 70 ms: that is the necessary bound, below the swarm's 100 ms.
+    let f = figures(0.1, 0.07);
+    assert_eq!(f.certified_max, Some((0.05, Part::Swarm)), "{f:?}");
+    assert_eq!(f.necessary_bound, Some((0.07, Part::AgentLoop)), "{f:?}");
+    // A loop certified to 40 ms: the first candidate within it is 0.1/3, certified and
+    // limited by the loop; the scan of the candidates above it (0.1, 0.05) finds the
+    // swarm's refutation at 0.1.
+    assert!(network_parts_met(&d, &net, 0.1 / 3.0) && swarm_radius(&d, &net, 0.1 / 3.0) < 1.0);
+    let f = figures(0.04, 1.0);
+    assert_eq!(f.certified_max, Some((0.1 / 3.0, Part::AgentLoop)), "{f:?}");
+    assert_eq!(f.necessary_bound, Some((0.1, Part::Swarm)), "{f:?}");
+    assert_eq!(f.candidates_checked, 3);
+}
+
+#[test]
+fn on_a_static_network_the_step_is_bisected_between_a_passing_and_a_diverging_swarm() {
+    // The union of the paper's subgraphs as a static network, the loop certified to
+    // 0.1 s: the swarm diverges there, so the search bisects (0, 0.1] to 0.1 % and
+    // reports a certified step at which the swarm contracts and a necessary bound just
+    // above it at which it diverges, both checked here directly.
+    let (d, net) = paper();
+    let union = Network::Static(net.union());
+    let net_opts = NetworkOptions::at_sample_time(0.001);
+    let f = sample_time_figures(
+        &d,
+        &union,
+        &[loop_report(0.1, 1.0)],
+        &net_opts,
+        &SwarmOptions::default(),
+    )
+    .expect("no eigenvalue failure");
+    let (Some((certified, Part::Swarm)), Some((necessary, Part::Swarm))) =
+        (f.certified_max, f.necessary_bound)
+    else {
+        panic!("expected both figures limited by the swarm: {f:?}");
+    };
+    assert!(
+        certified < necessary && necessary - certified <= 1e-3 * necessary,
+        "{f:?}"
+    );
+    assert!(network_parts_met(&d, &union, certified));
+    assert!(swarm_radius(&d, &union, certified) < 1.0, "{f:?}");
+    assert!(swarm_radius(&d, &union, necessary) >= 1.0, "{f:?}");
+    assert!(swarm_radius(&d, &union, 0.1) > 1.0);
+    // One check at the loop's bound, then k halvings of (0, 0.1] until the bracket's
+    // width 0.1/2^k is within 0.1 % of its upper end, which is the necessary bound from
+    // the step it was last lowered on: k = ⌈log2(0.1/(10⁻³ h_nec))⌉.
+    let halvings = (0.1 / (1e-3 * necessary)).log2().ceil() as usize;
+    assert_eq!(f.candidates_checked, 1 + halvings, "{f:?}");
+}
