@@ -237,15 +237,14 @@ fn the_higher_of_two_resonances_is_found_even_when_it_is_narrow() {
 #[test]
 fn a_peak_between_two_decades_of_real_poles_is_found_by_the_grid() {
     // ẍ = u with the position scaled by ε (x₁ = ε·position), u = −(100/ε) x₁ − 101 ẋ:
-    // real poles at −1 and −100, and T(s) = (ε, s)/((s + 1)(s + 100)). With ε = 10⁻²
-    // the response is band-pass: its peak, near ω = 10, is a decade from either pole
+    // real poles at −1 and −100, and T(s) = (ε, s)/((s + 1)(s + 100)). With ε = 0.7 the
+    // response is band-pass: its peak, at ω ≈ 8.4, is almost a decade from either pole
     // frequency (the only other candidates), beyond the refinement's reach of them, so
-    // only the logarithmic grid finds it.
-    let eps = 1e-2;
-    let a = mat(&[&[0.0, eps], &[0.0, 0.0]]);
-    let b = mat(&[&[0.0], &[1.0]]);
-    let k = mat(&[&[-100.0 / eps, -101.0]]);
-    let r = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
+    // only the logarithmic grid finds it; and it is off the grid's centre, which any
+    // symmetric grid would hold. The loop is also run with time scaled by σ = 10⁻⁴
+    // (a, b → σa, σb): T_σ(iω) = T(iω/σ), the same peak at σω*, with the poles at 10⁻⁴
+    // and 10⁻², where the grid's ends are negative decades.
+    let eps = 0.7;
     let gain = |omega: f64| {
         let (re, im) = (100.0 - omega * omega, 101.0 * omega);
         (eps * eps + omega * omega).sqrt() / (re * re + im * im).sqrt()
@@ -254,18 +253,24 @@ fn a_peak_between_two_decades_of_real_poles_is_found_by_the_grid() {
     // (c + x)/((a − x)² + b x) has derivative zero where x² + 2cx − (a² + 2ac − bc) = 0,
     // i.e. x* = √((a + c)² − bc) − c.
     let (ca, cb, cc) = (100.0_f64, 101.0_f64 * 101.0, eps * eps);
-    let x_star = ((ca + cc) * (ca + cc) - cb * cc).sqrt() - cc;
-    let reference = gain(x_star.sqrt());
-    // The candidates other than the grid give at most the gain at ω = 1: 0.71 of the peak.
-    assert!(gain(0.0).max(gain(1.0)).max(gain(100.0)) < 0.75 * reference);
-    assert!(
-        (r.peak_disturbance_gain / reference - 1.0).abs() <= 1e-9,
-        "{r:?} vs {reference}"
-    );
-    assert!(
-        (r.peak_frequency / x_star.sqrt() - 1.0).abs() <= 1e-3,
-        "{r:?}"
-    );
+    let omega_star = (((ca + cc) * (ca + cc) - cb * cc).sqrt() - cc).sqrt();
+    let reference = gain(omega_star);
+    // The candidates other than the grid give at most the gain at ω = 1, 0.87 of the peak.
+    assert!(gain(0.0).max(gain(1.0)).max(gain(100.0)) < 0.9 * reference);
+    for sigma in [1.0, 1e-4] {
+        let a = mat(&[&[0.0, sigma * eps], &[0.0, 0.0]]);
+        let b = mat(&[&[0.0], &[sigma]]);
+        let k = mat(&[&[-100.0 / eps, -101.0]]);
+        let r = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
+        assert!(
+            (r.peak_disturbance_gain / reference - 1.0).abs() <= 1e-9,
+            "σ = {sigma}: {r:?} vs {reference}"
+        );
+        assert!(
+            (r.peak_frequency / (sigma * omega_star) - 1.0).abs() <= 1e-3,
+            "σ = {sigma}: {r:?}"
+        );
+    }
 }
 
 #[test]
