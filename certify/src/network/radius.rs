@@ -15,13 +15,19 @@ pub(crate) struct RadiusLimits {
     pub(crate) max_power: usize,
 }
 
-/// `x^{1/p}` rounded up: `powf` is accurate to a few ulps, so `(1 + 8u)` covers it.
-fn root_up(x: f64, p: usize) -> f64 {
-    x.powf(1.0 / p as f64) * (1.0 + 8.0 * UNIT_ROUNDOFF)
+/// The relative margin of a computed `2^{s/p} x^{1/p}`: `exp2` and `powf` are each
+/// accurate to a few ulps and their product adds one rounding, which `16u` covers. One
+/// margin per figure, so a test of a case with an exactly known radius sees it.
+const ROOT_MARGIN: f64 = 16.0 * UNIT_ROUNDOFF;
+
+/// `2^{log2_scale/p} x^{1/p}` rounded up.
+fn root_up(x: f64, log2_scale: f64, p: usize) -> f64 {
+    (log2_scale / p as f64).exp2() * x.powf(1.0 / p as f64) * (1.0 + ROOT_MARGIN)
 }
 
-fn root_down(x: f64, p: usize) -> f64 {
-    x.powf(1.0 / p as f64) * (1.0 - 8.0 * UNIT_ROUNDOFF)
+/// `2^{log2_scale/p} x^{1/p}` rounded down.
+fn root_down(x: f64, log2_scale: f64, p: usize) -> f64 {
+    (log2_scale / p as f64).exp2() * x.powf(1.0 / p as f64) * (1.0 - ROOT_MARGIN)
 }
 
 /// The radius of `phi` (of `Φ` restricted away from the consensus mode when `deflate`:
@@ -46,7 +52,8 @@ pub(crate) fn radius(
 pub(crate) fn exact(phi: &Tracked, deflate: bool) -> Result<RadiusFigure, EigenError> {
     let n = phi.m.dim();
     let mut d = phi.m.to_dense();
-    if deflate && n > 0 {
+    // (For n = 0 the loop below is empty.)
+    if deflate {
         let v = 1.0 / n as f64;
         d = Mat::from_fn(n, n, |i, j| d[(i, j)] - v);
     }
@@ -107,8 +114,7 @@ pub(crate) fn norm_bound(phi: &Tracked, deflate: bool, limits: &RadiusLimits) ->
         } else {
             current.m.norm_inf_upper()
         } + current.err;
-        let scale_root = (log2_scale / p as f64).exp2() * (1.0 + 8.0 * UNIT_ROUNDOFF);
-        let upper = scale_root * root_up(norm, p);
+        let upper = root_up(norm, log2_scale, p);
         if upper < best.upper {
             best.upper = upper;
             best.method = RadiusMethod::NormBound { power: p };
@@ -121,10 +127,9 @@ pub(crate) fn norm_bound(phi: &Tracked, deflate: bool, limits: &RadiusLimits) ->
         let slack = n as f64 * current.err + gamma(n) * abs_diag;
         let excess = (tr - shift * (-log2_scale).exp2()).abs() - slack;
         if excess > 0.0 {
-            let lower = (log2_scale / p as f64).exp2()
-                * (1.0 - 8.0 * UNIT_ROUNDOFF)
-                * root_down(excess / dims as f64, p);
-            best.lower = best.lower.max(lower);
+            best.lower = best
+                .lower
+                .max(root_down(excess / dims as f64, log2_scale, p));
         }
         if !norm.is_finite() || norm == 0.0 || misses >= 2 || p.saturating_mul(2) > limits.max_power
         {

@@ -287,6 +287,52 @@ fn the_sparse_bound_is_above_the_exact_radius_and_tight_for_large_p() {
     assert!(worst_ratio < 1.03, "bound / ρ up to {worst_ratio}");
 }
 
+/// A dense `Φ` as a tracked sparse matrix with no error.
+fn tracked(m: Mat<f64>) -> super::sparse::Tracked {
+    let n = m.nrows();
+    super::sparse::Tracked {
+        m: super::sparse::Csr::from_blocks(n, &[((0..n).collect(), m)]),
+        err: 0.0,
+    }
+}
+
+#[test]
+fn the_trace_lower_bound_is_tight_where_the_spectrum_is_known_exactly() {
+    // Matrices whose entries are exact binary numbers and whose radius is known exactly:
+    // the bounds must hold against it to the last bit (lower ≤ ρ ≤ upper) and the trace
+    // bound must reach it: |tr Φ^p − c| = n' ρ^p exactly for these spectra.
+    let limits = RadiusLimits {
+        exact_max_states: 0,
+        max_nonzeros: 1 << 20,
+        max_work: 1 << 30,
+        max_power: 1 << 10,
+    };
+    let c = 0.75;
+    // c·I₃: tr Φ = 3c at p = 1.
+    let scaled = Mat::from_fn(3, 3, |i, j| if i == j { c } else { 0.0 });
+    // c times a rotation by 90°: eigenvalues ±ic, tr Φ = 0, tr Φ² = −2c². Only the
+    // second power gives a lower bound.
+    let rotation = Mat::from_fn(2, 2, |i, j| match (i, j) {
+        (0, 1) => c,
+        (1, 0) => -c,
+        _ => 0.0,
+    });
+    // (1 − c)/4·11ᵀ + c·I₄ (rows sum to 1), deflated: eigenvalue 1 on 1 removed, the
+    // other three are c.
+    let averaging = Mat::from_fn(4, 4, |i, j| (1.0 - c) / 4.0 + if i == j { c } else { 0.0 });
+    for (name, m, deflate) in [
+        ("c·I", scaled, false),
+        ("rotation", rotation, false),
+        ("averaging", averaging, true),
+    ] {
+        let b = norm_bound(&tracked(m), deflate, &limits);
+        assert!(b.lower <= c && b.upper >= c, "{name}: {b:?}");
+        // The trace bound loses only the rounding slack: γ(n)·|diagonal| and the
+        // 8u margins, far below 1e-13 relative.
+        assert!(b.lower >= c * (1.0 - 1e-13), "{name}: {b:?}");
+    }
+}
+
 /// Paper text with agent 4 never linked to anyone (its links redirected).
 fn paper_without_agent_4() -> String {
     PAPER
