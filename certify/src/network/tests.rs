@@ -333,6 +333,27 @@ fn the_trace_lower_bound_is_tight_where_the_spectrum_is_known_exactly() {
     }
 }
 
+#[test]
+fn a_tracked_error_widens_both_bounds_and_is_reported_as_the_allowance() {
+    // c·I₃ known only to within e (‖computed − exact‖_∞ ≤ e), at p = 1 only: the upper
+    // bound is (c + e)(1 + 16u), the trace bound loses n·e of 3c (and its rounding), and
+    // the allowance reported is e relative to the norm without it, e/c.
+    let limits = RadiusLimits {
+        exact_max_states: 0,
+        max_nonzeros: 1 << 20,
+        max_work: 1 << 30,
+        max_power: 1,
+    };
+    let (c, e) = (0.75, 1e-3);
+    let mut phi = tracked(Mat::from_fn(3, 3, |i, j| if i == j { c } else { 0.0 }));
+    phi.err = e;
+    let b = norm_bound(&phi, false, &limits);
+    assert_eq!(b.method, RadiusMethod::NormBound { power: 1 });
+    assert!((b.upper / (c + e) - 1.0).abs() <= 1e-14, "{b:?}");
+    assert!((b.lower / (c - e) - 1.0).abs() <= 1e-14, "{b:?}");
+    assert!((b.allowance / (e / c) - 1.0).abs() <= 1e-12, "{b:?}");
+}
+
 /// Paper text with agent 4 never linked to anyone (its links redirected).
 fn paper_without_agent_4() -> String {
     PAPER
