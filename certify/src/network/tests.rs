@@ -320,6 +320,21 @@ fn the_trace_lower_bound_is_tight_where_the_spectrum_is_known_exactly() {
     // (1 − c)/4·11ᵀ + c·I₄ (rows sum to 1), deflated: eigenvalue 1 on 1 removed, the
     // other three are c.
     let averaging = Mat::from_fn(4, 4, |i, j| (1.0 - c) / 4.0 + if i == j { c } else { 0.0 });
+    // c·I₁₀₀₀ as a thousand 1 × 1 blocks: the trace's rounding allowance γ(1000)·tr Φ
+    // (≈ 1000u relative) is far above the root's margin (16u), so the lower bound holds
+    // against ρ = c only because that allowance is subtracted, not added.
+    let blocks: Vec<(Vec<usize>, Mat<f64>)> = (0..1000)
+        .map(|i| (vec![i], Mat::from_fn(1, 1, |_, _| c)))
+        .collect();
+    let large = super::sparse::Tracked {
+        m: super::sparse::Csr::from_blocks(1000, &blocks),
+        err: 0.0,
+    };
+    let b = norm_bound(&large, false, &limits);
+    assert!(
+        b.lower <= c && b.lower >= c * (1.0 - 1e-12),
+        "c·I₁₀₀₀: {b:?}"
+    );
     for (name, m, deflate) in [
         ("c·I", scaled, false),
         ("rotation", rotation, false),
@@ -352,6 +367,49 @@ fn a_tracked_error_widens_both_bounds_and_is_reported_as_the_allowance() {
     assert!((b.upper / (c + e) - 1.0).abs() <= 1e-14, "{b:?}");
     assert!((b.lower / (c - e) - 1.0).abs() <= 1e-14, "{b:?}");
     assert!((b.allowance / (e / c) - 1.0).abs() <= 1e-12, "{b:?}");
+}
+
+#[test]
+fn the_squarings_follow_a_jordan_block_to_the_power_limit_and_stop_at_zero() {
+    // Φ = [c 1; 0 c]: ‖Φ^p‖_∞ = c^p + p c^{p−1} exactly, so the bound at power p is
+    // c (1 + p/c)^{1/p}, improving with every squaring: the power reported is the limit.
+    let c = 0.5;
+    let jordan = tracked(Mat::from_fn(2, 2, |i, j| match (i, j) {
+        (0, 1) => 1.0,
+        (i, j) if i == j => c,
+        _ => 0.0,
+    }));
+    let at_power = |p: usize| c * (1.0 + p as f64 / c).powf(1.0 / p as f64);
+    let limits = |max_power: usize, max_work: usize| RadiusLimits {
+        exact_max_states: 0,
+        max_nonzeros: 1 << 20,
+        max_work,
+        max_power,
+    };
+    for max_power in [4, 1 << 10] {
+        let b = norm_bound(&jordan, false, &limits(max_power, 1 << 30));
+        assert_eq!(b.method, RadiusMethod::NormBound { power: max_power });
+        // The entries of Φ^p are exact binary numbers up to p = 2^10 (c^p, p c^{p−1}
+        // and their rescalings by powers of two), so the bound is the closed form times
+        // the tracked error's share, (1 + allowance)^{1/p}, and the root's margin.
+        let want = at_power(max_power) * (1.0 + b.allowance).powf(1.0 / max_power as f64);
+        assert!((b.upper / want - 1.0).abs() <= 1e-12, "{b:?} vs {want}");
+    }
+    // A work limit equal to the first product's work allows it (the limit is on work
+    // beyond it).
+    let work = jordan.m.product_work(&jordan.m);
+    let b = norm_bound(&jordan, false, &limits(4, work));
+    assert_eq!(b.method, RadiusMethod::NormBound { power: 4 }, "{b:?}");
+    let b = norm_bound(&jordan, false, &limits(4, work - 1));
+    assert_eq!(b.method, RadiusMethod::NormBound { power: 1 }, "{b:?}");
+    // A nilpotent Φ: Φ² = 0, so the bound at p = 2 is the tracked error alone.
+    let nilpotent = tracked(Mat::from_fn(
+        2,
+        2,
+        |i, j| if (i, j) == (0, 1) { 1.0 } else { 0.0 },
+    ));
+    let b = norm_bound(&nilpotent, false, &limits(1 << 10, 1 << 30));
+    assert!(b.upper <= 1e-7 && b.lower == 0.0, "{b:?}");
 }
 
 /// Paper text with agent 4 never linked to anyone (its links redirected).
