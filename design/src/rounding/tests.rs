@@ -188,11 +188,9 @@ fn the_figure_scales_with_the_unit_roundoff_and_the_gain() {
     assert!((ratio / expected - 1.0).abs() <= 1e-12);
 }
 
-#[test]
-fn the_higher_of_two_resonances_is_found_even_when_it_is_narrow() {
-    // Two decoupled oscillators, one input each: a broad resonance at ω = 1 (ζ = 0.2)
-    // and a narrow, higher one at ω = 20 (ζ = 0.002), 1/25 of a grid step wide.
-    let (w1, z1, w2, z2) = (1.0, 0.2, 20.0, 0.002);
+/// The figure of two decoupled position–velocity loops `ẍ_r = u_r`, one input each,
+/// `u_r = −ω_r² x_r − 2ζ_r ω_r ẋ_r`.
+fn two_oscillators(w1: f64, z1: f64, w2: f64, z2: f64) -> ControlRounding {
     let a = mat(&[
         &[0.0, 1.0, 0.0, 0.0],
         &[0.0, 0.0, 0.0, 0.0],
@@ -204,7 +202,15 @@ fn the_higher_of_two_resonances_is_found_even_when_it_is_narrow() {
         &[-w1 * w1, -2.0 * z1 * w1, 0.0, 0.0],
         &[0.0, 0.0, -w2 * w2, -2.0 * z2 * w2],
     ]);
-    let r = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
+    control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz")
+}
+
+#[test]
+fn the_higher_of_two_resonances_is_found_even_when_it_is_narrow() {
+    // Two decoupled oscillators, one input each: a broad resonance at ω = 1 (ζ = 0.2)
+    // and a narrow, higher one at ω = 20 (ζ = 0.002), 1/25 of a grid step wide.
+    let (w1, z1, w2, z2) = (1.0, 0.2, 20.0, 0.002);
+    let r = two_oscillators(w1, z1, w2, z2);
     // T(iω) is block diagonal with orthogonal columns (1, iω)/p_r(iω), so
     // σ_max = √(1 + ω²) max_r 1/|p_r(iω)|, p_r(s) = s² + 2ζ_r ω_r s + ω_r².
     let gain = |omega: f64| {
@@ -291,18 +297,7 @@ fn the_refinement_stays_on_the_peak_it_starts_from() {
     // grid step of the best candidate; a window as wide as a decade would hold both
     // peaks, and a golden-section search there need not converge to the higher one.
     let (w1, z1, w2, z2) = (1.0, 0.3, 3.0, 0.05);
-    let a = mat(&[
-        &[0.0, 1.0, 0.0, 0.0],
-        &[0.0, 0.0, 0.0, 0.0],
-        &[0.0, 0.0, 0.0, 1.0],
-        &[0.0, 0.0, 0.0, 0.0],
-    ]);
-    let b = mat(&[&[0.0, 0.0], &[1.0, 0.0], &[0.0, 0.0], &[0.0, 1.0]]);
-    let k = mat(&[
-        &[-w1 * w1, -2.0 * z1 * w1, 0.0, 0.0],
-        &[0.0, 0.0, -w2 * w2, -2.0 * z2 * w2],
-    ]);
-    let r = control_rounding(a.as_ref(), b.as_ref(), k.as_ref(), U32).expect("Hurwitz");
+    let r = two_oscillators(w1, z1, w2, z2);
     // σ_max(T(iω)) = max_r oscillator_gain(ω_r, ζ_r, ω) (orthogonal columns); the
     // second mode's closed-form peak (as in the lightly damped test) is the supremum.
     let (ca, cb) = (w2 * w2, 4.0 * z2 * z2 * w2 * w2);
