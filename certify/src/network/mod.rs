@@ -499,7 +499,9 @@ pub fn estimator_floquet(design: &Design, network: &Network) -> Result<Floquet, 
     )
 }
 
-/// Samples per dwell, or why there is no whole number of them.
+/// Samples per dwell, or why there is no whole number of them: `τ/h` must be within
+/// `tol · τ/h` of a whole number `q ≥ 1`, and `q` below `usize::MAX` (more samples than a
+/// `usize` counts are not commensurate, not saturated).
 fn steps_per_dwell(dwell: f64, h: f64, tol: f64) -> Result<usize, DiscreteOutcome> {
     if !(h.is_finite() && h > 0.0) {
         return Err(DiscreteOutcome::InvalidSampleTime { sample_time: h });

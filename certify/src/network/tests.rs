@@ -749,3 +749,49 @@ fn samples_per_dwell_refuse_a_zero_sample_time_by_name() {
         Err(DiscreteOutcome::NotCommensurate { .. })
     ));
 }
+
+#[test]
+fn commensurability_is_judged_relative_to_the_sample_count() {
+    // The tolerance is on |τ/h − q| relative to τ/h: at q = 100 and tolerance 1e-9 a
+    // ratio off by 5e-8 (5e-10 relative) is whole, one off by 2e-7 (2e-9) is not.
+    assert!(matches!(
+        steps_per_dwell(0.1, 0.1 / (100.0 + 5e-8), 1e-9),
+        Ok(100)
+    ));
+    assert!(matches!(
+        steps_per_dwell(0.1, 0.1 / (100.0 + 2e-7), 1e-9),
+        Err(DiscreteOutcome::NotCommensurate { .. })
+    ));
+    // More samples per dwell than a usize counts are refused, not saturated: 2^52 is
+    // counted exactly, 2^64 (one more than usize::MAX on a 64-bit target) is not.
+    let two = |e: i32| 2f64.powi(e);
+    assert!(matches!(steps_per_dwell(1.0, two(-52), 1e-9), Ok(q) if q == 1usize << 52));
+    if usize::BITS == 64 {
+        assert!(matches!(
+            steps_per_dwell(1.0, two(-64), 1e-9),
+            Err(DiscreteOutcome::NotCommensurate { .. })
+        ));
+    }
+}
+
+#[test]
+fn a_static_network_refuses_an_invalid_sample_time_by_name() {
+    let (d, net) = design_of(PAPER);
+    let union = Network::Static(net.union());
+    for h in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        for part in [Part::Observer, Part::Estimator] {
+            let opts = NetworkOptions::at_sample_time(h);
+            let outcome = discrete_floquet(&d, &union, part, &opts).expect("no eigenvalues");
+            assert!(
+                matches!(outcome, DiscreteOutcome::InvalidSampleTime { sample_time } if sample_time.to_bits() == h.to_bits()),
+                "h = {h} {part:?}: {outcome:?}"
+            );
+        }
+    }
+    // A valid one gives the one-step monodromy.
+    let opts = NetworkOptions::at_sample_time(0.01);
+    assert!(matches!(
+        discrete_floquet(&d, &union, Part::Observer, &opts).expect("no eigenvalues"),
+        DiscreteOutcome::Monodromy(_)
+    ));
+}
