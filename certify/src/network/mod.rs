@@ -560,7 +560,7 @@ fn structural(part: Part, union: &Graph) -> Option<PartOutcome> {
         }
         Part::Estimator => {
             let components = agent_components(union);
-            (union.agents > 1 && components.len() > 1).then(|| PartOutcome::Disconnected {
+            (components.len() > 1).then(|| PartOutcome::Disconnected {
                 isolated: components
                     .iter()
                     .filter(|c| c.len() == 1)

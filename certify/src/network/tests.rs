@@ -795,3 +795,55 @@ fn a_static_network_refuses_an_invalid_sample_time_by_name() {
         DiscreteOutcome::Monodromy(_)
     ));
 }
+
+#[test]
+fn a_failure_is_refuted_only_when_the_radius_is_proved_above_the_limit() {
+    // The paper's observer at 1 ms, with r_min chosen so that the admissible radius
+    // e^{−r_min T} falls just below, just above, or between the radius's bounds.
+    let (d, net) = design_of(PAPER);
+    let base = NetworkOptions::at_sample_time(0.001);
+    let radius_of = |opts: &NetworkOptions| {
+        let c = certify_part(&d, &net, Part::Observer, opts).expect("no eigenvalue failure");
+        let f = c.discrete.floquet().expect("a monodromy").floquet.clone();
+        (f.radius, f.period)
+    };
+    let rate_for = |limit: f64, period: f64| -limit.ln() / period;
+    let outcome = |opts: NetworkOptions| {
+        certify_part(&d, &net, Part::Observer, &opts)
+            .expect("no eigenvalue failure")
+            .outcome
+    };
+    // Exact radius ρ (lower = upper): a limit below ρ is a proved failure, above it a pass.
+    let (exact, period) = radius_of(&base);
+    assert_eq!(exact.lower, exact.upper);
+    let rho = exact.upper;
+    let at = |limit: f64, opts: NetworkOptions| NetworkOptions {
+        min_rate: rate_for(limit, period),
+        ..opts
+    };
+    assert_eq!(
+        outcome(at(rho * (1.0 - 1e-6), base)),
+        PartOutcome::BelowMinimum { refuted: true }
+    );
+    assert_eq!(outcome(at(rho * (1.0 + 1e-6), base)), PartOutcome::Met);
+    // The sparse bounds (no dense eigenvalues): lower < ρ < upper; a limit between the
+    // lower bound and the upper one fails without proof, one below the lower bound is
+    // refuted.
+    let sparse = NetworkOptions {
+        exact_max_states: 0,
+        ..base
+    };
+    let (bounds, _) = radius_of(&sparse);
+    assert!(
+        bounds.lower < rho && rho < bounds.upper,
+        "{bounds:?} vs ρ {rho}"
+    );
+    assert_eq!(
+        outcome(at(0.5 * (bounds.lower + bounds.upper), sparse)),
+        PartOutcome::BelowMinimum { refuted: false }
+    );
+    assert_eq!(
+        outcome(at(bounds.lower * (1.0 - 1e-6), sparse)),
+        PartOutcome::BelowMinimum { refuted: true }
+    );
+}
