@@ -847,3 +847,23 @@ fn a_failure_is_refuted_only_when_the_radius_is_proved_above_the_limit() {
         PartOutcome::BelowMinimum { refuted: true }
     );
 }
+
+#[test]
+fn a_cap_below_the_dwell_skips_the_larger_divisions_uncounted() {
+    // Paper network (dwell 0.1 s), cap 30 ms: 0.1, 0.05 and 0.1/3 exceed it and are not
+    // evaluated; 25 ms (q = 4) is the first candidate, and it passes (on this network
+    // both parts pass up to the dwell itself, `paper_sample_time_bound_is_the_dwell`), so
+    // it is the bound, limited by the cap, after one candidate.
+    let (d, net) = design_of(PAPER);
+    let opts = NetworkOptions::at_sample_time(0.001);
+    let b = network_sample_time_bound(&d, &net, &opts, 0.03, 10).expect("no eigenvalues");
+    assert_eq!(b.cap, 0.03);
+    assert_eq!(
+        b.largest.as_ref().map(|c| c.sample_time),
+        Some(0.025),
+        "{b:?}"
+    );
+    assert_eq!(b.limited_by, SampleTimeLimit::Cap);
+    assert_eq!(b.next_larger, None);
+    assert_eq!(b.candidates_checked, 1);
+}
