@@ -867,3 +867,33 @@ fn a_cap_below_the_dwell_skips_the_larger_divisions_uncounted() {
     assert_eq!(b.next_larger, None);
     assert_eq!(b.candidates_checked, 1);
 }
+
+#[test]
+fn the_ring_network_is_the_documented_schedule() {
+    // n = 5: the leader reaches agent 1 in the first subgraph; the ring links i — i+1
+    // go to subgraph (i − 1) mod 3 and the closing link 5 — 1 to the second; every
+    // link both ways, weight 1, dwell as given.
+    let Network::Switching { subgraphs, dwell } = ring_network(5, 0.25) else {
+        panic!("a switching network");
+    };
+    assert_eq!(dwell, 0.25);
+    let pairs = |g: &Graph| {
+        assert_eq!(g.agents, 5);
+        assert!(g.edges.iter().all(|e| e.weight == 1.0));
+        let mut p: Vec<(usize, usize)> = g.edges.iter().map(|e| (e.from, e.to)).collect();
+        p.sort_unstable();
+        p
+    };
+    let both = |links: &[(usize, usize)]| {
+        let mut p: Vec<(usize, usize)> =
+            links.iter().flat_map(|&(a, b)| [(a, b), (b, a)]).collect();
+        p.sort_unstable();
+        p
+    };
+    let mut first = both(&[(1, 2), (4, 5)]);
+    first.insert(0, (0, 1));
+    assert_eq!(subgraphs.len(), 3);
+    assert_eq!(pairs(&subgraphs[0]), first);
+    assert_eq!(pairs(&subgraphs[1]), both(&[(2, 3), (5, 1)]));
+    assert_eq!(pairs(&subgraphs[2]), both(&[(3, 4)]));
+}
