@@ -1370,3 +1370,28 @@ fn generalized_refuses_a_singular_e_and_wrong_shapes() {
         Err(CareError::GeneralNotFinite { which: "E" })
     ));
 }
+
+#[test]
+fn axis_mode_causes_are_named_in_the_refusal() {
+    // The cause is what a user reads in the refusal: each names its mode.
+    for (cause, words) in [
+        (
+            AxisModeCause::Uncontrollable,
+            &["uncontrollable", "(A, B)"][..],
+        ),
+        (AxisModeCause::Unobservable, &["unobservable", "(Q, A)"][..]),
+        (
+            AxisModeCause::UncontrollableAndUnobservable,
+            &["uncontrollable by B", "unobservable by Q"][..],
+        ),
+        (
+            AxisModeCause::Coupled,
+            &["controllable and observable", "indefinite Q"][..],
+        ),
+    ] {
+        let text = cause.to_string();
+        for w in words {
+            assert!(text.contains(w), "{cause:?}: {text:?} lacks {w:?}");
+        }
+    }
+}
