@@ -1395,3 +1395,22 @@ fn axis_mode_causes_are_named_in_the_refusal() {
         }
     }
 }
+
+#[test]
+fn the_gap_of_a_real_hamiltonian_spectrum_is_its_nearest_real_eigenvalue() {
+    // n = 1: H = [a −g; −q −a] has the real eigenvalues ±√(a² + g q); with a = 1,
+    // g = 1, q = 3 they are ±2, both on the real axis (Im = 0), far from the imaginary
+    // axis: the gap is 2, the critical eigenvalue +2, and the test finds it off the axis.
+    let m = |x: f64| Mat::from_fn(1, 1, |_, _| x);
+    let gap = axis::hamiltonian_gap(m(1.0).as_ref(), m(1.0).as_ref(), m(3.0).as_ref())
+        .expect("a finite Hamiltonian");
+    assert!(
+        (gap.min_abs_real_part - 2.0).abs() <= 4.0 * f64::EPSILON,
+        "{}",
+        gap.min_abs_real_part
+    );
+    assert!((gap.critical.re.abs() - 2.0).abs() <= 4.0 * f64::EPSILON && gap.critical.im == 0.0);
+    assert!(gap.on_axis.is_none());
+    // ‖H‖_F = √(1 + 1 + 9 + 1) = √12.
+    assert!((gap.ambiguous_below - f64::EPSILON.sqrt() * 12f64.sqrt()).abs() <= 1e-20);
+}
