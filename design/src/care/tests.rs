@@ -1414,3 +1414,42 @@ fn the_gap_of_a_real_hamiltonian_spectrum_is_its_nearest_real_eigenvalue() {
     // ‖H‖_F = √(1 + 1 + 9 + 1) = √12.
     assert!((gap.ambiguous_below - f64::EPSILON.sqrt() * 12f64.sqrt()).abs() <= 1e-20);
 }
+
+#[test]
+fn a_real_eigenvalue_within_roundoff_of_the_axis_is_judged_with_its_condition() {
+    // n = 1, a = δ, g = 1, q = 0: H = [δ −1; 0 −δ] is triangular with eigenvalues ±δ.
+    // For λ = δ the right eigenvector is (1, 0) and the left one (1, −1/(2δ)), so
+    // κ(δ) = √(1 + 1/(4δ²)) — and with δ = 10⁻¹⁴ the bound 2n ε ‖H‖_F κ ≈ 0.02 is far
+    // above δ: on the axis to working precision (the mode is unobservable: q = 0), the
+    // critical eigenvalue real (ω = 0).
+    // The data are also scaled by σ = 10⁸ (H → σH: κ unchanged, ‖H‖ and the shift
+    // ε‖H‖ scaled with λ), where a shift that did not grow with ‖H‖ would vanish in
+    // λ's rounding and leave H − λI exactly singular.
+    let delta: f64 = 1e-14;
+    let m = |x: f64| Mat::from_fn(1, 1, |_, _| x);
+    let kappa = (1.0 + 1.0 / (4.0 * delta * delta)).sqrt();
+    for sigma in [1.0, 1e8] {
+        let gap = axis::hamiltonian_gap(
+            m(sigma * delta).as_ref(),
+            m(sigma).as_ref(),
+            m(0.0).as_ref(),
+        )
+        .expect("a finite Hamiltonian");
+        let h_norm = sigma * (2.0 * delta * delta + 1.0_f64).sqrt();
+        let want = 2.0 * f64::EPSILON * h_norm * kappa;
+        let bound = gap.on_axis.expect("on the axis to working precision");
+        // Three steps of inverse iteration from a shift ε‖H‖ away, with the other
+        // eigenvalue 2σδ away: each step gains a factor ε‖H‖/(2σδ) ≈ 0.01, so κ to ≈ 1e-6.
+        assert!(
+            (bound / want - 1.0).abs() <= 1e-4,
+            "σ = {sigma}: {bound:e} vs {want:e}"
+        );
+        assert_eq!(gap.critical.im, 0.0);
+        let lambda = sigma * delta;
+        assert!(
+            (gap.critical.re.abs() - lambda).abs() <= 1e-3 * lambda,
+            "{:?}",
+            gap.critical
+        );
+    }
+}
