@@ -224,8 +224,13 @@ fn peak_gain(
     let mut candidates: Vec<f64> = (0..count)
         .map(|i| 10f64.powf(low + (high - low) * i as f64 / (count - 1) as f64))
         .collect();
-    for z in poles {
-        candidates.extend([z.im.abs(), z.norm()]);
+    // One of each conjugate pair, and no ω = 0 (the search starts there): each distinct
+    // pole frequency is evaluated once (a complex LU of k × k each).
+    for z in poles.iter().filter(|z| z.im >= 0.0) {
+        candidates.push(z.norm());
+        if z.im > 0.0 {
+            candidates.push(z.im);
+        }
     }
     // The largest gain seen and where; a NaN gain is never kept (it compares false).
     let keep = |best: &mut (f64, f64), omega: f64, gain: f64| {

@@ -52,7 +52,7 @@ pub(crate) fn radius(
 pub(crate) fn exact(phi: &Tracked, deflate: bool) -> Result<RadiusFigure, EigenError> {
     let n = phi.m.dim();
     let mut d = phi.m.to_dense();
-    // (For n = 0 the loop below is empty.)
+    // (For n = 0 the matrix is empty and there is nothing to deflate.)
     if deflate {
         let v = 1.0 / n as f64;
         d = Mat::from_fn(n, n, |i, j| d[(i, j)] - v);

@@ -343,7 +343,7 @@ fn the_trace_lower_bound_is_tight_where_the_spectrum_is_known_exactly() {
         let b = norm_bound(&tracked(m), deflate, &limits);
         assert!(b.lower <= c && b.upper >= c, "{name}: {b:?}");
         // The trace bound loses only the rounding slack: γ(n)·|diagonal| and the
-        // 8u margins, far below 1e-13 relative.
+        // root's 16u margin, far below 1e-13 relative.
         assert!(b.lower >= c * (1.0 - 1e-13), "{name}: {b:?}");
     }
 }
