@@ -211,8 +211,10 @@ fn eigenvalue_condition(h: MatRef<'_, f64>, lambda: Complex, h_norm: f64) -> f64
     }
 }
 
-/// The Popov–Belevitch–Hautus classification of the mode at `s = iω` (module docs).
-fn axis_mode_cause(
+/// The Popov–Belevitch–Hautus classification of the mode at `s = iω` (module docs): each
+/// rank test is relative to the scale `‖A‖_F + ω + ‖W‖_F` (resp. `‖Q‖_F`), an upper
+/// bound of the tested matrix's norm up to `√n`.
+pub(super) fn axis_mode_cause(
     a: MatRef<'_, f64>,
     w: MatRef<'_, f64>,
     q: MatRef<'_, f64>,

@@ -936,6 +936,56 @@ fn imaginary_axis_modes_have_no_stabilizing_solution() {
         &scalar(1.0),
         (1.0, Uncontrollable),
     );
+    // Uncontrollable but observable through a rank-one Q, at n = 3 and n = 4: the
+    // oscillator's eigenvector (1, i, 0, …)/√2 is seen by Q = e₁e₁ᵀ, so [A − iI; Q] has
+    // full column rank. (Its real embedding is 4n × 2n: any truncation to fewer rows
+    // would have a null vector here, Q x = 0 leaving n − 1 directions for the one row
+    // kept of the lower block, and name the mode unobservable too.)
+    let e1 = |n: usize| Mat::from_fn(n, n, |i, j| if i == 0 && j == 0 { 1.0 } else { 0.0 });
+    axis(
+        &mat(&[&[0.0, 1.0, 0.0], &[-1.0, 0.0, 0.0], &[0.0, 0.0, -1.0]]),
+        &mat(&[&[0.0], &[0.0], &[1.0]]),
+        &e1(3),
+        &scalar(1.0),
+        (1.0, Uncontrollable),
+    );
+    axis(
+        &a,
+        &mat(&[&[0.0], &[0.0], &[1.0], &[1.0]]),
+        &e1(4),
+        &scalar(1.0),
+        (1.0, Uncontrollable),
+    );
+}
+
+#[test]
+fn a_mode_near_the_axis_is_named_by_the_nearer_relative_rank_deficiency() {
+    // Neither PBH test is deficient at √ε, Q ⪰ 0: the cause is the test with the smaller
+    // singular value relative to its scale. A = diag(ωJ, −1) with ω = 100, J the unit
+    // rotation, has the mode iω with right and left eigenvector v = (1, i, 0)/√2 and its
+    // other singular values of A − iωI at 2ω and |−1 − iω|, far above the data below;
+    // so to relative O(10⁻⁸):
+    //   σ_min[A − iωI, W] = |vᴴ W| = w/√2  for W = (w, 0, 1)ᵀ,
+    //   σ_min[A − iωI; Q] = ‖Q v‖ = q      for Q = diag(q, q, 1000),
+    // with the scales ‖A‖_F + ω + ‖W‖_F = √(2ω² + 1) + ω + √(1 + w²) ≈ 242.42 and
+    // ‖A‖_F + ω + ‖Q‖_F ≈ 1241.42, whose ratio is 0.1953. The mode is named uncontrollable
+    // when (w/√2)/q is below that ratio: 0.1 and 0.5 fall on either side by a factor 2
+    // (a scale ‖A‖_F − ω would put the ratio at 0.041, ‖A‖_F · ω at 0.934).
+    let omega = 100.0;
+    let a = mat(&[&[0.0, omega, 0.0], &[-omega, 0.0, 0.0], &[0.0, 0.0, -1.0]]);
+    let q_small = 1e-3;
+    let q = diag(&[q_small, q_small, 1000.0]);
+    let cause = |ratio: f64| {
+        let w_small = ratio * q_small * 2f64.sqrt();
+        let w = mat(&[&[w_small], &[0.0], &[1.0]]);
+        // Both relative margins ≥ 4·10⁻⁷, over 10 times the √ε ≈ 1.5·10⁻⁸ of a deficiency.
+        let scale = (2.0 * omega * omega + 1.0_f64).sqrt() + omega;
+        assert!(w_small / 2f64.sqrt() / (scale + 1.0 + w_small) > 10.0 * f64::EPSILON.sqrt());
+        assert!(q_small / (scale + 1000.0) > 10.0 * f64::EPSILON.sqrt());
+        axis::axis_mode_cause(a.as_ref(), w.as_ref(), q.as_ref(), omega)
+    };
+    assert_eq!(cause(0.1), AxisModeCause::Uncontrollable);
+    assert_eq!(cause(0.5), AxisModeCause::Unobservable);
 }
 
 // ---------------------------------------------------------------- invalid input
