@@ -201,18 +201,20 @@ pub fn sample_time_figures(
                         if refuted {
                             refute(loop_max, part, &mut necessary_bound);
                         }
-                        let (mut lo, mut hi) = (0.0, loop_max);
+                        // The part that fails at the bracket's upper end `hi`: what limits
+                        // the certified step, and what a refutation there names.
+                        let (mut lo, mut hi, mut limited_by) = (0.0, loop_max, part);
                         for _ in 0..40 {
                             let mid = 0.5 * (lo + hi);
                             checked += 1;
                             match network_and_swarm_at(design, network, mid, net_opts, swarm_opts)?
                             {
                                 None => lo = mid,
-                                Some((_, r)) => {
-                                    if r {
-                                        refute(mid, part, &mut necessary_bound);
+                                Some((failing, refuted)) => {
+                                    if refuted {
+                                        refute(mid, failing, &mut necessary_bound);
                                     }
-                                    hi = mid;
+                                    (hi, limited_by) = (mid, failing);
                                 }
                             }
                             if hi - lo <= 1e-3 * hi {
@@ -220,7 +222,7 @@ pub fn sample_time_figures(
                             }
                         }
                         if lo > 0.0 {
-                            certified_max = Some((lo, part));
+                            certified_max = Some((lo, limited_by));
                         }
                     }
                 }

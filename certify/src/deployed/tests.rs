@@ -162,3 +162,45 @@ fn on_a_static_network_the_step_is_bisected_between_a_passing_and_a_diverging_sw
     let halvings = (0.1 / (1e-3 * necessary)).log2().ceil() as usize;
     assert_eq!(f.candidates_checked, 1 + halvings, "{f:?}");
 }
+
+#[test]
+fn a_bisection_names_the_part_that_fails_where_it_ends() {
+    // On the static union with the loop certified to 0.5 s, the estimator is refuted at
+    // 0.5 s, the first step checked; the bisection then ends between a step at which
+    // everything passes and one at which the swarm diverges (while the estimator passes):
+    // both figures name the swarm, not the part that failed at the start.
+    let (d, net) = paper();
+    let union = Network::Static(net.union());
+    let at = |h: f64| {
+        network_and_swarm_at(
+            &d,
+            &union,
+            h,
+            &NetworkOptions::at_sample_time(h),
+            &SwarmOptions::default(),
+        )
+        .expect("no eigenvalue failure")
+    };
+    assert_eq!(at(0.5), Some((Part::Estimator, true)));
+    let f = sample_time_figures(
+        &d,
+        &union,
+        &[loop_report(0.5, 1.0)],
+        &NetworkOptions::at_sample_time(0.001),
+        &SwarmOptions::default(),
+    )
+    .expect("no eigenvalue failure");
+    let (Some((certified, Part::Swarm)), Some((necessary, Part::Swarm))) =
+        (f.certified_max, f.necessary_bound)
+    else {
+        panic!("expected both figures limited by the swarm: {f:?}");
+    };
+    assert!(
+        certified < necessary && necessary - certified <= 1e-3 * necessary,
+        "{f:?}"
+    );
+    assert_eq!(at(certified), None, "{f:?}");
+    assert_eq!(at(necessary), Some((Part::Swarm, true)), "{f:?}");
+    let halvings = (0.5 / (1e-3 * necessary)).log2().ceil() as usize;
+    assert_eq!(f.candidates_checked, 1 + halvings, "{f:?}");
+}
