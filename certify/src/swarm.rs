@@ -771,17 +771,9 @@ mod tests {
     //! consensus family is an exact equilibrium of every S_σ, so `Φ V − V` is rounding
     //! accumulated over one period (≤ 600 products of norm-O(10) matrices): ≤ 1e-9 of ‖V‖.
     use super::*;
-    use coreg_design::design::design;
-    use coreg_design::scenario::Scenario;
     use std::time::Instant;
 
-    const PAPER: &str = include_str!("../../specs/paper.toml");
-    const COMPARATIVE: &str = include_str!("../../specs/comparative.toml");
-
-    fn load(text: &str) -> (Design, Network) {
-        let s = Scenario::from_toml_str(text).unwrap();
-        (design(&s).unwrap(), s.network)
-    }
+    use crate::tests::{design_and_network, COMPARATIVE, PAPER};
 
     fn checked(outcome: SwarmOutcome) -> SwarmCheck {
         match outcome {
@@ -903,7 +895,7 @@ mod tests {
     fn step_matrices_and_monodromy_match_a_brute_force_simulation() {
         let mut rng = SplitMix64(20_221_477);
         for text in [PAPER, COMPARATIVE] {
-            let (d, net) = load(text);
+            let (d, net) = design_and_network(text);
             let h = 0.05;
             let w = random_point(&d, &mut rng);
             let size = d.agents.len() * Layout::new(&d).size();
@@ -937,7 +929,7 @@ mod tests {
 
     #[test]
     fn the_consensus_family_is_an_equilibrium_and_exactly_n_eigenvalues_are_one() {
-        let (d, net) = load(PAPER);
+        let (d, net) = design_and_network(PAPER);
         let n = d.dimension;
         let mut rng = SplitMix64(7);
         for h in [0.05, 0.001] {
@@ -992,7 +984,7 @@ mod tests {
 
     #[test]
     fn paper_swarm_converges_at_1_ms_and_50_ms_and_diverges_at_100_ms() {
-        let (d, net) = load(PAPER);
+        let (d, net) = design_and_network(PAPER);
         let opts = SwarmOptions::default();
         for h in [0.001, 0.05] {
             let start = Instant::now();
@@ -1024,7 +1016,7 @@ mod tests {
     fn figures_and_sample_time_bounds_of_paper_and_comparative() {
         let opts = SwarmOptions::default();
         for text in [PAPER, COMPARATIVE] {
-            let (d, net) = load(text);
+            let (d, net) = design_and_network(text);
             for h in [0.001, 0.01, 0.05] {
                 let start = Instant::now();
                 let c = checked(check_swarm(&d, &net, h, &opts).unwrap());
@@ -1063,7 +1055,7 @@ mod tests {
 
     #[test]
     fn points_follow_the_options() {
-        let (d, _) = load(PAPER);
+        let (d, _) = design_and_network(PAPER);
         let pts = swarm_points(&d, &SwarmOptions::default());
         assert_eq!(pts.len(), 64);
         let verts = d.agents[0].uncertainty.vertices();
@@ -1087,7 +1079,7 @@ mod tests {
 
     #[test]
     fn incommensurate_static_and_invalid_inputs() {
-        let (d, net) = load(PAPER);
+        let (d, net) = design_and_network(PAPER);
         let opts = SwarmOptions { points: 4, seed: 1 };
         assert!(matches!(
             check_swarm(&d, &net, 0.03, &opts).unwrap(),

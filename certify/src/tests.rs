@@ -11,7 +11,16 @@ use coreg_design::scenario::Scenario;
 use faer::Mat;
 use sdp::SdpStatus;
 
-const PAPER: &str = include_str!("../../specs/paper.toml");
+/// The paper's scenario, as shipped.
+pub(crate) const PAPER: &str = include_str!("../../specs/paper.toml");
+/// The comparative scenario (docs/model.md §M11), as shipped.
+pub(crate) const COMPARATIVE: &str = include_str!("../../specs/comparative.toml");
+
+/// The design and network of a scenario text the test requires to parse and design.
+pub(crate) fn design_and_network(text: &str) -> (coreg_design::design::Design, Network) {
+    let s = Scenario::from_toml_str(text).expect("the scenario parses");
+    (design(&s).expect("the scenario designs"), s.network)
+}
 
 /// Options for tests of the continuous-time and network claims: the sampled-data LMI is
 /// not solved (its own tests are in `sampled::tests` and `tests/simulate/sampled.rs`) and

@@ -7,14 +7,10 @@ use crate::network::certify_part;
 use crate::sampled::NecessaryCheck;
 use crate::swarm::check_swarm;
 use crate::swarm::SwarmOptions;
-use coreg_design::design::design;
-use coreg_design::scenario::Scenario;
-
-const PAPER: &str = include_str!("../../../specs/paper.toml");
+use crate::tests::{design_and_network, PAPER};
 
 fn paper() -> (Design, Network) {
-    let s = Scenario::from_toml_str(PAPER).expect("the paper's scenario");
-    (design(&s).expect("the paper's design"), s.network)
+    design_and_network(PAPER)
 }
 
 /// A loop report whose only figures are `h_max` and `h_nec` (what the search reads).

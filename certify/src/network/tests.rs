@@ -6,21 +6,11 @@ use super::monodromy::{period_monodromy, Law};
 use super::radius::{exact, norm_bound, RadiusLimits};
 use super::*;
 use crate::report::components_text;
-use crate::tests::paper_with_subgraphs;
-use coreg_design::design::design;
+use crate::tests::{design_and_network, paper_with_subgraphs, COMPARATIVE, PAPER};
 use coreg_design::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
 use coreg_design::rng::SplitMix64;
-use coreg_design::scenario::{Edge, Scenario};
+use coreg_design::scenario::Edge;
 use faer::Mat;
-
-const PAPER: &str = include_str!("../../../specs/paper.toml");
-const COMPARATIVE: &str = include_str!("../../../specs/comparative.toml");
-
-fn design_of(text: &str) -> (Design, Network) {
-    let s = Scenario::from_toml_str(text).expect("scenario parses");
-    let d = design(&s).expect("design succeeds");
-    (d, s.network)
-}
 
 fn discrete(d: &Design, net: &Network, part: Part, h: f64) -> DiscreteFloquet {
     let o = NetworkOptions::at_sample_time(h);
@@ -35,7 +25,7 @@ fn paper_discrete_radii_match_the_independent_reference() {
     // Independent Python evaluation of the discrete law, printed to 4 decimals (rounding
     // ±5e-5); the brief asks for agreement to 1e-3, far above the f64 error of either
     // computation (≈ 1e-13 for these 8- and 4-state products).
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let reference = [
         (0.001, 0.7219, 0.2369),
         (0.01, 0.7216, 0.2332),
@@ -76,7 +66,7 @@ fn paper_discrete_radii_match_the_independent_reference() {
 
 #[test]
 fn paper_network_certifies_with_the_margin_stated() {
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let r = certify_network(&d, &net).expect("eigenvalues converge");
     for c in [&r.observer_certificate, &r.estimator_certificate] {
         assert_eq!(c.verdict(), Verdict::Pass, "{}", c.evidence());
@@ -101,7 +91,7 @@ fn paper_network_certifies_with_the_margin_stated() {
 
 #[test]
 fn an_incommensurate_sample_time_is_not_certified() {
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let o = NetworkOptions::at_sample_time(0.03);
     let c = certify_part(&d, &net, Part::Observer, &o).expect("eigenvalues converge");
     assert_eq!(c.verdict(), Verdict::NotCertified);
@@ -197,7 +187,7 @@ fn brute_step(d: &Design, g: &Graph, part: Part, h: f64) -> Mat<f64> {
 fn sparse_monodromy_equals_the_brute_force_dense_product() {
     let mut rng = SplitMix64(1477);
     for (text, label) in [(PAPER, "m = 1"), (COMPARATIVE, "m = 2")] {
-        let (d, _) = design_of(text);
+        let (d, _) = design_and_network(text);
         for case in 0..12 {
             let n = 2 + rng.below(5);
             let k_graphs = 1 + rng.below(4);
@@ -232,7 +222,7 @@ fn sparse_monodromy_equals_the_brute_force_dense_product() {
 
 #[test]
 fn the_sparse_bound_is_above_the_exact_radius_and_tight_for_large_p() {
-    let (d, _) = design_of(PAPER);
+    let (d, _) = design_and_network(PAPER);
     let mut rng = SplitMix64(2022);
     let limits = RadiusLimits {
         exact_max_states: 0,
@@ -427,7 +417,7 @@ fn paper_without_agent_4() -> String {
 
 #[test]
 fn an_isolated_agent_fails_the_estimator_claim_by_name() {
-    let (d, net) = design_of(&paper_without_agent_4());
+    let (d, net) = design_and_network(&paper_without_agent_4());
     let r = certify_network(&d, &net).expect("eigenvalues converge");
     let c = &r.estimator_certificate;
     assert_eq!(c.verdict(), Verdict::Fail);
@@ -467,7 +457,7 @@ fn agents_linked_only_to_each_other_fail_the_observer_claim() {
             "edges = [{ between = [1, 4] }]",
             "edges = [{ between = [1, 2] }]",
         );
-    let (d, net) = design_of(&text);
+    let (d, net) = design_and_network(&text);
     let r = certify_network(&d, &net).expect("eigenvalues converge");
     let c = &r.observer_certificate;
     assert_eq!(c.verdict(), Verdict::Fail);
@@ -485,7 +475,7 @@ fn agents_linked_only_to_each_other_fail_the_observer_claim() {
 fn the_thousand_agent_ring_fails_on_the_rate_minimum() {
     // m = 1 and μ = μ' = 10 from the paper design (the per-axis analysis does not depend
     // on n or on the design's agent list); h = 0.01, τ = 0.1.
-    let (d, _) = design_of(PAPER);
+    let (d, _) = design_and_network(PAPER);
     let net = crate::network::ring_network(1000, 0.1);
     let r = certify_network_with(&d, &net, &NetworkOptions::at_sample_time(0.01))
         .expect("no dense eigenvalues at this size");
@@ -515,7 +505,7 @@ fn the_thousand_agent_ring_fails_on_the_rate_minimum() {
 #[test]
 fn paper_sample_time_bound_is_the_dwell() {
     // Every reference radius up to h = τ = 0.1 is far below 1 − δ ≈ 0.994.
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let b = network_sample_time_bound(&d, &net, &NetworkOptions::for_design(&d), 1.0, 50)
         .expect("eigenvalues converge");
     let best = b.largest.expect("h = τ passes");
@@ -531,7 +521,7 @@ fn with_a_longer_dwell_the_observer_limits_the_sample_time() {
     // is (non-negative entries, unit row sums). The scan h = τ/q finds the first
     // passing q; whichever part fails at τ/(q−1) must include the observer and not the
     // estimator.
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let Network::Switching { subgraphs, .. } = net else {
         unreachable!("the paper network switches")
     };
@@ -560,7 +550,7 @@ fn a_static_network_has_one_step_per_period() {
     // The paper's union as a static graph: Φ_h is the single step matrix, period h; its
     // radius equals that of the brute-force step (8 states: eigenvalue rounding ≈ 1e-15,
     // 1e-12 allows for the non-normal step).
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let stat = Network::Static(net.union());
     for h in [0.001, 0.05] {
         for part in [Part::Observer, Part::Estimator] {
@@ -647,7 +637,7 @@ fn agents_3_4_cut_off() -> String {
 #[test]
 fn assumption_2_needs_undirected_links_and_a_connected_union() {
     // Paper: every agent link two-way, union 1 — 2 — 3 — 4 — 1 connected.
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let r = certify_network(&d, &net).expect("eigenvalues converge");
     assert!(r.directed_links.is_empty() && r.agent_components.len() == 1);
     assert!(r.assumption_2());
@@ -655,7 +645,7 @@ fn assumption_2_needs_undirected_links_and_a_connected_union() {
     assert_eq!(r.agent_components_text(), "{1, 2, 3, 4}");
     // A directed link 3 → 4 (subgraph 4, index 3) in a union that stays connected
     // (1 — 2 — 3 → 4 — 1): only the direction condition fails.
-    let (d, net) = design_of(&PAPER.replace(
+    let (d, net) = design_and_network(&PAPER.replace(
         "edges = [{ between = [3, 4] }]",
         "edges = [{ from = 3, to = 4 }]",
     ));
@@ -672,7 +662,7 @@ fn assumption_2_needs_undirected_links_and_a_connected_union() {
     assert!(!r.assumption_2());
     // Every link two-way but the union split into {1, 2} and {3, 4}: only the
     // connectivity condition fails.
-    let (d, net) = design_of(&agents_3_4_cut_off());
+    let (d, net) = design_and_network(&agents_3_4_cut_off());
     let r = certify_network(&d, &net).expect("eigenvalues converge");
     assert!(r.directed_links.is_empty());
     assert_eq!(r.agent_components, vec![vec![1, 2], vec![3, 4]]);
@@ -702,7 +692,7 @@ fn a_monodromy_converges_only_below_radius_one() {
     assert!(!at(1.0).converges());
     assert!(!at(1.3).converges());
     // The paper's continuous observer monodromy (ρ ≈ 0.72) contracts.
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     assert!(certify_network(&d, &net)
         .expect("eigenvalues")
         .observer
@@ -721,7 +711,7 @@ fn the_defaults_and_names_are_the_documented_ones() {
     assert_eq!(o.max_nonzeros, 1_500_000);
     assert_eq!(o.max_work, 50_000_000);
     assert_eq!(o.max_power, 1_048_576, "p ≤ 2^20");
-    let (d, _) = design_of(PAPER);
+    let (d, _) = design_and_network(PAPER);
     assert_eq!(
         NetworkOptions::for_design(&d),
         NetworkOptions::at_sample_time(0.001)
@@ -776,7 +766,7 @@ fn commensurability_is_judged_relative_to_the_sample_count() {
 
 #[test]
 fn a_static_network_refuses_an_invalid_sample_time_by_name() {
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let union = Network::Static(net.union());
     for h in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
         for part in [Part::Observer, Part::Estimator] {
@@ -800,7 +790,7 @@ fn a_static_network_refuses_an_invalid_sample_time_by_name() {
 fn a_failure_is_refuted_only_when_the_radius_is_proved_above_the_limit() {
     // The paper's observer at 1 ms, with r_min chosen so that the admissible radius
     // e^{−r_min T} falls just below, just above, or between the radius's bounds.
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let base = NetworkOptions::at_sample_time(0.001);
     let radius_of = |opts: &NetworkOptions| {
         let c = certify_part(&d, &net, Part::Observer, opts).expect("no eigenvalue failure");
@@ -854,7 +844,7 @@ fn a_cap_below_the_dwell_skips_the_larger_divisions_uncounted() {
     // evaluated; 25 ms (q = 4) is the first candidate, and it passes (on this network
     // both parts pass up to the dwell itself, `paper_sample_time_bound_is_the_dwell`), so
     // it is the bound, limited by the cap, after one candidate.
-    let (d, net) = design_of(PAPER);
+    let (d, net) = design_and_network(PAPER);
     let opts = NetworkOptions::at_sample_time(0.001);
     let b = network_sample_time_bound(&d, &net, &opts, 0.03, 10).expect("no eigenvalues");
     assert_eq!(b.cap, 0.03);
