@@ -961,31 +961,43 @@ fn imaginary_axis_modes_have_no_stabilizing_solution() {
 #[test]
 fn a_mode_near_the_axis_is_named_by_the_nearer_relative_rank_deficiency() {
     // Neither PBH test is deficient at √ε, Q ⪰ 0: the cause is the test with the smaller
-    // singular value relative to its scale. A = diag(ωJ, −1) with ω = 100, J the unit
-    // rotation, has the mode iω with right and left eigenvector v = (1, i, 0)/√2 and its
-    // other singular values of A − iωI at 2ω and |−1 − iω|, far above the data below;
+    // singular value relative to its scale. A = diag(ωJ, −1, −1) with ω = 100, J the unit
+    // rotation, has the mode iω with right and left eigenvector v = (1, i, 0, 0)/√2 and
+    // its other singular values of A − iωI at 2ω and |−1 − iω|, far above the data below;
     // so to relative O(10⁻⁸):
-    //   σ_min[A − iωI, W] = |vᴴ W| = w/√2  for W = (w, 0, 1)ᵀ,
-    //   σ_min[A − iωI; Q] = ‖Q v‖ = q      for Q = diag(q, q, 1000),
-    // with the scales ‖A‖_F + ω + ‖W‖_F = √(2ω² + 1) + ω + √(1 + w²) ≈ 242.42 and
-    // ‖A‖_F + ω + ‖Q‖_F ≈ 1241.42, whose ratio is 0.1953. The mode is named uncontrollable
+    //   σ_min[A − iωI, W] = |vᴴ W| = w/√2  for W = (w, 0, 1, 1)ᵀ,
+    //   σ_min[A − iωI; Q] = ‖Q v‖ = q      for Q = diag(q, q, 1000, d), |d| ≪ q,
+    // with the scales ‖A‖_F + ω + ‖W‖_F = √(2ω² + 2) + ω + √(2 + w²) ≈ 242.84 and
+    // ‖A‖_F + ω + ‖Q‖_F ≈ 1241.43, whose ratio is 0.1956. The mode is named uncontrollable
     // when (w/√2)/q is below that ratio: 0.1 and 0.5 fall on either side by a factor 2
     // (a scale ‖A‖_F − ω would put the ratio at 0.041, ‖A‖_F · ω at 0.934).
+    // d = −2·10⁻¹¹ is zero to rounding (the floor −100 n ε ‖Q‖_F ≈ −8.9·10⁻¹¹; a floor
+    // 16 times smaller would not admit it), so Q counts as semidefinite; d = −10⁻⁶ does
+    // not, and with indefinite Q and neither test deficient the cause is the coupling.
     let omega = 100.0;
-    let a = mat(&[&[0.0, omega, 0.0], &[-omega, 0.0, 0.0], &[0.0, 0.0, -1.0]]);
+    let a = mat(&[
+        &[0.0, omega, 0.0, 0.0],
+        &[-omega, 0.0, 0.0, 0.0],
+        &[0.0, 0.0, -1.0, 0.0],
+        &[0.0, 0.0, 0.0, -1.0],
+    ]);
     let q_small = 1e-3;
-    let q = diag(&[q_small, q_small, 1000.0]);
-    let cause = |ratio: f64| {
+    let cause = |ratio: f64, d: f64| {
+        let q = diag(&[q_small, q_small, 1000.0, d]);
         let w_small = ratio * q_small * 2f64.sqrt();
-        let w = mat(&[&[w_small], &[0.0], &[1.0]]);
+        let w = mat(&[&[w_small], &[0.0], &[1.0], &[1.0]]);
         // Both relative margins ≥ 4·10⁻⁷, over 10 times the √ε ≈ 1.5·10⁻⁸ of a deficiency.
-        let scale = (2.0 * omega * omega + 1.0_f64).sqrt() + omega;
-        assert!(w_small / 2f64.sqrt() / (scale + 1.0 + w_small) > 10.0 * f64::EPSILON.sqrt());
+        let scale = (2.0 * omega * omega + 2.0_f64).sqrt() + omega;
+        assert!(w_small / 2f64.sqrt() / (scale + 2.0 + w_small) > 10.0 * f64::EPSILON.sqrt());
         assert!(q_small / (scale + 1000.0) > 10.0 * f64::EPSILON.sqrt());
         axis::axis_mode_cause(a.as_ref(), w.as_ref(), q.as_ref(), omega)
     };
-    assert_eq!(cause(0.1), AxisModeCause::Uncontrollable);
-    assert_eq!(cause(0.5), AxisModeCause::Unobservable);
+    assert!(-2e-11 > -100.0 * 4.0 * f64::EPSILON * 1000.0);
+    assert!(-2e-11 < -100.0 * 4.0 * f64::EPSILON * 1000.0 / 16.0);
+    assert_eq!(cause(0.1, -2e-11), AxisModeCause::Uncontrollable);
+    assert_eq!(cause(0.5, -2e-11), AxisModeCause::Unobservable);
+    assert_eq!(cause(0.1, -1e-6), AxisModeCause::Coupled);
+    assert_eq!(cause(0.5, -1e-6), AxisModeCause::Coupled);
 }
 
 // ---------------------------------------------------------------- invalid input
