@@ -2,7 +2,7 @@
 //! the sparse monodromy against brute-force dense products, the rigorous bound against
 //! exact radii, structural failures by name, and the 1,000-agent ring.
 
-use super::monodromy::{period_monodromy, Law};
+use super::monodromy::{dwell_transition, period_monodromy, Law};
 use super::radius::{exact, norm_bound, RadiusLimits};
 use super::*;
 use crate::report::components_text;
@@ -886,4 +886,30 @@ fn the_ring_network_is_the_documented_schedule() {
     assert_eq!(pairs(&subgraphs[0]), first);
     assert_eq!(pairs(&subgraphs[1]), both(&[(2, 3), (5, 1)]));
     assert_eq!(pairs(&subgraphs[2]), both(&[(3, 4)]));
+}
+
+#[test]
+fn self_loops_edges_into_the_leader_and_unknown_agents_are_not_links() {
+    // A graph built by hand (not through a validated scenario) may hold edges the
+    // scenario refuses; the transition ignores them, as the Laplacian ignores
+    // self-loops, instead of indexing out of range: every part and law gives exactly
+    // the transition of the graph without them.
+    let (d, _) = design_and_network(PAPER);
+    let clean = graph(4, &[(0, 1), (1, 2), (2, 1), (3, 4)]);
+    let mut dirty = clean.clone();
+    dirty
+        .edges
+        .extend(graph(4, &[(2, 2), (3, 0), (1, 5), (6, 1), (0, 0)]).edges);
+    for part in [Part::Observer, Part::Estimator] {
+        for law in [
+            Law::Continuous { duration: 0.1 },
+            Law::Discrete { h: 0.01, steps: 10 },
+        ] {
+            assert_eq!(
+                dwell_transition(&d, &dirty, part, law),
+                dwell_transition(&d, &clean, part, law),
+                "{part:?} {law:?}"
+            );
+        }
+    }
 }
