@@ -326,4 +326,131 @@ mod tests {
         }
         assert!((p5 - want).norm_max() <= e5.max(1e-15) && e5 < 1e-12);
     }
+
+    /// Every figure below is stated by the module docs; the inputs are small integers and
+    /// halves, so each sum and product the code forms is exact and the expected values
+    /// are the documented formulas themselves.
+    fn sample() -> Csr {
+        // Rows (1, −2, 0.5 | ·), (3, 0, −0.25 | ·), (−1, 4, 2 | ·) on indices 0, 1, 3 and a
+        // 1×1 block −6 on index 2: w = 3 stored entries per row at most.
+        let a = Mat::from_fn(3, 3, |i, j| {
+            [[1.0, -2.0, 0.5], [3.0, 0.0, -0.25], [-1.0, 4.0, 2.0]][i][j]
+        });
+        let b = Mat::from_fn(1, 1, |_, _| -6.0);
+        Csr::from_blocks(4, &[(vec![0, 1, 3], a), (vec![2], b)])
+    }
+
+    #[test]
+    fn gamma_is_the_documented_ratio() {
+        let u = f64::EPSILON / 2.0;
+        assert_eq!(UNIT_ROUNDOFF, u);
+        assert_eq!(gamma(0), 0.0);
+        for k in [1usize, 7, 1 << 20, 1 << 40] {
+            let ku = k as f64 * u;
+            assert_eq!(gamma(k), ku / (1.0 - ku), "k = {k}");
+        }
+    }
+
+    #[test]
+    fn norms_trace_and_mean_are_the_documented_figures() {
+        let s = sample();
+        assert_eq!(s.dim(), 4);
+        assert_eq!(s.max_row_nonzeros(), 3);
+        // Largest absolute row sum: the last row of the 3×3 block, 1 + 4 + 2 = 7 (the 1×1
+        // block's 6 is smaller), inflated by (1 + 2γ_{w+1}).
+        assert_eq!(s.norm_inf_upper(), 7.0 * (1.0 + 2.0 * gamma(4)));
+        // Diagonal: a₀₀ = 1, a₁₁ = 0 (index 1 is the block's second row and column),
+        // a₂₂ = −6, a₃₃ = 2 (the block's last entry): trace −3, absolute sum 9.
+        assert_eq!(s.trace(), (-3.0, 9.0));
+        // Column sums over 4 rows: index 0: 1 + 3 − 1 = 3, index 1: −2 + 0 + 4 = 2,
+        // index 2: −6, index 3: 0.5 − 0.25 + 2 = 2.25.
+        assert_eq!(s.row_mean(), vec![0.75, 0.5, -1.5, 0.5625]);
+        // Deflation by v: max_i Σ_j |a_ij − v_j| plus γ_{n+3w+2}·4(‖v‖₁ + ‖A‖_∞).
+        let v = [0.5, -1.0, 0.25, 2.0];
+        let d = s.to_dense();
+        let direct = (0..4)
+            .map(|i| (0..4).map(|j| (d[(i, j)] - v[j]).abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        // Row 2 (0, 0, −6, 0) − v: 0.5 + 1 + 6.25 + 2.
+        assert_eq!(direct, 9.75);
+        let v1 = 3.75;
+        assert_eq!(
+            s.deflated_norm_inf_upper(&v),
+            direct + gamma(4 + 9 + 2) * (v1 + s.norm_inf_upper()) * 4.0
+        );
+        let mut half = s.clone();
+        half.scale(0.5);
+        assert_eq!(half.to_dense(), Mat::from_fn(4, 4, |i, j| 0.5 * d[(i, j)]));
+        assert_eq!(Csr::from_blocks(0, &[]).max_row_nonzeros(), 0);
+        assert_eq!(Csr::from_blocks(0, &[]).row_mean(), Vec::<f64>::new());
+    }
+
+    #[test]
+    fn a_product_is_refused_exactly_beyond_its_limits() {
+        let s = sample();
+        // Work: each stored a_ik costs the stored entries of row k of the right factor:
+        // 9 entries of the 3×3 block × 3 + 1 × 1 = 28 multiply-adds; the product has
+        // 9 + 1 = 10 stored entries.
+        assert_eq!(s.product_work(&s), 28);
+        let full = s.mul_within(&s, 10, 28).expect("within both limits");
+        assert_eq!(full.to_dense(), &s.to_dense() * &s.to_dense());
+        assert!(s.mul_within(&s, 9, 28).is_none());
+        assert!(s.mul_within(&s, 10, 27).is_none());
+        // Columns are stored in increasing order within each row.
+        for i in 0..full.dim() {
+            let (c, _) = full.row(i);
+            assert!(c.windows(2).all(|p| p[0] < p[1]), "row {i}: {c:?}");
+        }
+    }
+
+    #[test]
+    fn product_errors_follow_the_documented_bound() {
+        let s = sample();
+        let (ea, eb) = (0.125, 0.0625);
+        let a = Tracked {
+            m: s.clone(),
+            err: ea,
+        };
+        let b = Tracked {
+            m: s.clone(),
+            err: eb,
+        };
+        let p = a.mul(&b);
+        let (na, nb) = (s.norm_inf_upper(), s.norm_inf_upper());
+        let underflow = 2.0 * 4.0 * 4.0 * f64::from_bits(1);
+        let want = (gamma(3) * na * nb + ea * nb + (na + ea) * eb + underflow) * (1.0 + gamma(5));
+        assert_eq!(p.err, want);
+        assert_eq!(p.m, s.mul(&s));
+        // The dense product: inner length w = the number of columns.
+        let d = s.to_dense();
+        let nd = dense_norm_inf_upper(&d);
+        assert_eq!(nd, 7.0 * (1.0 + 2.0 * gamma(5)));
+        let (pd, ed) = dense_mul_tracked(&d, ea, &d, eb);
+        assert_eq!(pd, &d * &d);
+        let underflow = 2.0 * 5.0 * 4.0 * f64::from_bits(1);
+        let want = (gamma(4) * nd * nd + ea * nd + (nd + ea) * eb + underflow) * (1.0 + gamma(5));
+        assert_eq!(ed, want);
+    }
+
+    #[test]
+    fn powers_are_exact_products_with_no_error_for_the_first() {
+        let d = sample().to_dense();
+        let (p0, e0) = dense_power_tracked(&d, 0);
+        assert_eq!((p0, e0), (Mat::<f64>::identity(4, 4), 0.0));
+        let (p1, e1) = dense_power_tracked(&d, 1);
+        assert_eq!((p1, e1), (d.clone(), 0.0));
+        // Small dyadic entries: every power up to 7 is computed exactly.
+        let mut want = Mat::<f64>::identity(4, 4);
+        for s in 1..=7 {
+            want = &want * &d;
+            let (p, e) = dense_power_tracked(&d, s);
+            assert_eq!(p, want, "s = {s}");
+            assert!(e > 0.0 || s == 1, "s = {s}");
+        }
+        // a² is one product of exact factors: its bound is exactly that product's.
+        assert_eq!(
+            dense_power_tracked(&d, 2).1,
+            dense_mul_tracked(&d, 0.0, &d, 0.0).1
+        );
+    }
 }
