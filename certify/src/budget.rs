@@ -487,4 +487,195 @@ mod tests {
         assert_eq!(bytes_in_words(6.0e10), "60 GB");
         assert_eq!(bytes_in_words(512.0), "512 B");
     }
+
+    #[test]
+    fn the_paper_estimates_are_the_documented_formulas() {
+        // n = 3, m = 1: k = n(m + 3) = 12 loop states, one design, one subgraph whose
+        // largest component has 2 agents, the union one component of 4, 10 008 points of
+        // W for the sampled loop and 64 for the swarm. Every figure below is the formula
+        // its part documents, evaluated by hand.
+        let s = sizes(3, 1, 4, 2);
+        assert_eq!(s.loop_states(), 12);
+        let e = estimate(&s);
+        let parts: Vec<BudgetPart> = e.iter().map(|p| p.part).collect();
+        use BudgetPart::*;
+        assert_eq!(
+            parts,
+            [VertexSpectra, ContinuousLmi, SampledLoop, Network, Swarm]
+        );
+        let k = 12.0_f64;
+        // Vertex spectra: 16 live k × k matrices; 8 vertices × 100 eigenproblems × 25 k³.
+        assert_eq!(e[0].bytes, 16.0 * 8.0 * k * k);
+        assert_eq!(e[0].flops, 800.0 * 25.0 * k.powi(3));
+        // LMI: k² = 144 kernel entries, d = k(k+1)/2 + 1 = 79 unknowns; two 144² tables,
+        // two 144 × 26, one 144 × 8, the 79² Hessian, 20 k × k cone matrices; per Newton
+        // step 2 k⁴ · 26 + d³/3, for 20 solves × 60 steps.
+        assert_eq!(
+            e[1].bytes,
+            8.0 * (2.0 * 144.0 * 144.0 + 2.0 * 144.0 * 26.0 + 144.0 * 8.0 + 79.0 * 79.0)
+                + 20.0 * 8.0 * k * k
+        );
+        assert_eq!(
+            e[1].flops,
+            20.0 * 60.0 * (2.0 * k.powi(4) * 26.0 + 79.0_f64.powi(3) / 3.0)
+        );
+        // Sampled loop: 8 live 2k × 2k matrices; per point a 2k × 2k exponential (40 per
+        // cube) and a k × k eigenproblem (25 per cube).
+        assert_eq!(e[2].bytes, 8.0 * 8.0 * (2.0 * k) * (2.0 * k));
+        assert_eq!(
+            e[2].flops,
+            10_008.0 * (40.0 * (2.0 * k).powi(3) + 25.0 * k.powi(3))
+        );
+        // Network: m + 1 = 2 observer states per agent; the largest block 2 · 2 = 4, six
+        // live copies 6 · 8 · 4² = 768 B; the union's product (4 · 2)² entries, three live
+        // at 16 B each: 3 072 B; the adjacency 5² · 8 = 200 B. Work: 43 evaluations of the
+        // exponentials of the 4 × 4 observer and 2 × 2 estimator blocks, 40 per cube.
+        assert_eq!(e[3].bytes, 3.0 * 16.0 * 64.0);
+        assert_eq!(
+            e[3].flops,
+            43.0 * 40.0 * (4.0_f64.powi(3) + 2.0_f64.powi(3))
+        );
+        // Swarm: N(4n + nm) = 60 states, six live 60² matrices; per point and subgraph
+        // 21 products of 2 · 60³, and one eigenproblem, for 42 evaluations of 64 points.
+        assert_eq!(e[4], swarm_estimate(&s));
+        assert_eq!(e[4].bytes, 6.0 * 8.0 * 3600.0);
+        assert_eq!(
+            e[4].flops,
+            42.0 * 64.0 * (21.0 * 2.0 * 60.0_f64.powi(3) + 25.0 * 60.0_f64.powi(3))
+        );
+        // Two designs double every per-design figure, and two subgraphs the swarm's
+        // products.
+        let mut two = s.clone();
+        two.distinct_designs = 2;
+        two.subgraph_components = vec![vec![2], vec![1, 1]];
+        let e2 = estimate(&two);
+        for i in 0..3 {
+            assert_eq!(e2[i].flops, 2.0 * e[i].flops, "{:?}", e2[i].part);
+        }
+        assert_eq!(
+            e2[4].flops,
+            42.0 * 64.0 * (2.0 * 21.0 * 2.0 * 60.0_f64.powi(3) + 25.0 * 60.0_f64.powi(3))
+        );
+        // The second subgraph's two 1-agent components add their blocks' work.
+        assert_eq!(
+            e2[3].flops,
+            43.0 * 40.0 * (4.0_f64.powi(3) + 8.0 + 2.0 * (8.0 + 1.0))
+        );
+    }
+
+    #[test]
+    fn a_part_fits_up_to_its_limits_and_not_past_them_or_at_nan() {
+        let at = |bytes: f64, flops: f64| PartEstimate {
+            part: BudgetPart::SampledLoop,
+            bytes,
+            flops,
+        };
+        assert!(at(MEMORY_LIMIT_BYTES, WORK_LIMIT_FLOPS).fits().is_ok());
+        for (bytes, flops, memory) in [
+            (MEMORY_LIMIT_BYTES * (1.0 + f64::EPSILON), 0.0, true),
+            (f64::NAN, 0.0, true),
+            (f64::NAN, f64::NAN, true),
+            (0.0, WORK_LIMIT_FLOPS * (1.0 + f64::EPSILON), false),
+            (0.0, f64::NAN, false),
+        ] {
+            let e = at(bytes, flops).fits().expect_err("over a limit");
+            assert_eq!(e.memory, memory, "{bytes} B, {flops} flops");
+        }
+        // The work refusal names the part, its figure, the limit and what lowers it.
+        let text = at(0.0, 3.5e13).fits().expect_err("over").to_string();
+        assert_eq!(
+            text,
+            "the sampled-data loop (exact discrete map over W) would need 3.5e13 \
+             floating-point operations (limit 2e12); lower the dimension n or the path \
+             order m (the loop has n(m+3) states)"
+        );
+        let net = PartEstimate {
+            part: BudgetPart::Network,
+            bytes: 3.2e9,
+            flops: 0.0,
+        };
+        assert_eq!(
+            net.fits().expect_err("over").to_string(),
+            "the observer and estimator monodromies would need 3.2 GB of memory (limit \
+             2.1 GB); split the network into smaller connected subgraphs or use fewer agents"
+        );
+        let swarm = PartEstimate {
+            part: BudgetPart::Swarm,
+            bytes: 0.0,
+            flops: 1e15,
+        };
+        assert!(swarm.fits().expect_err("over").to_string().contains(
+            "swarm interconnection check would need 1.0e15 floating-point operations (limit \
+             2e12); use fewer agents or lower n (the swarm has N(4n + nm) states)"
+        ));
+        assert_eq!(BudgetPart::VertexSpectra.as_str(), "vertex spectra over W");
+        assert_eq!(
+            BudgetPart::ContinuousLmi.as_str(),
+            "continuous-time common-Lyapunov LMI"
+        );
+    }
+
+    #[test]
+    fn the_check_skips_only_the_swarm() {
+        // A swarm far over its limits does not refuse the certification (it becomes a NOT
+        // CERTIFIED verdict through `swarm_fits`); every other part does.
+        let mut s = sizes(3, 1, 4, 2);
+        s.swarm_points = usize::MAX / 2;
+        assert!(check(&s).is_ok());
+        assert!(swarm_fits(&s).is_err());
+        s.sampled_points = usize::MAX / 2;
+        let e = check(&s).expect_err("the sampled loop is over");
+        assert_eq!(e.estimate.part, BudgetPart::SampledLoop);
+        assert!(!e.memory);
+    }
+
+    #[test]
+    fn sizes_of_the_paper_design() {
+        let text = include_str!("../../specs/paper.toml");
+        let scenario = coreg_design::scenario::Scenario::from_toml_str(text).expect("scenario");
+        let design = coreg_design::design::design(&scenario).expect("design");
+        let sampled = super::super::sampled::SampledOptions {
+            samples: 100,
+            ..Default::default()
+        };
+        let swarm = super::super::swarm::SwarmOptions {
+            points: 0,
+            ..Default::default()
+        };
+        let s = CertifySizes::of(&design, &scenario.network, &sampled, &swarm);
+        assert_eq!((s.dimension, s.order, s.agents), (3, 1, 4));
+        // Four identical agents: one design.
+        assert_eq!(s.distinct_designs, 1);
+        // The paper's six subgraphs (docs/model.md §M11): G1 0 → 1 leaves every agent
+        // alone; G2 1 — 2, G3 2 — 3, G4 3 — 4, G6 1 — 4 each join two; G5 0 → 3 none.
+        assert_eq!(
+            s.subgraph_components,
+            vec![
+                vec![1, 1, 1, 1],
+                vec![2, 1, 1],
+                vec![1, 2, 1],
+                vec![1, 1, 2],
+                vec![1, 1, 1, 1],
+                vec![2, 1, 1],
+            ]
+        );
+        assert_eq!(s.union_components, vec![4]);
+        // The vertices are checked besides the sampled points; at least one swarm point.
+        assert_eq!((s.sampled_points, s.swarm_points), (108, 1));
+    }
+
+    #[test]
+    fn short_forms_switch_at_ten_and_a_thousand() {
+        assert_eq!(short(9.96), "10.0");
+        assert_eq!(short(9.94), "9.9");
+        assert_eq!(short(10.0), "10");
+        assert_eq!(short(999.0), "999");
+        assert_eq!(short(1000.0), "1.0e3");
+        assert_eq!(short(f64::INFINITY), "inf");
+        assert_eq!(bytes_in_words(999.0), "999 B");
+        assert_eq!(bytes_in_words(1000.0), "1.0 kB");
+        assert_eq!(bytes_in_words(1e6), "1.0 MB");
+        assert_eq!(bytes_in_words(2.5e12), "2.5 TB");
+        assert_eq!(bytes_in_words(4.2e15), "4.2e3 TB");
+    }
 }
