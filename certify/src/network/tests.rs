@@ -8,6 +8,7 @@ use super::*;
 use crate::report::components_text;
 use crate::tests::{design_and_network, paper_with_subgraphs, COMPARATIVE, PAPER};
 use coreg_design::discrete::{estimator_step_gain, observer_step_injection, transition_matrices};
+use coreg_design::linalg::{expm, kron};
 use coreg_design::rng::SplitMix64;
 use coreg_design::scenario::Edge;
 use faer::Mat;
@@ -214,6 +215,57 @@ fn sparse_monodromy_equals_the_brute_force_dense_product() {
                 assert!(
                     diff <= tol,
                     "{label} case {case} {part:?}: dense product off by {diff:e} (tol {tol:e})"
+                );
+            }
+        }
+    }
+}
+
+/// The dense generator of `part` for `g` (continuous time, per axis), from the module-doc
+/// formulas: the observer's `I_N ⊗ ξ − μ (H ⊗ ℓ e₁ᵀ)` with `H = L + diag(a_i0)`, the
+/// estimator's `−μ' L`.
+fn brute_generator(d: &Design, g: &Graph, part: Part) -> Mat<f64> {
+    let n = g.agents;
+    let (l, leader) = g.laplacian_and_leader_matrix();
+    match part {
+        Part::Observer => {
+            let k = d.order + 1;
+            let xi = &d.exosystem.xi;
+            let ell_e1 = Mat::from_fn(k, k, |r, c| if c == 0 { d.chi[(r, 0)] } else { 0.0 });
+            kron(Mat::<f64>::identity(n, n).as_ref(), xi.as_ref())
+                - kron(leader.as_ref(), ell_e1.as_ref()) * d.observer_mu
+        }
+        Part::Estimator => Mat::from_fn(n, n, |i, j| -d.estimator_mu * l[(i, j)]),
+    }
+}
+
+#[test]
+fn the_continuous_monodromy_equals_the_dense_exponential_product() {
+    // Random graphs (directed links, weights ≠ 1, triangles: no sign symmetry of a
+    // bipartite union hides a wrong coupling sign) against the product of dense
+    // exponentials of the full generators. expm is accurate to ≈ 1e-13 relative on these
+    // small, moderately scaled generators, so 1e-10 · ‖Φ‖ leaves a wide margin.
+    let mut rng = SplitMix64(2022);
+    for (text, label) in [(PAPER, "m = 1"), (COMPARATIVE, "m = 2")] {
+        let (d, _) = design_and_network(text);
+        for case in 0..12 {
+            let n = 2 + rng.below(5);
+            let k_graphs = 1 + rng.below(4);
+            let duration = 0.02 + 0.2 * rng.uniform();
+            let graphs: Vec<Graph> = (0..k_graphs).map(|_| random_graph(&mut rng, n)).collect();
+            let refs: Vec<&Graph> = graphs.iter().collect();
+            for part in [Part::Observer, Part::Estimator] {
+                let size = brute_generator(&d, &graphs[0], part).nrows();
+                let mut want = Mat::<f64>::identity(size, size);
+                for g in &graphs {
+                    want = expm((brute_generator(&d, g, part) * duration).as_ref()) * &want;
+                }
+                let got = period_monodromy(&d, &refs, part, Law::Continuous { duration });
+                let diff = (got.m.to_dense() - &want).norm_max();
+                let tol = 1e-10 * want.norm_max().max(1.0);
+                assert!(
+                    diff <= tol,
+                    "{label} case {case} {part:?}: off by {diff:e} (tol {tol:e})"
                 );
             }
         }
