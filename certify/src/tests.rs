@@ -1049,3 +1049,51 @@ fn the_paper_claims_carry_their_finding_ids() {
     assert_eq!(finding("Assumption 1"), None);
     assert_eq!(finding("nominal closed loop"), None);
 }
+
+#[test]
+fn the_input_gain_scale_limit_is_where_gamma3_can_reach_zero() {
+    use coreg_design::scenario::Interval;
+    let w = |lo: f64, hi: f64| Interval { lo, hi };
+    // γ3° = 8 with Δγ3 ∈ [−1, 2]: γ3° + s·Δγ3 reaches 0 at s = 8/1 (the lower end moves
+    // it toward 0); γ3° = −8 with the same box: at s = 8/2 (the upper end does).
+    assert_eq!(input_gain_scale_limit(8.0, w(-1.0, 2.0), 100.0), 8.0);
+    assert_eq!(input_gain_scale_limit(-8.0, w(-1.0, 2.0), 100.0), 4.0);
+    // Capped; and a box that only pushes away from 0 never reaches it: the cap.
+    assert_eq!(input_gain_scale_limit(8.0, w(-1.0, 2.0), 5.0), 5.0);
+    assert_eq!(input_gain_scale_limit(8.0, w(0.5, 2.0), 5.0), 5.0);
+    assert_eq!(input_gain_scale_limit(-8.0, w(-1.0, -0.5), 5.0), 5.0);
+    assert_eq!(input_gain_scale_limit(8.0, w(0.0, 2.0), 5.0), 5.0);
+    // (γ3° = 0 never reaches this: the scenario refuses it, `agents.nominal.g3`.)
+}
+
+#[test]
+fn a_fix_names_a_smaller_certified_step_only_when_there_is_one() {
+    let times = |max: Option<(f64, summary::Part)>| deployed::SampleTimeFigures {
+        certified_max: max,
+        necessary_bound: None,
+        candidates_checked: 0,
+    };
+    let lower = times(Some((0.05, summary::Part::Swarm)));
+    assert_eq!(
+        fix_at_h(&lower, 0.1, "redesign"),
+        "lower the sample time to at most 0.05 s (the largest certified step that divides \
+         the dwell; limited by the swarm interconnection); otherwise: redesign"
+    );
+    // Not smaller than h (equal, or larger), or none: only the rest.
+    assert_eq!(fix_at_h(&lower, 0.05, "redesign"), "redesign");
+    assert_eq!(fix_at_h(&lower, 0.01, "redesign"), "redesign");
+    assert_eq!(fix_at_h(&times(None), 0.1, "redesign"), "redesign");
+    // A passing claim carries no fix; any other verdict does.
+    let evidence = Evidence::NominalHurwitz {
+        spectral_abscissa: -1.0,
+    };
+    for (verdict, fixed) in [
+        (Verdict::Pass, false),
+        (Verdict::Fail, true),
+        (Verdict::NotCertified, true),
+    ] {
+        let c = claim(ClaimKind::Swarm, "n", "t", verdict, evidence.clone()).with_fix("do it");
+        assert_eq!(c.fix.is_some(), fixed, "{verdict:?}");
+        assert_eq!((c.name.as_str(), c.test.as_str()), ("n", "t"));
+    }
+}
