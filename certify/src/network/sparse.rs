@@ -430,6 +430,20 @@ mod tests {
         let underflow = 2.0 * 5.0 * 4.0 * f64::from_bits(1);
         let want = (gamma(4) * nd * nd + ea * nd + (nd + ea) * eb + underflow) * (1.0 + gamma(5));
         assert_eq!(ed, want);
+        // The absolute underflow allowance is invisible next to the relative terms except
+        // for exact zeros: with zero factors it is the whole bound, 2(w + 1)·n subnormal
+        // units (w = 3 stored entries per row, n = 4; dense: w = 4 columns).
+        let zero = Csr::from_blocks(
+            4,
+            &[
+                (vec![0, 1, 3], Mat::zeros(3, 3)),
+                (vec![2], Mat::zeros(1, 1)),
+            ],
+        );
+        let z = Tracked { m: zero, err: 0.0 };
+        assert_eq!(z.mul(&z).err, 32.0 * f64::from_bits(1));
+        let (_, ez) = dense_mul_tracked(&Mat::zeros(4, 4), 0.0, &Mat::zeros(4, 4), 0.0);
+        assert_eq!(ez, 40.0 * f64::from_bits(1));
     }
 
     #[test]
