@@ -662,6 +662,19 @@ mod tests {
         assert_eq!(s.union_components, vec![4]);
         // The vertices are checked besides the sampled points; at least one swarm point.
         assert_eq!((s.sampled_points, s.swarm_points), (108, 1));
+        // An agent that differs from the others in its nominal parameters, its box or its
+        // gain alone is a design of its own.
+        let differing: [fn(&mut coreg_design::design::AgentDesign); 3] = [
+            |a| a.nominal.g1 += 1.0,
+            |a| a.uncertainty.g2.hi += 1.0,
+            |a| a.gain[(0, 0)] *= 2.0,
+        ];
+        for (i, change) in differing.iter().enumerate() {
+            let mut d = design.clone();
+            change(&mut d.agents[2]);
+            let s = CertifySizes::of(&d, &scenario.network, &sampled, &swarm);
+            assert_eq!(s.distinct_designs, 2, "change {i}");
+        }
     }
 
     #[test]
