@@ -224,9 +224,7 @@ impl CertifySizes {
     ) -> Self {
         let mut distinct: Vec<&coreg_design::design::AgentDesign> = Vec::new();
         for a in &design.agents {
-            if !distinct.iter().any(|g| {
-                g.nominal == a.nominal && g.uncertainty == a.uncertainty && g.gain == a.gain
-            }) {
+            if !distinct.iter().any(|g| super::same_closed_loops(g, a)) {
                 distinct.push(a);
             }
         }

@@ -302,7 +302,13 @@ pub enum CertifyError {
     Budget(#[from] budget::BudgetExceeded),
 }
 
-/// The largest scale the scale at which γ3 could reach 0 (loss of control authority),
+/// Whether two agent designs have the same closed loops over their boxes (same nominal
+/// parameters, box and gain), so that one certificate serves both.
+pub(crate) fn same_closed_loops(a: &AgentDesign, b: &AgentDesign) -> bool {
+    a.nominal == b.nominal && a.uncertainty == b.uncertainty && a.gain == b.gain
+}
+
+/// The box scale at which γ3 could reach 0 (loss of control authority),
 /// capped by `cap`: beyond it no gain can be robust.
 fn scale_limit(agent: &AgentDesign, cap: f64) -> f64 {
     input_gain_scale_limit(agent.nominal.g3, agent.uncertainty.g3, cap)
@@ -600,9 +606,7 @@ pub fn certify(
     // Distinct agent designs (same nominal, box and gain → same closed loops).
     let mut groups: Vec<(&AgentDesign, Vec<usize>)> = Vec::new();
     for a in &design.agents {
-        match groups.iter_mut().find(|(g, _)| {
-            g.nominal == a.nominal && g.uncertainty == a.uncertainty && g.gain == a.gain
-        }) {
+        match groups.iter_mut().find(|(g, _)| same_closed_loops(g, a)) {
             Some((_, members)) => members.push(a.agent),
             None => groups.push((a, vec![a.agent])),
         }

@@ -1097,3 +1097,25 @@ fn a_fix_names_a_smaller_certified_step_only_when_there_is_one() {
         assert_eq!((c.name.as_str(), c.test.as_str()), ("n", "t"));
     }
 }
+
+#[test]
+fn agents_differing_in_their_box_or_gain_alone_are_certified_apart() {
+    // The paper's four identical agents with agent 3's box and agent 4's gain changed:
+    // three distinct designs, each with its own robustness figures and sampled loop.
+    let (s, d, _) = paper_light();
+    let mut d = d.clone();
+    d.agents[2].uncertainty.g2.hi += 0.1;
+    d.agents[3].gain[(0, 0)] *= 1.01;
+    let c = certify(&d, &s.network, &light()).expect("certifies");
+    let groups: Vec<Vec<usize>> = c.robustness.iter().map(|r| r.agents.clone()).collect();
+    assert_eq!(groups, [vec![1, 2], vec![3], vec![4]]);
+    assert_eq!(c.sampled.len(), 3);
+    assert_eq!(
+        c.provenance
+            .poles
+            .iter()
+            .map(|(m, _)| m.clone())
+            .collect::<Vec<_>>(),
+        groups
+    );
+}
