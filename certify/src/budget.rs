@@ -285,17 +285,13 @@ pub fn estimate(sizes: &CertifySizes) -> Vec<PartEstimate> {
         flops: designs * sizes.sampled_points as f64 * per_point,
     };
     // Network: per subgraph and component c a dense block of c(m+1) (observer) or c
-    // (estimator) states, exponentiated or powered (≈ 6 live copies); the period
-    // product is sparse inside the union's components (value + index per entry, three
-    // live products), evaluated once at h, once in continuous time and in the scans.
+    // (estimator) states, exponentiated or powered (≈ 6 live copies, 6 · 8 B an entry);
+    // the period product is sparse inside the union's components (value + index per
+    // entry, three live products: 3 · 16 B an entry), evaluated once at h, once in
+    // continuous time and in the scans. Every dwell block lies inside one component of
+    // the union, so the products' 48 B per entry of the union's blocks cover the blocks'
+    // copies too.
     let per_agent = sizes.order + 1;
-    let largest_block = sizes
-        .subgraph_components
-        .iter()
-        .flatten()
-        .map(|c| c * per_agent)
-        .max()
-        .unwrap_or(0);
     let product_entries: f64 = sizes
         .union_components
         .iter()
@@ -311,9 +307,7 @@ pub fn estimate(sizes: &CertifySizes) -> Vec<PartEstimate> {
     let adjacency = matrix_bytes(sizes.agents + 1, sizes.agents + 1);
     let network = PartEstimate {
         part: BudgetPart::Network,
-        bytes: (6.0 * matrix_bytes(largest_block, largest_block))
-            .max(3.0 * 16.0 * product_entries)
-            .max(adjacency),
+        bytes: (3.0 * 16.0 * product_entries).max(adjacency),
         flops: (SAMPLE_TIME_EVALUATIONS + 1.0) * block_flops,
     };
     let swarm = swarm_estimate(sizes);
@@ -524,10 +518,11 @@ mod tests {
             e[2].flops,
             10_008.0 * (40.0 * (2.0 * k).powi(3) + 25.0 * k.powi(3))
         );
-        // Network: m + 1 = 2 observer states per agent; the largest block 2 · 2 = 4, six
-        // live copies 6 · 8 · 4² = 768 B; the union's product (4 · 2)² entries, three live
-        // at 16 B each: 3 072 B; the adjacency 5² · 8 = 200 B. Work: 43 evaluations of the
-        // exponentials of the 4 × 4 observer and 2 × 2 estimator blocks, 40 per cube.
+        // Network: m + 1 = 2 observer states per agent; the union's product (4 · 2)²
+        // entries, three live at 16 B each: 3 072 B (the largest block's six copies,
+        // 6 · 8 · 4² = 768 B, are within it); the adjacency 5² · 8 = 200 B. Work: 43
+        // evaluations of the exponentials of the 4 × 4 observer and 2 × 2 estimator
+        // blocks, 40 per cube.
         assert_eq!(e[3].bytes, 3.0 * 16.0 * 64.0);
         assert_eq!(
             e[3].flops,
@@ -559,6 +554,16 @@ mod tests {
             e2[3].flops,
             43.0 * 40.0 * (4.0_f64.powi(3) + 8.0 + 2.0 * (8.0 + 1.0))
         );
+    }
+
+    #[test]
+    fn the_adjacency_bounds_the_network_memory_of_isolated_agents() {
+        // 100 agents, no agent links: 100 one-agent components of 2 observer states, a
+        // product of 100 · 2² = 400 entries (19 200 B), below the dense adjacency of
+        // 101² · 8 = 81 608 B.
+        let mut s = sizes(1, 1, 100, 1);
+        s.union_components = vec![1; 100];
+        assert_eq!(estimate(&s)[3].bytes, 81_608.0);
     }
 
     #[test]
