@@ -56,6 +56,35 @@ fn network_parts_met(d: &Design, net: &Network, h: f64) -> bool {
         })
 }
 
+/// The search on the static network `union` with the loop certified to `loop_max` (and
+/// refuted only at 1 s), which must end on the swarm: the certified step and the
+/// necessary bound, within 0.1 % of each other, after one check at the loop's bound and
+/// k halvings of (0, loop_max] until the bracket's width loop_max/2^k is within 0.1 % of
+/// its upper end, the necessary bound from the step it was last lowered on:
+/// k = ⌈log2(loop_max/(10⁻³ h_nec))⌉.
+fn bisected_on_the_union(d: &Design, union: &Network, loop_max: f64) -> (f64, f64) {
+    let f = sample_time_figures(
+        d,
+        union,
+        &[loop_report(loop_max, 1.0)],
+        &NetworkOptions::at_sample_time(0.001),
+        &SwarmOptions::default(),
+    )
+    .expect("no eigenvalue failure");
+    let (Some((certified, Part::Swarm)), Some((necessary, Part::Swarm))) =
+        (f.certified_max, f.necessary_bound)
+    else {
+        panic!("expected both figures limited by the swarm: {f:?}");
+    };
+    assert!(
+        certified < necessary && necessary - certified <= 1e-3 * necessary,
+        "{f:?}"
+    );
+    let halvings = (loop_max / (1e-3 * necessary)).log2().ceil() as usize;
+    assert_eq!(f.candidates_checked, 1 + halvings, "{f:?}");
+    (certified, necessary)
+}
+
 #[test]
 fn a_swarm_finding_converges_or_is_refuted_only_when_checked() {
     let (d, net) = paper();
@@ -130,33 +159,11 @@ fn on_a_static_network_the_step_is_bisected_between_a_passing_and_a_diverging_sw
     // above it at which it diverges, both checked here directly.
     let (d, net) = paper();
     let union = Network::Static(net.union());
-    let net_opts = NetworkOptions::at_sample_time(0.001);
-    let f = sample_time_figures(
-        &d,
-        &union,
-        &[loop_report(0.1, 1.0)],
-        &net_opts,
-        &SwarmOptions::default(),
-    )
-    .expect("no eigenvalue failure");
-    let (Some((certified, Part::Swarm)), Some((necessary, Part::Swarm))) =
-        (f.certified_max, f.necessary_bound)
-    else {
-        panic!("expected both figures limited by the swarm: {f:?}");
-    };
-    assert!(
-        certified < necessary && necessary - certified <= 1e-3 * necessary,
-        "{f:?}"
-    );
+    let (certified, necessary) = bisected_on_the_union(&d, &union, 0.1);
     assert!(network_parts_met(&d, &union, certified));
-    assert!(swarm_radius(&d, &union, certified) < 1.0, "{f:?}");
-    assert!(swarm_radius(&d, &union, necessary) >= 1.0, "{f:?}");
+    assert!(swarm_radius(&d, &union, certified) < 1.0, "{certified}");
+    assert!(swarm_radius(&d, &union, necessary) >= 1.0, "{necessary}");
     assert!(swarm_radius(&d, &union, 0.1) > 1.0);
-    // One check at the loop's bound, then k halvings of (0, 0.1] until the bracket's
-    // width 0.1/2^k is within 0.1 % of its upper end, which is the necessary bound from
-    // the step it was last lowered on: k = ⌈log2(0.1/(10⁻³ h_nec))⌉.
-    let halvings = (0.1 / (1e-3 * necessary)).log2().ceil() as usize;
-    assert_eq!(f.candidates_checked, 1 + halvings, "{f:?}");
 }
 
 #[test]
@@ -178,25 +185,7 @@ fn a_bisection_names_the_part_that_fails_where_it_ends() {
         .expect("no eigenvalue failure")
     };
     assert_eq!(at(0.5), Some((Part::Estimator, true)));
-    let f = sample_time_figures(
-        &d,
-        &union,
-        &[loop_report(0.5, 1.0)],
-        &NetworkOptions::at_sample_time(0.001),
-        &SwarmOptions::default(),
-    )
-    .expect("no eigenvalue failure");
-    let (Some((certified, Part::Swarm)), Some((necessary, Part::Swarm))) =
-        (f.certified_max, f.necessary_bound)
-    else {
-        panic!("expected both figures limited by the swarm: {f:?}");
-    };
-    assert!(
-        certified < necessary && necessary - certified <= 1e-3 * necessary,
-        "{f:?}"
-    );
-    assert_eq!(at(certified), None, "{f:?}");
-    assert_eq!(at(necessary), Some((Part::Swarm, true)), "{f:?}");
-    let halvings = (0.5 / (1e-3 * necessary)).log2().ceil() as usize;
-    assert_eq!(f.candidates_checked, 1 + halvings, "{f:?}");
+    let (certified, necessary) = bisected_on_the_union(&d, &union, 0.5);
+    assert_eq!(at(certified), None, "{certified}");
+    assert_eq!(at(necessary), Some((Part::Swarm, true)), "{necessary}");
 }
