@@ -137,6 +137,20 @@ fn the_swarm_limits_the_step_when_the_loop_allows_the_whole_dwell() {
     assert_eq!(f.certified_max, Some((0.05, Part::Swarm)), "{f:?}");
     assert_eq!(f.necessary_bound, Some((0.1, Part::Swarm)), "{f:?}");
     assert_eq!(f.candidates_checked, 2);
+    // Each candidate is checked at its own step, whatever sample time the network
+    // options carry (0.5 s divides no dwell of 0.1 s: checked there, nothing would pass).
+    let elsewhere = sample_time_figures(
+        &d,
+        &net,
+        &[loop_report(0.1, 1.0)],
+        &NetworkOptions::at_sample_time(0.5),
+        &opts,
+    )
+    .expect("no eigenvalue failure");
+    assert_eq!(elsewhere, f);
+    // A loop refuted at 100 ms too: the tie is named after the loop, found first.
+    let f = figures(0.1, 0.1);
+    assert_eq!(f.necessary_bound, Some((0.1, Part::AgentLoop)), "{f:?}");
     // A loop refuted at 70 ms: that is the necessary bound, below the swarm's 100 ms.
     let f = figures(0.1, 0.07);
     assert_eq!(f.certified_max, Some((0.05, Part::Swarm)), "{f:?}");
@@ -188,4 +202,64 @@ fn a_bisection_names_the_part_that_fails_where_it_ends() {
     let (certified, necessary) = bisected_on_the_union(&d, &union, 0.5);
     assert_eq!(at(certified), None, "{certified}");
     assert_eq!(at(necessary), Some((Part::Swarm, true)), "{necessary}");
+}
+
+#[test]
+fn with_a_rate_no_step_meets_every_candidate_is_refuted_and_the_smallest_bounds() {
+    // A minimum rate of 1000/s: the observer is refuted at every step (its radius over
+    // the 0.6 s period is far above e^{−600}). A loop certified only to 10⁻⁷ s needs more
+    // than the 100 000 dwell divisions tried, and an unbounded one gives no division to
+    // start from: either way only the refutation scan runs, over the 4 largest divisions
+    // q = 99 997 … 100 000, and the necessary bound is the smallest step, τ/100 000.
+    let (d, net) = paper();
+    let net_opts = NetworkOptions {
+        min_rate: 1e3,
+        ..NetworkOptions::at_sample_time(0.001)
+    };
+    for loop_max in [1e-7, f64::INFINITY] {
+        let f = sample_time_figures(
+            &d,
+            &net,
+            &[loop_report(loop_max, 1.0)],
+            &net_opts,
+            &SwarmOptions::default(),
+        )
+        .expect("no eigenvalue failure");
+        assert_eq!(f.certified_max, None, "{loop_max}: {f:?}");
+        assert_eq!(
+            f.necessary_bound,
+            Some((0.1 / 100_000.0, Part::Observer)),
+            "{loop_max}: {f:?}"
+        );
+        assert_eq!(f.candidates_checked, 4, "{loop_max}: {f:?}");
+    }
+}
+
+#[test]
+fn a_loop_bound_that_is_zero_or_infinite_is_no_necessary_bound() {
+    // On the static union at 10 ms everything passes: certified there, and with no
+    // refutation the loop's own bound is the necessary one — unless it is 0 or ∞, which
+    // bound nothing.
+    let (d, net) = paper();
+    let union = Network::Static(net.union());
+    let figures = |loop_nec: f64| {
+        sample_time_figures(
+            &d,
+            &union,
+            &[loop_report(0.01, loop_nec)],
+            &NetworkOptions::at_sample_time(0.001),
+            &SwarmOptions::default(),
+        )
+        .expect("no eigenvalue failure")
+    };
+    for (loop_nec, necessary) in [
+        (0.3, Some((0.3, Part::AgentLoop))),
+        (f64::INFINITY, None),
+        (0.0, None),
+    ] {
+        let f = figures(loop_nec);
+        assert_eq!(f.certified_max, Some((0.01, Part::AgentLoop)), "{f:?}");
+        assert_eq!(f.necessary_bound, necessary, "{loop_nec}: {f:?}");
+        assert_eq!(f.candidates_checked, 1);
+    }
 }
