@@ -233,6 +233,40 @@ fn with_a_rate_no_step_meets_every_candidate_is_refuted_and_the_smallest_bounds(
         );
         assert_eq!(f.candidates_checked, 4, "{loop_max}: {f:?}");
     }
+    // A loop certified to 50 ms starts at q0 = 2: one division above it is scanned for a
+    // refutation, then 16 from q0 for a certificate; one certified to τ/99 990 starts
+    // at q0 = 99 990, four above it, and the certificate scan stops at q = 100 000.
+    for (loop_max, checked, smallest) in [
+        (0.05, 1 + 16, 0.1 / 17.0),
+        (0.1 / 99_990.0, 4 + 11, 0.1 / 100_000.0),
+    ] {
+        let f = sample_time_figures(
+            &d,
+            &net,
+            &[loop_report(loop_max, 1.0)],
+            &net_opts,
+            &SwarmOptions::default(),
+        )
+        .expect("no eigenvalue failure");
+        assert_eq!(f.certified_max, None, "{loop_max}: {f:?}");
+        assert_eq!(f.necessary_bound, Some((smallest, Part::Observer)), "{f:?}");
+        assert_eq!(f.candidates_checked, checked, "{loop_max}: {f:?}");
+    }
+    // On a static network a loop bound of 0 or ∞ gives no step to check.
+    let union = Network::Static(net.union());
+    for loop_max in [0.0, f64::INFINITY] {
+        let f = sample_time_figures(
+            &d,
+            &union,
+            &[loop_report(loop_max, 1.0)],
+            &net_opts,
+            &SwarmOptions::default(),
+        )
+        .expect("no eigenvalue failure");
+        assert_eq!(f.certified_max, None, "{loop_max}: {f:?}");
+        assert_eq!(f.necessary_bound, Some((1.0, Part::AgentLoop)), "{f:?}");
+        assert_eq!(f.candidates_checked, 0, "{loop_max}: {f:?}");
+    }
 }
 
 #[test]
