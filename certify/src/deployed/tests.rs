@@ -252,8 +252,26 @@ fn with_a_rate_no_step_meets_every_candidate_is_refuted_and_the_smallest_bounds(
         assert_eq!(f.necessary_bound, Some((smallest, Part::Observer)), "{f:?}");
         assert_eq!(f.candidates_checked, checked, "{loop_max}: {f:?}");
     }
-    // On a static network a loop bound of 0 or ∞ gives no step to check.
+    // On a static network every step of the bisection below the loop's 10 ms is refuted
+    // too: its 40 halvings never certify one (the lower end stays 0), and the necessary
+    // bound is the last, 10 ms / 2⁴⁰.
     let union = Network::Static(net.union());
+    let f = sample_time_figures(
+        &d,
+        &union,
+        &[loop_report(0.01, 1.0)],
+        &net_opts,
+        &SwarmOptions::default(),
+    )
+    .expect("no eigenvalue failure");
+    assert_eq!(f.certified_max, None, "{f:?}");
+    assert_eq!(
+        f.necessary_bound,
+        Some((0.01 / 2f64.powi(40), Part::Observer)),
+        "{f:?}"
+    );
+    assert_eq!(f.candidates_checked, 41, "{f:?}");
+    // On a static network a loop bound of 0 or ∞ gives no step to check.
     for loop_max in [0.0, f64::INFINITY] {
         let f = sample_time_figures(
             &d,
