@@ -992,8 +992,8 @@ fn a_mode_near_the_axis_is_named_by_the_nearer_relative_rank_deficiency() {
         assert!(q_small / (scale + 1000.0) > 10.0 * f64::EPSILON.sqrt());
         axis::axis_mode_cause(a.as_ref(), w.as_ref(), q.as_ref(), omega)
     };
-    assert!(-2e-11 > -100.0 * 4.0 * f64::EPSILON * 1000.0);
-    assert!(-2e-11 < -100.0 * 4.0 * f64::EPSILON * 1000.0 / 16.0);
+    let floor = -100.0 * 4.0 * f64::EPSILON * diag(&[q_small, q_small, 1000.0, -2e-11]).norm_l2();
+    assert!(-2e-11 > floor && -2e-11 < floor / 16.0, "{floor:e}");
     assert_eq!(cause(0.1, -2e-11), AxisModeCause::Uncontrollable);
     assert_eq!(cause(0.5, -2e-11), AxisModeCause::Unobservable);
     assert_eq!(cause(0.1, -1e-6), AxisModeCause::Coupled);
