@@ -1119,3 +1119,66 @@ fn agents_differing_in_their_box_or_gain_alone_are_certified_apart() {
         groups
     );
 }
+
+#[test]
+fn verdicts_and_claim_kinds_have_their_documented_names_and_agents() {
+    use ClaimKind::*;
+    assert_eq!(
+        [Verdict::Pass, Verdict::Fail, Verdict::NotCertified].map(Verdict::as_str),
+        ["PASS", "FAIL", "NOT CERTIFIED"]
+    );
+    let agents = vec![2, 3];
+    let kinds = [
+        (
+            NominalHurwitz {
+                agents: agents.clone(),
+            },
+            "nominal_hurwitz",
+        ),
+        (
+            VerticesHurwitz {
+                agents: agents.clone(),
+            },
+            "vertices_hurwitz",
+        ),
+        (
+            QuadraticStability {
+                agents: agents.clone(),
+            },
+            "quadratic_stability",
+        ),
+        (
+            SampledLoop {
+                agents: agents.clone(),
+            },
+            "sampled_loop",
+        ),
+        (LeaderReachesEveryAgent, "assumption_1"),
+        (AgentLinksUndirectedAndConnected, "assumption_2"),
+        (ObserverConverges, "observer"),
+        (EstimatorConverges, "estimator"),
+        (Swarm, "swarm"),
+    ];
+    for (i, (kind, id)) in kinds.iter().enumerate() {
+        assert_eq!(kind.as_str(), *id);
+        let want: &[usize] = if i < 4 { &agents } else { &[] };
+        assert_eq!(kind.agents(), want, "{id}");
+    }
+}
+
+#[test]
+fn a_certification_passes_only_when_every_claim_does() {
+    // The paper's light certification with every claim marked passing passes; one claim
+    // failing, or only not certified, and it does not.
+    let (_, _, c) = paper_light();
+    let mut c = c.clone();
+    for claim in &mut c.claims {
+        claim.verdict = Verdict::Pass;
+    }
+    assert!(c.all_pass());
+    for other in [Verdict::Fail, Verdict::NotCertified] {
+        let mut one = c.clone();
+        one.claims[3].verdict = other;
+        assert!(!one.all_pass(), "{other:?}");
+    }
+}
