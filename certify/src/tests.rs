@@ -1182,3 +1182,20 @@ fn a_certification_passes_only_when_every_claim_does() {
         assert!(!one.all_pass(), "{other:?}");
     }
 }
+
+#[test]
+fn a_fixed_p_certifies_a_box_only_where_all_its_conditions_hold() {
+    // The paper's certificate P (rate α_P at s = 1) certifies W itself; not a box beyond
+    // s_H ≈ 5.33 (a vertex is not Hurwitz there), not with a rate above its own, and not
+    // as −P (not positive definite).
+    let (_, d, c) = paper_light();
+    let a = &d.agents[0];
+    let cert = c.robustness[0].certificate.as_ref().expect("certified");
+    let p = &cert.p;
+    let rate = cert.decay_rate;
+    assert!(p_certifies(d, a, 1.0, p, 0.5 * rate).expect("eigenvalues"));
+    assert!(!p_certifies(d, a, 8.0, p, 0.0).expect("eigenvalues"));
+    assert!(!p_certifies(d, a, 1.0, p, 2.0 * rate + 1.0).expect("eigenvalues"));
+    let minus = p * -1.0;
+    assert!(!p_certifies(d, a, 1.0, &minus, 0.0).expect("eigenvalues"));
+}
