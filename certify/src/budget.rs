@@ -222,17 +222,11 @@ impl CertifySizes {
         sampled: &super::sampled::SampledOptions,
         swarm: &super::swarm::SwarmOptions,
     ) -> Self {
-        let mut distinct: Vec<&coreg_design::design::AgentDesign> = Vec::new();
-        for a in &design.agents {
-            if !distinct.iter().any(|g| super::same_closed_loops(g, a)) {
-                distinct.push(a);
-            }
-        }
         Self {
             dimension: design.dimension,
             order: design.order,
             agents: design.agents.len(),
-            distinct_designs: distinct.len(),
+            distinct_designs: super::design_groups(design).len(),
             subgraph_components: network.subgraphs().iter().map(component_sizes).collect(),
             union_components: component_sizes(&network.union()),
             sampled_points: sampled.samples + 8,
@@ -634,9 +628,7 @@ mod tests {
 
     #[test]
     fn sizes_of_the_paper_design() {
-        let text = include_str!("../../specs/paper.toml");
-        let scenario = coreg_design::scenario::Scenario::from_toml_str(text).expect("scenario");
-        let design = coreg_design::design::design(&scenario).expect("design");
+        let (design, network) = crate::tests::design_and_network(crate::tests::PAPER);
         let sampled = super::super::sampled::SampledOptions {
             samples: 100,
             ..Default::default()
@@ -645,7 +637,7 @@ mod tests {
             points: 0,
             ..Default::default()
         };
-        let s = CertifySizes::of(&design, &scenario.network, &sampled, &swarm);
+        let s = CertifySizes::of(&design, &network, &sampled, &swarm);
         assert_eq!((s.dimension, s.order, s.agents), (3, 1, 4));
         // Four identical agents: one design.
         assert_eq!(s.distinct_designs, 1);
@@ -675,7 +667,7 @@ mod tests {
         for (i, change) in differing.iter().enumerate() {
             let mut d = design.clone();
             change(&mut d.agents[2]);
-            let s = CertifySizes::of(&d, &scenario.network, &sampled, &swarm);
+            let s = CertifySizes::of(&d, &network, &sampled, &swarm);
             assert_eq!(s.distinct_designs, 2, "change {i}");
         }
     }

@@ -302,10 +302,20 @@ pub enum CertifyError {
     Budget(#[from] budget::BudgetExceeded),
 }
 
-/// Whether two agent designs have the same closed loops over their boxes (same nominal
-/// parameters, box and gain), so that one certificate serves both.
-pub(crate) fn same_closed_loops(a: &AgentDesign, b: &AgentDesign) -> bool {
-    a.nominal == b.nominal && a.uncertainty == b.uncertainty && a.gain == b.gain
+/// The distinct agent designs of `design`, each with the agents (1-based) that share it,
+/// in the order of their first agent. Agents with the same nominal parameters, box and
+/// gain have the same closed loops, so one certificate serves them all.
+pub(crate) fn design_groups(design: &Design) -> Vec<(&AgentDesign, Vec<usize>)> {
+    let mut groups: Vec<(&AgentDesign, Vec<usize>)> = Vec::new();
+    for a in &design.agents {
+        match groups.iter_mut().find(|(g, _)| {
+            g.nominal == a.nominal && g.uncertainty == a.uncertainty && g.gain == a.gain
+        }) {
+            Some((_, members)) => members.push(a.agent),
+            None => groups.push((a, vec![a.agent])),
+        }
+    }
+    groups
 }
 
 /// The box scale at which γ3 could reach 0 (loss of control authority),
@@ -603,14 +613,7 @@ pub fn certify(
         &opts.swarm,
     ))?;
     let h = opts.sample_time.unwrap_or(design.sample_time);
-    // Distinct agent designs (same nominal, box and gain → same closed loops).
-    let mut groups: Vec<(&AgentDesign, Vec<usize>)> = Vec::new();
-    for a in &design.agents {
-        match groups.iter_mut().find(|(g, _)| same_closed_loops(g, a)) {
-            Some((_, members)) => members.push(a.agent),
-            None => groups.push((a, vec![a.agent])),
-        }
-    }
+    let groups = design_groups(design);
     let mut robust = Vec::with_capacity(groups.len());
     for (a, members) in &groups {
         robust.push(robustness(design, a, members.clone(), opts)?);

@@ -56,6 +56,24 @@ fn network_parts_met(d: &Design, net: &Network, h: f64) -> bool {
         })
 }
 
+/// The search's figures on `net` for one design whose loop is certified to `loop_max`
+/// and refuted at `loop_nec`, with the default swarm options.
+fn figures(
+    d: &Design,
+    net: &Network,
+    (loop_max, loop_nec): (f64, f64),
+    net_opts: &NetworkOptions,
+) -> SampleTimeFigures {
+    sample_time_figures(
+        d,
+        net,
+        &[loop_report(loop_max, loop_nec)],
+        net_opts,
+        &SwarmOptions::default(),
+    )
+    .expect("no eigenvalue failure")
+}
+
 /// The search on the static network `union` with the loop certified to `loop_max` (and
 /// refuted only at 1 s), which must end on the swarm: the certified step and the
 /// necessary bound, within 0.1 % of each other, after one check at the loop's bound and
@@ -63,14 +81,12 @@ fn network_parts_met(d: &Design, net: &Network, h: f64) -> bool {
 /// its upper end, the necessary bound from the step it was last lowered on:
 /// k = ⌈log2(loop_max/(10⁻³ h_nec))⌉.
 fn bisected_on_the_union(d: &Design, union: &Network, loop_max: f64) -> (f64, f64) {
-    let f = sample_time_figures(
+    let f = figures(
         d,
         union,
-        &[loop_report(loop_max, 1.0)],
+        (loop_max, 1.0),
         &NetworkOptions::at_sample_time(0.001),
-        &SwarmOptions::default(),
-    )
-    .expect("no eigenvalue failure");
+    );
     let (Some((certified, Part::Swarm)), Some((necessary, Part::Swarm))) =
         (f.certified_max, f.necessary_bound)
     else {
@@ -122,44 +138,28 @@ fn the_swarm_limits_the_step_when_the_loop_allows_the_whole_dwell() {
     }
     assert!(swarm_radius(&d, &net, 0.1) > 1.0 && swarm_radius(&d, &net, 0.05) < 1.0);
     let net_opts = NetworkOptions::at_sample_time(0.001);
-    let opts = SwarmOptions::default();
-    let figures = |loop_max: f64, loop_nec: f64| {
-        sample_time_figures(
-            &d,
-            &net,
-            &[loop_report(loop_max, loop_nec)],
-            &net_opts,
-            &opts,
-        )
-        .expect("no eigenvalue failure")
-    };
-    let f = figures(0.1, 1.0);
+    let with_loop =
+        |loop_max: f64, loop_nec: f64| figures(&d, &net, (loop_max, loop_nec), &net_opts);
+    let f = with_loop(0.1, 1.0);
     assert_eq!(f.certified_max, Some((0.05, Part::Swarm)), "{f:?}");
     assert_eq!(f.necessary_bound, Some((0.1, Part::Swarm)), "{f:?}");
     assert_eq!(f.candidates_checked, 2);
     // Each candidate is checked at its own step, whatever sample time the network
     // options carry (0.5 s divides no dwell of 0.1 s: checked there, nothing would pass).
-    let elsewhere = sample_time_figures(
-        &d,
-        &net,
-        &[loop_report(0.1, 1.0)],
-        &NetworkOptions::at_sample_time(0.5),
-        &opts,
-    )
-    .expect("no eigenvalue failure");
+    let elsewhere = figures(&d, &net, (0.1, 1.0), &NetworkOptions::at_sample_time(0.5));
     assert_eq!(elsewhere, f);
     // A loop refuted at 100 ms too: the tie is named after the loop, found first.
-    let f = figures(0.1, 0.1);
+    let f = with_loop(0.1, 0.1);
     assert_eq!(f.necessary_bound, Some((0.1, Part::AgentLoop)), "{f:?}");
     // A loop refuted at 70 ms: that is the necessary bound, below the swarm's 100 ms.
-    let f = figures(0.1, 0.07);
+    let f = with_loop(0.1, 0.07);
     assert_eq!(f.certified_max, Some((0.05, Part::Swarm)), "{f:?}");
     assert_eq!(f.necessary_bound, Some((0.07, Part::AgentLoop)), "{f:?}");
     // A loop certified to 40 ms: the first candidate within it is 0.1/3, certified and
     // limited by the loop; the scan of the candidates above it (0.1, 0.05) finds the
     // swarm's refutation at 0.1.
     assert!(network_parts_met(&d, &net, 0.1 / 3.0) && swarm_radius(&d, &net, 0.1 / 3.0) < 1.0);
-    let f = figures(0.04, 1.0);
+    let f = with_loop(0.04, 1.0);
     assert_eq!(f.certified_max, Some((0.1 / 3.0, Part::AgentLoop)), "{f:?}");
     assert_eq!(f.necessary_bound, Some((0.1, Part::Swarm)), "{f:?}");
     assert_eq!(f.candidates_checked, 3);
@@ -207,83 +207,39 @@ fn a_bisection_names_the_part_that_fails_where_it_ends() {
 #[test]
 fn with_a_rate_no_step_meets_every_candidate_is_refuted_and_the_smallest_bounds() {
     // A minimum rate of 1000/s: the observer is refuted at every step (its radius over
-    // the 0.6 s period is far above e^{−600}). A loop certified only to 10⁻⁷ s needs more
-    // than the 100 000 dwell divisions tried, and an unbounded one gives no division to
-    // start from: either way only the refutation scan runs, over the 4 largest divisions
-    // q = 99 997 … 100 000, and the necessary bound is the smallest step, τ/100 000.
+    // the 0.6 s period is far above e^{−600}), so nothing is certified and the necessary
+    // bound is the smallest step checked.
     let (d, net) = paper();
+    let union = Network::Static(net.union());
     let net_opts = NetworkOptions {
         min_rate: 1e3,
         ..NetworkOptions::at_sample_time(0.001)
     };
-    for loop_max in [1e-7, f64::INFINITY] {
-        let f = sample_time_figures(
-            &d,
-            &net,
-            &[loop_report(loop_max, 1.0)],
-            &net_opts,
-            &SwarmOptions::default(),
-        )
-        .expect("no eigenvalue failure");
-        assert_eq!(f.certified_max, None, "{loop_max}: {f:?}");
-        assert_eq!(
-            f.necessary_bound,
-            Some((0.1 / 100_000.0, Part::Observer)),
-            "{loop_max}: {f:?}"
-        );
-        assert_eq!(f.candidates_checked, 4, "{loop_max}: {f:?}");
-    }
-    // A loop certified to 50 ms starts at q0 = 2: one division above it is scanned for a
-    // refutation, then 16 from q0 for a certificate; one certified to τ/99 990 starts
-    // at q0 = 99 990, four above it, and the certificate scan stops at q = 100 000.
-    for (loop_max, checked, smallest) in [
-        (0.05, 1 + 16, 0.1 / 17.0),
-        (0.1 / 99_990.0, 4 + 11, 0.1 / 100_000.0),
+    let observer = |h: f64| Some((h, Part::Observer));
+    for (network, loop_max, necessary, checked) in [
+        // A loop certified only to 10⁻⁷ s needs more than the 100 000 dwell divisions
+        // tried, and an unbounded one gives no division to start from: either way only
+        // the refutation scan runs, over the 4 largest divisions q = 99 997 … 100 000.
+        (&net, 1e-7, observer(0.1 / 100_000.0), 4),
+        (&net, f64::INFINITY, observer(0.1 / 100_000.0), 4),
+        // A loop certified to 50 ms starts at q0 = 2: one division above it is scanned
+        // for a refutation, then 16 from q0 for a certificate.
+        (&net, 0.05, observer(0.1 / 17.0), 1 + 16),
+        // Certified to τ/99 990: q0 = 99 990, four above it, and the certificate scan
+        // stops at q = 100 000.
+        (&net, 0.1 / 99_990.0, observer(0.1 / 100_000.0), 4 + 11),
+        // On a static network every step of the bisection below the loop's 10 ms is
+        // refuted too: its 40 halvings never certify one (the lower end stays 0), and the
+        // necessary bound is the last, 10 ms / 2⁴⁰.
+        (&union, 0.01, observer(0.01 / 2f64.powi(40)), 41),
+        // On a static network a loop bound of 0 or ∞ gives no step to check.
+        (&union, 0.0, Some((1.0, Part::AgentLoop)), 0),
+        (&union, f64::INFINITY, Some((1.0, Part::AgentLoop)), 0),
     ] {
-        let f = sample_time_figures(
-            &d,
-            &net,
-            &[loop_report(loop_max, 1.0)],
-            &net_opts,
-            &SwarmOptions::default(),
-        )
-        .expect("no eigenvalue failure");
+        let f = figures(&d, network, (loop_max, 1.0), &net_opts);
         assert_eq!(f.certified_max, None, "{loop_max}: {f:?}");
-        assert_eq!(f.necessary_bound, Some((smallest, Part::Observer)), "{f:?}");
+        assert_eq!(f.necessary_bound, necessary, "{loop_max}: {f:?}");
         assert_eq!(f.candidates_checked, checked, "{loop_max}: {f:?}");
-    }
-    // On a static network every step of the bisection below the loop's 10 ms is refuted
-    // too: its 40 halvings never certify one (the lower end stays 0), and the necessary
-    // bound is the last, 10 ms / 2⁴⁰.
-    let union = Network::Static(net.union());
-    let f = sample_time_figures(
-        &d,
-        &union,
-        &[loop_report(0.01, 1.0)],
-        &net_opts,
-        &SwarmOptions::default(),
-    )
-    .expect("no eigenvalue failure");
-    assert_eq!(f.certified_max, None, "{f:?}");
-    assert_eq!(
-        f.necessary_bound,
-        Some((0.01 / 2f64.powi(40), Part::Observer)),
-        "{f:?}"
-    );
-    assert_eq!(f.candidates_checked, 41, "{f:?}");
-    // On a static network a loop bound of 0 or ∞ gives no step to check.
-    for loop_max in [0.0, f64::INFINITY] {
-        let f = sample_time_figures(
-            &d,
-            &union,
-            &[loop_report(loop_max, 1.0)],
-            &net_opts,
-            &SwarmOptions::default(),
-        )
-        .expect("no eigenvalue failure");
-        assert_eq!(f.certified_max, None, "{loop_max}: {f:?}");
-        assert_eq!(f.necessary_bound, Some((1.0, Part::AgentLoop)), "{f:?}");
-        assert_eq!(f.candidates_checked, 0, "{loop_max}: {f:?}");
     }
 }
 
@@ -294,22 +250,13 @@ fn a_loop_bound_that_is_zero_or_infinite_is_no_necessary_bound() {
     // bound nothing.
     let (d, net) = paper();
     let union = Network::Static(net.union());
-    let figures = |loop_nec: f64| {
-        sample_time_figures(
-            &d,
-            &union,
-            &[loop_report(0.01, loop_nec)],
-            &NetworkOptions::at_sample_time(0.001),
-            &SwarmOptions::default(),
-        )
-        .expect("no eigenvalue failure")
-    };
+    let net_opts = NetworkOptions::at_sample_time(0.001);
     for (loop_nec, necessary) in [
         (0.3, Some((0.3, Part::AgentLoop))),
         (f64::INFINITY, None),
         (0.0, None),
     ] {
-        let f = figures(loop_nec);
+        let f = figures(&d, &union, (0.01, loop_nec), &net_opts);
         assert_eq!(f.certified_max, Some((0.01, Part::AgentLoop)), "{f:?}");
         assert_eq!(f.necessary_bound, necessary, "{loop_nec}: {f:?}");
         assert_eq!(f.candidates_checked, 1);
