@@ -1199,3 +1199,56 @@ fn a_fixed_p_certifies_a_box_only_where_all_its_conditions_hold() {
     let minus = p * -1.0;
     assert!(!p_certifies(d, a, 1.0, &minus, 0.0).expect("eigenvalues"));
 }
+
+#[test]
+fn stretch_returns_the_confirmed_prediction_or_bisects_above_its_lower_end() {
+    // `stretch`'s contract: the exact limit λ of a fixed P (`lmi::fixed_p_scale`), shrunk
+    // by half the scale tolerance, when P certifies it and it is not below `lo`; `hi` when
+    // P certifies `hi`; otherwise a bisection on [lo, hi] ending with hi − lo ≤ tol·hi,
+    // so its result lies only somewhere in [λ(1 − tol), λ]. The confirmed prediction is
+    // exactly λ(1 − tol/2) (to rounding), which a bisection on [0, hi] would reach only by
+    // chance: with tol = 10⁻² and five brackets, the result says the prediction was taken.
+    let (_, d, c) = paper_light();
+    let a = &d.agents[0];
+    let p = &c.robustness[0].certificate.as_ref().expect("certified").p;
+    let opts = CertifyOptions {
+        scale_tolerance: 1e-2,
+        ..light()
+    };
+    let tol = opts.scale_tolerance;
+    let nominal = vertex::closed_loop_at(d, a, [0.0; 3]);
+    let unit = vertex_closed_loops(d, a, &a.uncertainty);
+    let limit = lmi::fixed_p_scale(&nominal, &unit, p, opts.strictness).expect("eigenvalues");
+    // λ is P's limit, independently of the prediction: P certifies just below, not above.
+    let certifies = |s: f64| p_certifies(d, a, s, p, opts.strictness).expect("eigenvalues");
+    assert!(certifies(limit * (1.0 - 1e-6)) && !certifies(limit * (1.0 + 1e-4)));
+    let stretched = |lo: f64, hi: f64| stretch(d, a, p, lo, hi, &opts).expect("eigenvalues");
+    // The prediction, confirmed, whatever the bracket.
+    for hi in [
+        1.5 * limit,
+        2.0 * limit,
+        3.7 * limit,
+        10.0 * limit,
+        1e3 * limit,
+    ] {
+        let s = stretched(0.0, hi);
+        assert!(
+            (s - limit * (1.0 - 0.5 * tol)).abs() <= 1e-12 * limit,
+            "hi = {hi}: {s} against λ = {limit}"
+        );
+    }
+    // `hi` itself below the prediction: exactly `hi`.
+    assert_eq!(stretched(0.0, 0.5 * limit), 0.5 * limit);
+    // `lo` above the shrunk prediction (the prediction is not taken): `hi` exactly when P
+    // certifies it, else a bisection ending in [lo, λ] at a scale P certifies.
+    let lo = limit * (1.0 - 0.1 * tol);
+    let hi = limit * (1.0 - 0.05 * tol);
+    assert_eq!(stretched(lo, hi), hi);
+    for hi in [1.5 * limit, 2.0 * limit, 3.7 * limit] {
+        let s = stretched(lo, hi);
+        assert!(
+            s >= lo && s <= limit && certifies(s),
+            "[{lo}, {hi}]: {s} against λ = {limit}"
+        );
+    }
+}

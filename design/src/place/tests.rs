@@ -1164,3 +1164,155 @@ fn a_common_axis_gain_is_recovered_exactly_and_only_from_block_gains() {
     assert_eq!(common_axis_gain(n, m, &coupled), None);
     assert_eq!(common_axis_gain(2, m, &full), None);
 }
+
+// ---------------------------------------------------------------------------------------
+// KNV method 0 against a brute-force optimum. For n = 3, m = 2 the admissible
+// eigenvectors of a pole λ are the unit vectors orthogonal to w(λ) = (A − λI)ᵀu, u the
+// unit normal of range B ((A − λI)x must lie in range B). Method 0 maximises |det X| over
+// unit columns one column (or conjugate pair) at a time; on these small cases that is the
+// global maximum, found here by a grid over the columns' angles and a coordinate-wise
+// golden-section refinement, with nalgebra only.
+// ---------------------------------------------------------------------------------------
+
+type NaC = nalgebra::Complex<f64>;
+
+/// An orthonormal basis (e₁, e₂) of the plane orthogonal to `w`.
+fn plane_orthogonal_to(
+    w: nalgebra::Vector3<f64>,
+) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
+    let w = w.normalize();
+    let seed = if w.x.abs() < 0.6 {
+        nalgebra::Vector3::x()
+    } else {
+        nalgebra::Vector3::y()
+    };
+    let e1 = (seed - w * w.dot(&seed)).normalize();
+    (e1, w.cross(&e1))
+}
+
+/// The largest value of `f` over `[0, π)^k`: the best of a grid of `g^k` points, then
+/// coordinate-wise golden-section sweeps within a grid step of it.
+fn brute_max(k: usize, g: usize, f: &dyn Fn(&[f64]) -> f64) -> f64 {
+    let h = std::f64::consts::PI / g as f64;
+    let (mut v, mut t) = (f64::NEG_INFINITY, vec![0.0; k]);
+    for flat in 0..g.pow(k as u32) {
+        let point: Vec<f64> = (0..k)
+            .map(|d| ((flat / g.pow(d as u32)) % g) as f64 * h)
+            .collect();
+        let value = f(&point);
+        if value > v {
+            (v, t) = (value, point);
+        }
+    }
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..20 {
+        for d in 0..k {
+            let mut trial = t.clone();
+            let (mut lo, mut hi) = (t[d] - h, t[d] + h);
+            for _ in 0..60 {
+                let (x1, x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+                trial[d] = x1;
+                let f1 = f(&trial);
+                trial[d] = x2;
+                if f1 >= f(&trial) {
+                    hi = x2;
+                } else {
+                    lo = x1;
+                }
+            }
+            trial[d] = 0.5 * (lo + hi);
+            let value = f(&trial);
+            if value > v {
+                (v, t) = (value, trial);
+            }
+        }
+    }
+    v
+}
+
+/// The unit eigenvector of the 3 × 3 `m` for its simple eigenvalue `lam`: the right
+/// singular vector of `m − λI` for its smallest singular value.
+fn unit_eigenvector(m: &nalgebra::Matrix3<f64>, lam: NaC) -> nalgebra::Vector3<NaC> {
+    let shifted = m.map(|x| NaC::new(x, 0.0)) - nalgebra::Matrix3::<NaC>::identity() * lam;
+    let svd = shifted.svd(false, true);
+    let vt = svd.v_t.expect("right singular vectors");
+    let (j, _) = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .expect("three singular values");
+    vt.row(j).transpose().map(|z| z.conj())
+}
+
+#[test]
+fn knv_maximises_the_eigenvector_determinant_over_the_admissible_directions() {
+    let mut rng = StdRng::seed_from_u64(41);
+    for case in 0..4 {
+        let a = nalgebra::Matrix3::<f64>::from_fn(|_, _| rng.random_range(-1.0..1.0));
+        let b = nalgebra::Matrix3x2::<f64>::from_fn(|_, _| rng.random_range(-1.0..1.0));
+        let u = b.column(0).cross(&b.column(1)).normalize();
+        let normal = |lam: f64| (a - nalgebra::Matrix3::identity() * lam).transpose() * u;
+        // Three real poles, and one real pole with a conjugate pair.
+        let real = [-1.0, -2.0, -3.5];
+        let planes: Vec<_> = real
+            .iter()
+            .map(|&l| plane_orthogonal_to(normal(l)))
+            .collect();
+        let best_real = brute_max(3, 90, &|t| {
+            let x = |j: usize| planes[j].0 * t[j].cos() + planes[j].1 * t[j].sin();
+            nalgebra::Matrix3::from_columns(&[x(0), x(1), x(2)])
+                .determinant()
+                .abs()
+        });
+        // The pair λ, λ̄: x = e₁ cos θ + e^{iφ} e₂ sin θ in the complex plane orthogonal
+        // to w(λ̄) = (A − λ̄I)ᵀu (xᴴ-orthogonality: uᵀ(A − λI)x = 0 ⟺ x ⊥ conj(w(λ))),
+        // up to a phase that does not change |det|; φ ranges over [0, 2π) as 2·[0, π).
+        let (re, im) = (-2.0, 1.5);
+        let lam = NaC::new(re, im);
+        let w_pair = (a.map(|x| NaC::new(x, 0.0)) - nalgebra::Matrix3::<NaC>::identity() * lam)
+            .transpose()
+            * u.map(|x| NaC::new(x, 0.0));
+        // Orthonormal basis of {x : wᵀx = 0} in C³ (Gram–Schmidt on the conjugate).
+        let wc = w_pair.map(|z| z.conj()).normalize();
+        let pick = |e: nalgebra::Vector3<NaC>| {
+            let r = e - wc * wc.dotc(&e);
+            r.normalize()
+        };
+        let c1 = pick(nalgebra::Vector3::x().map(|x: f64| NaC::new(x, 0.0)));
+        let c2 = {
+            let e = nalgebra::Vector3::y().map(|x: f64| NaC::new(x, 0.0));
+            let r = e - wc * wc.dotc(&e) - c1 * c1.dotc(&e);
+            r.normalize()
+        };
+        let (e1, e2) = plane_orthogonal_to(normal(-1.0));
+        let best_pair = brute_max(3, 60, &|t| {
+            let x1 = (e1 * t[0].cos() + e2 * t[0].sin()).map(|x| NaC::new(x, 0.0));
+            let x2 = c1 * NaC::new(t[1].cos(), 0.0) + c2 * NaC::from_polar(t[1].sin(), 2.0 * t[2]);
+            nalgebra::Matrix3::from_columns(&[x1, x2, x2.map(|z| z.conj())])
+                .determinant()
+                .norm()
+        });
+        let fa = Mat::from_fn(3, 3, |i, j| a[(i, j)]);
+        let fb = Mat::from_fn(3, 2, |i, j| b[(i, j)]);
+        for (poles, best) in [
+            (
+                real.iter().map(|&l| c(l, 0.0)).collect::<Vec<_>>(),
+                best_real,
+            ),
+            (vec![c(-1.0, 0.0), c(re, im), c(re, -im)], best_pair),
+        ] {
+            let pl = place(fa.as_ref(), fb.as_ref(), &poles).expect("place");
+            let m = a + b * nalgebra::Matrix2x3::from_fn(|i, j| pl.gain[(i, j)]);
+            let cols: Vec<_> = poles
+                .iter()
+                .map(|z| unit_eigenvector(&m, NaC::new(z.re, z.im)))
+                .collect();
+            let got = nalgebra::Matrix3::from_columns(&cols).determinant().norm();
+            assert!(
+                got >= best * (1.0 - 1e-6) && got <= best * (1.0 + 1e-9),
+                "case {case} {poles:?}: |det X| = {got}, the optimum {best}"
+            );
+        }
+    }
+}
