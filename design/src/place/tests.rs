@@ -1316,3 +1316,55 @@ fn knv_maximises_the_eigenvector_determinant_over_the_admissible_directions() {
         }
     }
 }
+
+#[test]
+fn the_controllability_threshold_is_ten_n_eps_times_the_data_scale() {
+    // (A, e₁) with A upper Hessenberg is already in controller-Hessenberg form up to the
+    // signs the reflections flip (exactly), so the subdiagonal entries are tested as
+    // given: negligible iff |h_{i+1,i}| ≤ 10·n·ε·max(‖A‖_F, ‖b‖). A large entry 2²⁰
+    // above the diagonal makes the scale ‖A‖_F, not 1; the subdiagonal h₂₁ = δ at half
+    // and at twice that threshold is refused (the trailing block's modes 3 and 5 named)
+    // and accepted.
+    let n = 4;
+    let build = |delta: f64| {
+        let mut a = Mat::<f64>::zeros(n, n);
+        a[(0, 3)] = 1048576.0;
+        a[(1, 0)] = 1.0;
+        a[(2, 1)] = delta;
+        a[(3, 2)] = 1.0;
+        a[(2, 2)] = 3.0;
+        a[(3, 3)] = 5.0;
+        a
+    };
+    let b = Mat::from_fn(n, 1, |i, _| if i == 0 { 1.0 } else { 0.0 });
+    let poles = [c(-1.0, 0.0), c(-2.0, 0.0), c(-3.0, 0.0), c(-4.0, 0.0)];
+    let frobenius = |a: &Mat<f64>| {
+        let mut s = 0.0;
+        for j in 0..n {
+            for i in 0..n {
+                s += a[(i, j)] * a[(i, j)];
+            }
+        }
+        s.sqrt()
+    };
+    let threshold = 10.0 * n as f64 * f64::EPSILON * frobenius(&build(0.0)).max(1.0);
+    let a = build(0.5 * threshold);
+    match place_single_input(a.as_ref(), b.as_ref(), &poles) {
+        Err(PlaceError::Uncontrollable {
+            controllable_dim,
+            state_dim,
+            mut modes,
+        }) => {
+            assert_eq!((controllable_dim, state_dim), (2, 4));
+            sort_complex(&mut modes);
+            assert_eq!(modes.len(), 2);
+            assert!((modes[0] - c(3.0, 0.0)).norm() < 1e-12, "{modes:?}");
+            assert!((modes[1] - c(5.0, 0.0)).norm() < 1e-12, "{modes:?}");
+        }
+        other => panic!("δ = threshold/2 must be refused: {other:?}"),
+    }
+    let a = build(2.0 * threshold);
+    let pl = place_single_input(a.as_ref(), b.as_ref(), &poles)
+        .expect("δ = 2·threshold is controllable");
+    assert!(pl.gain.ncols() == n && pl.gain.nrows() == 1);
+}
