@@ -211,18 +211,23 @@ fn oversized_box_fails_at_a_named_vertex() {
     assert!(!c.all_pass());
 }
 
-#[test]
-fn hurwitz_vertices_without_a_common_lyapunov_function_are_not_certified() {
-    // Between s* ≈ 4.46 and s_H ≈ 5.33 every vertex is Hurwitz but no common P exists.
-    let text = PAPER.replace(
+/// The paper scenario with its uncertainty box W five times as large (and no true
+/// uncertainty, which would lie outside it): between s* ≈ 4.46 and s_H ≈ 5.33 of the
+/// paper's W, so every vertex is Hurwitz but no common P exists.
+fn paper_with_five_times_the_box() -> String {
+    PAPER.replace(
         "uncertainty = { g1 = [-1.0, 1.0], g2 = [-2.0, 2.0], g3 = [-1.0, 1.0] }",
         "uncertainty = { g1 = [-5.0, 5.0], g2 = [-10.0, 10.0], g3 = [-5.0, 5.0] }",
     )
     .replace(
         "true_uncertainty = [[0.5, -1.0, 0.3], [-0.8, 1.5, -0.6], [1.0, -2.0, 1.0], [-0.3, 0.7, -1.0]]",
         "",
-    );
-    let c = certify_text(&text);
+    )
+}
+
+#[test]
+fn hurwitz_vertices_without_a_common_lyapunov_function_are_not_certified() {
+    let c = certify_text(&paper_with_five_times_the_box());
     assert_eq!(verdict(&c, "all vertices of W Hurwitz").0, Verdict::Pass);
     let (v, evidence) = verdict(&c, "quadratic stability");
     assert_eq!(v, Verdict::NotCertified, "{evidence}");
@@ -242,6 +247,46 @@ fn hurwitz_vertices_without_a_common_lyapunov_function_are_not_certified() {
     );
     let r = &c.robustness[0];
     assert!(r.certified_scale < 1.0 && r.hurwitz_scale >= 1.0);
+    // With no certificate of W itself the s* search starts from its own solve at the
+    // nominal point and still finds the paper's s* ≈ 4.46 (in units of the paper's W,
+    // ±0.005 rounding), inside the bracket its bisection justifies, [s*, s*/(1 − τ*)].
+    let tau = light().certified_scale_tolerance;
+    let s_star = 5.0 * r.certified_scale;
+    assert!(
+        s_star - 0.005 <= 4.46 && 4.46 <= s_star / (1.0 - tau) + 0.005,
+        "{s_star}"
+    );
+}
+
+#[test]
+fn the_reported_sdp_solves_are_the_solves_made() {
+    // With the Clarabel-only backend every LMI solve sends exactly one `clarabel:` trace
+    // line; the count an agent's robustness reports must be that number, whether the
+    // s* search starts from the certificate of W (the paper) or from a solve of its own
+    // (a box five times as large, with no certificate of W).
+    use sdp::{LmiBackend, SolverTrace};
+    use std::sync::{Arc, Mutex};
+    for text in [PAPER.to_owned(), paper_with_five_times_the_box()] {
+        let (d, _) = design_and_network(&text);
+        let solves = Arc::new(Mutex::new(0usize));
+        let sink = Arc::clone(&solves);
+        let trace = SolverTrace::new(move |l| {
+            if l.starts_with("clarabel: ") {
+                *sink.lock().expect("not poisoned") += 1;
+            }
+        });
+        let opts = CertifyOptions {
+            solver: SolverOptions {
+                lmi_backend: LmiBackend::ClarabelOnly,
+                trace: Some(trace),
+            },
+            ..light()
+        };
+        let r = agent_robustness(&d, &d.agents[0], &opts).expect("eigenvalues");
+        let made = *solves.lock().expect("not poisoned");
+        assert!(made > 0);
+        assert_eq!(r.sdp_solves, made, "{}", d.scenario_name);
+    }
 }
 
 #[test]
