@@ -1297,3 +1297,110 @@ fn stretch_returns_the_confirmed_prediction_or_bisects_above_its_lower_end() {
         );
     }
 }
+
+#[test]
+fn the_sampled_claim_follows_the_loop_report() {
+    use sampled::necessary::NecessaryCheck;
+    use sampled::sdp::{SampledMargins, SampledVariables};
+    use sampled::SampledCertificate;
+    let certificate = |decay_rate: f64| SampledCertificate {
+        sample_time: 0.05,
+        decay_rate,
+        variables: SampledVariables {
+            p: Mat::identity(2, 2),
+            u: Mat::identity(2, 2),
+            y: Mat::zeros(2, 2),
+            n: Mat::zeros(4, 2),
+        },
+        margins: SampledMargins {
+            min_eig_p: 1.0,
+            min_eig_u: 1.0,
+            min_eig_y: 0.0,
+            max_lmi_eig: -0.25,
+            rounding: 1e-12,
+        },
+        solver: SdpStatus::Solved,
+    };
+    let report = |radius: f64, at_h: Option<f64>, solves: usize, h_max: f64| SampledLoopReport {
+        agent: 1,
+        necessary: NecessaryCheck {
+            sample_time: 0.05,
+            worst_spectral_radius: radius,
+            worst_w: [0.0; 3],
+            worst_is_vertex: true,
+            points_checked: 8,
+            rate_per_second: -radius.ln() / 0.05,
+        },
+        necessary_bound: 0.4,
+        certified_h_max: h_max,
+        certificate_h_max: None,
+        tightness: h_max / 0.4,
+        certificate_at_h: at_h.map(certificate),
+        rate_at_h: at_h.unwrap_or(0.0),
+        solves,
+    };
+    let times = deployed::SampleTimeFigures {
+        certified_max: None,
+        necessary_bound: None,
+        candidates_checked: 0,
+    };
+    let judged = |r: &SampledLoopReport, minimum_rate: f64| {
+        let opts = CertifyOptions {
+            minimum_rate,
+            ..light()
+        };
+        let c = sampled_claim(r, &[1, 2], 0.05, &opts, &times);
+        let Evidence::SampledLoop { at_h, .. } = &c.evidence else {
+            panic!("{:?}", c.evidence)
+        };
+        (c.verdict, at_h.clone(), c.fix.clone())
+    };
+    let certified = report(0.9, Some(0.5), 3, 0.2);
+    // A certificate at h passes when its rate meets the minimum (a tie included).
+    for minimum in [0.0, 0.4, 0.5] {
+        let (v, at_h, fix) = judged(&certified, minimum);
+        assert_eq!(v, Verdict::Pass, "minimum {minimum}");
+        assert!(
+            matches!(at_h, SampledFinding::Certified { decay_rate, max_lmi_eig, min_eig_p, .. }
+                if decay_rate == 0.5 && max_lmi_eig == -0.25 && min_eig_p == 1.0),
+            "{at_h:?}"
+        );
+        assert_eq!(fix, None);
+    }
+    // Below the minimum it fails with both rates named, and the fix names the loop's h_max.
+    let (v, at_h, fix) = judged(&certified, 0.6);
+    assert_eq!(v, Verdict::Fail);
+    assert!(
+        matches!(at_h, SampledFinding::BelowMinimum { decay_rate, minimum_rate }
+            if decay_rate == 0.5 && minimum_rate == 0.6),
+        "{at_h:?}"
+    );
+    assert!(
+        fix.as_deref()
+            .is_some_and(|f| f.contains("certified up to 0.20000 s")),
+        "{fix:?}"
+    );
+    // A point whose exact map is not Schur refutes, whatever the LMI gave.
+    let (v, at_h, _) = judged(&report(1.0, Some(0.5), 3, 0.2), 0.0);
+    assert_eq!((v, at_h), (Verdict::Fail, SampledFinding::Refuted));
+    // No certificate: "not attempted" only when nothing was solved and nothing certified.
+    let (v, at_h, fix) = judged(&report(0.9, None, 0, 0.0), 0.0);
+    assert_eq!(v, Verdict::NotCertified);
+    assert!(
+        matches!(at_h, SampledFinding::NotAttempted { max_lmi_states } if max_lmi_states == light().sampled.max_lmi_states),
+        "{at_h:?}"
+    );
+    assert!(
+        fix.as_deref()
+            .is_some_and(|f| f.contains("no sample time is certified")),
+        "{fix:?}"
+    );
+    for (solves, h_max) in [(2, 0.0), (0, 0.1), (4, 0.1)] {
+        let (v, at_h, _) = judged(&report(0.9, None, solves, h_max), 0.0);
+        assert_eq!(
+            (v, at_h),
+            (Verdict::NotCertified, SampledFinding::NoCertificate),
+            "{solves} solves, h_max {h_max}"
+        );
+    }
+}
