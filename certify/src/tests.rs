@@ -1404,3 +1404,65 @@ fn the_sampled_claim_follows_the_loop_report() {
         );
     }
 }
+
+#[test]
+fn the_swarm_claim_passes_only_a_contracting_check_at_the_minimum_rate() {
+    let check = |radius: f64, rate: f64| {
+        SwarmFinding::Checked(swarm::SwarmCheck {
+            sample_time: 0.05,
+            period: 0.4,
+            steps_per_period: 8,
+            worst_spectral_radius: radius,
+            rate_per_second: rate,
+            worst_point: vec![[0.0; 3]; 4],
+            points_checked: 8,
+            consensus_modes: 3,
+            consensus_residual: 0.0,
+        })
+    };
+    let times = deployed::SampleTimeFigures {
+        certified_max: None,
+        necessary_bound: None,
+        candidates_checked: 0,
+    };
+    let judged = |s: &SwarmFinding, minimum_rate: f64| {
+        let opts = CertifyOptions {
+            minimum_rate,
+            ..light()
+        };
+        swarm_claim(s, 0.05, &opts, &times)
+    };
+    // Contracting at 2/s: passes a minimum of 1/s or 2/s (a tie), fails one of 3/s.
+    let contracting = check(0.9, 2.0);
+    for (minimum, verdict) in [
+        (1.0, Verdict::Pass),
+        (2.0, Verdict::Pass),
+        (3.0, Verdict::Fail),
+    ] {
+        let c = judged(&contracting, minimum);
+        assert_eq!(c.verdict, verdict, "minimum {minimum}");
+        assert_eq!(c.fix.is_some(), verdict != Verdict::Pass);
+        assert!(
+            matches!(&c.evidence, Evidence::Swarm { finding, sample_time, minimum_rate }
+                if finding == &contracting && *sample_time == 0.05 && *minimum_rate == minimum),
+            "{:?}",
+            c.evidence
+        );
+        assert_eq!(c.kind, ClaimKind::Swarm);
+    }
+    // Not contracting (ρ = 1) fails whatever rate it states.
+    assert_eq!(judged(&check(1.0, 5.0), 0.0).verdict, Verdict::Fail);
+    // No monodromy, or no equilibrium family: not certified, with the fix.
+    for finding in [
+        SwarmFinding::NotCommensurate,
+        SwarmFinding::NotApplicable("γ3 = 0".into()),
+    ] {
+        let c = judged(&finding, 0.0);
+        assert_eq!(c.verdict, Verdict::NotCertified, "{finding:?}");
+        assert!(
+            c.fix.as_deref().is_some_and(|f| f.contains("larger μ'")),
+            "{:?}",
+            c.fix
+        );
+    }
+}
