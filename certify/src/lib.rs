@@ -362,13 +362,30 @@ fn stretch(
     design: &Design,
     agent: &AgentDesign,
     p: &faer::Mat<f64>,
-    mut lo: f64,
-    mut hi: f64,
+    lo: f64,
+    hi: f64,
     opts: &CertifyOptions,
 ) -> Result<f64, EigenError> {
     let nominal = vertex::closed_loop_at(design, agent, [0.0; 3]);
     let unit = vertex_closed_loops(design, agent, &agent.uncertainty);
     let predicted = lmi::fixed_p_scale(&nominal, &unit, p, opts.strictness)?;
+    stretch_from_prediction(design, agent, p, predicted, lo, hi, opts)
+}
+
+/// [`stretch`]'s search given the predicted limit `predicted` of `p`: the prediction
+/// shrunk by half the scale tolerance (capped at `hi`) if `p` certifies it and it is not
+/// below `lo`; else `hi` if `p` certifies it; else a bisection on `[lo, hi]` to
+/// `hi − lo ≤ tol·hi`, returning its certified end. The bisection is the safety net for
+/// a prediction the eigenvalue check refutes.
+fn stretch_from_prediction(
+    design: &Design,
+    agent: &AgentDesign,
+    p: &faer::Mat<f64>,
+    predicted: f64,
+    mut lo: f64,
+    mut hi: f64,
+    opts: &CertifyOptions,
+) -> Result<f64, EigenError> {
     let candidate = (predicted * (1.0 - 0.5 * opts.scale_tolerance)).min(hi);
     if candidate >= lo && p_certifies(design, agent, candidate, p, opts.strictness)? {
         return Ok(candidate);

@@ -5,7 +5,7 @@
 use super::network::{estimator_floquet, observer_floquet};
 use super::*;
 use coreg_design::design::design;
-use coreg_design::linalg::{expm, kron, spectral_abscissa, spectral_radius};
+use coreg_design::linalg::{eigenvalues, expm, kron, spectral_abscissa, spectral_radius};
 use coreg_design::rng::SplitMix64;
 use coreg_design::scenario::Scenario;
 use faer::Mat;
@@ -1296,6 +1296,15 @@ fn stretch_returns_the_confirmed_prediction_or_bisects_above_its_lower_end() {
             "[{lo}, {hi}]: {s} against λ = {limit}"
         );
     }
+    // A prediction the eigenvalue check refutes (twice the limit) leaves the bisection
+    // from `lo = 0`: it ends with hi − lo ≤ tol·hi around λ, so in [λ(1 − tol), λ].
+    for hi in [1.5 * limit, 3.7 * limit, 10.0 * limit] {
+        let s = stretch_from_prediction(d, a, p, 2.0 * limit, 0.0, hi, &opts).expect("eigenvalues");
+        assert!(
+            s >= limit * (1.0 - tol) && s <= limit && certifies(s),
+            "[0, {hi}], prediction 2λ: {s} against λ = {limit}"
+        );
+    }
 }
 
 #[test]
@@ -1465,4 +1474,131 @@ fn the_swarm_claim_passes_only_a_contracting_check_at_the_minimum_rate() {
             c.fix
         );
     }
+}
+
+#[test]
+fn the_continuous_time_claims_read_the_design_and_the_robustness_figures() {
+    let (s, d, c) = paper_light();
+    let a = &d.agents[0];
+    // The nominal claim's α° is the closed loop's spectral abscissa, recomputed here from
+    // Ā° + B̄° K (nalgebra), and it passes; so does quadratic stability, with the
+    // certificate the robustness search found.
+    let independent = independent_closed_loop(a, [0.0; 3])
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let Evidence::NominalHurwitz { spectral_abscissa } =
+        evidence_of(c, "nominal closed loop Hurwitz")
+    else {
+        panic!("nominal evidence")
+    };
+    assert!(
+        (spectral_abscissa - independent).abs() <= 1e-9 * independent.abs(),
+        "{spectral_abscissa} against {independent}"
+    );
+    assert_eq!(verdict(c, "nominal closed loop Hurwitz").0, Verdict::Pass);
+    assert_eq!(verdict(c, "quadratic stability").0, Verdict::Pass);
+    assert!(matches!(
+        evidence_of(c, "quadratic stability"),
+        Evidence::QuadraticStability {
+            finding: QuadraticFinding::Certified { .. },
+            ..
+        }
+    ));
+    // A hand-built design whose gain is negated (the design step refuses such a gain;
+    // the library takes any `Design`): its poles, recomputed, have positive real parts,
+    // and the nominal claim fails with that abscissa, as does quadratic stability.
+    let mut bad = d.clone();
+    for agent in &mut bad.agents {
+        agent.gain = &agent.gain * -1.0;
+        let closed = &agent.augmented_a + &agent.augmented_b * &agent.gain;
+        agent.achieved_poles = eigenvalues(closed.as_ref()).expect("eigenvalues");
+    }
+    let alpha = bad.agents[0].nominal_spectral_abscissa();
+    assert!(alpha > 0.0, "{alpha}");
+    let cb = certify(&bad, &s.network, &light()).expect("certifies");
+    assert_eq!(verdict(&cb, "nominal closed loop Hurwitz").0, Verdict::Fail);
+    assert_eq!(
+        evidence_of(&cb, "nominal closed loop Hurwitz"),
+        &Evidence::NominalHurwitz {
+            spectral_abscissa: alpha
+        }
+    );
+    assert_eq!(verdict(&cb, "quadratic stability").0, Verdict::Fail);
+}
+
+#[test]
+fn the_deployment_summary_reads_every_part_and_every_claim() {
+    let (_, _, c) = paper_light();
+    let (net, swarm) = (&c.network, &c.swarm);
+    let rate_of = |p: &network::PartCertificate| {
+        p.discrete
+            .floquet()
+            .expect("the paper's schedule has a monodromy")
+            .floquet
+            .rate_per_second
+    };
+    let SwarmFinding::Checked(check) = swarm else {
+        panic!("{swarm:?}")
+    };
+    // The paper: every part converges, at the rates its own figures state.
+    let rates = other_part_rates(net, swarm);
+    assert_eq!(
+        rates,
+        [
+            (
+                Some(rate_of(&net.observer_certificate)),
+                summary::Part::Observer
+            ),
+            (
+                Some(rate_of(&net.estimator_certificate)),
+                summary::Part::Estimator
+            ),
+            (Some(check.rate_per_second), summary::Part::Swarm),
+        ]
+    );
+    assert!(rates.iter().all(|(r, _)| r.is_some_and(|r| r > 0.0)));
+    // A part with no positive rate (zero, or diverging) has none; nor a swarm that does
+    // not contract.
+    for bad_rate in [0.0, -0.5] {
+        let mut worse = net.clone();
+        if let network::DiscreteOutcome::Monodromy(f) = &mut worse.observer_certificate.discrete {
+            f.floquet.rate_per_second = bad_rate;
+        }
+        assert_eq!(other_part_rates(&worse, swarm)[0].0, None, "{bad_rate}");
+    }
+    let mut diverging = check.clone();
+    diverging.worst_spectral_radius = 1.0;
+    assert_eq!(
+        other_part_rates(net, &SwarmFinding::Checked(diverging))[2].0,
+        None
+    );
+    // The summary: certified at h only when every claim passes; the failed ones named;
+    // the predicted rate the slowest part's when every part has one.
+    let times = deployed::SampleTimeFigures {
+        certified_max: Some((0.05, summary::Part::Swarm)),
+        necessary_bound: None,
+        candidates_checked: 3,
+    };
+    let evidence = Evidence::NominalHurwitz {
+        spectral_abscissa: -1.0,
+    };
+    let passing: Vec<Claim> = ["one", "two"]
+        .iter()
+        .map(|n| claim(ClaimKind::Swarm, n, "t", Verdict::Pass, evidence.clone()))
+        .collect();
+    let all = deployment_summary(0.05, &passing, &[], net, swarm, &times);
+    assert!(all.sample_time_certified && all.failed_claims.is_empty());
+    assert_eq!(all.certified_sample_time_max, times.certified_max);
+    let slowest = rates
+        .iter()
+        .filter_map(|(r, p)| r.map(|r| (r, *p)))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    assert_eq!(all.predicted_rate, slowest);
+    let mut one_fails = passing.clone();
+    one_fails[1].verdict = Verdict::NotCertified;
+    let some = deployment_summary(0.05, &one_fails, &[], net, swarm, &times);
+    assert!(!some.sample_time_certified);
+    assert_eq!(some.failed_claims, vec!["two".to_owned()]);
 }
