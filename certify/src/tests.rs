@@ -1362,7 +1362,7 @@ fn the_sampled_claim_follows_the_loop_report() {
         let Evidence::SampledLoop { at_h, .. } = &c.evidence else {
             panic!("{:?}", c.evidence)
         };
-        (c.verdict, at_h.clone(), c.fix.clone())
+        (c.verdict, *at_h, c.fix.clone())
     };
     let certified = report(0.9, Some(0.5), 3, 0.2);
     // A certificate at h passes when its rate meets the minimum (a tie included).
