@@ -1368,3 +1368,104 @@ fn the_controllability_threshold_is_ten_n_eps_times_the_data_scale() {
         .expect("δ = 2·threshold is controllable");
     assert!(pl.gain.ncols() == n && pl.gain.nrows() == 1);
 }
+
+// ---------------------------------------------------------------------------------------
+// Kernels: pivoting, and the diagonal balancing behind the achieved-pole measurement.
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn lu_pivots_on_the_largest_entry_of_the_column() {
+    // [[ε, 1], [1, 1]] with ε = 2⁻⁶⁰: without row exchanges the elimination forms
+    // 1 − 1/ε, which loses the 1, and the computed inverse is wrong in its first column;
+    // with partial pivoting it is exact to rounding: A⁻¹ = [[−1, 1], [1, −ε]]/(1 − ε).
+    use super::kernels::{invert, Dense};
+    let eps = 2f64.powi(-60);
+    let mut a = Dense::<f64>::zeros(2, 2);
+    *a.at_mut(0, 0) = eps;
+    *a.at_mut(0, 1) = 1.0;
+    *a.at_mut(1, 0) = 1.0;
+    *a.at_mut(1, 1) = 1.0;
+    let (mut lu, mut piv, mut inv) = (Dense::zeros(0, 0), Vec::new(), Dense::zeros(0, 0));
+    assert!(invert(&a, &mut lu, &mut piv, &mut inv));
+    let det = 1.0 - eps;
+    let want = [[-1.0 / det, 1.0 / det], [1.0 / det, -eps / det]];
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!(
+                (inv.at(i, j) - want[i][j]).abs() <= 4.0 * f64::EPSILON,
+                "({i}, {j}): {} against {}",
+                inv.at(i, j),
+                want[i][j]
+            );
+        }
+    }
+    assert_eq!(piv, vec![1, 1]);
+}
+
+#[test]
+fn balancing_is_an_exact_power_of_two_similarity_at_its_fixed_point() {
+    use super::kernels::balance;
+    // The worked case: [[0, 2²⁰], [1, 0]] balances to [[0, 2¹⁰], [2¹⁰, 0]] with d = (2¹⁰, 1)
+    // (index 0: column norm 1, row norm 2²⁰; ten doublings bring c·f² to 2²⁰ ≥ r/2).
+    let a = Mat::from_fn(2, 2, |i, j| [[0.0, 1048576.0], [1.0, 0.0]][i][j]);
+    let (m, d) = balance(a.as_ref());
+    assert_eq!(d, vec![1024.0, 1.0]);
+    assert_eq!(
+        (m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]),
+        (0.0, 1024.0, 1024.0, 0.0)
+    );
+    // [[0, 2.2], [1, 0]]: the best step at either index (f = 2 at index 0) lowers its
+    // c + r from 3.2 to 3.1, by less than the 5 % a step must gain, so nothing changes.
+    let a = Mat::from_fn(2, 2, |i, j| [[0.0, 2.2], [1.0, 0.0]][i][j]);
+    let (m, d) = balance(a.as_ref());
+    assert_eq!(d, vec![1.0, 1.0]);
+    assert_eq!(m, a);
+    // Random badly scaled matrices D₀ B D₀⁻¹: the output is exactly D⁻¹ A D with d powers
+    // of two, and no index admits a balancing step that lowers its row + column norm
+    // by the 5 % the sweep requires (the documented stopping rule).
+    let mut rng = StdRng::seed_from_u64(17);
+    for case in 0..20 {
+        let n = 2 + case % 7;
+        let d0: Vec<f64> = (0..n)
+            .map(|_| 2f64.powi(rng.random_range(-30..30)))
+            .collect();
+        let a = Mat::from_fn(n, n, |i, j| {
+            let b = if rng.random_range(0.0..1.0) < 0.2 {
+                0.0
+            } else {
+                rng.random_range(-1.0..1.0)
+            };
+            b * d0[i] / d0[j]
+        });
+        let (m, d) = balance(a.as_ref());
+        for (i, di) in d.iter().enumerate() {
+            let (mantissa, _) = frexp(*di);
+            assert_eq!(
+                mantissa, 0.5,
+                "case {case}: d[{i}] = {di} is not a power of two"
+            );
+            for j in 0..n {
+                assert_eq!(m[(i, j)], a[(i, j)] * d[j] / d[i], "case {case}");
+            }
+        }
+        for i in 0..n {
+            let c: f64 = (0..n).filter(|&j| j != i).map(|j| m[(j, i)].abs()).sum();
+            let r: f64 = (0..n).filter(|&j| j != i).map(|j| m[(i, j)].abs()).sum();
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            // The best power-of-two step f: c·f and r/f within a factor 2 of each other.
+            let f = 2f64.powi(((r / c).log2() / 2.0).round() as i32);
+            assert!(
+                c * f + r / f >= 0.95 * (c + r) * (1.0 - 1e-12),
+                "case {case}, index {i}: c = {c}, r = {r}, a step of {f} still lowers c + r"
+            );
+        }
+    }
+}
+
+/// `(mantissa, exponent)` with `x = mantissa · 2^exponent`, mantissa in [0.5, 1).
+fn frexp(x: f64) -> (f64, i32) {
+    let e = x.abs().log2().floor() as i32 + 1;
+    (x / 2f64.powi(e), e)
+}
