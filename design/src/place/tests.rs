@@ -1469,3 +1469,68 @@ fn frexp(x: f64) -> (f64, i32) {
     let e = x.abs().log2().floor() as i32 + 1;
     (x / 2f64.powi(e), e)
 }
+
+#[test]
+fn the_input_rank_and_the_staircase_use_their_documented_thresholds() {
+    // Rank of B: singular values above max(n, m)·ε·σ_max count. B = 2²⁰·[e₁, δ e₂]
+    // (n = 3, m = 2) has σ = 2²⁰·(1, δ): with δ at 0.9 times that relative threshold the
+    // rank is 1 and a double pole is refused as exceeding it; at 1.1 times it the rank is
+    // 2 and the pole is placed. (The margins tell n + m = 5 from n·m = 6 below.)
+    let (n, m) = (3, 2);
+    let a = Mat::from_fn(n, n, |i, j| {
+        [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 2.0, 3.0]][i][j]
+    });
+    let double = [c(-1.0, 0.0), c(-1.0, 0.0), c(-2.0, 0.0)];
+    let rank_threshold = n.max(m) as f64 * f64::EPSILON;
+    let b_with = |delta: f64| {
+        Mat::from_fn(n, m, |i, j| match (i, j) {
+            (0, 0) => 1048576.0,
+            (1, 1) => 1048576.0 * delta,
+            _ => 0.0,
+        })
+    };
+    match place(a.as_ref(), b_with(0.9 * rank_threshold).as_ref(), &double) {
+        Err(PlaceError::MultiplicityExceedsRank {
+            multiplicity, rank, ..
+        }) => assert_eq!((multiplicity, rank), (2, 1)),
+        other => panic!("δ = 0.9·threshold: rank 1 expected, got {other:?}"),
+    }
+    match place(a.as_ref(), b_with(1.1 * rank_threshold).as_ref(), &double) {
+        Err(PlaceError::MultiplicityExceedsRank { .. }) => {
+            panic!("δ = 1.1·threshold: rank 2 expected")
+        }
+        _ => {}
+    }
+    // Staircase: with B = [e₁, e₂] the third state is reached only through A₃₁ = δ; it is
+    // negligible iff |δ| ≤ (n + m)·ε·max(‖A‖_F, ‖B‖₂). An entry 2²⁰ in the controllable
+    // block makes that scale ‖A‖_F. At 0.9 times the threshold: uncontrollable, the mode
+    // 5 named; at 1.1 times it: controllable.
+    let b = Mat::from_fn(n, m, |i, j| if i == j { 1.0 } else { 0.0 });
+    let a_with = |delta: f64| {
+        Mat::from_fn(n, n, |i, j| match (i, j) {
+            (0, 1) => 1048576.0,
+            (2, 0) => delta,
+            (2, 2) => 5.0,
+            _ => 0.0,
+        })
+    };
+    let scale = (1048576.0f64.powi(2) + 25.0).sqrt();
+    let threshold = (n + m) as f64 * f64::EPSILON * scale;
+    let poles = [c(-1.0, 0.0), c(-2.0, 0.0), c(-3.0, 0.0)];
+    match place(a_with(0.9 * threshold).as_ref(), b.as_ref(), &poles) {
+        Err(PlaceError::Uncontrollable {
+            controllable_dim,
+            state_dim,
+            modes,
+        }) => {
+            assert_eq!((controllable_dim, state_dim), (2, 3));
+            assert_eq!(modes.len(), 1);
+            assert!((modes[0] - c(5.0, 0.0)).norm() < 1e-9, "{modes:?}");
+        }
+        other => panic!("δ = 0.9·threshold must be refused: {other:?}"),
+    }
+    match place(a_with(1.1 * threshold).as_ref(), b.as_ref(), &poles) {
+        Err(e @ PlaceError::Uncontrollable { .. }) => panic!("δ = 1.1·threshold: {e}"),
+        _ => {}
+    }
+}
