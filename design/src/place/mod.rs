@@ -269,8 +269,10 @@ pub struct Placement {
     /// Eigenvalues of `A + B K`, recomputed, sorted by (real, imaginary part).
     pub achieved_poles: Vec<Complex>,
     /// `cond₂(X)` of the closed-loop eigenvector matrix with unit columns (complex
-    /// eigenvectors, so a pair contributes `x` and `x̄`); `inf` when the closed loop is
-    /// defective (repeated poles in single-input placement).
+    /// eigenvectors, so a pair contributes `x` and `x̄`), in the coordinates the gain was
+    /// designed in (the given ones, or balanced ones after a re-design: module docs,
+    /// "Balanced coordinates"); `inf` when the closed loop is defective (repeated poles in
+    /// single-input placement).
     pub eigenvector_condition: f64,
     /// Largest `|μ − λ| / |λ|` over requested `λ` matched to achieved `μ` (greedy
     /// nearest matching; `|λ|` replaced by the largest requested modulus when `λ = 0`).

@@ -1534,3 +1534,71 @@ fn the_input_rank_and_the_staircase_use_their_documented_thresholds() {
         _ => {}
     }
 }
+
+/// Unit eigenvector of `m` for its simple eigenvalue `lam` (right singular vector of
+/// `m − λI` for its smallest singular value), with nalgebra.
+fn unit_eigenvector_of(m: &nalgebra::DMatrix<f64>, lam: NaC) -> nalgebra::DVector<NaC> {
+    let n = m.nrows();
+    let shifted = m.map(|x| NaC::new(x, 0.0)) - nalgebra::DMatrix::<NaC>::identity(n, n) * lam;
+    let svd = shifted.svd(false, true);
+    let vt = svd.v_t.expect("right singular vectors");
+    let (j, _) = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .expect("singular values");
+    vt.row(j).transpose().map(|z| z.conj())
+}
+
+#[test]
+fn the_single_input_condition_is_that_of_the_unit_eigenvector_matrix() {
+    // cond₂ of [x₁ … x_n] (unit eigenvectors of A + b k, a pair as x and x̄), recomputed
+    // with nalgebra's complex SVD from the closed loop the gain gives.
+    let mut rng = StdRng::seed_from_u64(29);
+    let cases: [&[Complex]; 3] = [
+        &[
+            c(-1.0, 0.0),
+            c(-2.0, 0.0),
+            c(-3.0, 0.0),
+            c(-4.0, 0.0),
+            c(-5.5, 0.0),
+        ],
+        &[
+            c(-1.0, 0.0),
+            c(-1.5, 2.0),
+            c(-1.5, -2.0),
+            c(-3.0, 0.0),
+            c(-0.5, 0.0),
+        ],
+        &[
+            c(-1.0, 1.0),
+            c(-1.0, -1.0),
+            c(-2.0, 3.0),
+            c(-2.0, -3.0),
+            c(-4.0, 0.0),
+            c(-6.0, 0.0),
+        ],
+    ];
+    for poles in cases {
+        let n = poles.len();
+        for _ in 0..3 {
+            let a = Mat::from_fn(n, n, |_, _| rng.random_range(-2.0..2.0));
+            let b = Mat::from_fn(n, 1, |_, _| rng.random_range(-1.0..1.0));
+            let pl = place_single_input(a.as_ref(), b.as_ref(), poles).expect("place");
+            let m =
+                nalgebra::DMatrix::from_fn(n, n, |i, j| a[(i, j)] + b[(i, 0)] * pl.gain[(0, j)]);
+            let mut x = nalgebra::DMatrix::<NaC>::zeros(n, n);
+            for (j, z) in poles.iter().enumerate() {
+                x.set_column(j, &unit_eigenvector_of(&m, NaC::new(z.re, z.im)));
+            }
+            let sv = x.svd(false, false).singular_values;
+            let want = sv.max() / sv.min();
+            assert!(
+                (pl.eigenvector_condition - want).abs() <= 1e-8 * want,
+                "{poles:?}: reported {} against {want}",
+                pl.eigenvector_condition
+            );
+        }
+    }
+}
