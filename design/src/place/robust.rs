@@ -81,7 +81,9 @@ fn residual<T: Scal>(q: &Dense<T>, k: usize, x: &[T], z: &mut [T], passes: usize
 
 /// Runs KNV method 0 for the sorted pole `items` and returns the gain `K` (`m × n`,
 /// closed loop `A + B K`), `cond₂` of the unit-column eigenvector matrix, and the number
-/// of sweeps. Requires `r ≥ 1`, multiplicities `≤ r`, and a controllable pair.
+/// of sweeps. Requires `r ≥ 2` (a rank-one `B` takes the single-input deflation, where
+/// every `S_j` is a line and there is nothing to optimise), multiplicities `≤ r`, and a
+/// controllable pair.
 pub(crate) fn knv<T: Scal>(
     s: &RobustSetup,
     items: &[PoleItem],
@@ -156,12 +158,7 @@ pub(crate) fn knv<T: Scal>(
     let mut beta = vec![T::ZERO; r];
     let mut coef = vec![T::ZERO; r];
     let mut iterations = 0;
-    // With r = 1 (and r < n) every S_j is a line: nothing to optimise.
-    let free = r > 1 || p == 0;
     for sweep in 0..opts.max_iterations {
-        if !free {
-            break;
-        }
         if sweep > 0 && sweep % REFRESH_EVERY == 0 {
             let snapshot = y.clone();
             if !invert_transposed(&x, &mut xt, &mut lu, &mut piv, &mut y) {

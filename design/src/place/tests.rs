@@ -1389,13 +1389,12 @@ fn lu_pivots_on_the_largest_entry_of_the_column() {
     assert!(invert(&a, &mut lu, &mut piv, &mut inv));
     let det = 1.0 - eps;
     let want = [[-1.0 / det, 1.0 / det], [1.0 / det, -eps / det]];
-    for i in 0..2 {
-        for j in 0..2 {
+    for (i, row) in want.iter().enumerate() {
+        for (j, w) in row.iter().enumerate() {
             assert!(
-                (inv.at(i, j) - want[i][j]).abs() <= 4.0 * f64::EPSILON,
-                "({i}, {j}): {} against {}",
-                inv.at(i, j),
-                want[i][j]
+                (inv.at(i, j) - w).abs() <= 4.0 * f64::EPSILON,
+                "({i}, {j}): {} against {w}",
+                inv.at(i, j)
             );
         }
     }
@@ -1495,11 +1494,10 @@ fn the_input_rank_and_the_staircase_use_their_documented_thresholds() {
         }) => assert_eq!((multiplicity, rank), (2, 1)),
         other => panic!("δ = 0.9·threshold: rank 1 expected, got {other:?}"),
     }
-    match place(a.as_ref(), b_with(1.1 * rank_threshold).as_ref(), &double) {
-        Err(PlaceError::MultiplicityExceedsRank { .. }) => {
-            panic!("δ = 1.1·threshold: rank 2 expected")
-        }
-        _ => {}
+    if let Err(e @ PlaceError::MultiplicityExceedsRank { .. }) =
+        place(a.as_ref(), b_with(1.1 * rank_threshold).as_ref(), &double)
+    {
+        panic!("δ = 1.1·threshold: rank 2 expected: {e}")
     }
     // Staircase: with B = [e₁, e₂] the third state is reached only through A₃₁ = δ; it is
     // negligible iff |δ| ≤ (n + m)·ε·max(‖A‖_F, ‖B‖₂). An entry 2²⁰ in the controllable
@@ -1529,9 +1527,10 @@ fn the_input_rank_and_the_staircase_use_their_documented_thresholds() {
         }
         other => panic!("δ = 0.9·threshold must be refused: {other:?}"),
     }
-    match place(a_with(1.1 * threshold).as_ref(), b.as_ref(), &poles) {
-        Err(e @ PlaceError::Uncontrollable { .. }) => panic!("δ = 1.1·threshold: {e}"),
-        _ => {}
+    if let Err(e @ PlaceError::Uncontrollable { .. }) =
+        place(a_with(1.1 * threshold).as_ref(), b.as_ref(), &poles)
+    {
+        panic!("δ = 1.1·threshold: {e}")
     }
 }
 
