@@ -52,11 +52,8 @@ pub(crate) trait Scal:
     fn scale(self, s: f64) -> Self;
     /// `self / |self|`, or one for zero.
     fn phase(self) -> Self;
-    /// Modulus.
-    #[inline]
-    fn abs(self) -> f64 {
-        self.abs2().sqrt()
-    }
+    /// Modulus (without the overflow of `abs2().sqrt()` for complex entries).
+    fn abs(self) -> f64;
 }
 
 impl Scal for f64 {
