@@ -1601,3 +1601,43 @@ fn the_single_input_condition_is_that_of_the_unit_eigenvector_matrix() {
         }
     }
 }
+
+#[test]
+fn kernel_figures_at_their_edges() {
+    use super::kernels::{condition_number, eigenvalues_balanced, eigenvalues_fast, Dense};
+    use faer::c64;
+    // cond₂: 1 for an empty matrix, σ_max/σ_min otherwise, ∞ when singular or not finite.
+    assert_eq!(condition_number(&Dense::<f64>::zeros(0, 0)), 1.0);
+    assert_eq!(condition_number(&Dense::<f64>::zeros(0, 3)), 1.0);
+    let mut d = Dense::<f64>::zeros(2, 2);
+    *d.at_mut(0, 0) = 1.0;
+    *d.at_mut(1, 1) = -4.0;
+    assert!((condition_number(&d) - 4.0).abs() <= 4.0 * f64::EPSILON * 4.0);
+    *d.at_mut(1, 1) = 0.0;
+    assert_eq!(condition_number(&d), f64::INFINITY);
+    *d.at_mut(1, 1) = f64::NAN;
+    assert_eq!(condition_number(&d), f64::INFINITY);
+    // Finiteness of complex buffers looks at both parts.
+    let mut z = Dense::<c64>::zeros(1, 2);
+    assert!(z.is_finite());
+    *z.at_mut(0, 1) = c64::new(0.0, f64::INFINITY);
+    assert!(!z.is_finite());
+    *z.at_mut(0, 1) = c64::new(f64::NAN, 0.0);
+    assert!(!z.is_finite());
+    // Eigenvalues, sorted by real part: the companion matrix of (s + 1)(s + 2); none of
+    // an empty matrix; a non-finite entry is an error for both entry points.
+    let a = Mat::from_fn(2, 2, |i, j| [[0.0, 1.0], [-2.0, -3.0]][i][j]);
+    for ev in [
+        eigenvalues_fast(a.as_ref()).expect("eigenvalues"),
+        eigenvalues_balanced(a.as_ref()).expect("eigenvalues"),
+    ] {
+        assert_eq!(ev.len(), 2);
+        assert!((ev[0] - c(-2.0, 0.0)).norm() < 1e-14 && (ev[1] - c(-1.0, 0.0)).norm() < 1e-14);
+    }
+    assert!(eigenvalues_fast(Mat::<f64>::zeros(0, 0).as_ref())
+        .expect("empty")
+        .is_empty());
+    let bad = Mat::from_fn(2, 2, |i, j| if (i, j) == (1, 0) { f64::NAN } else { 1.0 });
+    assert!(eigenvalues_fast(bad.as_ref()).is_err());
+    assert!(eigenvalues_balanced(bad.as_ref()).is_err());
+}
