@@ -1641,3 +1641,137 @@ fn kernel_figures_at_their_edges() {
     assert!(eigenvalues_fast(bad.as_ref()).is_err());
     assert!(eigenvalues_balanced(bad.as_ref()).is_err());
 }
+
+/// An orthonormal basis (Hermitian product) of the vectors of Cⁿ orthogonal to every
+/// vector of `against`: Gram–Schmidt of the unit vectors against them, keeping the
+/// `n − against.len()` largest residuals.
+fn complement(n: usize, against: &[nalgebra::DVector<NaC>]) -> Vec<nalgebra::DVector<NaC>> {
+    let mut basis: Vec<nalgebra::DVector<NaC>> = Vec::new();
+    for v in against {
+        let mut r = v.clone();
+        for q in &basis {
+            r -= q * q.dotc(&r);
+        }
+        basis.push(r.normalize());
+    }
+    let mut out = Vec::new();
+    for _ in 0..n - against.len() {
+        let best = (0..n)
+            .map(|i| {
+                let mut r = nalgebra::DVector::<NaC>::zeros(n);
+                r[i] = NaC::new(1.0, 0.0);
+                for q in basis.iter().chain(&out) {
+                    r -= q * q.dotc(&r);
+                }
+                r
+            })
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .expect("n > 0");
+        out.push(best.normalize());
+    }
+    out
+}
+
+#[test]
+fn knv_leaves_no_column_or_pair_that_could_raise_the_determinant() {
+    // n = 4, m = 2: the admissible eigenvectors of λ are the unit x with
+    // U₁ᵀ(A − λI)x = 0 (U₁ an orthonormal basis of range(B)^⊥), a plane S(λ) of C⁴. A real
+    // pole's column is x = e₁ cos θ + e₂ sin θ (a real basis of S(λ)); a pair's columns
+    // are x = c₁ cos θ + c₂ e^{iφ} sin θ and x̄. Method 0 is a coordinate ascent, so its
+    // result need not be the global maximum here (with two pairs it is not, by 1 %), but
+    // no column or pair alone can raise |det X| (brute force over its own angles).
+    let (n, m) = (4, 2);
+    let mut rng = StdRng::seed_from_u64(43);
+    let cases: [&[Complex]; 2] = [
+        &[c(-1.0, 0.0), c(-2.5, 0.0), c(-1.5, 2.0), c(-1.5, -2.0)],
+        &[c(-1.0, 1.0), c(-1.0, -1.0), c(-2.0, 3.0), c(-2.0, -3.0)],
+    ];
+    for (case, poles) in cases.iter().enumerate() {
+        for _ in 0..2 {
+            let a = nalgebra::DMatrix::<f64>::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+            let b = nalgebra::DMatrix::<f64>::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
+            let ac = a.map(|x| NaC::new(x, 0.0));
+            let cols: Vec<_> = (0..m)
+                .map(|j| b.column(j).map(|x| NaC::new(x, 0.0)))
+                .collect();
+            let u1 = complement(n, &cols);
+            // S(λ) = {x : u₁ᵢᵀ(A − λI)x = 0}: the complement of conj((A − λI)ᵀu₁ᵢ).
+            let plane = |lam: NaC| {
+                let shifted = &ac - nalgebra::DMatrix::<NaC>::identity(n, n) * lam;
+                let normals: Vec<_> = u1
+                    .iter()
+                    .map(|u| (shifted.transpose() * u).map(|z| z.conj()))
+                    .collect();
+                complement(n, &normals)
+            };
+            // Upper members: the real poles, then one of each pair (im > 0).
+            let uppers: Vec<Complex> = poles.iter().copied().filter(|z| z.im >= 0.0).collect();
+            let planes: Vec<_> = uppers
+                .iter()
+                .map(|z| {
+                    let mut p = plane(NaC::new(z.re, z.im));
+                    if z.im == 0.0 {
+                        // a real basis of a real plane: the real parts, orthonormalised
+                        let re: Vec<_> = p.iter().map(|v| v.map(|z| NaC::new(z.re, 0.0))).collect();
+                        let im: Vec<_> = p.iter().map(|v| v.map(|z| NaC::new(z.im, 0.0))).collect();
+                        let mut cand: Vec<_> = re
+                            .into_iter()
+                            .chain(im)
+                            .filter(|v| v.norm() > 1e-8)
+                            .collect();
+                        cand.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+                        let e1 = cand[0].normalize();
+                        let e2 = cand
+                            .iter()
+                            .map(|v| v - &e1 * e1.dotc(v))
+                            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+                            .expect("two candidates")
+                            .normalize();
+                        p = vec![e1, e2];
+                    }
+                    p
+                })
+                .collect();
+            let fa = Mat::from_fn(n, n, |i, j| a[(i, j)]);
+            let fb = Mat::from_fn(n, m, |i, j| b[(i, j)]);
+            let pl = place(fa.as_ref(), fb.as_ref(), poles).expect("place");
+            let closed = &a + &b * nalgebra::DMatrix::from_fn(m, n, |i, j| pl.gain[(i, j)]);
+            let eig: Vec<_> = poles
+                .iter()
+                .map(|z| unit_eigenvector_of(&closed, NaC::new(z.re, z.im)))
+                .collect();
+            let got = nalgebra::DMatrix::from_columns(&eig).determinant().norm();
+            // Each real column, and each pair, is the best of its own plane given the
+            // others: method 0 updates one of them at a time exactly, and stops when a
+            // sweep gains less than its tolerance (10⁻⁶ of log |det|).
+            let mut first = 0;
+            for (z, p) in uppers.iter().zip(&planes) {
+                let real = z.im == 0.0;
+                let best = brute_max(
+                    if real { 1 } else { 2 },
+                    if real { 400 } else { 60 },
+                    &|t| {
+                        let mut columns = eig.clone();
+                        if real {
+                            columns[first] = &p[0] * NaC::new(t[0].cos(), 0.0)
+                                + &p[1] * NaC::new(t[0].sin(), 0.0);
+                        } else {
+                            let x = &p[0] * NaC::new(t[0].cos(), 0.0)
+                                + &p[1] * NaC::from_polar(t[0].sin(), 2.0 * t[1]);
+                            columns[first] = x.map(|z| z.conj());
+                            columns[first + 1] = x;
+                        }
+                        nalgebra::DMatrix::from_columns(&columns)
+                            .determinant()
+                            .norm()
+                    },
+                );
+                assert!(
+                    got >= best * (1.0 - 1e-5) && got <= best * (1.0 + 1e-9),
+                    "case {case}, pole {z:?}: |det X| = {got}, the best of its plane {best}"
+                );
+                first += if real { 1 } else { 2 };
+            }
+        }
+    }
+}
