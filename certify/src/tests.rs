@@ -1111,14 +1111,18 @@ fn the_input_gain_scale_limit_is_where_gamma3_can_reach_zero() {
     // (γ3° = 0 never reaches this: the scenario refuses it, `agents.nominal.g3`.)
 }
 
-#[test]
-fn a_fix_names_a_smaller_certified_step_only_when_there_is_one() {
-    let times = |max: Option<(f64, summary::Part)>| deployed::SampleTimeFigures {
-        certified_max: max,
+/// Sample-time figures with the given certified step and nothing else found.
+fn sample_times(certified_max: Option<(f64, summary::Part)>) -> deployed::SampleTimeFigures {
+    deployed::SampleTimeFigures {
+        certified_max,
         necessary_bound: None,
         candidates_checked: 0,
-    };
-    let lower = times(Some((0.05, summary::Part::Swarm)));
+    }
+}
+
+#[test]
+fn a_fix_names_a_smaller_certified_step_only_when_there_is_one() {
+    let lower = sample_times(Some((0.05, summary::Part::Swarm)));
     assert_eq!(
         fix_at_h(&lower, 0.1, "redesign"),
         "lower the sample time to at most 0.05 s (the largest certified step that divides \
@@ -1127,7 +1131,7 @@ fn a_fix_names_a_smaller_certified_step_only_when_there_is_one() {
     // Not smaller than h (equal, or larger), or none: only the rest.
     assert_eq!(fix_at_h(&lower, 0.05, "redesign"), "redesign");
     assert_eq!(fix_at_h(&lower, 0.01, "redesign"), "redesign");
-    assert_eq!(fix_at_h(&times(None), 0.1, "redesign"), "redesign");
+    assert_eq!(fix_at_h(&sample_times(None), 0.1, "redesign"), "redesign");
     // A passing claim carries no fix; any other verdict does.
     let evidence = Evidence::NominalHurwitz {
         spectral_abscissa: -1.0,
@@ -1348,11 +1352,7 @@ fn the_sampled_claim_follows_the_loop_report() {
         rate_at_h: at_h.unwrap_or(0.0),
         solves,
     };
-    let times = deployed::SampleTimeFigures {
-        certified_max: None,
-        necessary_bound: None,
-        candidates_checked: 0,
-    };
+    let times = sample_times(None);
     let judged = |r: &SampledLoopReport, minimum_rate: f64| {
         let opts = CertifyOptions {
             minimum_rate,
@@ -1429,11 +1429,7 @@ fn the_swarm_claim_passes_only_a_contracting_check_at_the_minimum_rate() {
             consensus_residual: 0.0,
         })
     };
-    let times = deployed::SampleTimeFigures {
-        certified_max: None,
-        necessary_bound: None,
-        candidates_checked: 0,
-    };
+    let times = sample_times(None);
     let judged = |s: &SwarmFinding, minimum_rate: f64| {
         let opts = CertifyOptions {
             minimum_rate,

@@ -1230,21 +1230,6 @@ fn brute_max(k: usize, g: usize, f: &dyn Fn(&[f64]) -> f64) -> f64 {
     v
 }
 
-/// The unit eigenvector of the 3 × 3 `m` for its simple eigenvalue `lam`: the right
-/// singular vector of `m − λI` for its smallest singular value.
-fn unit_eigenvector(m: &nalgebra::Matrix3<f64>, lam: NaC) -> nalgebra::Vector3<NaC> {
-    let shifted = m.map(|x| NaC::new(x, 0.0)) - nalgebra::Matrix3::<NaC>::identity() * lam;
-    let svd = shifted.svd(false, true);
-    let vt = svd.v_t.expect("right singular vectors");
-    let (j, _) = svd
-        .singular_values
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.total_cmp(b.1))
-        .expect("three singular values");
-    vt.row(j).transpose().map(|z| z.conj())
-}
-
 #[test]
 fn knv_maximises_the_eigenvector_determinant_over_the_admissible_directions() {
     let mut rng = StdRng::seed_from_u64(41);
@@ -1304,11 +1289,12 @@ fn knv_maximises_the_eigenvector_determinant_over_the_admissible_directions() {
         ] {
             let pl = place(fa.as_ref(), fb.as_ref(), &poles).expect("place");
             let m = a + b * nalgebra::Matrix2x3::from_fn(|i, j| pl.gain[(i, j)]);
+            let m = nalgebra::DMatrix::from_fn(3, 3, |i, j| m[(i, j)]);
             let cols: Vec<_> = poles
                 .iter()
-                .map(|z| unit_eigenvector(&m, NaC::new(z.re, z.im)))
+                .map(|z| unit_eigenvector_of(&m, NaC::new(z.re, z.im)))
                 .collect();
-            let got = nalgebra::Matrix3::from_columns(&cols).determinant().norm();
+            let got = nalgebra::DMatrix::from_columns(&cols).determinant().norm();
             assert!(
                 got >= best * (1.0 - 1e-6) && got <= best * (1.0 + 1e-9),
                 "case {case} {poles:?}: |det X| = {got}, the optimum {best}"
