@@ -1658,106 +1658,181 @@ fn complement(n: usize, against: &[nalgebra::DVector<NaC>]) -> Vec<nalgebra::DVe
     out
 }
 
+/// The admissible eigenvector planes of `(a, b)` for the upper members `uppers` (real
+/// poles and one member of each pair): S(λ) = {x : U₁ᵀ(A − λI)x = 0}, U₁ an orthonormal
+/// basis of range(B)^⊥, as an orthonormal pair of vectors — real ones for a real pole.
+fn admissible_planes(
+    a: &nalgebra::DMatrix<f64>,
+    b: &nalgebra::DMatrix<f64>,
+    uppers: &[Complex],
+) -> Vec<Vec<nalgebra::DVector<NaC>>> {
+    let n = a.nrows();
+    let ac = a.map(|x| NaC::new(x, 0.0));
+    let cols: Vec<_> = (0..b.ncols())
+        .map(|j| b.column(j).map(|x| NaC::new(x, 0.0)))
+        .collect();
+    let u1 = complement(n, &cols);
+    uppers
+        .iter()
+        .map(|z| {
+            let shifted = &ac - nalgebra::DMatrix::<NaC>::identity(n, n) * NaC::new(z.re, z.im);
+            let normals: Vec<_> = u1
+                .iter()
+                .map(|u| (shifted.transpose() * u).map(|z| z.conj()))
+                .collect();
+            let p = complement(n, &normals);
+            if z.im != 0.0 {
+                return p;
+            }
+            // a real plane: a real basis from the real and imaginary parts
+            let mut cand: Vec<_> = p
+                .iter()
+                .flat_map(|v| {
+                    [
+                        v.map(|z| NaC::new(z.re, 0.0)),
+                        v.map(|z| NaC::new(z.im, 0.0)),
+                    ]
+                })
+                .filter(|v| v.norm() > 1e-8)
+                .collect();
+            cand.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+            let e1 = cand[0].normalize();
+            let e2 = cand
+                .iter()
+                .map(|v| v - &e1 * e1.dotc(v))
+                .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+                .expect("two candidates")
+                .normalize();
+            vec![e1, e2]
+        })
+        .collect()
+}
+
+/// The unit eigenvectors of `A + B K` for `poles` and, for each group (a real pole's
+/// column, or a pair's two columns, in the placement's order: sorted by real part), the
+/// largest |det X| that changing only that group within its plane reaches.
+fn eigenvectors_and_group_optima(
+    a: &nalgebra::DMatrix<f64>,
+    b: &nalgebra::DMatrix<f64>,
+    gain: &Mat<f64>,
+    poles: &[Complex],
+) -> (f64, Vec<(Complex, f64)>) {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut uppers: Vec<Complex> = poles.iter().copied().filter(|z| z.im >= 0.0).collect();
+    uppers.sort_by(|x, y| x.re.total_cmp(&y.re));
+    let planes = admissible_planes(a, b, &uppers);
+    let closed = a + b * nalgebra::DMatrix::from_fn(m, n, |i, j| gain[(i, j)]);
+    let mut eig = Vec::new();
+    for z in &uppers {
+        eig.push(unit_eigenvector_of(&closed, NaC::new(z.re, z.im)));
+        if z.im != 0.0 {
+            eig.push(unit_eigenvector_of(&closed, NaC::new(z.re, -z.im)));
+        }
+    }
+    let got = nalgebra::DMatrix::from_columns(&eig).determinant().norm();
+    let mut first = 0;
+    let mut optima = Vec::new();
+    for (z, p) in uppers.iter().zip(&planes) {
+        let real = z.im == 0.0;
+        let best = brute_max(
+            if real { 1 } else { 2 },
+            if real { 400 } else { 60 },
+            &|t| {
+                let mut columns = eig.clone();
+                if real {
+                    columns[first] =
+                        &p[0] * NaC::new(t[0].cos(), 0.0) + &p[1] * NaC::new(t[0].sin(), 0.0);
+                } else {
+                    let x = &p[0] * NaC::new(t[0].cos(), 0.0)
+                        + &p[1] * NaC::from_polar(t[0].sin(), 2.0 * t[1]);
+                    columns[first + 1] = x.map(|z| z.conj());
+                    columns[first] = x;
+                }
+                nalgebra::DMatrix::from_columns(&columns)
+                    .determinant()
+                    .norm()
+            },
+        );
+        optima.push((*z, best));
+        first += if real { 1 } else { 2 };
+    }
+    (got, optima)
+}
+
+/// Two random 4 × 4 plants with 2 inputs per pole set, seeded.
+fn knv_plants(seed: u64) -> Vec<(nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>)> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    (0..2)
+        .map(|_| {
+            (
+                nalgebra::DMatrix::<f64>::from_fn(4, 4, |_, _| rng.random_range(-1.0..1.0)),
+                nalgebra::DMatrix::<f64>::from_fn(4, 2, |_, _| rng.random_range(-1.0..1.0)),
+            )
+        })
+        .collect()
+}
+
+fn place_nalgebra(
+    a: &nalgebra::DMatrix<f64>,
+    b: &nalgebra::DMatrix<f64>,
+    poles: &[Complex],
+    opts: &PlaceOptions,
+) -> Placement {
+    let fa = Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
+    let fb = Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)]);
+    place_with(fa.as_ref(), fb.as_ref(), poles, opts).expect("place")
+}
+
 #[test]
 fn knv_leaves_no_column_or_pair_that_could_raise_the_determinant() {
-    // n = 4, m = 2: the admissible eigenvectors of λ are the unit x with
-    // U₁ᵀ(A − λI)x = 0 (U₁ an orthonormal basis of range(B)^⊥), a plane S(λ) of C⁴. A real
-    // pole's column is x = e₁ cos θ + e₂ sin θ (a real basis of S(λ)); a pair's columns
-    // are x = c₁ cos θ + c₂ e^{iφ} sin θ and x̄. Method 0 is a coordinate ascent, so its
-    // result need not be the global maximum here (with two pairs it is not, by 1 %), but
-    // no column or pair alone can raise |det X| (brute force over its own angles).
-    let (n, m) = (4, 2);
-    let mut rng = StdRng::seed_from_u64(43);
+    // n = 4, m = 2: a real pole's column is x = e₁ cos θ + e₂ sin θ in its real plane; a
+    // pair's columns are x = c₁ cos θ + c₂ e^{iφ} sin θ and x̄. Method 0 is a coordinate
+    // ascent, so its result need not be the global maximum (with two pairs it is not, by
+    // 1 %), but at its stop no column or pair alone can raise |det X| (brute force over
+    // the group's own angles).
     let cases: [&[Complex]; 2] = [
         &[c(-1.0, 0.0), c(-2.5, 0.0), c(-1.5, 2.0), c(-1.5, -2.0)],
         &[c(-1.0, 1.0), c(-1.0, -1.0), c(-2.0, 3.0), c(-2.0, -3.0)],
     ];
     for (case, poles) in cases.iter().enumerate() {
-        for _ in 0..2 {
-            let a = nalgebra::DMatrix::<f64>::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
-            let b = nalgebra::DMatrix::<f64>::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
-            let ac = a.map(|x| NaC::new(x, 0.0));
-            let cols: Vec<_> = (0..m)
-                .map(|j| b.column(j).map(|x| NaC::new(x, 0.0)))
-                .collect();
-            let u1 = complement(n, &cols);
-            // S(λ) = {x : u₁ᵢᵀ(A − λI)x = 0}: the complement of conj((A − λI)ᵀu₁ᵢ).
-            let plane = |lam: NaC| {
-                let shifted = &ac - nalgebra::DMatrix::<NaC>::identity(n, n) * lam;
-                let normals: Vec<_> = u1
-                    .iter()
-                    .map(|u| (shifted.transpose() * u).map(|z| z.conj()))
-                    .collect();
-                complement(n, &normals)
-            };
-            // Upper members: the real poles, then one of each pair (im > 0).
-            let uppers: Vec<Complex> = poles.iter().copied().filter(|z| z.im >= 0.0).collect();
-            let planes: Vec<_> = uppers
-                .iter()
-                .map(|z| {
-                    let mut p = plane(NaC::new(z.re, z.im));
-                    if z.im == 0.0 {
-                        // a real basis of a real plane: the real parts, orthonormalised
-                        let re: Vec<_> = p.iter().map(|v| v.map(|z| NaC::new(z.re, 0.0))).collect();
-                        let im: Vec<_> = p.iter().map(|v| v.map(|z| NaC::new(z.im, 0.0))).collect();
-                        let mut cand: Vec<_> = re
-                            .into_iter()
-                            .chain(im)
-                            .filter(|v| v.norm() > 1e-8)
-                            .collect();
-                        cand.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-                        let e1 = cand[0].normalize();
-                        let e2 = cand
-                            .iter()
-                            .map(|v| v - &e1 * e1.dotc(v))
-                            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-                            .expect("two candidates")
-                            .normalize();
-                        p = vec![e1, e2];
-                    }
-                    p
-                })
-                .collect();
-            let fa = Mat::from_fn(n, n, |i, j| a[(i, j)]);
-            let fb = Mat::from_fn(n, m, |i, j| b[(i, j)]);
-            let pl = place(fa.as_ref(), fb.as_ref(), poles).expect("place");
-            let closed = &a + &b * nalgebra::DMatrix::from_fn(m, n, |i, j| pl.gain[(i, j)]);
-            let eig: Vec<_> = poles
-                .iter()
-                .map(|z| unit_eigenvector_of(&closed, NaC::new(z.re, z.im)))
-                .collect();
-            let got = nalgebra::DMatrix::from_columns(&eig).determinant().norm();
-            // Each real column, and each pair, is the best of its own plane given the
-            // others: method 0 updates one of them at a time exactly, and stops when a
-            // sweep gains less than its tolerance (10⁻⁶ of log |det|).
-            let mut first = 0;
-            for (z, p) in uppers.iter().zip(&planes) {
-                let real = z.im == 0.0;
-                let best = brute_max(
-                    if real { 1 } else { 2 },
-                    if real { 400 } else { 60 },
-                    &|t| {
-                        let mut columns = eig.clone();
-                        if real {
-                            columns[first] = &p[0] * NaC::new(t[0].cos(), 0.0)
-                                + &p[1] * NaC::new(t[0].sin(), 0.0);
-                        } else {
-                            let x = &p[0] * NaC::new(t[0].cos(), 0.0)
-                                + &p[1] * NaC::from_polar(t[0].sin(), 2.0 * t[1]);
-                            columns[first] = x.map(|z| z.conj());
-                            columns[first + 1] = x;
-                        }
-                        nalgebra::DMatrix::from_columns(&columns)
-                            .determinant()
-                            .norm()
-                    },
-                );
+        for (a, b) in knv_plants(43 + case as u64) {
+            let pl = place_nalgebra(&a, &b, poles, &PlaceOptions::default());
+            let (got, optima) = eigenvectors_and_group_optima(&a, &b, &pl.gain, poles);
+            for (z, best) in optima {
                 assert!(
                     got >= best * (1.0 - 1e-5) && got <= best * (1.0 + 1e-9),
                     "case {case}, pole {z:?}: |det X| = {got}, the best of its plane {best}"
                 );
-                first += if real { 1 } else { 2 };
             }
+        }
+    }
+}
+
+#[test]
+fn one_sweep_leaves_its_last_group_exactly_optimal() {
+    // Each step of a sweep maximises |det X| over its own column (or pair) exactly, so
+    // after one sweep the group updated last (the largest real part) is the best of its
+    // plane given the others, far from the fixed point: the pair's rank-two step
+    // (the extreme eigenvector of its 2 × 2 Hermitian form) is checked where its
+    // coupling term does not vanish.
+    let one = PlaceOptions {
+        max_iterations: 1,
+        ..PlaceOptions::default()
+    };
+    let cases: [&[Complex]; 2] = [
+        &[c(-3.0, 0.0), c(-2.5, 0.0), c(-1.0, 2.0), c(-1.0, -2.0)],
+        &[c(-2.0, 1.0), c(-2.0, -1.0), c(-1.0, 3.0), c(-1.0, -3.0)],
+    ];
+    for (case, poles) in cases.iter().enumerate() {
+        for (a, b) in knv_plants(53 + case as u64) {
+            let pl = place_nalgebra(&a, &b, poles, &one);
+            assert_eq!(pl.iterations, 1);
+            let (got, optima) = eigenvectors_and_group_optima(&a, &b, &pl.gain, poles);
+            let (z, best) = optima.last().copied().expect("groups");
+            assert!(
+                got >= best * (1.0 - 1e-9) && got <= best * (1.0 + 1e-9),
+                "case {case}, pole {z:?}: |det X| = {got}, the best of its plane {best}"
+            );
         }
     }
 }
