@@ -1796,7 +1796,15 @@ fn knv_leaves_no_column_or_pair_that_could_raise_the_determinant() {
     ];
     for (case, poles) in cases.iter().enumerate() {
         for (a, b) in knv_plants(43 + case as u64) {
-            let pl = place_nalgebra(&a, &b, poles, &PlaceOptions::default());
+            let opts = PlaceOptions::default();
+            let pl = place_nalgebra(&a, &b, poles, &opts);
+            // It stops by its tolerance (a sweep gaining less than 10⁻⁶ of log |det X|),
+            // not by the sweep cap.
+            assert!(
+                pl.iterations >= 1 && pl.iterations < opts.max_iterations,
+                "case {case}: {} sweeps",
+                pl.iterations
+            );
             let (got, optima) = eigenvectors_and_group_optima(&a, &b, &pl.gain, poles);
             for (z, best) in optima {
                 assert!(
