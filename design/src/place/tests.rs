@@ -1166,29 +1166,15 @@ fn a_common_axis_gain_is_recovered_exactly_and_only_from_block_gains() {
 }
 
 // ---------------------------------------------------------------------------------------
-// KNV method 0 against a brute-force optimum. For n = 3, m = 2 the admissible
-// eigenvectors of a pole λ are the unit vectors orthogonal to w(λ) = (A − λI)ᵀu, u the
-// unit normal of range B ((A − λI)x must lie in range B). Method 0 maximises |det X| over
-// unit columns one column (or conjugate pair) at a time; on these small cases that is the
-// global maximum, found here by a grid over the columns' angles and a coordinate-wise
-// golden-section refinement, with nalgebra only.
+// KNV method 0 against a brute-force optimum. With m = 2 the admissible eigenvectors of
+// a pole λ are the unit x with U₁ᵀ(A − λI)x = 0 ((A − λI)x must lie in range B), a plane
+// (`admissible_planes`). Method 0 maximises |det X| over unit columns one column (or
+// conjugate pair) at a time; on the n = 3 cases that is the global maximum, found here by
+// a grid over the columns' angles and a coordinate-wise golden-section refinement, with
+// nalgebra only.
 // ---------------------------------------------------------------------------------------
 
 type NaC = nalgebra::Complex<f64>;
-
-/// An orthonormal basis (e₁, e₂) of the plane orthogonal to `w`.
-fn plane_orthogonal_to(
-    w: nalgebra::Vector3<f64>,
-) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
-    let w = w.normalize();
-    let seed = if w.x.abs() < 0.6 {
-        nalgebra::Vector3::x()
-    } else {
-        nalgebra::Vector3::y()
-    };
-    let e1 = (seed - w * w.dot(&seed)).normalize();
-    (e1, w.cross(&e1))
-}
 
 /// The largest value of `f` over `[0, π)^k`: the best of a grid of `g^k` points, then
 /// coordinate-wise golden-section sweeps within a grid step of it.
@@ -1234,65 +1220,47 @@ fn brute_max(k: usize, g: usize, f: &dyn Fn(&[f64]) -> f64) -> f64 {
 fn knv_maximises_the_eigenvector_determinant_over_the_admissible_directions() {
     let mut rng = StdRng::seed_from_u64(41);
     for case in 0..4 {
-        let a = nalgebra::Matrix3::<f64>::from_fn(|_, _| rng.random_range(-1.0..1.0));
-        let b = nalgebra::Matrix3x2::<f64>::from_fn(|_, _| rng.random_range(-1.0..1.0));
-        let u = b.column(0).cross(&b.column(1)).normalize();
-        let normal = |lam: f64| (a - nalgebra::Matrix3::identity() * lam).transpose() * u;
-        // Three real poles, and one real pole with a conjugate pair.
-        let real = [-1.0, -2.0, -3.5];
-        let planes: Vec<_> = real
-            .iter()
-            .map(|&l| plane_orthogonal_to(normal(l)))
-            .collect();
-        let best_real = brute_max(3, 90, &|t| {
-            let x = |j: usize| planes[j].0 * t[j].cos() + planes[j].1 * t[j].sin();
-            nalgebra::Matrix3::from_columns(&[x(0), x(1), x(2)])
-                .determinant()
-                .abs()
-        });
-        // The pair λ, λ̄: x = e₁ cos θ + e^{iφ} e₂ sin θ in the complex plane orthogonal
-        // to w(λ̄) = (A − λ̄I)ᵀu (xᴴ-orthogonality: uᵀ(A − λI)x = 0 ⟺ x ⊥ conj(w(λ))),
-        // up to a phase that does not change |det|; φ ranges over [0, 2π) as 2·[0, π).
-        let (re, im) = (-2.0, 1.5);
-        let lam = NaC::new(re, im);
-        let w_pair = (a.map(|x| NaC::new(x, 0.0)) - nalgebra::Matrix3::<NaC>::identity() * lam)
-            .transpose()
-            * u.map(|x| NaC::new(x, 0.0));
-        // Orthonormal basis of {x : wᵀx = 0} in C³ (Gram–Schmidt on the conjugate).
-        let wc = w_pair.map(|z| z.conj()).normalize();
-        let pick = |e: nalgebra::Vector3<NaC>| {
-            let r = e - wc * wc.dotc(&e);
-            r.normalize()
-        };
-        let c1 = pick(nalgebra::Vector3::x().map(|x: f64| NaC::new(x, 0.0)));
-        let c2 = {
-            let e = nalgebra::Vector3::y().map(|x: f64| NaC::new(x, 0.0));
-            let r = e - wc * wc.dotc(&e) - c1 * c1.dotc(&e);
-            r.normalize()
-        };
-        let (e1, e2) = plane_orthogonal_to(normal(-1.0));
-        let best_pair = brute_max(3, 60, &|t| {
-            let x1 = (e1 * t[0].cos() + e2 * t[0].sin()).map(|x| NaC::new(x, 0.0));
-            let x2 = c1 * NaC::new(t[1].cos(), 0.0) + c2 * NaC::from_polar(t[1].sin(), 2.0 * t[2]);
-            nalgebra::Matrix3::from_columns(&[x1, x2, x2.map(|z| z.conj())])
-                .determinant()
-                .norm()
-        });
-        let fa = Mat::from_fn(3, 3, |i, j| a[(i, j)]);
-        let fb = Mat::from_fn(3, 2, |i, j| b[(i, j)]);
-        for (poles, best) in [
-            (
-                real.iter().map(|&l| c(l, 0.0)).collect::<Vec<_>>(),
-                best_real,
-            ),
-            (vec![c(-1.0, 0.0), c(re, im), c(re, -im)], best_pair),
-        ] {
-            let pl = place(fa.as_ref(), fb.as_ref(), &poles).expect("place");
-            let m = a + b * nalgebra::Matrix2x3::from_fn(|i, j| pl.gain[(i, j)]);
-            let m = nalgebra::DMatrix::from_fn(3, 3, |i, j| m[(i, j)]);
+        let a = nalgebra::DMatrix::<f64>::from_fn(3, 3, |_, _| rng.random_range(-1.0..1.0));
+        let b = nalgebra::DMatrix::<f64>::from_fn(3, 2, |_, _| rng.random_range(-1.0..1.0));
+        // Three real poles, and one real pole with a conjugate pair; every column's (or
+        // pair's) angles at once.
+        let pair = [c(-1.0, 0.0), c(-2.0, 1.5), c(-2.0, -1.5)];
+        let real = [c(-1.0, 0.0), c(-2.0, 0.0), c(-3.5, 0.0)];
+        for (poles, grid) in [(&real, 90), (&pair, 60)] {
+            let uppers: Vec<Complex> = poles.iter().copied().filter(|z| z.im >= 0.0).collect();
+            // Fixed-size copies of the planes: the grid evaluates |det X| at 10⁵–10⁶
+            // points, where dynamic nalgebra arithmetic (compiled at the test profile's
+            // opt-level) would cost seconds.
+            let planes: Vec<[nalgebra::Vector3<NaC>; 2]> = admissible_planes(&a, &b, &uppers)
+                .iter()
+                .map(|p| [0, 1].map(|k| nalgebra::Vector3::from_fn(|i, _| p[k][i])))
+                .collect();
+            let best = brute_max(3, grid, &|t| {
+                let mut columns = Vec::with_capacity(3);
+                let mut k = 0;
+                for (z, [p0, p1]) in uppers.iter().zip(&planes) {
+                    // the parametrisation of `group_columns`, at a fixed size
+                    if z.im == 0.0 {
+                        columns
+                            .push(p0 * NaC::new(t[k].cos(), 0.0) + p1 * NaC::new(t[k].sin(), 0.0));
+                        k += 1;
+                    } else {
+                        let x = p0 * NaC::new(t[k].cos(), 0.0)
+                            + p1 * NaC::from_polar(t[k].sin(), 2.0 * t[k + 1]);
+                        columns.push(x);
+                        columns.push(x.map(|z| z.conj()));
+                        k += 2;
+                    }
+                }
+                nalgebra::Matrix3::from_columns(&columns)
+                    .determinant()
+                    .norm()
+            });
+            let pl = place_nalgebra(&a, &b, poles, &PlaceOptions::default());
+            let closed = &a + &b * nalgebra::DMatrix::from_fn(2, 3, |i, j| pl.gain[(i, j)]);
             let cols: Vec<_> = poles
                 .iter()
-                .map(|z| unit_eigenvector_of(&m, NaC::new(z.re, z.im)))
+                .map(|z| unit_eigenvector_of(&closed, NaC::new(z.re, z.im)))
                 .collect();
             let got = nalgebra::DMatrix::from_columns(&cols).determinant().norm();
             assert!(
@@ -1708,6 +1676,22 @@ fn admissible_planes(
         .collect()
 }
 
+/// The columns of one group at the angles `t` in its plane `p = (p₀, p₁)`: a real pole's
+/// x = p₀ cos θ + p₁ sin θ; a pair's x = p₀ cos θ + p₁ e^{iφ} sin θ and x̄ (φ = 2·t₁, so
+/// `[0, π)` covers every phase; a common phase does not change |det X|).
+fn group_columns(
+    p: &[nalgebra::DVector<NaC>],
+    real: bool,
+    t: &[f64],
+) -> Vec<nalgebra::DVector<NaC>> {
+    if real {
+        vec![&p[0] * NaC::new(t[0].cos(), 0.0) + &p[1] * NaC::new(t[0].sin(), 0.0)]
+    } else {
+        let x = &p[0] * NaC::new(t[0].cos(), 0.0) + &p[1] * NaC::from_polar(t[0].sin(), 2.0 * t[1]);
+        vec![x.clone(), x.map(|z| z.conj())]
+    }
+}
+
 /// The unit eigenvectors of `A + B K` for `poles` and, for each group (a real pole's
 /// column, or a pair's two columns, in the placement's order: sorted by real part), the
 /// largest |det X| that changing only that group within its plane reaches.
@@ -1739,14 +1723,8 @@ fn eigenvectors_and_group_optima(
             if real { 400 } else { 60 },
             &|t| {
                 let mut columns = eig.clone();
-                if real {
-                    columns[first] =
-                        &p[0] * NaC::new(t[0].cos(), 0.0) + &p[1] * NaC::new(t[0].sin(), 0.0);
-                } else {
-                    let x = &p[0] * NaC::new(t[0].cos(), 0.0)
-                        + &p[1] * NaC::from_polar(t[0].sin(), 2.0 * t[1]);
-                    columns[first + 1] = x.map(|z| z.conj());
-                    columns[first] = x;
+                for (k, x) in group_columns(p, real, t).into_iter().enumerate() {
+                    columns[first + k] = x;
                 }
                 nalgebra::DMatrix::from_columns(&columns)
                     .determinant()
