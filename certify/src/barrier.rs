@@ -397,7 +397,7 @@ fn gradient_hessian(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The value of `F_τ` at (P, t) given as a coordinate vector (P_ij for i ≤ j, then t).
@@ -481,6 +481,142 @@ mod tests {
                     h[(a, b)]
                 );
             }
+        }
+    }
+
+    /// The eigenvalues of a symmetric faer matrix, computed by nalgebra (independent
+    /// of the faer Cholesky the solver uses), ascending.
+    fn symmetric_eigenvalues(m: &Mat<f64>) -> Vec<f64> {
+        let k = m.nrows();
+        let a = nalgebra::DMatrix::from_fn(k, k, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
+        let mut ev: Vec<f64> = a.symmetric_eigenvalues().iter().copied().collect();
+        ev.sort_by(f64::total_cmp);
+        ev
+    }
+
+    /// Asserts that `p` is what `Feasible` promises: `I ≺ P ≺ cI` and
+    /// `(M_v + αI)ᵀP + P(M_v + αI) ≺ 0` for every vertex, each checked by its
+    /// eigenvalues.
+    fn assert_strictly_feasible(vertices: &[Mat<f64>], alpha: f64, p: &Mat<f64>) {
+        let k = p.nrows();
+        let ev = symmetric_eigenvalues(p);
+        assert!(ev[0] > 1.0, "λ_min(P) = {} must exceed 1", ev[0]);
+        assert!(
+            ev[k - 1] < UPPER,
+            "λ_max(P) = {} must be below c",
+            ev[k - 1]
+        );
+        for (v, m) in vertices.iter().enumerate() {
+            let n = m + Mat::<f64>::identity(k, k) * alpha;
+            let lyap = n.transpose() * p + p * &n;
+            let top = symmetric_eigenvalues(&lyap)[k - 1];
+            assert!(
+                top < 0.0,
+                "vertex {v}: λ_max(NᵀP + PN) = {top} must be negative"
+            );
+        }
+    }
+
+    /// Solves with a trace and returns the outcome with the trace's lines.
+    fn solve_traced(vertices: &[Mat<f64>], alpha: f64) -> (BarrierOutcome, Vec<String>) {
+        let lines = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+        let sink = std::sync::Arc::clone(&lines);
+        let trace = SolverTrace::new(move |l| sink.lock().expect("trace lock").push(l.to_owned()));
+        let outcome = solve(vertices, alpha, Some(&trace));
+        let lines = lines.lock().expect("trace lock").clone();
+        (outcome, lines)
+    }
+
+    /// The pair of Shorten & Narendra's example, `A₁ = [−1 a; 0 −1]`, `A₂ = [−1 0; a −1]`
+    /// (also the `lmi` tests' known case).
+    pub(crate) fn shear_pair(a: f64) -> Vec<Mat<f64>> {
+        vec![
+            Mat::from_fn(2, 2, |i, j| match (i, j) {
+                (0, 1) => a,
+                (0, 0) | (1, 1) => -1.0,
+                _ => 0.0,
+            }),
+            Mat::from_fn(2, 2, |i, j| match (i, j) {
+                (1, 0) => a,
+                (0, 0) | (1, 1) => -1.0,
+                _ => 0.0,
+            }),
+        ]
+    }
+
+    /// No vertex, no problem to decide.
+    #[test]
+    fn no_vertices_is_undecided() {
+        assert_eq!(solve(&[], 0.0, None), BarrierOutcome::Undecided);
+    }
+
+    /// One vertex `M = −I₃`: `NᵀP + PN = 2(α − 1)P`, so a certificate exists exactly
+    /// for α < 1. At α = 1, N = 0 exactly and the maximal margin is t* = 0: neither a
+    /// strictly feasible P nor a negative duality bound exists, so the honest outcome is
+    /// `Undecided` — never `Feasible`.
+    #[test]
+    fn a_single_vertex_is_feasible_exactly_below_its_decay_rate() {
+        let m = vec![Mat::<f64>::identity(3, 3) * -1.0];
+        for alpha in [0.0, 0.5, 0.99] {
+            let (outcome, lines) = solve_traced(&m, alpha);
+            let BarrierOutcome::Feasible(p) = outcome else {
+                panic!("α = {alpha}: {outcome:?}, expected Feasible");
+            };
+            assert_strictly_feasible(&m, alpha, &p);
+            assert!(
+                lines
+                    .iter()
+                    .any(|l| l.starts_with("barrier: feasible after")),
+                "α = {alpha}: the trace names the feasible stop: {lines:?}"
+            );
+        }
+        for alpha in [1.01, 1.5, 4.0] {
+            let (outcome, lines) = solve_traced(&m, alpha);
+            assert_eq!(outcome, BarrierOutcome::Infeasible, "α = {alpha}");
+            assert!(
+                lines
+                    .iter()
+                    .any(|l| l.starts_with("barrier: infeasible after")),
+                "α = {alpha}: the trace names the duality bound: {lines:?}"
+            );
+        }
+        assert_eq!(solve(&m, 1.0, None), BarrierOutcome::Undecided);
+    }
+
+    /// Two second-order Hurwitz matrices have a common quadratic Lyapunov function iff
+    /// neither `A₁A₂` nor `A₁A₂⁻¹` has a negative real eigenvalue (Shorten & Narendra,
+    /// 1998). For the shear pair `A₁A₂⁻¹` has trace `2 − a²` and determinant 1, so a CQLF
+    /// exists iff a < 2. With rate α, `N_v = (1 − α)·(pair with a/(1 − α))`, so at
+    /// a = 1.5 the largest certified rate is α* = 1 − a/2 = 0.25.
+    #[test]
+    fn two_vertices_follow_the_shorten_narendra_condition() {
+        for a in [0.0, 1.0, 1.8] {
+            let m = shear_pair(a);
+            match solve(&m, 0.0, None) {
+                BarrierOutcome::Feasible(p) => assert_strictly_feasible(&m, 0.0, &p),
+                other => panic!("a = {a}: {other:?}, expected Feasible"),
+            }
+        }
+        for a in [2.2, 3.0, 10.0] {
+            assert_eq!(
+                solve(&shear_pair(a), 0.0, None),
+                BarrierOutcome::Infeasible,
+                "a = {a}"
+            );
+        }
+        let m = shear_pair(1.5);
+        for alpha in [0.1, 0.2] {
+            match solve(&m, alpha, None) {
+                BarrierOutcome::Feasible(p) => assert_strictly_feasible(&m, alpha, &p),
+                other => panic!("α = {alpha}: {other:?}, expected Feasible"),
+            }
+        }
+        for alpha in [0.3, 0.5] {
+            assert_eq!(
+                solve(&m, alpha, None),
+                BarrierOutcome::Infeasible,
+                "α = {alpha}"
+            );
         }
     }
 }

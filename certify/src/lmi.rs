@@ -307,10 +307,10 @@ impl Balancing {
     }
 
     /// The balancing built from a symmetric positive definite `p_ref` (`None` if `p_ref`
-    /// is not positive definite to working precision or not finite).
+    /// is empty, not square, not finite or not positive definite to working precision).
     pub fn from_reference(p_ref: &Mat<f64>) -> Option<Self> {
         let k = p_ref.nrows();
-        if !p_ref.as_ref().is_all_finite() {
+        if k == 0 || p_ref.ncols() != k || !p_ref.as_ref().is_all_finite() {
             return None;
         }
         let sym = symmetric_part(p_ref.as_ref());
@@ -327,9 +327,13 @@ impl Balancing {
     }
 
     /// The balancing from the Lyapunov matrix of the vertex mean `M̄`
-    /// (`M̄ᵀP + P M̄ = −I`), or the identity when `M̄` is not Hurwitz or the solve fails.
+    /// (`M̄ᵀP + P M̄ = −I`), or the identity (of the first vertex's size) when `M̄` is not
+    /// Hurwitz, the solve fails, or the vertices are not square of one size.
     pub fn from_vertex_mean(vertices: &[Mat<f64>]) -> Self {
         let k = vertices.first().map_or(0, Mat::nrows);
+        if vertices.iter().any(|m| m.nrows() != k || m.ncols() != k) {
+            return Self::identity(k);
+        }
         let mut mean = Mat::<f64>::zeros(k, k);
         for m in vertices {
             mean += m;
@@ -648,3 +652,6 @@ pub fn max_decay_rate(
     }
     Ok(search)
 }
+
+#[cfg(test)]
+mod tests;
