@@ -1,5 +1,6 @@
 //! Tests of the sampled-data certification (seeded; tolerances derived in comments).
 
+use super::necessary::{check_points, schur_bound, vertex_sample_time_bound};
 use super::*;
 use crate::{lmi, vertex};
 use coreg_design::design::design;
@@ -328,4 +329,169 @@ fn clarabel_solves_a_small_block() {
         barrier::solve(&b.loops, 0.05, 0.0, eps),
         barrier::BarrierOutcome::Feasible(_)
     ));
+}
+
+/// A first-order loop `x' = −a x − k x_k`: one period maps `x_k` to
+/// `Γ(h) = e^{−ah}(1 + k/a) − k/a`, which falls from 1 and is Schur iff Γ > −1, i.e.
+/// `h < ln((k + a)/(k − a))/a` (k > a > 0), or `h < 2/k` for a = 0.
+fn first_order_loop(a: f64, k: f64) -> (Mat<f64>, Mat<f64>) {
+    (Mat::from_fn(1, 1, |_, _| -a), Mat::from_fn(1, 1, |_, _| -k))
+}
+
+fn first_order_bound(a: f64, k: f64) -> f64 {
+    if a == 0.0 {
+        2.0 / k
+    } else {
+        ((k + a) / (k - a)).ln() / a
+    }
+}
+
+fn scan_options(max_sample_time: f64, h_grid: usize, h_tolerance: f64) -> SampledOptions {
+    SampledOptions {
+        max_sample_time,
+        h_grid,
+        h_tolerance,
+        ..SampledOptions::default()
+    }
+}
+
+/// `schur_bound` returns the last passing end `lo` of a bracket that ends within the
+/// relative tolerance, so the closed-form bound h* lies in `[lo, lo/(1 − tol)]`.
+fn assert_bound(lo: f64, exact: f64, tol: f64) {
+    assert!(
+        lo <= exact && lo >= exact * (1.0 - tol),
+        "bound {lo} against the exact {exact} (tolerance {tol})"
+    );
+}
+
+/// The Schur bound of first-order loops in closed form, the smallest over several loops,
+/// at a tight tolerance (10⁻⁹) and at the default one; a grid of 0 steps is one step.
+#[test]
+fn necessary_schur_bound_of_first_order_loops_is_exact() {
+    let tol = 1e-9;
+    for (a, k) in [(0.0, 1.0), (1.0, 3.0), (0.5, 0.9), (2.0, 40.0)] {
+        let exact = first_order_bound(a, k);
+        for grid in [0, 1, 7, 64] {
+            let bound = schur_bound(&[first_order_loop(a, k)], &scan_options(4.0, grid, tol));
+            assert_bound(bound.unwrap(), exact, tol);
+        }
+        let bound = schur_bound(&[first_order_loop(a, k)], &scan_options(4.0, 64, 1e-2));
+        assert_bound(bound.unwrap(), exact, 1e-2);
+    }
+    // Several loops: the smallest bound, wherever its loop is listed.
+    let loops = [
+        first_order_loop(0.5, 0.9),
+        first_order_loop(0.0, 1.5),
+        first_order_loop(1.0, 3.0),
+    ];
+    let bound = schur_bound(&loops, &scan_options(4.0, 16, tol)).unwrap();
+    assert_bound(bound, first_order_bound(1.0, 3.0), tol);
+}
+
+/// Two loops failing first in the same grid cell (1 s steps, both between 2 and 3 s):
+/// the first listed (h* = 2.2222) is the grid's witness, but the second
+/// (h* = ln(2.3/0.3) = 2.0369) fails inside the cell, so the bisection must check every
+/// loop at each midpoint and change its witness.
+#[test]
+fn necessary_schur_bound_checks_every_loop_inside_the_cell() {
+    let loops = [first_order_loop(0.0, 0.9), first_order_loop(1.0, 1.3)];
+    let tol = 1e-9;
+    let bound = schur_bound(&loops, &scan_options(4.0, 4, tol)).unwrap();
+    assert_bound(bound, first_order_bound(1.0, 1.3), tol);
+}
+
+/// No failing grid point: the search's upper limit itself. A loop unstable at every
+/// h > 0 (`x' = +x_k`, Γ = 1 + h): 0.
+#[test]
+fn necessary_schur_bound_ends_at_its_limits() {
+    let stable = [first_order_loop(1.0, 3.0)];
+    assert_eq!(
+        schur_bound(&stable, &scan_options(0.5, 8, 1e-2)).unwrap(),
+        0.5
+    );
+    let unstable = [(Mat::zeros(1, 1), Mat::from_fn(1, 1, |_, _| 1.0))];
+    assert_eq!(
+        schur_bound(&unstable, &scan_options(1.0, 8, 1e-2)).unwrap(),
+        0.0
+    );
+}
+
+/// The checked points: the 8 vertices of W in their documented order, then `samples`
+/// seeded points inside W, reproducible by seed.
+#[test]
+fn necessary_check_points_are_the_vertices_then_seeded_points_of_w() {
+    let d = design_of(PAPER);
+    let w = d.agents[0].uncertainty;
+    let pts = check_points(&w, 50, 7);
+    assert_eq!(pts.len(), 58);
+    assert_eq!(pts[..8], w.vertices());
+    assert!(pts[8..].iter().all(|&p| w.contains(p)));
+    assert!(pts[8..].iter().all(|p| !w.vertices().contains(p)));
+    assert_eq!(pts, check_points(&w, 50, 7));
+    assert_ne!(pts[8..], check_points(&w, 50, 8)[8..]);
+    // The first sample from SplitMix64(7): lo + u·(hi − lo) per coordinate, in order.
+    let mut rng = coreg_design::rng::SplitMix64::new(7);
+    let iv = w.intervals();
+    for j in 0..3 {
+        let u = rng.uniform();
+        assert_eq!(pts[8][j], iv[j].lo + u * (iv[j].hi - iv[j].lo));
+    }
+}
+
+/// `necessary_check`'s figures from an independent computation: the spectral radius of
+/// each point's Γ by nalgebra's eigenvalues, the worst of them, whether it is a vertex,
+/// and the rate `−ln ρ / h`; and the bound on the vertices alone is at least the bound
+/// on all the points.
+#[test]
+fn necessary_check_reports_the_worst_point() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    let opts = SampledOptions {
+        samples: 40,
+        seed: 3,
+        ..SampledOptions::default()
+    };
+    for h in [0.02, 0.07, 0.09] {
+        let check = necessary_check(&d, a, h, &opts).unwrap();
+        let radii: Vec<f64> = check_points(&a.uncertainty, 40, 3)
+            .iter()
+            .map(|&w| {
+                let g = exact_discrete_map(&d, a, w, h);
+                let g = nalgebra::DMatrix::from_fn(g.nrows(), g.ncols(), |i, j| g[(i, j)]);
+                g.complex_eigenvalues()
+                    .iter()
+                    .map(|z| z.norm())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let (k, worst) =
+            radii
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |m, (k, r)| if r > m.1 { (k, r) } else { m },
+                );
+        assert_eq!(check.points_checked, 48);
+        assert_eq!(check.sample_time, h);
+        assert!(
+            (check.worst_spectral_radius - worst).abs() <= 1e-9,
+            "{check:?} vs {worst}"
+        );
+        let pts = check_points(&a.uncertainty, 40, 3);
+        assert_eq!(check.worst_w, pts[k]);
+        assert_eq!(check.worst_is_vertex, k < 8);
+        let rate = -check.worst_spectral_radius.ln() / h;
+        assert_eq!(check.rate_per_second, rate);
+        assert_eq!(check.all_schur(), worst < 1.0, "h = {h}");
+    }
+    let all = necessary_sample_time_bound(&d, a, &opts).unwrap();
+    let vertices = vertex_sample_time_bound(&d, a, &opts).unwrap();
+    assert!(
+        vertices >= all * (1.0 - opts.h_tolerance),
+        "{vertices} vs {all}"
+    );
+    let check = necessary_check(&d, a, all, &opts).unwrap();
+    assert!(check.all_schur(), "Schur at its own bound");
 }
