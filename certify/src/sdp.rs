@@ -211,3 +211,6 @@ pub(crate) fn solve_with_clarabel(
     });
     (status, solver.solution.x[..keep].to_vec())
 }
+
+#[cfg(test)]
+mod tests;
