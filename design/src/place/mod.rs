@@ -94,6 +94,15 @@
 //! matrix. The reported [`Placement::eigenvector_condition`] is that of the coordinates
 //! the returned gain was designed in.
 //!
+//! # Extreme magnitudes
+//!
+//! Data far outside the unit range (entries or poles beyond about 10^±60) are first
+//! scaled by powers of two, `A/σ`, `B/β`, `λ/σ`, which is exact; the gain maps back as
+//! `(σ/β) K̃` and the poles as `σ μ̃` (`scale.rs`). Without it the placement's norms and
+//! inner products overflowed from about 10¹⁵⁰ on and underflowed below about 10⁻¹⁵⁰,
+//! and controllable pairs were reported uncontrollable. Data inside that range are
+//! placed as they are.
+//!
 //! # Numerics and cost
 //!
 //! The inner loops run on small column-major buffers with preallocated workspaces (a
@@ -123,6 +132,7 @@
 mod kernels;
 mod poles;
 mod robust;
+mod scale;
 mod single_input;
 #[cfg(test)]
 mod tests;
@@ -146,6 +156,7 @@ use poles::{
     classify, expand, max_relative_error, multiplicities, split_axes, worst_match, PoleItem,
 };
 use robust::{knv, RobustSetup};
+use scale::Prescale;
 use single_input::{eigenvector_condition, hessenberg_form, Deflation, HessenbergForm};
 
 /// Formats a complex number as `a+bi` / `a-bi` (or `a` when real).
@@ -361,6 +372,12 @@ pub fn place_with(
         });
     }
     let items = classify(poles)?;
+    if let Some(s) = Prescale::needed(a, b, poles) {
+        // One level deep: the scaled data lie in the safe range (`scale.rs`).
+        return place_with(s.a(a).as_ref(), s.b(b).as_ref(), &s.poles(poles), opts)
+            .map_err(|e| s.error_back(e))
+            .and_then(|p| s.placement_back(p));
+    }
     if n == 0 {
         return Ok(Placement {
             gain: Mat::zeros(m, 0),
@@ -690,6 +707,12 @@ pub fn place_single_input(
         });
     }
     let items = classify(poles)?;
+    if let Some(s) = Prescale::needed(a, b, poles) {
+        // One level deep: the scaled data lie in the safe range (`scale.rs`).
+        return place_single_input(s.a(a).as_ref(), s.b(b).as_ref(), &s.poles(poles))
+            .map_err(|e| s.error_back(e))
+            .and_then(|p| s.placement_back(p));
+    }
     if n == 0 {
         return Ok(Placement {
             gain: Mat::zeros(1, 0),
@@ -699,13 +722,8 @@ pub fn place_single_input(
             iterations: 0,
         });
     }
-    let ad = Dense::from_mat(a);
-    let bv: Vec<f64> = (0..n).map(|i| b[(i, 0)]).collect();
-    let form = hessenberg_form(&ad, &bv)?;
-    let all_real = items.iter().all(|i| matches!(i, PoleItem::Real(_)));
-    let (k, cond) = single_input_gain(&form, &items, all_real)?;
-    let gain = Mat::from_fn(1, n, |_, j| k[j]);
-    let first = finish(a, b, gain, &items, cond, 0)?;
+    let (gain, cond, iterations) = single_input_solve(a, b, &items)?;
+    let first = finish(a, b, gain, &items, cond, iterations)?;
     refine_in_balanced_coordinates(a, b, first, &items, |sa, sb| {
         single_input_solve(sa, sb, &items)
     })
@@ -781,6 +799,17 @@ pub fn place_per_axis(
         });
     }
     let items = classify(poles)?;
+    if let Some(s) = Prescale::needed(axis_a, axis_b, poles) {
+        // One level deep: the scaled data lie in the safe range (`scale.rs`).
+        return place_per_axis(
+            s.a(axis_a).as_ref(),
+            s.b(axis_b).as_ref(),
+            n_axes,
+            &s.poles(poles),
+        )
+        .map_err(|e| s.error_back(e))
+        .and_then(|p| s.per_axis_back(p));
+    }
     let groups = split_axes(&items, n_axes, k)?;
     let ad = Dense::from_mat(axis_a);
     let bv: Vec<f64> = (0..k).map(|i| axis_b[(i, 0)]).collect();

@@ -1822,3 +1822,165 @@ fn one_sweep_leaves_its_last_group_exactly_optimal() {
         }
     }
 }
+
+/// The 4 × 4 companion-like pair of the scale tests, its poles, and a second input.
+fn scale_case() -> (Mat<f64>, Mat<f64>, Mat<f64>, Vec<Complex>) {
+    let rows = [
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+        [-2.0, 1.0, -3.0, 0.5],
+    ];
+    let a = Mat::from_fn(4, 4, |i, j| rows[i][j]);
+    let b = Mat::from_fn(4, 1, |i, _| if i == 3 { 1.0 } else { 0.0 });
+    let b2 = Mat::from_fn(4, 2, |i, j| match (i, j) {
+        (3, 0) | (2, 1) => 1.0,
+        _ => 0.0,
+    });
+    let poles = vec![c(-1.0, 0.0), c(-2.0, 0.0), c(-1.0, 1.0), c(-1.0, -1.0)];
+    (a, b, b2, poles)
+}
+
+/// Placement is equivariant under scaling: `A + B K` has the poles λ iff
+/// `sA + tB (sK/t)` has `sλ`. Every method, at scales of A (and the poles) and of B from
+/// 10⁻¹⁵⁵ to 10¹⁵⁵ and at s = t = 10^±300, returns a gain within rounding of `(s/t) K`
+/// and places the poles to the same relative accuracy — or, where `(s/t) K` is beyond
+/// f64 (|log₁₀ s/t| = 310 here), says so as a breakdown. Before the power-of-two
+/// prescaling of `scale.rs`, entries of 10¹⁵⁵ were reported uncontrollable, and so was
+/// a B 10⁴⁵ times larger than A. With s = t a power of two inside the range placed
+/// unscaled (2^±150) the gain is exactly K: scaling every datum by the same power of two
+/// commutes with rounding.
+#[test]
+fn placement_is_equivariant_under_extreme_scales() {
+    let (a, b, b2, poles) = scale_case();
+    let single = place_single_input(a.as_ref(), b.as_ref(), &poles).unwrap();
+    let multi = place(a.as_ref(), b2.as_ref(), &poles).unwrap();
+    let axis_poles = [poles.clone(), poles.clone()].concat();
+    let axes = place_per_axis(a.as_ref(), b.as_ref(), 2, &axis_poles).unwrap();
+    let scales = [1e-155, 2f64.powi(-150), 1.0, 2f64.powi(150), 1e155];
+    let mut cases: Vec<(f64, f64)> = scales
+        .iter()
+        .flat_map(|&s| scales.iter().map(move |&t| (s, t)))
+        .collect();
+    cases.extend([(1e300, 1e300), (1e-300, 1e-300)]);
+    for (s, t) in cases {
+        let (sa, sb, sb2) = (&a * s, &b * t, &b2 * t);
+        let sp: Vec<Complex> = poles.iter().map(|z| c(z.re * s, z.im * s)).collect();
+        let sap: Vec<Complex> = axis_poles.iter().map(|z| c(z.re * s, z.im * s)).collect();
+        let what = format!("A × {s:e}, B × {t:e}");
+        let ratio = s.log10() - t.log10();
+        if ratio.abs() > 300.0 {
+            let refusals = [
+                place_single_input(sa.as_ref(), sb.as_ref(), &sp).map(|_| ()),
+                place(sa.as_ref(), sb2.as_ref(), &sp).map(|_| ()),
+                place_per_axis(sa.as_ref(), sb.as_ref(), 2, &sap).map(|_| ()),
+            ];
+            let flow = if ratio > 0.0 {
+                "overflows"
+            } else {
+                "underflows"
+            };
+            for r in refusals {
+                assert!(
+                    matches!(&r, Err(PlaceError::Breakdown { what }) if what.contains(flow)),
+                    "{what}: {r:?}"
+                );
+            }
+            continue;
+        }
+        let exact = s == t && s.log2().fract() == 0.0 && s.log2().abs() <= 150.0;
+        let check = |got: &Mat<f64>, want: &Mat<f64>, name: &str| {
+            // (s/t)·w without forming s/t, which may not be representable.
+            let scaled = |w: f64| w * s / t;
+            let tol = 1e-12 * scaled(want.norm_max()).abs();
+            for i in 0..want.nrows() {
+                for j in 0..want.ncols() {
+                    let w = scaled(want[(i, j)]);
+                    if exact {
+                        assert_eq!(got[(i, j)], w, "{name}, {what}");
+                    } else {
+                        assert!(
+                            (got[(i, j)] - w).abs() <= tol,
+                            "{name}, {what}: {} against {w}",
+                            got[(i, j)]
+                        );
+                    }
+                }
+            }
+        };
+        let p = place_single_input(sa.as_ref(), sb.as_ref(), &sp)
+            .unwrap_or_else(|e| panic!("single input, {what}: {e}"));
+        check(&p.gain, &single.gain, "single input");
+        assert!(p.max_relative_pole_error <= 1e-12, "{what}: {p:?}");
+        for (z, w) in p.achieved_poles.iter().zip(&single.achieved_poles) {
+            assert!(
+                (z - w * s).norm() <= 1e-12 * 3.0 * s,
+                "{what}: {z} vs {w} × {s:e}"
+            );
+        }
+        let p =
+            place(sa.as_ref(), sb2.as_ref(), &sp).unwrap_or_else(|e| panic!("robust, {what}: {e}"));
+        // The robust gain is not unique (m = 2): KNV's greedy start breaks near-ties by
+        // rounding, so a problem scaled by a factor that is not a power of two may end
+        // at another valid gain (at A, B × 10³⁰⁰: condition 13.97 against 11.21). Only
+        // the exactly scaled cases must return the same gain.
+        if exact {
+            check(&p.gain, &multi.gain, "robust");
+            assert_eq!(p.eigenvector_condition, multi.eigenvector_condition);
+        }
+        assert!(p.max_relative_pole_error <= 1e-12, "{what}: {p:?}");
+        let p = place_per_axis(sa.as_ref(), sb.as_ref(), 2, &sap)
+            .unwrap_or_else(|e| panic!("per axis, {what}: {e}"));
+        for (g, w) in p.axis_gains.iter().zip(&axes.axis_gains) {
+            check(g, w, "per axis");
+        }
+        assert!(p.max_relative_pole_error <= 1e-12, "{what}: {p:?}");
+        for (q, w) in p
+            .axis_poles
+            .iter()
+            .flatten()
+            .zip(axes.axis_poles.iter().flatten())
+        {
+            assert_eq!(*q, w * s, "per axis, {what}");
+        }
+    }
+}
+
+/// The errors of a prescaled problem name the modes in the units of the input: an
+/// uncontrollable pair at 10²⁰⁰ reports its uncontrollable mode × 10²⁰⁰; a gain beyond
+/// f64 is a breakdown, not an infinite gain.
+#[test]
+fn prescaled_errors_are_in_the_units_of_the_input() {
+    let s = 1e200;
+    let a = Mat::from_fn(2, 2, |i, j| match (i, j) {
+        (0, 0) => -s,
+        (1, 1) => -3.0 * s,
+        _ => 0.0,
+    });
+    let b = Mat::from_fn(2, 1, |i, _| if i == 0 { 1.0 } else { 0.0 });
+    let poles = [c(-2.0 * s, 0.0), c(-4.0 * s, 0.0)];
+    for err in [
+        place_single_input(a.as_ref(), b.as_ref(), &poles).unwrap_err(),
+        place(a.as_ref(), b.as_ref(), &poles).unwrap_err(),
+    ] {
+        let PlaceError::Uncontrollable { modes, .. } = err else {
+            panic!("{err:?}");
+        };
+        assert_eq!(modes.len(), 1);
+        assert!(
+            (modes[0] - c(-3.0 * s, 0.0)).norm() <= 1e-12 * 3.0 * s,
+            "{modes:?}"
+        );
+    }
+    // A gain beyond f64: (s/t) K with s/t = 10⁴⁰⁰.
+    let (a, b, _, poles) = scale_case();
+    let big: Vec<Complex> = poles
+        .iter()
+        .map(|z| c(z.re * 1e200, z.im * 1e200))
+        .collect();
+    let err = place_single_input((&a * 1e200).as_ref(), (&b * 1e-200).as_ref(), &big);
+    assert!(
+        matches!(&err, Err(PlaceError::Breakdown { what }) if what == "the gain overflows f64"),
+        "{err:?}"
+    );
+}
