@@ -495,3 +495,136 @@ fn necessary_check_reports_the_worst_point() {
     let check = necessary_check(&d, a, all, &opts).unwrap();
     assert!(check.all_schur(), "Schur at its own bound");
 }
+
+/// The decoupled blocks are the connected components of the union of the loops'
+/// sparsity patterns (F and H, every vertex), each listed in increasing state order,
+/// the blocks in the order of their first state.
+#[test]
+fn loop_components_are_the_connected_blocks_of_every_vertex() {
+    let s = 5;
+    let entry = |i: usize, j: usize| Mat::from_fn(s, s, move |r, c| f64::from((r, c) == (i, j)));
+    let zero = Mat::<f64>::zeros(s, s);
+    // F couples 0 → 3, H couples 4 → 1 at one vertex; the other couples 3 → 2.
+    let loops = [
+        (entry(0, 3), entry(4, 1)),
+        (zero.clone(), zero.clone()),
+        (entry(3, 2), zero.clone()),
+    ];
+    assert_eq!(components(&loops, s), vec![vec![0, 2, 3], vec![1, 4]]);
+    assert_eq!(
+        components(&loops[1..2], s),
+        (0..s).map(|i| vec![i]).collect::<Vec<_>>()
+    );
+    // A diagonal entry couples nothing; every off-diagonal entry couples both ways.
+    assert_eq!(
+        components(&[(entry(2, 2), entry(4, 0))], s),
+        vec![vec![0, 4], vec![1], vec![2], vec![3]]
+    );
+    assert_eq!(components(&[], 3), vec![vec![0], vec![1], vec![2]]);
+}
+
+/// With per-axis placement (the n2m3 scenario: n = 2, m = 3) each agent's loop
+/// decouples into its n axis blocks of m + 3 states (those of `axis_permutation`); the
+/// paper's robust gain couples the axes, so its loop is one block.
+#[test]
+fn a_per_axis_loop_decouples_into_its_axis_blocks() {
+    let d = design_of(N2M3);
+    let (n, k) = (d.dimension, d.order + 3);
+    let perm = coreg_design::place::axis_permutation(n, d.order);
+    for agent in &d.agents {
+        let data = LoopData::new(&d, agent).unwrap();
+        assert_eq!(data.blocks.len(), n);
+        for (axis, block) in data.blocks.iter().enumerate() {
+            let mut want: Vec<usize> = perm[axis * k..(axis + 1) * k].to_vec();
+            want.sort_unstable();
+            assert_eq!(block.index, want, "axis {axis}");
+        }
+    }
+    let paper = design_of(PAPER);
+    let data = LoopData::new(&paper, &paper.agents[0]).unwrap();
+    assert_eq!(data.blocks.len(), 1);
+    assert_eq!(
+        data.blocks[0].index,
+        (0..paper.dimension * (paper.order + 3)).collect::<Vec<_>>()
+    );
+}
+
+/// Input the certificate cannot mean is `InvalidData` (no solve), and a rate no vertex
+/// allows is refuted by the worst vertex's exact map before any solve: at h = 0.05 the
+/// paper's vertices allow about 3 1/s, so α = 10 (e^{−αh} = 0.61) is refuted with the
+/// worst vertex radius, recomputed here.
+#[test]
+fn the_sampled_lmi_refuses_invalid_data_and_refutes_a_rate_no_vertex_allows() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    let opts = SampledOptions::default();
+    let invalid = SampledLmiOutcome::SolverFailed {
+        status: SdpStatus::InvalidData,
+    };
+    for (h, alpha) in [
+        (0.0, 0.0),
+        (-0.05, 0.0),
+        (f64::NAN, 0.0),
+        (f64::INFINITY, 0.0),
+        (0.05, -0.1),
+        (0.05, f64::NAN),
+        (0.05, f64::INFINITY),
+    ] {
+        assert_eq!(
+            certify_sample_time(&d, a, h, alpha, &opts).unwrap(),
+            invalid,
+            "h = {h}, α = {alpha}"
+        );
+    }
+    let worst = vertex_radius(&d, a, 0.05);
+    assert!(worst > (-10.0_f64 * 0.05).exp() && worst < 1.0, "{worst}");
+    match certify_sample_time(&d, a, 0.05, 10.0, &opts).unwrap() {
+        SampledLmiOutcome::Refuted { spectral_radius, w } => {
+            assert!(
+                (spectral_radius - worst).abs() <= 1e-12,
+                "{spectral_radius} vs {worst}"
+            );
+            assert!(a.uncertainty.vertices().contains(&w));
+            let at_w = spectral_radius_of(&exact_discrete_map(&d, a, w, 0.05));
+            assert!((at_w - worst).abs() <= 1e-12);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(certify_sample_time(&d, a, 0.05, 10.0, &opts)
+        .unwrap()
+        .certificate()
+        .is_none());
+}
+
+fn spectral_radius_of(m: &Mat<f64>) -> f64 {
+    spectral_radius(m.as_ref()).unwrap()
+}
+
+/// The rate bound at h is the smaller of the vertices' discrete rate `−ln ρ/h` and the
+/// continuous vertex bound `−max abscissa(F + H)`: the first at h = 0.05 (≈ 3 1/s
+/// against ≈ 3.4), the second as h → 0.
+#[test]
+fn the_rate_bound_is_the_smaller_of_the_discrete_and_continuous_bounds() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    let data = LoopData::new(&d, a).unwrap();
+    let continuous = a
+        .uncertainty
+        .vertices()
+        .iter()
+        .map(|&w| {
+            let (f, hm) = loop_matrices(&d, a, w);
+            -spectral_abscissa((&f + &hm).as_ref()).unwrap()
+        })
+        .fold(f64::INFINITY, f64::min);
+    for h in [0.05, 0.02, 1e-4] {
+        let discrete = -vertex_radius(&d, a, h).ln() / h;
+        let want = discrete.min(continuous);
+        let got = data.rate_bound(h).unwrap();
+        assert!(
+            (got - want).abs() <= 1e-9 * want.abs(),
+            "h = {h}: {got} vs {want}"
+        );
+    }
+    assert!(-vertex_radius(&d, a, 0.05).ln() / 0.05 < continuous);
+}
