@@ -353,8 +353,9 @@ pub(crate) fn null_space_of_adjoint<T: Scal>(
     }
 }
 
-/// LU factorisation with partial pivoting, in place. Returns `false` on an exactly zero
-/// or non-finite pivot.
+/// LU factorisation with partial pivoting, in place (of equal candidates the first row
+/// is the pivot, as LAPACK's `idamax` chooses). Returns `false` on an exactly zero or
+/// non-finite pivot.
 pub(crate) fn lu_factor<T: Scal>(a: &mut Dense<T>, piv: &mut Vec<usize>) -> bool {
     let n = a.nrows;
     piv.clear();

@@ -1355,6 +1355,86 @@ fn lu_pivots_on_the_largest_entry_of_the_column() {
     assert_eq!(piv, vec![1, 1]);
 }
 
+/// `lu_factor` reports an exactly zero or non-finite pivot as `false`, wherever it
+/// occurs: in the first column, or only in the last after elimination (rank one:
+/// [[1, 2], [2, 4]] leaves 0 in the (2, 2) position), or as NaN; and of equal
+/// candidates it takes the first row, as LAPACK's `idamax` does.
+#[test]
+fn lu_refuses_zero_and_non_finite_pivots_and_takes_the_first_of_equal_candidates() {
+    use super::kernels::{lu_factor, Dense};
+    let dense = |rows: &[[f64; 2]; 2]| {
+        let mut a = Dense::<f64>::zeros(2, 2);
+        for (i, row) in rows.iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                *a.at_mut(i, j) = v;
+            }
+        }
+        a
+    };
+    let mut piv = Vec::new();
+    for rows in [
+        [[0.0, 1.0], [0.0, 1.0]],
+        [[1.0, 2.0], [2.0, 4.0]],
+        [[1.0, 2.0], [f64::NAN, 4.0]],
+        [[1.0, f64::INFINITY], [2.0, 4.0]],
+    ] {
+        assert!(!lu_factor(&mut dense(&rows), &mut piv), "{rows:?}");
+    }
+    // |−3| = |3|: the first row is the pivot, so no exchange.
+    let mut a = dense(&[[-3.0, 1.0], [3.0, 2.0]]);
+    assert!(lu_factor(&mut a, &mut piv));
+    assert_eq!(piv, vec![0, 1]);
+    assert_eq!((a.at(0, 0), a.at(1, 0), a.at(1, 1)), (-3.0, -1.0, 3.0));
+}
+
+/// An index whose off-diagonal column or row is zero keeps its factor 1 (module docs of
+/// `balance`): for [[1, 5], [0, 2]] index 0 has column sum 0 and index 1 row sum 0, and
+/// scaling either would only push a factor to the limit 2^±500 (the row sum of the one,
+/// the column sum of the other, can never be matched).
+#[test]
+fn balancing_leaves_an_index_with_a_zero_row_or_column_unscaled() {
+    use super::kernels::balance;
+    for rows in [[[1.0, 5.0], [0.0, 2.0]], [[1.0, 0.0], [5.0, 2.0]]] {
+        let a = Mat::from_fn(2, 2, |i, j| rows[i][j]);
+        let (m, d) = balance(a.as_ref());
+        assert_eq!(d, vec![1.0, 1.0], "{rows:?}");
+        assert_eq!(m, a);
+    }
+}
+
+/// The factors stop at the limits 2^±500 exactly. [[0, 2⁶⁰⁰], [2⁻⁶⁰⁰, 0]] asks index 0
+/// for 2⁶⁰⁰; it gets 2⁵⁰⁰ (m₀₁ = 2¹⁰⁰, m₁₀ = 2⁻¹⁰⁰), and index 1 then balances the rest
+/// with 2⁻¹⁰⁰, so `d = (2⁵⁰⁰, 2⁻¹⁰⁰)` and the result is [[0, 1], [1, 0]]; the transpose
+/// mirrors it at the lower limit. (The three-index case was found by a search over
+/// power-of-two patterns with a model of the sweep.)
+#[test]
+fn balancing_factors_stop_at_their_limits() {
+    use super::kernels::balance;
+    let p = |e: i32| 2f64.powi(e);
+    for (rows, want) in [
+        ([[0.0, p(600)], [p(-600), 0.0]], vec![p(500), p(-100)]),
+        ([[0.0, p(-600)], [p(600), 0.0]], vec![p(-500), p(100)]),
+    ] {
+        let a = Mat::from_fn(2, 2, |i, j| rows[i][j]);
+        let (m, d) = balance(a.as_ref());
+        assert_eq!(d, want, "{rows:?}");
+        assert_eq!(
+            (m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]),
+            (0.0, 1.0, 1.0, 0.0)
+        );
+    }
+    // The limit binds on the product d·f, not on the step alone: here index 0 is first
+    // scaled by 2²⁵⁰ and later asks for 2³⁰⁰ more, of which it gets 2²⁵⁰ (d₀ = 2⁵⁰⁰).
+    let e = [
+        [None, Some(250), Some(-100)],
+        [Some(-550), None, Some(350)],
+        [None, Some(50), None],
+    ];
+    let a = Mat::from_fn(3, 3, |i, j| e[i][j].map_or(0.0, p));
+    let (_, d) = balance(a.as_ref());
+    assert_eq!(d, vec![p(500), p(150), 1.0]);
+}
+
 #[test]
 fn balancing_is_an_exact_power_of_two_similarity_at_its_fixed_point() {
     use super::kernels::balance;
@@ -1569,6 +1649,8 @@ fn kernel_figures_at_their_edges() {
     assert!((condition_number(&d) - 4.0).abs() <= 4.0 * f64::EPSILON * 4.0);
     *d.at_mut(1, 1) = 0.0;
     assert_eq!(condition_number(&d), f64::INFINITY);
+    // All singular values 0 (σ_max/σ_min would be 0/0): singular, ∞, not NaN.
+    assert_eq!(condition_number(&Dense::<f64>::zeros(2, 3)), f64::INFINITY);
     *d.at_mut(1, 1) = f64::NAN;
     assert_eq!(condition_number(&d), f64::INFINITY);
     // Finiteness of complex buffers looks at both parts.
