@@ -2028,6 +2028,51 @@ fn placement_is_equivariant_under_extreme_scales() {
     }
 }
 
+/// When prescaling happens, at the edges of its rule (`scale.rs`): the exponent of A's
+/// (and the poles') magnitude beyond ±200, B's beyond ±200, or the two more than 20
+/// apart. Exponents are those of the nearest power of two, so 2^200 is inside and 2^201
+/// outside.
+#[test]
+fn prescaling_starts_exactly_beyond_its_limits() {
+    use super::scale::Prescale;
+    let p = |e: i32| 2f64.powi(e);
+    let needed = |ea: i32, eb: i32, pole: f64| {
+        let a = Mat::from_fn(2, 2, |i, j| if (i, j) == (0, 1) { p(ea) } else { 0.0 });
+        let b = Mat::from_fn(2, 1, |i, _| if i == 1 { p(eb) } else { 0.0 });
+        Prescale::needed(a.as_ref(), b.as_ref(), &[c(pole, 0.0), c(-pole, 0.0)]).is_some()
+    };
+    for (ea, eb, want) in [
+        (0, 0, false),
+        (200, 190, false),
+        (201, 190, true),
+        (-200, -190, false),
+        (-201, -190, true),
+        (190, 200, false),
+        (190, 201, true),
+        (-190, -200, false),
+        (-190, -201, true),
+        (0, 20, false),
+        (0, 21, true),
+        (0, -20, false),
+        (0, -21, true),
+        (150, 130, false),
+        (150, 129, true),
+    ] {
+        assert_eq!(needed(ea, eb, 0.0), want, "A 2^{ea}, B 2^{eb}");
+    }
+    // The poles count with A: A = 1 with poles of 2²⁰¹ is prescaled, as is B = 2²¹ against
+    // A = 1, but not against poles of 2¹.
+    assert!(needed(0, 0, p(201)));
+    assert!(!needed(0, 21, p(1)));
+    // The imaginary part counts too.
+    let a = Mat::<f64>::zeros(2, 2);
+    let b = Mat::from_fn(2, 1, |i, _| f64::from(i == 1));
+    assert!(Prescale::needed(a.as_ref(), b.as_ref(), &[c(0.0, p(201)), c(0.0, -p(201))]).is_some());
+    // Zero data have no magnitude to correct.
+    let zero_b = Mat::<f64>::zeros(2, 1);
+    assert!(Prescale::needed(a.as_ref(), zero_b.as_ref(), &[c(0.0, 0.0); 2]).is_none());
+}
+
 /// The errors of a prescaled problem name the modes in the units of the input: an
 /// uncontrollable pair at 10²⁰⁰ reports its uncontrollable mode × 10²⁰⁰; a gain beyond
 /// f64 is a breakdown, not an infinite gain.
