@@ -2025,6 +2025,12 @@ fn placement_is_equivariant_under_extreme_scales() {
         {
             assert_eq!(*q, w * s, "per axis, {what}");
         }
+        for (z, w) in p.achieved_poles.iter().zip(&axes.achieved_poles) {
+            assert!(
+                (z - w * s).norm() <= 1e-12 * 3.0 * s,
+                "per axis, {what}: {z} vs {w}"
+            );
+        }
     }
 }
 
