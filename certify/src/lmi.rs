@@ -131,6 +131,31 @@ fn solve_sdp(
     alpha: f64,
     trace: Option<&SolverTrace>,
 ) -> (SdpStatus, Vec<f64>) {
+    let problem = lmi_problem(vertices, alpha);
+    let (k, nv) = (vertices[0].nrows(), vertices.len());
+    solve_with_clarabel(
+        (&problem.p, &problem.q, &problem.a, &problem.b),
+        &problem.cones,
+        problem.entries,
+        || format!("common-Lyapunov LMI (k = {k}, {nv} vertices, α = {alpha:.6e})"),
+        trace,
+    )
+}
+
+/// The data of the lifted SDP of [`solve_sdp`] in Clarabel's form `min ½xᵀPx + qᵀx`,
+/// `b − Ax ∈ cones`, with `x = (P's upper triangle in [`tri_index`] order, s_1, …, s_V)`.
+struct LmiProblem {
+    p: CscMatrix<f64>,
+    q: Vec<f64>,
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+    /// `d = k(k+1)/2`, the entries of P (the leading part of x).
+    entries: usize,
+}
+
+/// Builds [`LmiProblem`] for vertices of one size k ≥ 1 (validated by the caller).
+fn lmi_problem(vertices: &[Mat<f64>], alpha: f64) -> LmiProblem {
     let k = vertices[0].nrows();
     let d = k * (k + 1) / 2;
     let nv = vertices.len();
@@ -215,13 +240,14 @@ fn solve_sdp(
     let mut cones: Vec<SupportedConeT<f64>> = vec![SupportedConeT::PSDTriangleConeT(k)];
     cones.push(SupportedConeT::ZeroConeT(nv * d));
     cones.extend((0..nv).map(|_| SupportedConeT::PSDTriangleConeT(k)));
-    solve_with_clarabel(
-        (&p, &q, &a, &b),
-        &cones,
-        d,
-        || format!("common-Lyapunov LMI (k = {k}, {nv} vertices, α = {alpha:.6e})"),
-        trace,
-    )
+    LmiProblem {
+        p,
+        q,
+        a,
+        b,
+        cones,
+        entries: d,
+    }
 }
 
 fn unpack(k: usize, x: &[f64]) -> Mat<f64> {

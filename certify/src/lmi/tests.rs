@@ -414,3 +414,102 @@ fn the_rate_search_stops_at_the_bound_or_the_floor() {
         Some(LmiOutcome::Infeasible { .. })
     ));
 }
+
+/// `svec` in Clarabel's convention: the upper triangle column by column, off-diagonal
+/// entries × √2.
+fn svec(m: &DMatrix<f64>) -> Vec<f64> {
+    let k = m.nrows();
+    let mut out = Vec::new();
+    for j in 0..k {
+        for i in 0..=j {
+            let scale = if i == j {
+                1.0
+            } else {
+                std::f64::consts::SQRT_2
+            };
+            out.push(m[(i, j)] * scale);
+        }
+    }
+    out
+}
+
+/// The Clarabel encoding as linear algebra: for a random symmetric P (k = 3, two
+/// non-symmetric vertices, α = 0.3) and the slacks `s_v = −svec(T_v(P))`, the cone
+/// residual `b − Ax` is `svec(P − I)` on the first PSD cone, 0 on the zero cone, and
+/// `−svec(T_v(P))` on each vertex's PSD cone, with `T_v(P) = M_vᵀP + PM_v + 2αP`
+/// recomputed with nalgebra; the objective is trace P and there is no quadratic term.
+/// `unpack` inverts the packing of P.
+#[test]
+fn the_clarabel_encoding_is_the_lifted_lmi() {
+    let k = 3;
+    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let vertices: Vec<Mat<f64>> = (0..2).map(|_| Mat::from_fn(k, k, |_, _| next())).collect();
+    let alpha = 0.3;
+    let p_full = {
+        let r = DMatrix::from_fn(k, k, |_, _| next());
+        &r + r.transpose() + DMatrix::identity(k, k) * 3.0
+    };
+    let problem = lmi_problem(&vertices, alpha);
+    let d = k * (k + 1) / 2;
+    assert_eq!(problem.entries, d);
+    let mut x = vec![0.0; d];
+    for j in 0..k {
+        for i in 0..=j {
+            x[tri_index(i, j)] = p_full[(i, j)];
+        }
+    }
+    assert_eq!(to_nalgebra(&unpack(k, &x)), p_full);
+    let lyap: Vec<DMatrix<f64>> = vertices
+        .iter()
+        .map(|m| {
+            let m = to_nalgebra(m);
+            m.transpose() * &p_full + &p_full * m + &p_full * (2.0 * alpha)
+        })
+        .collect();
+    for t in &lyap {
+        x.extend(svec(t).iter().map(|v| -v));
+    }
+    let a = &problem.a;
+    assert_eq!((a.m, a.n), (d + 2 * 2 * d, d * 3));
+    let mut residual = problem.b.clone();
+    for col in 0..a.n {
+        for idx in a.colptr[col]..a.colptr[col + 1] {
+            residual[a.rowval[idx]] -= a.nzval[idx] * x[col];
+        }
+    }
+    let mut want = svec(&(&p_full - DMatrix::identity(k, k)));
+    want.extend(std::iter::repeat_n(0.0, 2 * d));
+    for t in &lyap {
+        want.extend(svec(t).iter().map(|v| -v));
+    }
+    assert_eq!(residual.len(), want.len());
+    for (r, (got, w)) in residual.iter().zip(&want).enumerate() {
+        assert!(
+            (got - w).abs() <= 1e-12 * 10.0,
+            "row {r}: {got} against {w}"
+        );
+    }
+    let trace: f64 = (0..k).map(|i| p_full[(i, i)]).sum();
+    let objective: f64 = problem.q.iter().zip(&x).map(|(q, x)| q * x).sum();
+    assert!((objective - trace).abs() <= 1e-12 * trace.abs());
+    assert_eq!(problem.p.nnz(), 0);
+    assert_eq!((problem.p.m, problem.p.n), (3 * d, 3 * d));
+    assert_eq!(
+        format!("{:?}", problem.cones),
+        format!(
+            "{:?}",
+            [
+                SupportedConeT::<f64>::PSDTriangleConeT(k),
+                SupportedConeT::ZeroConeT(2 * d),
+                SupportedConeT::PSDTriangleConeT(k),
+                SupportedConeT::PSDTriangleConeT(k),
+            ]
+        )
+    );
+}
