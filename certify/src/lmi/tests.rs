@@ -478,9 +478,9 @@ fn the_clarabel_encoding_is_the_lifted_lmi() {
     let a = &problem.a;
     assert_eq!((a.m, a.n), (d + 2 * 2 * d, d * 3));
     let mut residual = problem.b.clone();
-    for col in 0..a.n {
+    for (col, xc) in x.iter().enumerate() {
         for idx in a.colptr[col]..a.colptr[col + 1] {
-            residual[a.rowval[idx]] -= a.nzval[idx] * x[col];
+            residual[a.rowval[idx]] -= a.nzval[idx] * xc;
         }
     }
     let mut want = svec(&(&p_full - DMatrix::identity(k, k)));
