@@ -339,10 +339,16 @@ fn the_balancing_is_the_documented_congruence() {
         Balancing::identity(2)
     );
     assert_eq!(Balancing::from_vertex_mean(&[]), Balancing::identity(0));
-    assert_eq!(
-        Balancing::from_vertex_mean(&[m.clone(), diag(&[-1.0, -1.0, -1.0])]),
-        Balancing::identity(2)
-    );
+    for other in [
+        diag(&[-1.0, -1.0, -1.0]),
+        Mat::zeros(2, 3),
+        Mat::zeros(3, 2),
+    ] {
+        assert_eq!(
+            Balancing::from_vertex_mean(&[m.clone(), other]),
+            Balancing::identity(2)
+        );
+    }
     assert!(Balancing::from_reference(&Mat::zeros(0, 0)).is_none());
     assert!(Balancing::from_reference(&Mat::zeros(2, 3)).is_none());
 
