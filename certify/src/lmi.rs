@@ -554,7 +554,8 @@ fn solve_lmi(
     }
     let trace = solver.trace.as_ref();
     let balancing = hint
-        .filter(|h| h.nrows() == k && h.ncols() == k)
+        // (`from_reference` refuses a hint that is not square.)
+        .filter(|h| h.nrows() == k)
         .and_then(Balancing::from_reference)
         .unwrap_or_else(|| Balancing::from_vertex_mean(vertices));
     let balanced: Vec<Mat<f64>> = vertices.iter().map(|m| balancing.to_balanced(m)).collect();

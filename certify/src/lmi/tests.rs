@@ -213,12 +213,74 @@ fn an_unusable_hint_falls_back_to_the_default_balancing() {
     let m = shear_pair(1.5);
     let solver = clarabel_only();
     let plain = common_lyapunov_with(&m, 0.2, None, &solver).unwrap();
-    for hint in [diag(&[1.0, 1.0, 1.0]), diag(&[1.0, -1.0]), Mat::zeros(2, 3)] {
+    for hint in [
+        diag(&[1.0, 1.0, 1.0]),
+        diag(&[1.0, -1.0]),
+        Mat::zeros(2, 3),
+        Mat::zeros(3, 2),
+    ] {
         assert_eq!(
             common_lyapunov_with(&m, 0.2, Some(&hint), &solver).unwrap(),
             plain
         );
     }
+}
+
+/// A usable hint is the balancing: at a = 0.5 the identity certifies the shear pair at
+/// α = 0.1 (`A₁ᵀ + A₁ + 0.2I` has eigenvalues −1.3 and −2.3), so with the hint 5I the
+/// balanced optimum is `P̃ = I` and Clarabel's certificate is the identity, where without
+/// a hint it is the vertex mean's `P_ref ∝ [4 1; 1 4]`.
+#[test]
+fn a_usable_hint_is_the_balancing() {
+    let m = shear_pair(0.5);
+    let solver = clarabel_only();
+    let hint = diag(&[5.0, 5.0]);
+    let LmiOutcome::Certified(c) = common_lyapunov_with(&m, 0.1, Some(&hint), &solver).unwrap()
+    else {
+        panic!("certified with the hint");
+    };
+    assert!(
+        (to_nalgebra(&c.p) - DMatrix::identity(2, 2)).amax() <= 1e-6,
+        "{:?}",
+        c.p
+    );
+    let LmiOutcome::Certified(plain) = common_lyapunov_with(&m, 0.1, None, &solver).unwrap() else {
+        panic!("certified without the hint");
+    };
+    assert!((plain.p[(0, 1)] - 1.0 / 3.0).abs() <= 1e-6, "{:?}", plain.p);
+}
+
+/// `verified` maps the balanced P̃ back, normalises it to `λ_min = 1` only when it is
+/// positive definite, and reports a failed check with the figures of P as mapped back:
+/// `diag(2, −1)` keeps its λ_min = −1 (normalising would report −2), `diag(1, 0)` its 0
+/// (normalising would divide by zero).
+#[test]
+fn a_p_that_is_not_positive_definite_fails_the_check_as_it_is() {
+    let m = shear_pair(0.5);
+    let identity = Balancing::identity(2);
+    for (p_tilde, min) in [(diag(&[2.0, -1.0]), -1.0), (diag(&[1.0, 0.0]), 0.0)] {
+        match verified(&m, &identity, &p_tilde, SdpStatus::Solved).unwrap() {
+            LmiOutcome::CheckFailed {
+                status, min_eig_p, ..
+            } => {
+                assert_eq!(status, SdpStatus::Solved);
+                assert_eq!(min_eig_p, min, "{p_tilde:?}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+    // A positive definite P̃ that certifies is normalised: 4I → I.
+    let LmiOutcome::Certified(c) = verified(
+        &m,
+        &identity,
+        &diag(&[4.0, 4.0]),
+        SdpStatus::BarrierFeasible,
+    )
+    .unwrap() else {
+        panic!("4I certifies the shear pair at a = 0.5");
+    };
+    assert_eq!(c.min_eig_p, 1.0);
+    assert_eq!(c.solver_status, SdpStatus::BarrierFeasible);
 }
 
 /// `verify_certificate` in closed form: for `M = −diag(1, 3)` and `P = diag(1, 2)`,
