@@ -581,3 +581,26 @@ fn the_clarabel_encoding_is_the_lifted_lmi() {
         )
     );
 }
+
+/// Where the barrier decides nothing — `M = −1` at α = 1 balanced by the hint 1, so
+/// `N = M + α = 0` exactly and the maximal margin is 0 — the quick variant reports
+/// `BarrierUndecided` without calling Clarabel, and the full solve asks Clarabel, whose
+/// `P = 1` (the LMI `0 ⪯ 0` holds) proves the rate 1.
+#[test]
+fn an_undecided_barrier_is_reported_by_the_quick_variant_and_decided_by_clarabel() {
+    let m = [diag(&[-1.0])];
+    let hint = diag(&[1.0]);
+    let solver = SolverOptions::default();
+    assert_eq!(
+        common_lyapunov_quick(&m, 1.0, Some(&hint), &solver).unwrap(),
+        LmiOutcome::SolverFailed {
+            status: SdpStatus::BarrierUndecided
+        }
+    );
+    let LmiOutcome::Certified(c) = common_lyapunov_with(&m, 1.0, Some(&hint), &solver).unwrap()
+    else {
+        panic!("Clarabel certifies the rate 1");
+    };
+    assert_eq!(c.solver_status, SdpStatus::Solved);
+    assert!((c.decay_rate - 1.0).abs() <= 1e-12);
+}
