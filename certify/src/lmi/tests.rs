@@ -428,30 +428,35 @@ fn the_balancing_is_the_documented_congruence() {
 /// one just below the bound, one at the floor, and a bisection whose bracket
 /// [α_P(floor), 0.999] at least halves each step (a certified step raises `lo` to at
 /// least its midpoint) until below 10⁻³ — at most ⌈log₂(999)⌉ = 10 steps.
+///
+/// The pair scaled by c has bound c and α* = c/4, and the tolerance is relative to the
+/// bound: at c = 1/4 the search must end within 2.5·10⁻⁴ of α*.
 #[test]
 fn the_rate_search_finds_the_largest_common_rate() {
-    let m = shear_pair(1.5);
-    for solver in [clarabel_only(), SolverOptions::default()] {
-        let search = max_decay_rate(&m, 1e-4, 1e-3, &solver).unwrap();
-        assert!((search.upper_bound - 1.0).abs() <= 1e-12);
-        assert!(
-            (3..=12).contains(&search.solves),
-            "{} solves",
-            search.solves
-        );
-        assert!(search.failure.is_none());
-        let best = search.best.expect("certified");
-        assert_certificate(&m, &best);
-        assert!(
-            best.decay_rate <= 0.25 + 1e-9,
-            "α_P ≤ α*: {}",
-            best.decay_rate
-        );
-        assert!(
-            best.decay_rate >= 0.25 - 1e-3,
-            "within the tolerance: {}",
-            best.decay_rate
-        );
+    for scale in [1.0, 0.25, 4.0] {
+        let m: Vec<Mat<f64>> = shear_pair(1.5).iter().map(|v| v * scale).collect();
+        let exact = 0.25 * scale;
+        for solver in [clarabel_only(), SolverOptions::default()] {
+            let search = max_decay_rate(&m, 1e-4 * scale, 1e-3, &solver).unwrap();
+            assert!((search.upper_bound - scale).abs() <= 1e-12 * scale);
+            assert!(
+                (3..=12).contains(&search.solves),
+                "{} solves",
+                search.solves
+            );
+            assert!(search.failure.is_none());
+            let best = search.best.expect("certified");
+            assert_certificate(&m, &best);
+            let rate = best.decay_rate;
+            assert!(
+                rate <= exact * (1.0 + 1e-9),
+                "α_P ≤ α*: {rate} at scale {scale}"
+            );
+            assert!(
+                rate >= exact - 1e-3 * scale,
+                "within the tolerance: {rate} at {scale}"
+            );
+        }
     }
 }
 
