@@ -515,13 +515,8 @@ fn svec(m: &DMatrix<f64>) -> Vec<f64> {
 #[test]
 fn the_clarabel_encoding_is_the_lifted_lmi() {
     let k = 3;
-    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-    let mut next = || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rng = coreg_design::rng::SplitMix64::new(0x9e37_79b9_7f4a_7c15);
+    let mut next = || rng.uniform() - 0.5;
     let vertices: Vec<Mat<f64>> = (0..2).map(|_| Mat::from_fn(k, k, |_, _| next())).collect();
     let alpha = 0.3;
     let p_full = {
