@@ -544,6 +544,33 @@ pub(crate) mod tests {
         ]
     }
 
+    /// The cone matrices at (P, t), entry by entry for a full symmetric P (k = 3, two
+    /// vertices): `−(N_vᵀP + PN_v) − tI`, then `P − I`, then `cI − P`.
+    #[test]
+    fn cone_matrices_are_the_documented_constraints() {
+        let k = 3;
+        let p = Mat::from_fn(k, k, |i, j| {
+            if i == j {
+                5.0 + i as f64
+            } else {
+                0.5 + (i + j) as f64
+            }
+        });
+        let ns: Vec<Mat<f64>> = (0..2)
+            .map(|v| Mat::from_fn(k, k, |i, j| (v + 1) as f64 * (i as f64 - 2.0 * j as f64)))
+            .collect();
+        let t = 0.75;
+        let cones = cone_matrices(&ns, &p, t);
+        assert_eq!(cones.len(), 4);
+        let eye = Mat::<f64>::identity(k, k);
+        for (v, n) in ns.iter().enumerate() {
+            let want = -(n.transpose() * &p + &p * n) - &eye * t;
+            assert_eq!(cones[v], want, "vertex {v}");
+        }
+        assert_eq!(cones[2], &p - &eye);
+        assert_eq!(cones[3], &eye * UPPER - &p);
+    }
+
     /// No vertex, no problem to decide.
     #[test]
     fn no_vertices_is_undecided() {
