@@ -590,11 +590,16 @@ pub(crate) mod tests {
                 panic!("α = {alpha}: {outcome:?}, expected Feasible");
             };
             assert_strictly_feasible(&m, alpha, &p);
+            // The start has t < 0, so a feasible stop takes at least one Newton step.
+            let steps = lines
+                .iter()
+                .find_map(|l| l.strip_prefix("barrier: feasible after "))
+                .and_then(|rest| rest.split(' ').next())
+                .and_then(|n| n.parse::<usize>().ok())
+                .unwrap_or_else(|| panic!("α = {alpha}: no feasible stop traced: {lines:?}"));
             assert!(
-                lines
-                    .iter()
-                    .any(|l| l.starts_with("barrier: feasible after")),
-                "α = {alpha}: the trace names the feasible stop: {lines:?}"
+                (1..=MAX_NEWTON).contains(&steps),
+                "α = {alpha}: {steps} steps"
             );
         }
         for alpha in [1.01, 1.5, 4.0] {
@@ -607,7 +612,18 @@ pub(crate) mod tests {
                 "α = {alpha}: the trace names the duality bound: {lines:?}"
             );
         }
-        assert_eq!(solve(&m, 1.0, None), BarrierOutcome::Undecided);
+        // At α = 1 the centrings go on until the Newton-step cap: the counts the trace
+        // reports grow with each centring and never pass the cap.
+        let (outcome, lines) = solve_traced(&m, 1.0);
+        assert_eq!(outcome, BarrierOutcome::Undecided);
+        let counts: Vec<usize> = lines
+            .iter()
+            .filter_map(|l| l.strip_prefix("barrier: newton "))
+            .filter_map(|rest| rest.split(',').next()?.parse().ok())
+            .collect();
+        assert!(counts.len() >= 2, "{lines:?}");
+        assert!(counts.windows(2).all(|w| w[0] < w[1]), "{counts:?}");
+        assert!(counts.iter().all(|&c| c <= MAX_NEWTON), "{counts:?}");
     }
 
     /// Two second-order Hurwitz matrices have a common quadratic Lyapunov function iff
