@@ -519,9 +519,7 @@ pub(crate) mod tests {
 
     /// Solves with a trace and returns the outcome with the trace's lines.
     fn solve_traced(vertices: &[Mat<f64>], alpha: f64) -> (BarrierOutcome, Vec<String>) {
-        let lines = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
-        let sink = std::sync::Arc::clone(&lines);
-        let trace = SolverTrace::new(move |l| sink.lock().expect("trace lock").push(l.to_owned()));
+        let (trace, lines) = crate::sdp::tests::collecting_trace();
         let outcome = solve(vertices, alpha, Some(&trace));
         let lines = lines.lock().expect("trace lock").clone();
         (outcome, lines)

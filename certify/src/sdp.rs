@@ -213,4 +213,4 @@ pub(crate) fn solve_with_clarabel(
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

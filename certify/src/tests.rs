@@ -433,12 +433,9 @@ fn lmi_statuses_on_small_known_cases() {
 
 #[test]
 fn the_solver_backend_and_trace_are_options() {
-    use sdp::{LmiBackend, SolverOptions, SolverTrace};
-    use std::sync::{Arc, Mutex};
+    use sdp::{LmiBackend, SolverOptions};
     let stable = Mat::from_fn(2, 2, |i, j| [[-1.0, 2.0], [0.0, -3.0]][i][j]);
-    let lines = Arc::new(Mutex::new(Vec::<String>::new()));
-    let sink = Arc::clone(&lines);
-    let trace = SolverTrace::new(move |l| sink.lock().expect("not poisoned").push(l.into()));
+    let (trace, lines) = sdp::tests::collecting_trace();
     let clarabel_only = SolverOptions {
         lmi_backend: LmiBackend::ClarabelOnly,
         trace: Some(trace.clone()),

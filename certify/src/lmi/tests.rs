@@ -138,13 +138,10 @@ fn clarabel_returns_the_minimum_trace_certificate_of_the_balanced_problem() {
 /// Clarabel never runs (the trace has no Clarabel line); with Clarabel alone it decides.
 #[test]
 fn the_quick_variant_accepts_the_barriers_refusal() {
-    let lines = std::sync::Arc::new(std::sync::Mutex::new(Vec::<String>::new()));
-    let sink = std::sync::Arc::clone(&lines);
+    let (trace, lines) = crate::sdp::tests::collecting_trace();
     let traced = SolverOptions {
         lmi_backend: LmiBackend::BarrierThenClarabel,
-        trace: Some(SolverTrace::new(move |l| {
-            sink.lock().expect("trace lock").push(l.to_owned());
-        })),
+        trace: Some(trace),
     };
     let m = shear_pair(1.5);
     assert_eq!(

@@ -101,9 +101,7 @@ fn predicates_and_severities_are_the_documented_ones() {
 /// builds and sends the line only when a trace is set.
 #[test]
 fn a_trace_receives_lines_only_when_set() {
-    let lines = Arc::new(Mutex::new(Vec::<String>::new()));
-    let sink = Arc::clone(&lines);
-    let trace = SolverTrace::new(move |l| sink.lock().expect("lock").push(l.to_owned()));
+    let (trace, lines) = collecting_trace();
     assert_eq!(trace, trace.clone());
     assert_ne!(trace, SolverTrace::new(|_| {}));
     assert_eq!(format!("{trace:?}"), "SolverTrace(..)");
@@ -124,7 +122,8 @@ fn one_variable_lp(lower: f64, upper: Option<f64>) -> (CscMatrix<f64>, Vec<f64>,
     (CscMatrix::new(m, 1, vec![0, m], rows, nz), vec![1.0], b)
 }
 
-fn traced() -> (SolverTrace, Arc<Mutex<Vec<String>>>) {
+/// A trace that keeps every line it receives, and the lines (shared by the crate's tests).
+pub(crate) fn collecting_trace() -> (SolverTrace, Arc<Mutex<Vec<String>>>) {
     let lines = Arc::new(Mutex::new(Vec::<String>::new()));
     let sink = Arc::clone(&lines);
     (
@@ -136,7 +135,7 @@ fn traced() -> (SolverTrace, Arc<Mutex<Vec<String>>>) {
 #[test]
 fn clarabel_reports_solved_infeasible_and_refused_problems() {
     let p = CscMatrix::<f64>::zeros((1, 1));
-    let (trace, lines) = traced();
+    let (trace, lines) = collecting_trace();
     let (a, q, b) = one_variable_lp(1.5, None);
     let cones = [SupportedConeT::NonnegativeConeT(1)];
     let (status, x) = solve_with_clarabel(
