@@ -374,9 +374,7 @@ pub fn place_with(
     let items = classify(poles)?;
     if let Some(s) = Prescale::needed(a, b, poles) {
         // One level deep: the scaled data lie in the safe range (`scale.rs`).
-        return place_with(s.a(a).as_ref(), s.b(b).as_ref(), &s.poles(poles), opts)
-            .map_err(|e| s.error_back(e))
-            .and_then(|p| s.placement_back(p));
+        return s.place(a, b, poles, |a, b, p| place_with(a, b, p, opts));
     }
     if n == 0 {
         return Ok(Placement {
@@ -709,9 +707,7 @@ pub fn place_single_input(
     let items = classify(poles)?;
     if let Some(s) = Prescale::needed(a, b, poles) {
         // One level deep: the scaled data lie in the safe range (`scale.rs`).
-        return place_single_input(s.a(a).as_ref(), s.b(b).as_ref(), &s.poles(poles))
-            .map_err(|e| s.error_back(e))
-            .and_then(|p| s.placement_back(p));
+        return s.place(a, b, poles, place_single_input);
     }
     if n == 0 {
         return Ok(Placement {
@@ -801,14 +797,9 @@ pub fn place_per_axis(
     let items = classify(poles)?;
     if let Some(s) = Prescale::needed(axis_a, axis_b, poles) {
         // One level deep: the scaled data lie in the safe range (`scale.rs`).
-        return place_per_axis(
-            s.a(axis_a).as_ref(),
-            s.b(axis_b).as_ref(),
-            n_axes,
-            &s.poles(poles),
-        )
-        .map_err(|e| s.error_back(e))
-        .and_then(|p| s.per_axis_back(p));
+        return s.place(axis_a, axis_b, poles, |a, b, p| {
+            place_per_axis(a, b, n_axes, p)
+        });
     }
     let groups = split_axes(&items, n_axes, k)?;
     let ad = Dense::from_mat(axis_a);

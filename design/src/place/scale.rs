@@ -72,7 +72,46 @@ fn pow2(e: i32) -> f64 {
     2.0_f64.powi(e)
 }
 
+/// A placement result that maps back from the prescaled problem to the original.
+pub(crate) trait MapBack: Sized {
+    /// The result for the original data.
+    ///
+    /// # Errors
+    /// [`PlaceError::Breakdown`] if a gain overflows or underflows f64.
+    fn map_back(self, s: &Prescale) -> Result<Self, PlaceError>;
+}
+
+impl MapBack for Placement {
+    fn map_back(self, s: &Prescale) -> Result<Self, PlaceError> {
+        s.placement_back(self)
+    }
+}
+
+impl MapBack for PerAxisPlacement {
+    fn map_back(self, s: &Prescale) -> Result<Self, PlaceError> {
+        s.per_axis_back(self)
+    }
+}
+
 impl Prescale {
+    /// Places the scaled problem `(A/σ, B/β, λ/σ)` with `place` and maps its result, or
+    /// its error, back to the units of the original.
+    ///
+    /// # Errors
+    /// `place`'s errors (modes and poles in the original units), and
+    /// [`PlaceError::Breakdown`] if a gain overflows or underflows f64.
+    pub fn place<T: MapBack>(
+        &self,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        poles: &[Complex],
+        place: impl FnOnce(MatRef<'_, f64>, MatRef<'_, f64>, &[Complex]) -> Result<T, PlaceError>,
+    ) -> Result<T, PlaceError> {
+        place(self.a(a).as_ref(), self.b(b).as_ref(), &self.poles(poles))
+            .map_err(|e| self.error_back(e))
+            .and_then(|r| r.map_back(self))
+    }
+
     /// The prescaling a validated problem needs, or `None` when its data are in the safe
     /// range (then it is placed unscaled).
     pub fn needed(a: MatRef<'_, f64>, b: MatRef<'_, f64>, poles: &[Complex]) -> Option<Self> {
@@ -92,19 +131,19 @@ impl Prescale {
     }
 
     /// `A/σ`.
-    pub fn a(&self, a: MatRef<'_, f64>) -> Mat<f64> {
+    fn a(&self, a: MatRef<'_, f64>) -> Mat<f64> {
         let f = pow2(-self.a_exponent);
         Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * f)
     }
 
     /// `B/β`.
-    pub fn b(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+    fn b(&self, b: MatRef<'_, f64>) -> Mat<f64> {
         let f = pow2(-self.b_exponent);
         Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] * f)
     }
 
     /// `λ/σ`.
-    pub fn poles(&self, poles: &[Complex]) -> Vec<Complex> {
+    fn poles(&self, poles: &[Complex]) -> Vec<Complex> {
         let f = pow2(-self.a_exponent);
         poles
             .iter()
@@ -146,7 +185,7 @@ impl Prescale {
     ///
     /// # Errors
     /// [`PlaceError::Breakdown`] if the gain overflows f64.
-    pub fn placement_back(&self, p: Placement) -> Result<Placement, PlaceError> {
+    fn placement_back(&self, p: Placement) -> Result<Placement, PlaceError> {
         Ok(Placement {
             gain: self.gain_back(&p.gain)?,
             achieved_poles: p
@@ -162,7 +201,7 @@ impl Prescale {
     ///
     /// # Errors
     /// [`PlaceError::Breakdown`] if a gain overflows f64.
-    pub fn per_axis_back(&self, p: PerAxisPlacement) -> Result<PerAxisPlacement, PlaceError> {
+    fn per_axis_back(&self, p: PerAxisPlacement) -> Result<PerAxisPlacement, PlaceError> {
         let back = |v: &[Complex]| v.iter().map(|&z| self.pole_back(z)).collect::<Vec<_>>();
         Ok(PerAxisPlacement {
             axis_gains: p
@@ -178,7 +217,7 @@ impl Prescale {
 
     /// An error of the scaled problem in the units of the original: the modes and
     /// poles it names are multiplied by σ.
-    pub fn error_back(&self, e: PlaceError) -> PlaceError {
+    fn error_back(&self, e: PlaceError) -> PlaceError {
         match e {
             PlaceError::Uncontrollable {
                 controllable_dim,
