@@ -681,4 +681,4 @@ pub fn max_decay_rate(
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

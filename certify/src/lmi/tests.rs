@@ -11,7 +11,7 @@ use super::*;
 use crate::barrier::tests::shear_pair;
 use nalgebra::DMatrix;
 
-fn to_nalgebra(m: &Mat<f64>) -> DMatrix<f64> {
+pub(crate) fn to_nalgebra(m: &Mat<f64>) -> DMatrix<f64> {
     DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
 }
 
@@ -487,7 +487,7 @@ fn the_rate_search_stops_at_the_bound_or_the_floor() {
 
 /// `svec` in Clarabel's convention: the upper triangle column by column, off-diagonal
 /// entries × √2.
-fn svec(m: &DMatrix<f64>) -> Vec<f64> {
+pub(crate) fn svec(m: &DMatrix<f64>) -> Vec<f64> {
     let k = m.nrows();
     let mut out = Vec::new();
     for j in 0..k {

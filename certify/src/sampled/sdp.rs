@@ -41,6 +41,9 @@ use coreg_lapack::clarabel::solver::{
 };
 use faer::{Mat, Side};
 
+#[cfg(test)]
+mod tests;
+
 /// The decision variables of the sampled-data LMI, in original coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampledVariables {
@@ -240,18 +243,27 @@ enum Var {
 /// relative 1e-3 within rounding of the boundary).
 pub const CLARABEL_MARGIN: f64 = 1e-3;
 
-/// Builds and solves the balanced SDP for one block of loops (already balanced).
-/// Returns the status and, when Clarabel returned a point, the balanced variables.
-pub(super) fn solve_balanced(
+/// The balanced SDP of one block in Clarabel's form `min cᵀx s.t. b − Ax ∈ K`
+/// (no quadratic term): the variables packed as in the module docs, the rows of
+/// `P̃ − I`, then `Ỹ − εI`, then `−L_c − εI` for every cone c in the order (loop,
+/// θ ∈ [`thetas`], τ ∈ {0, h}), each PSD cone in the scaled upper-triangle vectorisation.
+struct SampledProblem {
+    /// States s of the block.
+    states: usize,
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+    cost: Vec<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+}
+
+/// The balanced SDP for one block of loops (already balanced); `None` without loops.
+fn sampled_problem(
     loops: &[(Mat<f64>, Mat<f64>)],
     h: f64,
     alpha: f64,
     margin: f64,
-    max_iter: u32,
-) -> (SdpStatus, Option<SampledVariables>) {
-    let Some((f0, _)) = loops.first() else {
-        return (SdpStatus::InvalidData, None);
-    };
+) -> Option<SampledProblem> {
+    let (f0, _) = loops.first()?;
     let s = f0.nrows();
     let q = 3 * s;
     let ds = s * (s + 1) / 2;
@@ -426,27 +438,26 @@ pub(super) fn solve_balanced(
     for i in 0..s {
         cost[var_offset(Var::P) + tri(i, i)] = 1.0;
     }
-    let quad = CscMatrix::<f64>::zeros((nvars, nvars));
-    let mut cone_list: Vec<SupportedConeT<f64>> = vec![
+    let mut cones: Vec<SupportedConeT<f64>> = vec![
         SupportedConeT::PSDTriangleConeT(s),
         SupportedConeT::PSDTriangleConeT(s),
     ];
-    cone_list.extend((0..nc).map(|_| SupportedConeT::PSDTriangleConeT(q)));
-    let Ok(settings) = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(max_iter)
-        .build()
-    else {
-        return (SdpStatus::SetupFailed, None);
-    };
-    let Ok(mut solver) = DefaultSolver::new(&quad, &cost, &a, &b, &cone_list, settings) else {
-        return (SdpStatus::SetupFailed, None);
-    };
-    solver.solve();
-    let status = SdpStatus::from_clarabel(solver.solution.status);
-    let x = &solver.solution.x;
-    if x.len() != nvars || x.iter().any(|v| !v.is_finite()) {
-        return (status, None);
+    cones.extend((0..nc).map(|_| SupportedConeT::PSDTriangleConeT(q)));
+    Some(SampledProblem {
+        states: s,
+        a,
+        b,
+        cost,
+        cones,
+    })
+}
+
+/// The variables of a packed point x of [`sampled_problem`] (`None` unless x has the
+/// problem's length): upper triangles of P, U, Y column by column, then N column-major.
+fn unpack(s: usize, x: &[f64]) -> Option<SampledVariables> {
+    let ds = s * (s + 1) / 2;
+    if x.len() != 3 * ds + 2 * s * s {
+        return None;
     }
     let symm = |off: usize| {
         Mat::from_fn(s, s, |r, c| {
@@ -454,13 +465,53 @@ pub(super) fn solve_balanced(
             x[off + tri(i, j)]
         })
     };
-    let vars = SampledVariables {
-        p: symm(var_offset(Var::P)),
-        u: symm(var_offset(Var::U)),
-        y: symm(var_offset(Var::Y)),
-        n: Mat::from_fn(2 * s, s, |a, b| x[var_offset(Var::N) + a + 2 * s * b]),
+    Some(SampledVariables {
+        p: symm(0),
+        u: symm(ds),
+        y: symm(2 * ds),
+        n: Mat::from_fn(2 * s, s, |a, b| x[3 * ds + a + 2 * s * b]),
+    })
+}
+
+/// Builds and solves the balanced SDP for one block of loops (already balanced).
+/// Returns the status and, when Clarabel returned a finite point, the balanced
+/// variables; `InvalidData` without loops, `SetupFailed` when Clarabel refuses the data.
+pub(super) fn solve_balanced(
+    loops: &[(Mat<f64>, Mat<f64>)],
+    h: f64,
+    alpha: f64,
+    margin: f64,
+    max_iter: u32,
+) -> (SdpStatus, Option<SampledVariables>) {
+    let Some(problem) = sampled_problem(loops, h, alpha, margin) else {
+        return (SdpStatus::InvalidData, None);
     };
-    (status, Some(vars))
+    let nvars = problem.cost.len();
+    let quad = CscMatrix::<f64>::zeros((nvars, nvars));
+    let Ok(settings) = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(max_iter)
+        .build()
+    else {
+        return (SdpStatus::SetupFailed, None);
+    };
+    let Ok(mut solver) = DefaultSolver::new(
+        &quad,
+        &problem.cost,
+        &problem.a,
+        &problem.b,
+        &problem.cones,
+        settings,
+    ) else {
+        return (SdpStatus::SetupFailed, None);
+    };
+    solver.solve();
+    let status = SdpStatus::from_clarabel(solver.solution.status);
+    let x = &solver.solution.x;
+    if x.iter().any(|v| !v.is_finite()) {
+        return (status, None);
+    }
+    (status, unpack(problem.states, x))
 }
 
 /// Maps balanced variables back: `P = T^{-T} P̃ T⁻¹` (same for U, Y) and
