@@ -22,7 +22,7 @@
 //! entries `tr(W A_i W A_j)` are sums of `2c c' (Γ_vx Γ_yu + Γ_vy Γ_xu)`: O(pieces²) per
 //! cone, no q × q product per variable pair.
 
-use super::sdp::{a_nu, lmi_pair, thetas, tri, SampledVariables};
+use super::sdp::{a_nu, lmi_pair, thetas, tri, unpack, SampledVariables};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, Side};
 
@@ -80,20 +80,9 @@ impl Layout {
     fn nvars(&self) -> usize {
         3 * self.ds + 2 * self.s * self.s
     }
+    /// The variables of x (of length [`Self::nvars`], the encoding's packing).
     fn unpack(&self, x: &[f64]) -> SampledVariables {
-        let s = self.s;
-        let symm = |off: usize| {
-            Mat::from_fn(s, s, |r, c| {
-                let (i, j) = if r <= c { (r, c) } else { (c, r) };
-                x[off + tri(i, j)]
-            })
-        };
-        SampledVariables {
-            p: symm(0),
-            u: symm(self.ds),
-            y: symm(2 * self.ds),
-            n: Mat::from_fn(2 * s, s, |a, b| x[self.n(a, b)]),
-        }
+        unpack(self.s, x).expect("x has the layout's length")
     }
 }
 
@@ -488,28 +477,4 @@ pub(super) fn solve(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The rank-2 pieces reproduce the matrix-product LMI exactly (linear map check on
-    /// a seeded random x: both are linear in x, so one generic point suffices up to
-    /// rounding, ~1e-12 relative).
-    #[test]
-    fn pieces_match_matrix_products() {
-        let s = 4;
-        let mut rng = coreg_design::rng::SplitMix64(7);
-        let mut r = || rng.uniform() - 0.5;
-        let f = Mat::from_fn(s, s, |_, _| r());
-        let hm = Mat::from_fn(s, s, |_, _| r());
-        let prob = Problem::new(&[(f, hm)], 0.03, 0.7);
-        let x: Vec<f64> = (0..prob.lay.nvars()).map(|_| r()).collect();
-        let v = prob.lay.unpack(&x);
-        for (spec, (an, tau0)) in prob.specs.iter().zip(&prob.data) {
-            let (l0, lh) = lmi_pair(an, &v, prob.h);
-            let want = if *tau0 { l0 } else { lh };
-            let got = pieces_matrix(spec, &x);
-            let err = (&got - &want).norm_l2();
-            assert!(err < 1e-12 * want.norm_l2().max(1.0), "{err}");
-        }
-    }
-}
+mod tests;

@@ -454,7 +454,7 @@ fn sampled_problem(
 
 /// The variables of a packed point x of [`sampled_problem`] (`None` unless x has the
 /// problem's length): upper triangles of P, U, Y column by column, then N column-major.
-fn unpack(s: usize, x: &[f64]) -> Option<SampledVariables> {
+pub(super) fn unpack(s: usize, x: &[f64]) -> Option<SampledVariables> {
     let ds = s * (s + 1) / 2;
     if x.len() != 3 * ds + 2 * s * s {
         return None;
