@@ -285,6 +285,15 @@ impl LoopData {
             .iter()
             .map(|&w| loop_matrices(design, agent, w))
             .collect();
+        Self::from_loops(vertices, loops)
+    }
+
+    /// The loops `(F_v, H_v)` of the given vertices, split into decoupled blocks, each
+    /// balanced by the Lyapunov matrix of its vertex mean.
+    fn from_loops(
+        vertices: Vec<[f64; 3]>,
+        loops: Vec<(Mat<f64>, Mat<f64>)>,
+    ) -> Result<Self, EigenError> {
         let s = loops.first().map_or(0, |(f, _)| f.nrows());
         let mut blocks = Vec::new();
         for index in components(&loops, s) {
@@ -417,9 +426,7 @@ impl LoopData {
     ) -> Result<SampledLmiOutcome, EigenError> {
         let margins = self.verify(h, alpha, &vars)?;
         if margins.certifies() {
-            let mp = margins.min_eig_p;
-            let scale = if mp > 0.0 { 1.0 / mp } else { 1.0 };
-            let variables = vars.scaled(scale);
+            let variables = vars.normalised()?;
             Ok(SampledLmiOutcome::Certified(Box::new(SampledCertificate {
                 sample_time: h,
                 decay_rate: alpha,

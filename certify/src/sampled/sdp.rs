@@ -67,6 +67,20 @@ impl SampledVariables {
             n: &self.n * c,
         }
     }
+
+    /// The variables scaled to `λ_min(P) = 1` when P is positive definite (finite
+    /// `λ_min(P) > 0`), else unchanged.
+    ///
+    /// # Errors
+    /// [`EigenError`] if faer's symmetric eigensolver fails on P.
+    pub fn normalised(&self) -> Result<Self, EigenError> {
+        let mp = min_eig(&self.p)?;
+        Ok(if mp > 0.0 && mp.is_finite() {
+            self.scaled(1.0 / mp)
+        } else {
+            self.clone()
+        })
+    }
 }
 
 /// Margins of an independent check (original coordinates, `λ_min(P) = 1` normalised
@@ -181,12 +195,7 @@ pub fn verify_variables(
     alpha: f64,
     vars: &SampledVariables,
 ) -> Result<SampledMargins, EigenError> {
-    let mp = min_eig(&vars.p)?;
-    let v = if mp > 0.0 && mp.is_finite() {
-        vars.scaled(1.0 / mp)
-    } else {
-        vars.clone()
-    };
+    let v = vars.normalised()?;
     let mut m = SampledMargins {
         min_eig_p: min_eig(&v.p)?,
         min_eig_u: min_eig(&v.u)?,

@@ -628,3 +628,225 @@ fn the_rate_bound_is_the_smaller_of_the_discrete_and_continuous_bounds() {
     }
     assert!(-vertex_radius(&d, a, 0.05).ln() / 0.05 < continuous);
 }
+
+/// The loop data of scalar loops `x' = −a x − k x_k`, one per (a, k), as vertices.
+fn scalar_data(loops: &[(f64, f64)]) -> LoopData {
+    LoopData::from_loops(
+        loops.iter().map(|&(a, _)| [a, 0.0, 0.0]).collect(),
+        loops.iter().map(|&(a, k)| first_order_loop(a, k)).collect(),
+    )
+    .unwrap()
+}
+
+/// Whether the LMI (solve and check) certifies the data at (h, α).
+fn certifies_at(data: &LoopData, h: f64, alpha: f64) -> bool {
+    data.certify(h, alpha, &SampledOptions::default())
+        .unwrap()
+        .certificate()
+        .is_some()
+}
+
+/// The largest of `points` the LMI certifies, after checking that its decisions are
+/// monotone on them (certified below some point, not above): the scan the bisections
+/// must agree with.
+fn scanned_limit(points: &[f64], certified: impl Fn(f64) -> bool) -> f64 {
+    let decisions: Vec<bool> = points.iter().map(|&p| certified(p)).collect();
+    let first_fail = decisions.iter().position(|&d| !d).unwrap_or(points.len());
+    assert!(
+        decisions[first_fail..].iter().all(|&d| !d),
+        "non-monotone decisions {decisions:?}"
+    );
+    assert!(first_fail > 0, "nothing certified on {points:?}");
+    points[first_fail - 1]
+}
+
+/// The h and α searches on scalar loops end where a scan of the same decisions
+/// (50 and 40 points) puts the limit, to their tolerances, with a certificate that
+/// verifies at the figures reported: `x' = −x_k` (h_nec = 2; the LMI reaches 1.98),
+/// `x' = −x − 0.5x_k` (Schur at every h, so the search's upper end 1 itself) and
+/// `x' = −x − 3x_k` (h_nec = ln 2). The rate never exceeds the bound at h, and the
+/// solve counts are at least one and at most the bisection's steps.
+#[test]
+fn the_searches_agree_with_a_scan_of_the_lmis_decisions() {
+    let opts = SampledOptions::default();
+    let tol = opts.h_tolerance;
+    for (a, k, hi) in [
+        (0.0, 1.0, 2.0),
+        (1.0, 0.5, 1.0),
+        (1.0, 3.0, first_order_bound(1.0, 3.0)),
+    ] {
+        let data = scalar_data(&[(a, k)]);
+        let (h_max, cert, solves) = largest_h(&data, hi, &opts).unwrap();
+        let cert = cert.expect("a certified sample time");
+        assert_eq!(cert.sample_time, h_max);
+        assert_eq!(cert.decay_rate, 0.0);
+        assert!(data
+            .verify(h_max, 0.0, &cert.variables)
+            .unwrap()
+            .certifies());
+        assert_eq!(
+            cert.margins,
+            data.verify(h_max, 0.0, &cert.variables).unwrap()
+        );
+        assert!(h_max <= hi, "{h_max} beyond {hi}");
+        let grid: Vec<f64> = (1..=50).map(|i| hi * f64::from(i) / 50.0).collect();
+        let scanned = scanned_limit(&grid, |h| certifies_at(&data, h, 0.0));
+        assert!(
+            h_max >= scanned * (1.0 - tol),
+            "a = {a}, k = {k}: {h_max} against the scan's {scanned}"
+        );
+        assert!((1..=9).contains(&solves), "{solves} solves");
+        for h in [0.05, 0.2, 0.5 * h_max] {
+            let bound = data.rate_bound(h).unwrap();
+            let (cert, solves) = max_rate(&data, h, &opts).unwrap();
+            let cert = cert.expect("a certified rate");
+            let rate = cert.decay_rate;
+            assert_eq!(cert.sample_time, h);
+            assert!(rate <= bound, "{rate} above the bound {bound}");
+            assert!(data.verify(h, rate, &cert.variables).unwrap().certifies());
+            assert_eq!(cert.margins, data.verify(h, rate, &cert.variables).unwrap());
+            let grid: Vec<f64> = (0..=40).map(|i| bound * f64::from(i) / 40.0).collect();
+            let scanned = scanned_limit(&grid, |alpha| certifies_at(&data, h, alpha));
+            assert!(
+                rate >= scanned - opts.rate_tolerance * bound,
+                "a = {a}, k = {k}, h = {h}: {rate} against the scan's {scanned}"
+            );
+            assert!((1..=10).contains(&solves), "{solves} solves");
+        }
+    }
+}
+
+/// Nothing to certify: an unstable loop has a negative rate bound (no solve) and no
+/// certified sample time (every probe refuted); the vertices `x' = −0.1x_k` and
+/// `x' = −x_k` at h = 1.8 are both Schur (Γ = 1 − kh = 0.82 and −0.8) but beyond the
+/// common LMI (which ends near 1.6), so the probe and the rate-0 solve both fail (two
+/// solves).
+#[test]
+fn the_searches_report_nothing_where_nothing_is_certified() {
+    let opts = SampledOptions::default();
+    let unstable = scalar_data(&[(-0.5, 0.0)]);
+    assert!(unstable.rate_bound(0.1).unwrap() < 0.0);
+    assert_eq!(max_rate(&unstable, 0.1, &opts).unwrap(), (None, 0));
+    let (h_max, cert, solves) = largest_h(&unstable, 1.0, &opts).unwrap();
+    assert_eq!((h_max, cert), (0.0, None));
+    assert!(solves >= 7, "{solves}: the bisection to 1 % of 1");
+    let pair = scalar_data(&[(0.0, 0.1), (0.0, 1.0)]);
+    assert!(pair.rate_bound(1.8).unwrap() > 0.0);
+    assert_eq!(max_rate(&pair, 1.8, &opts).unwrap(), (None, 2));
+}
+
+/// `stretch` keeps the certificate's variables and rate and ends at the largest h they
+/// verify, to the tolerance: they verify there and not a tolerance further (the check is
+/// monotone in h for fixed variables, module docs); an upper end they verify is returned
+/// exactly, and one at or below the certificate's own h returns it unchanged.
+#[test]
+fn stretch_ends_where_the_same_variables_stop_verifying() {
+    let data = scalar_data(&[(0.0, 1.0)]);
+    let opts = SampledOptions::default();
+    let cert = data
+        .certify(0.5, 0.0, &opts)
+        .unwrap()
+        .certificate()
+        .expect("certified at h = 0.5");
+    let tol = 1e-3;
+    let got = data.stretch(cert.clone(), 2.0, tol).unwrap();
+    let verifies = |h: f64| data.verify(h, 0.0, &cert.variables).unwrap().certifies();
+    assert!(got.sample_time > 0.5 && got.sample_time < 2.0);
+    assert!(verifies(got.sample_time));
+    assert!(!verifies(got.sample_time / (1.0 - tol)));
+    assert_eq!(got.variables, cert.variables);
+    assert_eq!(got.decay_rate, cert.decay_rate);
+    assert_eq!(
+        got.margins,
+        data.verify(got.sample_time, 0.0, &cert.variables).unwrap()
+    );
+    let exact = data.stretch(cert.clone(), got.sample_time, tol).unwrap();
+    assert_eq!(exact.sample_time, got.sample_time);
+    assert_eq!(data.stretch(cert.clone(), 0.5, tol).unwrap(), cert);
+    assert_eq!(data.stretch(cert.clone(), 0.25, tol).unwrap(), cert);
+}
+
+/// The verdict on assembled variables: variables that verify are certified, normalised
+/// to `λ_min(P) = 1` with the margins of the normalised variables; variables that fail
+/// are a failed check when the solver claimed a solution and a solver failure otherwise.
+#[test]
+fn the_judgement_normalises_a_certificate_and_names_a_failed_check() {
+    let data = scalar_data(&[(1.0, 0.5)]);
+    let opts = SampledOptions::default();
+    let cert = data
+        .certify(0.2, 0.0, &opts)
+        .unwrap()
+        .certificate()
+        .expect("certified");
+    let p = cert.variables.p[(0, 0)];
+    assert!((p - 1.0).abs() <= 1e-15, "λ_min(P) = {p}");
+    let big = cert.variables.scaled(8.0);
+    let SampledLmiOutcome::Certified(c) = data
+        .judge(big.clone(), 0.2, 0.0, SdpStatus::BarrierFeasible)
+        .unwrap()
+    else {
+        panic!("certified");
+    };
+    assert_eq!(c.variables, big.scaled(1.0 / 8.0));
+    assert_eq!(c.margins, data.verify(0.2, 0.0, &c.variables).unwrap());
+    assert_eq!(
+        (c.sample_time, c.decay_rate, c.solver),
+        (0.2, 0.0, SdpStatus::BarrierFeasible)
+    );
+    let wrong = cert.variables.scaled(-1.0);
+    let margins = data.verify(0.2, 0.0, &wrong).unwrap();
+    assert_eq!(
+        data.judge(wrong.clone(), 0.2, 0.0, SdpStatus::Solved)
+            .unwrap(),
+        SampledLmiOutcome::CheckFailed {
+            status: SdpStatus::Solved,
+            margins
+        }
+    );
+    assert_eq!(
+        data.judge(wrong, 0.2, 0.0, SdpStatus::MaxIterations)
+            .unwrap(),
+        SampledLmiOutcome::SolverFailed {
+            status: SdpStatus::MaxIterations
+        }
+    );
+}
+
+/// Loops beyond `max_lmi_states` get the necessary side only: the check at h and the
+/// vertex bound as `necessary_check` and `necessary_sample_time_bound` (vertices only,
+/// tolerance 10⁻³) give them, no solve, no certificate, h_max and rate 0.
+#[test]
+fn a_loop_beyond_the_lmi_size_gets_the_necessary_side_only() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    let opts = SampledOptions {
+        samples: 16,
+        max_lmi_states: 11,
+        ..SampledOptions::default()
+    };
+    let report = certify_sampled_loop(&d, a, 0.05, Some(0.5), &opts).unwrap();
+    assert_eq!(report.agent, a.agent);
+    assert_eq!(
+        report.necessary,
+        necessary_check(&d, a, 0.05, &opts).unwrap()
+    );
+    let vertices_only = SampledOptions {
+        samples: 0,
+        h_tolerance: 1e-3,
+        ..opts
+    };
+    assert_eq!(
+        report.necessary_bound,
+        necessary_sample_time_bound(&d, a, &vertices_only).unwrap()
+    );
+    assert_eq!(
+        (
+            report.certified_h_max,
+            report.rate_at_h,
+            report.solves,
+            report.tightness
+        ),
+        (0.0, 0.0, 0, 0.0)
+    );
+    assert!(report.certificate_h_max.is_none() && report.certificate_at_h.is_none());
+}
