@@ -2117,3 +2117,23 @@ fn prescaled_errors_are_in_the_units_of_the_input() {
         "{err:?}"
     );
 }
+
+/// The public pre-check of a pole set (used by scenario validation) applies the
+/// placement's own rule: conjugate pairs within a relative 1e-12 and real poles pass;
+/// an unmatched pole or a non-finite one is named.
+#[test]
+fn conjugate_pairs_checks_the_placements_rule() {
+    assert_eq!(
+        conjugate_pairs(&[c(-1., 2.), c(-3., 0.), c(-1., -2. * (1.0 + 1e-13))]),
+        Ok(())
+    );
+    assert_eq!(conjugate_pairs(&[]), Ok(()));
+    assert_eq!(
+        conjugate_pairs(&[c(-1., 2.), c(-1., -2.5)]),
+        Err(PlaceError::NotConjugateClosed { pole: c(-1., 2.) })
+    );
+    assert_eq!(
+        conjugate_pairs(&[c(-1., 0.), c(f64::NAN, 0.)]),
+        Err(PlaceError::NonFinite { what: "poles" })
+    );
+}
