@@ -410,8 +410,9 @@ fn robust_gain(
     let s = svd.S().column_vector();
     let smax = s[0];
     let rtol = (n.max(m) as f64) * f64::EPSILON * smax;
+    // r = 0 exactly when B = 0: otherwise s[0] = smax > rtol, as max(n, m)·ε < 1.
     let r = (0..n.min(m)).filter(|&i| s[i] > rtol).count();
-    if smax == 0.0 || r == 0 {
+    if r == 0 {
         return Err(PlaceError::ZeroInputRank);
     }
     for (item, count) in multiplicities(items) {
