@@ -2137,3 +2137,48 @@ fn conjugate_pairs_checks_the_placements_rule() {
         Err(PlaceError::NonFinite { what: "poles" })
     );
 }
+
+/// The loop's eigenvalues for any gain: those of `A + BK` in closed form
+/// (`[[0, 1], [−2, −3]]`, eigenvalues −1 and −2), each inconsistent shape named, and a
+/// loop that overflows refused.
+#[test]
+fn closed_loop_poles_checks_every_shape_and_finiteness() {
+    let a = Mat::from_fn(2, 2, |i, j| if j == i + 1 { 1.0 } else { 0.0 });
+    let b = Mat::from_fn(2, 1, |i, _| if i == 1 { 1.0 } else { 0.0 });
+    let k = Mat::from_fn(1, 2, |_, j| [-2.0, -3.0][j]);
+    let poles = closed_loop_poles(a.as_ref(), b.as_ref(), k.as_ref()).unwrap();
+    assert_eq!(poles.len(), 2);
+    for (p, want) in poles.iter().zip([c(-2., 0.), c(-1., 0.)]) {
+        assert!((p - want).norm() <= 1e-14, "{poles:?}");
+    }
+    let wide = Mat::<f64>::zeros(2, 3);
+    let tall = Mat::<f64>::zeros(3, 1);
+    let k2 = Mat::<f64>::zeros(2, 2);
+    let k3 = Mat::<f64>::zeros(1, 3);
+    for (a, b, k) in [
+        (wide.as_ref(), b.as_ref(), k.as_ref()),
+        (a.as_ref(), tall.as_ref(), k.as_ref()),
+        (a.as_ref(), b.as_ref(), k2.as_ref()),
+        (a.as_ref(), b.as_ref(), k3.as_ref()),
+    ] {
+        assert!(
+            matches!(
+                closed_loop_poles(a, b, k),
+                Err(PlaceError::DimensionMismatch { .. })
+            ),
+            "A {}×{}, B {}×{}, K {}×{}",
+            a.nrows(),
+            a.ncols(),
+            b.nrows(),
+            b.ncols(),
+            k.nrows(),
+            k.ncols()
+        );
+    }
+    let huge = Mat::from_fn(1, 2, |_, _| f64::MAX);
+    let big_b = Mat::from_fn(2, 1, |_, _| 4.0);
+    assert!(matches!(
+        closed_loop_poles(a.as_ref(), big_b.as_ref(), huge.as_ref()),
+        Err(PlaceError::Breakdown { .. })
+    ));
+}
