@@ -16,27 +16,35 @@ fn random(rng: &mut coreg_design::rng::SplitMix64, rows: usize, cols: usize) -> 
 }
 
 /// `R + Rᵀ + shift·I`, symmetric.
-fn random_symmetric(rng: &mut coreg_design::rng::SplitMix64, shift: f64) -> Mat<f64> {
-    let r = random(rng, S, S);
-    Mat::from_fn(S, S, |i, j| {
+fn random_symmetric_of(rng: &mut coreg_design::rng::SplitMix64, s: usize, shift: f64) -> Mat<f64> {
+    let r = random(rng, s, s);
+    Mat::from_fn(s, s, |i, j| {
         r[(i, j)] + r[(j, i)] + if i == j { shift } else { 0.0 }
     })
 }
 
 fn random_variables(seed: u64) -> SampledVariables {
+    random_variables_of(seed, S)
+}
+
+fn random_variables_of(seed: u64, s: usize) -> SampledVariables {
     let mut rng = coreg_design::rng::SplitMix64::new(seed);
     SampledVariables {
-        p: random_symmetric(&mut rng, 3.0),
-        u: random_symmetric(&mut rng, 2.5),
-        y: random_symmetric(&mut rng, 0.5),
-        n: random(&mut rng, 2 * S, S),
+        p: random_symmetric_of(&mut rng, s, 3.0),
+        u: random_symmetric_of(&mut rng, s, 2.5),
+        y: random_symmetric_of(&mut rng, s, 0.5),
+        n: random(&mut rng, 2 * s, s),
     }
 }
 
 fn random_loops(seed: u64, count: usize) -> Vec<(Mat<f64>, Mat<f64>)> {
+    random_loops_of(seed, count, S)
+}
+
+fn random_loops_of(seed: u64, count: usize, s: usize) -> Vec<(Mat<f64>, Mat<f64>)> {
     let mut rng = coreg_design::rng::SplitMix64::new(seed);
     (0..count)
-        .map(|_| (random(&mut rng, S, S), random(&mut rng, S, S)))
+        .map(|_| (random(&mut rng, s, s), random(&mut rng, s, s)))
         .collect()
 }
 
@@ -98,20 +106,22 @@ fn assert_close(got: &DMatrix<f64>, want: &DMatrix<f64>, what: &str) {
 }
 
 /// The cones the independent check and the encoding impose: every loop, θ ∈ {1, e^{αh}}
-/// (θ = 1 alone at α = 0), τ ∈ {0, h}.
+/// (θ = 1 alone at α = 0), τ ∈ {0, h}; at s = 1, 2 and 3 (s = 2 alone would not tell
+/// `2s` from `s + 2`).
 #[test]
 fn the_lmi_pair_is_the_documented_pair_at_every_theta() {
-    let v = random_variables(11);
-    let loops = random_loops(12, 2);
     assert_eq!(thetas(0.0, 0.3), vec![1.0]);
     assert_eq!(thetas(0.7, 0.3), vec![1.0, (0.7_f64 * 0.3).exp()]);
-    for (f, hm) in &loops {
-        for (alpha, h) in [(0.0, 0.3), (0.7, 0.3), (1.9, 0.05)] {
-            for theta in thetas(alpha, h) {
-                let (l0, lh) = lmi_pair(&a_nu(f, hm, alpha, theta), &v, h);
-                let (w0, wh) = documented_pair(f, hm, alpha, theta, &v, h);
-                assert_close(&to_nalgebra(&l0), &w0, "L0");
-                assert_close(&to_nalgebra(&lh), &wh, "Lh");
+    for s in 1..=3 {
+        let v = random_variables_of(11, s);
+        for (f, hm) in &random_loops_of(12, 2, s) {
+            for (alpha, h) in [(0.0, 0.3), (0.7, 0.3), (1.9, 0.05)] {
+                for theta in thetas(alpha, h) {
+                    let (l0, lh) = lmi_pair(&a_nu(f, hm, alpha, theta), &v, h);
+                    let (w0, wh) = documented_pair(f, hm, alpha, theta, &v, h);
+                    assert_close(&to_nalgebra(&l0), &w0, "L0");
+                    assert_close(&to_nalgebra(&lh), &wh, "Lh");
+                }
             }
         }
     }
@@ -120,16 +130,17 @@ fn the_lmi_pair_is_the_documented_pair_at_every_theta() {
 /// A packed point of the problem: P, U, Y upper triangles column by column, N
 /// column-major.
 fn pack(v: &SampledVariables) -> Vec<f64> {
+    let s = v.p.nrows();
     let mut x = Vec::new();
     for m in [&v.p, &v.u, &v.y] {
-        for j in 0..S {
+        for j in 0..s {
             for i in 0..=j {
                 x.push(m[(i, j)]);
             }
         }
     }
-    for j in 0..S {
-        for i in 0..2 * S {
+    for j in 0..s {
+        for i in 0..2 * s {
             x.push(v.n[(i, j)]);
         }
     }
@@ -137,56 +148,62 @@ fn pack(v: &SampledVariables) -> Vec<f64> {
 }
 
 /// The Clarabel encoding as linear algebra: at a random point x (two loops, α > 0, so 8
-/// cones), `b − Ax` is `svec(P − I)`, then `svec(Y − εI)`, then `svec(−L_c − εI)` for
-/// every cone in the order (loop, θ, τ = 0 then h), with L_c the documented pair; the
-/// objective is trace P; `unpack` inverts the packing and refuses a wrong length.
+/// cones; s = 2 and 3), `b − Ax` is `svec(P − I)`, then `svec(Y − εI)`, then
+/// `svec(−L_c − εI)` for every cone in the order (loop, θ, τ = 0 then h), with L_c the
+/// documented pair; the objective is trace P; `unpack` inverts the packing and refuses a
+/// wrong length.
 #[test]
 fn the_clarabel_encoding_is_the_sampled_lmi() {
-    let v = random_variables(21);
-    let loops = random_loops(22, 2);
     let (h, alpha, eps) = (0.2, 0.9, 1e-3);
-    let problem = sampled_problem(&loops, h, alpha, eps).expect("loops given");
-    assert_eq!(problem.states, S);
-    let x = pack(&v);
-    let (ds, dq) = (S * (S + 1) / 2, 3 * S * (3 * S + 1) / 2);
-    assert_eq!(x.len(), 3 * ds + 2 * S * S);
-    let a = &problem.a;
-    assert_eq!((a.m, a.n), (2 * ds + 8 * dq, x.len()));
-    let mut residual = problem.b.clone();
-    for (col, xc) in x.iter().enumerate() {
-        for idx in a.colptr[col]..a.colptr[col + 1] {
-            residual[a.rowval[idx]] -= a.nzval[idx] * xc;
-        }
-    }
-    let eye = |k: usize| DMatrix::<f64>::identity(k, k);
-    let mut want = svec(&(to_nalgebra(&v.p) - eye(S)));
-    want.extend(svec(&(to_nalgebra(&v.y) - eye(S) * eps)));
-    for (f, hm) in &loops {
-        for theta in thetas(alpha, h) {
-            let (l0, lh) = documented_pair(f, hm, alpha, theta, &v, h);
-            for l in [l0, lh] {
-                want.extend(svec(&(-l - eye(3 * S) * eps)));
+    for s in [2, 3] {
+        let v = random_variables_of(21, s);
+        let loops = random_loops_of(22, 2, s);
+        let problem = sampled_problem(&loops, h, alpha, eps).expect("loops given");
+        assert_eq!(problem.states, s);
+        let x = pack(&v);
+        let (ds, dq) = (s * (s + 1) / 2, 3 * s * (3 * s + 1) / 2);
+        assert_eq!(x.len(), 3 * ds + 2 * s * s);
+        let a = &problem.a;
+        assert_eq!((a.m, a.n), (2 * ds + 8 * dq, x.len()));
+        let mut residual = problem.b.clone();
+        for (col, xc) in x.iter().enumerate() {
+            for idx in a.colptr[col]..a.colptr[col + 1] {
+                residual[a.rowval[idx]] -= a.nzval[idx] * xc;
             }
         }
+        let eye = |k: usize| DMatrix::<f64>::identity(k, k);
+        let mut want = svec(&(to_nalgebra(&v.p) - eye(s)));
+        want.extend(svec(&(to_nalgebra(&v.y) - eye(s) * eps)));
+        for (f, hm) in &loops {
+            for theta in thetas(alpha, h) {
+                let (l0, lh) = documented_pair(f, hm, alpha, theta, &v, h);
+                for l in [l0, lh] {
+                    want.extend(svec(&(-l - eye(3 * s) * eps)));
+                }
+            }
+        }
+        assert_eq!(residual.len(), want.len());
+        for (r, (got, w)) in residual.iter().zip(&want).enumerate() {
+            assert!(
+                (got - w).abs() <= 1e-12,
+                "s = {s}, row {r}: {got} against {w}"
+            );
+        }
+        let trace: f64 = (0..s).map(|i| v.p[(i, i)]).sum();
+        let objective: f64 = problem.cost.iter().zip(&x).map(|(c, x)| c * x).sum();
+        assert!((objective - trace).abs() <= 1e-12);
+        let mut cones = vec![SupportedConeT::<f64>::PSDTriangleConeT(s); 2];
+        cones.extend(std::iter::repeat_n(
+            SupportedConeT::PSDTriangleConeT(3 * s),
+            8,
+        ));
+        assert_eq!(format!("{:?}", problem.cones), format!("{cones:?}"));
+        assert_eq!(unpack(s, &x), Some(v));
+        assert_eq!(unpack(s, &x[1..]), None);
+        // At α = 0 there is one θ: 2 cones per loop.
+        let problem = sampled_problem(&loops, h, 0.0, eps).expect("loops given");
+        assert_eq!(problem.cones.len(), 2 + 4);
     }
-    assert_eq!(residual.len(), want.len());
-    for (r, (got, w)) in residual.iter().zip(&want).enumerate() {
-        assert!((got - w).abs() <= 1e-12, "row {r}: {got} against {w}");
-    }
-    let trace = v.p[(0, 0)] + v.p[(1, 1)];
-    let objective: f64 = problem.cost.iter().zip(&x).map(|(c, x)| c * x).sum();
-    assert!((objective - trace).abs() <= 1e-12);
-    let mut cones = vec![SupportedConeT::<f64>::PSDTriangleConeT(S); 2];
-    cones.extend(std::iter::repeat_n(
-        SupportedConeT::PSDTriangleConeT(3 * S),
-        8,
-    ));
-    assert_eq!(format!("{:?}", problem.cones), format!("{cones:?}"));
-    assert_eq!(unpack(S, &x), Some(v));
-    assert_eq!(unpack(S, &x[1..]), None);
-    // At α = 0 there is one θ: 2 cones per loop.
-    let problem = sampled_problem(&loops, h, 0.0, eps).expect("loops given");
-    assert_eq!(problem.cones.len(), 2 + 4);
     assert!(sampled_problem(&[], h, alpha, eps).is_none());
     assert_eq!(
         solve_balanced(&[], h, alpha, eps, 10),
@@ -212,31 +229,33 @@ fn clarabel_solves_a_scalar_loop_that_the_check_accepts() {
 
 /// The map back is the documented congruence: `T̃ᵀ P T = P̃` for P, U, Y and
 /// `diag(T, T)ᵀ N T = Ñ`, checked with nalgebra from a balancing of a random reference;
-/// the margin scale is `λ_min(TᵀT)`.
+/// the margin scale is `λ_min(TᵀT)`; at s = 2 and 3.
 #[test]
 fn balanced_variables_map_back_by_congruence() {
-    let mut rng = coreg_design::rng::SplitMix64::new(31);
-    let reference = random_symmetric(&mut rng, 4.0);
-    let bal = Balancing::from_reference(&reference).expect("positive definite");
-    let balanced = random_variables(32);
-    let back = to_original(&bal, &balanced);
-    let t = to_nalgebra(&bal.t);
-    let congruence = |m: &Mat<f64>| t.transpose() * to_nalgebra(m) * &t;
-    assert_close(&congruence(&back.p), &to_nalgebra(&balanced.p), "P");
-    assert_close(&congruence(&back.u), &to_nalgebra(&balanced.u), "U");
-    assert_close(&congruence(&back.y), &to_nalgebra(&balanced.y), "Y");
-    let mut tt = DMatrix::<f64>::zeros(2 * S, 2 * S);
-    tt.view_mut((0, 0), (S, S)).copy_from(&t);
-    tt.view_mut((S, S), (S, S)).copy_from(&t);
-    assert_close(
-        &(tt.transpose() * to_nalgebra(&back.n) * &t),
-        &to_nalgebra(&balanced.n),
-        "N",
-    );
-    let gram = t.transpose() * &t;
-    let want = gram.symmetric_eigenvalues().min();
-    let got = margin_scale(&bal).unwrap();
-    assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
+    for s in [2, 3] {
+        let mut rng = coreg_design::rng::SplitMix64::new(31);
+        let reference = random_symmetric_of(&mut rng, s, 4.0);
+        let bal = Balancing::from_reference(&reference).expect("positive definite");
+        let balanced = random_variables_of(32, s);
+        let back = to_original(&bal, &balanced);
+        let t = to_nalgebra(&bal.t);
+        let congruence = |m: &Mat<f64>| t.transpose() * to_nalgebra(m) * &t;
+        assert_close(&congruence(&back.p), &to_nalgebra(&balanced.p), "P");
+        assert_close(&congruence(&back.u), &to_nalgebra(&balanced.u), "U");
+        assert_close(&congruence(&back.y), &to_nalgebra(&balanced.y), "Y");
+        let mut tt = DMatrix::<f64>::zeros(2 * s, 2 * s);
+        tt.view_mut((0, 0), (s, s)).copy_from(&t);
+        tt.view_mut((s, s), (s, s)).copy_from(&t);
+        assert_close(
+            &(tt.transpose() * to_nalgebra(&back.n) * &t),
+            &to_nalgebra(&balanced.n),
+            "N",
+        );
+        let gram = t.transpose() * &t;
+        let want = gram.symmetric_eigenvalues().min();
+        let got = margin_scale(&bal).unwrap();
+        assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
+    }
 }
 
 fn lambda_max(m: &DMatrix<f64>) -> f64 {
