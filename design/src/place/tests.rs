@@ -2182,3 +2182,26 @@ fn closed_loop_poles_checks_every_shape_and_finiteness() {
         Err(PlaceError::Breakdown { .. })
     ));
 }
+
+/// Single-input placement with a repeated pole makes the closed loop defective: its
+/// eigenvector condition is ∞ as documented (not the condition of a nearly singular
+/// eigenvector matrix), finite for distinct poles. (`place` refuses a multiplicity
+/// above rank B, so only the single-input entry point meets this.)
+#[test]
+fn a_repeated_single_input_pole_reports_an_infinite_condition() {
+    let (a, b) = augmented_plant((5.0, -10.0, 8.0), 1, 0); // 3 states, one input
+    for poles in [
+        [c(-1., 0.), c(-1., 0.), c(-2., 0.)],
+        [c(-1., 1.), c(-1., -1.), c(-1., 0.)],
+        [c(-2., 0.), c(-2., 0.), c(-2., 0.)],
+    ] {
+        let pl = place_single_input(a.as_ref(), b.as_ref(), &poles).expect("placed");
+        let repeated = poles.iter().filter(|z| **z == poles[0]).count() > 1;
+        assert_eq!(
+            pl.eigenvector_condition.is_infinite(),
+            repeated,
+            "{poles:?}: {}",
+            pl.eigenvector_condition
+        );
+    }
+}

@@ -305,7 +305,12 @@ fn the_check_reports_the_documented_margins() {
         close(m.min_eig_u, lambda_min(&v.u), "U");
         close(m.min_eig_y, lambda_min(&v.y), "Y");
         close(m.max_lmi_eig, top, "L");
-        close(m.rounding, 64.0 * f64::EPSILON * norm, "rounding");
+        let rounding = 64.0 * f64::EPSILON * norm;
+        assert!(
+            (m.rounding - rounding).abs() <= 1e-12 * rounding,
+            "scale {scale}: rounding {} vs {rounding}",
+            m.rounding
+        );
         if scale > 0.0 {
             close(m.min_eig_p, 1.0, "normalised P");
         }
@@ -388,5 +393,28 @@ fn scaling_multiplies_every_variable() {
                 assert_eq!(b[(i, j)], -2.5 * a[(i, j)]);
             }
         }
+    }
+}
+
+/// The normalisation to `λ_min(P) = 1` applies only to a positive definite P: a P with
+/// λ_min = 0.5 is doubled, one with λ_min exactly 0 or negative is returned as it is.
+#[test]
+fn only_a_positive_definite_p_is_normalised() {
+    let diag = |d: [f64; 2]| Mat::from_fn(2, 2, |i, j| if i == j { d[i] } else { 0.0 });
+    let with_p = |p: Mat<f64>| SampledVariables {
+        p,
+        ..random_variables(61)
+    };
+    let v = with_p(diag([0.5, 3.0]));
+    assert_eq!(v.normalised().unwrap(), v.scaled(2.0));
+    for d in [[0.0, 3.0], [-0.5, 3.0]] {
+        let v = with_p(diag(d));
+        assert_eq!(v.normalised().unwrap(), v, "{d:?}");
+        assert_eq!(
+            verify_variables(&random_loops(62, 1), 0.1, 0.0, &v)
+                .unwrap()
+                .min_eig_p,
+            d[0]
+        );
     }
 }
