@@ -2205,3 +2205,37 @@ fn a_repeated_single_input_pole_reports_an_infinite_condition() {
         );
     }
 }
+
+/// Per-axis placement names each inconsistent shape: a non-square or empty axis A, an
+/// axis b with the wrong rows or more than one column, no axes.
+#[test]
+fn per_axis_placement_refuses_each_inconsistent_shape() {
+    let a = Mat::from_fn(2, 2, |i, j| if j == i + 1 { 1.0 } else { 0.0 });
+    let b = Mat::from_fn(2, 1, |i, _| if i == 1 { 1.0 } else { 0.0 });
+    let poles = [c(-1., 0.), c(-2., 0.)];
+    assert!(place_per_axis(a.as_ref(), b.as_ref(), 1, &poles).is_ok());
+    let wide = Mat::<f64>::zeros(2, 3);
+    let empty = Mat::<f64>::zeros(0, 0);
+    let tall = Mat::<f64>::zeros(3, 1);
+    let two = Mat::<f64>::zeros(2, 2);
+    let empty_b = Mat::<f64>::zeros(0, 1);
+    for (a, b, axes) in [
+        (wide.as_ref(), b.as_ref(), 1),
+        (empty.as_ref(), empty_b.as_ref(), 1),
+        (a.as_ref(), tall.as_ref(), 1),
+        (a.as_ref(), two.as_ref(), 1),
+        (a.as_ref(), b.as_ref(), 0),
+    ] {
+        assert!(
+            matches!(
+                place_per_axis(a, b, axes, &poles),
+                Err(PlaceError::DimensionMismatch { .. })
+            ),
+            "A {}×{}, b {}×{}, {axes} axes",
+            a.nrows(),
+            a.ncols(),
+            b.nrows(),
+            b.ncols()
+        );
+    }
+}
