@@ -16,6 +16,19 @@ pub(crate) const PAPER: &str = include_str!("../../specs/paper.toml");
 /// The comparative scenario (docs/model.md §M11), as shipped.
 pub(crate) const COMPARATIVE: &str = include_str!("../../specs/comparative.toml");
 
+/// The index and value of the largest of `values` (the first of equal ones; `(0, −∞)`
+/// for none): the worst point of a check, recomputed by a test.
+pub(crate) fn first_max(values: &[f64]) -> (usize, f64) {
+    values
+        .iter()
+        .copied()
+        .enumerate()
+        .fold(
+            (0, f64::NEG_INFINITY),
+            |m, (k, v)| if v > m.1 { (k, v) } else { m },
+        )
+}
+
 /// The design and network of a scenario text the test requires to parse and design.
 pub(crate) fn design_and_network(text: &str) -> (coreg_design::design::Design, Network) {
     let s = Scenario::from_toml_str(text).expect("the scenario parses");

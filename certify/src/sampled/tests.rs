@@ -464,15 +464,7 @@ fn necessary_check_reports_the_worst_point() {
                     .fold(0.0, f64::max)
             })
             .collect();
-        let (k, worst) =
-            radii
-                .iter()
-                .copied()
-                .enumerate()
-                .fold(
-                    (0, f64::NEG_INFINITY),
-                    |m, (k, r)| if r > m.1 { (k, r) } else { m },
-                );
+        let (k, worst) = crate::tests::first_max(&radii);
         assert_eq!(check.points_checked, 48);
         assert_eq!(check.sample_time, h);
         assert!(

@@ -11,7 +11,7 @@
 use super::*;
 use std::time::Instant;
 
-use crate::tests::{design_and_network, COMPARATIVE, PAPER};
+use crate::tests::{design_and_network, first_max, COMPARATIVE, PAPER};
 
 fn checked(outcome: SwarmOutcome) -> SwarmCheck {
     match outcome {
@@ -396,15 +396,7 @@ fn the_check_reports_the_worst_of_its_points_from_an_independent_computation() {
                 radius_without_the_family(&phi, d.dimension)
             })
             .collect();
-        let (worst_k, worst) =
-            radii
-                .iter()
-                .copied()
-                .enumerate()
-                .fold(
-                    (0, f64::NEG_INFINITY),
-                    |m, (i, r)| if r > m.1 { (i, r) } else { m },
-                );
+        let (worst_k, worst) = first_max(&radii);
         assert!(
             (c.worst_spectral_radius - worst).abs() <= 1e-8,
             "h = {h}: {} vs {worst}",
