@@ -1163,6 +1163,23 @@ fn a_common_axis_gain_is_recovered_exactly_and_only_from_block_gains() {
     coupled[(0, 1)] = 1e-9;
     assert_eq!(common_axis_gain(n, m, &coupled), None);
     assert_eq!(common_axis_gain(2, m, &full), None);
+    // Each wrong size alone: no axes, rows, columns.
+    assert_eq!(common_axis_gain(0, m, &Mat::zeros(0, 0)), None);
+    assert_eq!(common_axis_gain(n, m, &full.subrows(0, 2).to_owned()), None);
+    assert_eq!(
+        common_axis_gain(n, m, &full.subcols(0, 11).to_owned()),
+        None
+    );
+    // The tolerance is 10⁻¹² of the largest entry over the whole gain: at n = 3, m = 0
+    // the largest (the z entries, 1000) sit only in the last three columns, and an
+    // off-block entry of 5·10⁻¹⁰ (half the tolerance) is rounding, one of 2·10⁻⁹ is not.
+    let axis = Mat::from_fn(1, 3, |_, j| [1.0, 2.0, 1000.0][j]);
+    let full = assemble_block_gain(3, 0, &vec![axis.clone(); 3]).unwrap();
+    for (off, accepted) in [(5e-10, true), (2e-9, false)] {
+        let mut g = full.clone();
+        g[(0, 1)] = off;
+        assert_eq!(common_axis_gain(3, 0, &g).is_some(), accepted, "{off}");
+    }
 }
 
 // ---------------------------------------------------------------------------------------
