@@ -1176,9 +1176,16 @@ fn a_common_axis_gain_is_recovered_exactly_and_only_from_block_gains() {
     let axis = Mat::from_fn(1, 3, |_, j| [1.0, 2.0, 1000.0][j]);
     let full = assemble_block_gain(3, 0, &vec![axis.clone(); 3]).unwrap();
     for (off, accepted) in [(5e-10, true), (2e-9, false)] {
-        let mut g = full.clone();
-        g[(0, 1)] = off;
-        assert_eq!(common_axis_gain(3, 0, &g).is_some(), accepted, "{off}");
+        // Off the block, in the second and in the last column.
+        for col in [1, 8] {
+            let mut g = full.clone();
+            g[(0, col)] = off;
+            assert_eq!(
+                common_axis_gain(3, 0, &g).is_some(),
+                accepted,
+                "{off} at column {col}"
+            );
+        }
     }
 }
 
