@@ -772,6 +772,7 @@ fn the_judgement_normalises_a_certificate_and_names_a_failed_check() {
         .expect("certified");
     let p = cert.variables.p[(0, 0)];
     assert!((p - 1.0).abs() <= 1e-15, "λ_min(P) = {p}");
+    assert_eq!(cert.p(), &cert.variables.p);
     let big = cert.variables.scaled(8.0);
     let SampledLmiOutcome::Certified(c) = data
         .judge(big.clone(), 0.2, 0.0, SdpStatus::BarrierFeasible)
