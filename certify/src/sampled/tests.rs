@@ -843,3 +843,54 @@ fn a_loop_beyond_the_lmi_size_gets_the_necessary_side_only() {
     );
     assert!(report.certificate_h_max.is_none() && report.certificate_at_h.is_none());
 }
+
+/// The pre-check refutes exactly the rates the worst vertex's exact map excludes,
+/// `ρ(Γ(h)) ≥ e^{−αh}`: for `x' = −x − 0.5x_k` at h = 0.2 (Γ = 1.5e^{−0.2} − 0.5, rate
+/// bound `−ln Γ / h` = 1.586) a rate 1 % below the bound is solved, not refuted, and one
+/// 1 % above is refuted with the closed-form radius.
+#[test]
+fn the_pre_check_refutes_exactly_the_rates_the_exact_map_excludes() {
+    let data = scalar_data(&[(1.0, 0.5)]);
+    let opts = SampledOptions::default();
+    let (h, gamma) = (0.2, 1.5 * (-0.2_f64).exp() - 0.5);
+    let bound = -gamma.ln() / h;
+    assert!(!matches!(
+        data.certify(h, 0.99 * bound, &opts).unwrap(),
+        SampledLmiOutcome::Refuted { .. }
+    ));
+    match data.certify(h, 1.01 * bound, &opts).unwrap() {
+        SampledLmiOutcome::Refuted {
+            spectral_radius, ..
+        } => {
+            assert!(
+                (spectral_radius - gamma).abs() <= 1e-14,
+                "{spectral_radius}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+/// A loop of three decoupled states (three scalar loops on the diagonal, one vertex) is
+/// solved block by block and assembled into one certificate of the full loop (P, U, Y
+/// of 3 × 3 and N of 6 × 3, block diagonal) that the check accepts.
+#[test]
+fn decoupled_blocks_are_assembled_into_one_certificate() {
+    let diag = |d: [f64; 3]| Mat::from_fn(3, 3, |i, j| if i == j { d[i] } else { 0.0 });
+    let data = LoopData::from_loops(
+        vec![[0.0; 3]],
+        vec![(diag([-1.0, -2.0, -0.5]), diag([-0.5, -1.0, -0.25]))],
+    )
+    .unwrap();
+    assert_eq!(data.blocks.len(), 3);
+    let cert = data
+        .certify(0.2, 0.0, &SampledOptions::default())
+        .unwrap()
+        .certificate()
+        .expect("certified");
+    let v = &cert.variables;
+    assert_eq!((v.p.nrows(), v.u.nrows(), v.y.nrows()), (3, 3, 3));
+    assert_eq!((v.n.nrows(), v.n.ncols()), (6, 3));
+    assert!(data.verify(0.2, 0.0, v).unwrap().certifies());
+    assert_eq!(v.p[(0, 1)], 0.0);
+}
