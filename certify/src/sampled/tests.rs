@@ -893,4 +893,6 @@ fn decoupled_blocks_are_assembled_into_one_certificate() {
     assert_eq!((v.n.nrows(), v.n.ncols()), (6, 3));
     assert!(data.verify(0.2, 0.0, v).unwrap().certifies());
     assert_eq!(v.p[(0, 1)], 0.0);
+    // The worst status over the blocks: every block by the barrier method.
+    assert_eq!(cert.solver, SdpStatus::BarrierFeasible);
 }
