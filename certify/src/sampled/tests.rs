@@ -334,7 +334,7 @@ fn clarabel_solves_a_small_block() {
 /// A first-order loop `x' = −a x − k x_k`: one period maps `x_k` to
 /// `Γ(h) = e^{−ah}(1 + k/a) − k/a`, which falls from 1 and is Schur iff Γ > −1, i.e.
 /// `h < ln((k + a)/(k − a))/a` (k > a > 0), or `h < 2/k` for a = 0.
-fn first_order_loop(a: f64, k: f64) -> (Mat<f64>, Mat<f64>) {
+pub(super) fn first_order_loop(a: f64, k: f64) -> (Mat<f64>, Mat<f64>) {
     (Mat::from_fn(1, 1, |_, _| -a), Mat::from_fn(1, 1, |_, _| -k))
 }
 

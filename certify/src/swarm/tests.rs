@@ -202,13 +202,7 @@ fn the_consensus_family_is_an_equilibrium_and_exactly_n_eigenvalues_are_one() {
         );
         // Brauer's deflation removes exactly those n eigenvalues.
         let (rho, _) = deflated_radius(&phi, &family).unwrap();
-        let mut moduli: Vec<f64> = ev.iter().map(|z| z.norm()).collect();
-        let mut order: Vec<usize> = (0..ev.len()).collect();
-        order.sort_by(|&a, &b| dist_to_one(ev[a]).total_cmp(&dist_to_one(ev[b])));
-        for &k in &order[..n] {
-            moduli[k] = 0.0;
-        }
-        let rest = moduli.into_iter().fold(0.0, f64::max);
+        let rest = radius_without_the_family(&phi, n);
         assert!(
             (rho - rest).abs() <= 1e-8,
             "deflated {rho} vs remaining {rest}"

@@ -6,15 +6,7 @@
 
 use super::*;
 use crate::sampled::sdp::verify_variables;
-
-fn scalar(v: f64) -> Mat<f64> {
-    Mat::from_fn(1, 1, |_, _| v)
-}
-
-/// `x' = −a x − k x_k` as (F, H).
-fn scalar_loop(a: f64, k: f64) -> (Mat<f64>, Mat<f64>) {
-    (scalar(-a), scalar(-k))
-}
+use crate::sampled::tests::first_order_loop;
 
 /// The rank-2 pieces reproduce the matrix-product LMI exactly (linear map check on
 /// a seeded random x: both are linear in x, so one generic point suffices up to
@@ -198,8 +190,8 @@ fn clears_by(
 /// checked again here by eigenvalues and by the module's f64 check.
 #[test]
 fn a_feasible_answer_clears_every_cone_by_its_margin() {
-    let one = [scalar_loop(1.0, 0.5)];
-    let two = [scalar_loop(1.0, 0.5), scalar_loop(0.5, 1.0)];
+    let one = [first_order_loop(1.0, 0.5)];
+    let two = [first_order_loop(1.0, 0.5), first_order_loop(0.5, 1.0)];
     for (loops, alpha) in [(&one[..], 0.0), (&one[..], 0.3), (&two[..], 0.2)] {
         for margin in [1e-6, 1e-2] {
             let BarrierOutcome::Feasible(v) = solve(loops, 0.2, alpha, margin) else {
@@ -217,9 +209,9 @@ fn a_feasible_answer_clears_every_cone_by_its_margin() {
 #[test]
 fn loops_without_a_certificate_are_infeasible() {
     for (loop_, h, alpha) in [
-        (scalar_loop(-0.5, 0.0), 0.1, 0.0),
-        (scalar_loop(0.0, 1.0), 2.5, 0.0),
-        (scalar_loop(1.0, 0.0), 0.1, 1.5),
+        (first_order_loop(-0.5, 0.0), 0.1, 0.0),
+        (first_order_loop(0.0, 1.0), 2.5, 0.0),
+        (first_order_loop(1.0, 0.0), 0.1, 1.5),
     ] {
         assert!(
             matches!(solve(&[loop_], h, alpha, 1e-6), BarrierOutcome::Infeasible),
