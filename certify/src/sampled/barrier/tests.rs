@@ -169,8 +169,9 @@ fn clears_by(
         thetas(alpha, h).into_iter().all(|theta| {
             let (l0, lh) = lmi_pair(&a_nu(f, hm, alpha, theta), v, h);
             [l0, lh].iter().all(|l| {
-                let sym = Mat::from_fn(l.nrows(), l.ncols(), |i, j| 0.5 * (l[(i, j)] + l[(j, i)]));
-                eigs(&sym).into_iter().all(|e| e < -margin)
+                eigs(&coreg_design::linalg::symmetric_part(l.as_ref()))
+                    .into_iter()
+                    .all(|e| e < -margin)
             })
         })
     });
