@@ -11,7 +11,9 @@ use coreg_design::linalg::eigenvalues;
 use coreg_design::rng::SplitMix64;
 use coreg_design::Scenario;
 
-const PAPER: &str = include_str!("../../../specs/paper.toml");
+mod parts;
+
+const PAPER: &str = include_str!("../../../../specs/paper.toml");
 
 /// The paper scenario with its `[control]` placement replaced by `[control.lmi]`.
 fn paper_with(lmi: &str) -> Scenario {
