@@ -703,8 +703,61 @@ fn the_searches_agree_with_a_scan_of_the_lmis_decisions() {
                 rate >= scanned - opts.rate_tolerance * bound,
                 "a = {a}, k = {k}, h = {h}: {rate} against the scan's {scanned}"
             );
+            assert_refused_a_tolerance_above(&data, h, rate, opts.rate_tolerance * bound);
+            assert_stretched(&data, h, &cert, opts.rate_tolerance * bound);
             assert!((1..=10).contains(&solves), "{solves} solves");
         }
+    }
+}
+
+/// The bisection's bracket: two tolerances above the rate found, the LMI refuses (unless
+/// that is beyond the rate bound, where nothing is certified).
+fn assert_refused_a_tolerance_above(data: &LoopData, h: f64, rate: f64, tolerance: f64) {
+    let above = rate + 2.0 * tolerance;
+    if above < data.rate_bound(h).unwrap() {
+        assert!(
+            !certifies_at(data, h, above),
+            "h = {h}: the LMI still certifies {above}, above the rate {rate} found"
+        );
+    }
+}
+
+/// The certificate's variables were pushed to the largest rate they verify: a tolerance
+/// above its rate they no longer do.
+fn assert_stretched(data: &LoopData, h: f64, cert: &SampledCertificate, tolerance: f64) {
+    let above = cert.decay_rate + 1.01 * tolerance;
+    assert!(
+        !data.verify(h, above, &cert.variables).unwrap().certifies(),
+        "h = {h}: the variables of rate {} verify {above} too",
+        cert.decay_rate
+    );
+}
+
+/// The rate search's tolerance is relative to the rate bound also where the bound is far
+/// below 1 — `x' = −0.05x_k` (bound ≈ 0.05) at h = 0.5 and 2, and the pair `x' = −0.1x_k`,
+/// `x' = −x_k` (bound ≈ 0.1) at h = 1, where the first probe is certified, and at 1.5,
+/// where it is not: each is searched to 10⁻² of its bound, agrees with a scan of 40
+/// points, is refused two tolerances above, and its variables verify no further.
+#[test]
+fn the_rate_search_is_as_fine_on_a_slow_loop() {
+    let opts = SampledOptions::default();
+    let slow = scalar_data(&[(0.0, 0.05)]);
+    let pair = scalar_data(&[(0.0, 0.1), (0.0, 1.0)]);
+    for (data, h) in [(&slow, 0.5), (&slow, 2.0), (&pair, 1.0), (&pair, 1.5)] {
+        let bound = data.rate_bound(h).unwrap();
+        assert!(bound > 0.04 && bound <= 0.1, "{bound}");
+        let (cert, _) = max_rate(data, h, &opts).unwrap();
+        let cert = cert.expect("a certified rate");
+        let rate = cert.decay_rate;
+        let grid: Vec<f64> = (0..=40).map(|i| bound * f64::from(i) / 40.0).collect();
+        let scanned = scanned_limit(&grid, |alpha| certifies_at(data, h, alpha));
+        let tolerance = opts.rate_tolerance * bound;
+        assert!(
+            rate >= scanned - tolerance,
+            "h = {h}: {rate} against {scanned}"
+        );
+        assert_refused_a_tolerance_above(data, h, rate, tolerance);
+        assert_stretched(data, h, &cert, tolerance);
     }
 }
 
