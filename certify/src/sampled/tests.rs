@@ -949,3 +949,47 @@ fn decoupled_blocks_are_assembled_into_one_certificate() {
     // The worst status over the blocks: every block by the barrier method.
     assert_eq!(cert.solver, SdpStatus::BarrierFeasible);
 }
+
+/// A block of two states, interleaved with a scalar one (states 0 and 2 coupled, 1
+/// apart): each block's variables, N's lower half included, land at the block's own rows
+/// and columns of the whole loop, and the assembled variables verify.
+#[test]
+fn a_two_state_block_is_assembled_at_its_own_rows() {
+    let f = Mat::from_fn(3, 3, |i, j| match (i, j) {
+        (0, 0) | (2, 2) => -1.0,
+        (0, 2) => 0.5,
+        (2, 0) => -0.5,
+        (1, 1) => -2.0,
+        _ => 0.0,
+    });
+    let hm = Mat::from_fn(3, 3, |i, j| match (i, j) {
+        (0, 0) | (2, 2) => -0.5,
+        (2, 0) => -0.25,
+        (1, 1) => -1.0,
+        _ => 0.0,
+    });
+    let data = LoopData::from_loops(vec![[0.0; 3]], vec![(f, hm)]).unwrap();
+    assert_eq!(data.blocks.len(), 2);
+    let cert = data
+        .certify(0.2, 0.0, &SampledOptions::default())
+        .unwrap()
+        .certificate()
+        .expect("certified");
+    let v = &cert.variables;
+    assert!(data.verify(0.2, 0.0, v).unwrap().certifies());
+    // Nothing couples state 1 to the block {0, 2}, in any variable.
+    for m in [&v.p, &v.u, &v.y] {
+        assert_eq!(
+            (m[(0, 1)], m[(1, 0)], m[(1, 2)], m[(2, 1)]),
+            (0.0, 0.0, 0.0, 0.0)
+        );
+        assert_ne!(m[(0, 2)], 0.0);
+    }
+    for top in [0, 3] {
+        assert_eq!(
+            (v.n[(top, 1)], v.n[(top + 1, 0)], v.n[(top + 1, 2)]),
+            (0.0, 0.0, 0.0)
+        );
+        assert_ne!(v.n[(top + 2, 0)], 0.0, "N's {top}-row half couples 2 to 0");
+    }
+}
