@@ -10,6 +10,8 @@ use coreg_design::scenario::Scenario;
 const PAPER: &str = include_str!("../../../specs/paper.toml");
 const COMPARATIVE: &str = include_str!("../../../specs/comparative.toml");
 const N2M3: &str = include_str!("../../../codegen/scenarios/n2m3.toml");
+/// One agent on one axis along a constant path: a loop of three states.
+const TINY: &str = include_str!("../../../tests/codegen/fixtures/tiny.toml");
 
 fn design_of(text: &str) -> Design {
     design(&Scenario::from_toml_str(text).unwrap()).unwrap()
@@ -761,6 +763,44 @@ fn the_rate_search_is_as_fine_on_a_slow_loop() {
     }
 }
 
+/// A coarse rate search (tolerance 5 % of the bound) ends after few solves, some with
+/// no bisection at all, so its answer is what the stretches of its certificates reach:
+/// each answer agrees with a scan of 40 points to its tolerance and its variables verify
+/// no further.
+#[test]
+fn a_coarse_rate_search_keeps_what_its_stretches_reach() {
+    let opts = SampledOptions {
+        rate_tolerance: 0.05,
+        ..SampledOptions::default()
+    };
+    let slow = scalar_data(&[(0.0, 0.05)]);
+    let pair = scalar_data(&[(0.0, 0.1), (0.0, 1.0)]);
+    let unit = scalar_data(&[(0.0, 1.0)]);
+    let fast = scalar_data(&[(1.0, 3.0)]);
+    for (data, h) in [
+        (&slow, 0.5),
+        (&slow, 2.0),
+        (&pair, 1.0),
+        (&pair, 1.5),
+        (&unit, 0.2),
+        (&fast, 0.2),
+    ] {
+        let bound = data.rate_bound(h).unwrap();
+        let (cert, _) = max_rate(data, h, &opts).unwrap();
+        let cert = cert.expect("a certified rate");
+        let rate = cert.decay_rate;
+        let grid: Vec<f64> = (0..=40).map(|i| bound * f64::from(i) / 40.0).collect();
+        let scanned = scanned_limit(&grid, |alpha| certifies_at(data, h, alpha));
+        let tolerance = opts.rate_tolerance * bound;
+        assert!(
+            rate >= scanned - tolerance,
+            "h = {h}: {rate} against {scanned}"
+        );
+        assert_stretched(data, h, &cert, tolerance);
+        assert_eq!(cert.margins, data.verify(h, rate, &cert.variables).unwrap());
+    }
+}
+
 /// Nothing to certify: an unstable loop has a negative rate bound (no solve) and no
 /// certified sample time (every probe refuted); the vertices `x' = −0.1x_k` and
 /// `x' = −x_k` at h = 1.8 are both Schur (Γ = 1 − kh = 0.82 and −0.8) but beyond the
@@ -992,4 +1032,119 @@ fn a_two_state_block_is_assembled_at_its_own_rows() {
         );
         assert_ne!(v.n[(top + 2, 0)], 0.0, "N's {top}-row half couples 2 to 0");
     }
+}
+
+/// The public entry points are their searches on the agent's own loop, and the loop
+/// report is assembled from its parts as documented: the necessary check at h, the
+/// vertex-only bound bisected to 0.1 %, h_max below the vertex bound, the tightness, and
+/// the rate at h from one solve at `min(target, 0.95 × the exact map's rate)` — or, if
+/// that fails, the rate search — with every solve counted; a loop above
+/// `max_lmi_states` gets the necessary side only. The tiny scenario's three-state loop
+/// makes each a fraction of a second.
+#[test]
+fn the_entry_points_are_their_searches_on_the_agents_loop() {
+    let d = design_of(TINY);
+    let a = &d.agents[0];
+    let opts = SampledOptions {
+        samples: 200,
+        h_tolerance: 5e-2,
+        rate_tolerance: 5e-2,
+        ..SampledOptions::default()
+    };
+    let data = LoopData::new(&d, a).unwrap();
+    let vertex_bound = vertex_sample_time_bound(&d, a, &opts).unwrap();
+    let searched_h = largest_h(&data, vertex_bound, &opts).unwrap();
+    assert!(searched_h.0 > 0.0 && searched_h.1.is_some());
+    assert_eq!(
+        largest_certified_sample_time(&d, a, &opts).unwrap(),
+        searched_h
+    );
+    let vertices_only = SampledOptions {
+        samples: 0,
+        h_tolerance: 1e-3,
+        ..opts
+    };
+    let necessary_bound = necessary_sample_time_bound(&d, a, &vertices_only).unwrap();
+    let mut branches = [false, false];
+    // At h = 0.05 the one solve certifies (at the ceiling, and at a target below it); at
+    // half of h_max it does not, and the rate is searched.
+    for (h, targets) in [
+        (0.05, &[None, Some(0.05)][..]),
+        (0.5 * searched_h.0, &[None][..]),
+    ] {
+        assert_eq!(
+            certify_sample_time(&d, a, h, 0.5, &opts).unwrap(),
+            data.certify(h, 0.5, &opts).unwrap()
+        );
+        let cert = data.certify(h, 0.0, &opts).unwrap().certificate().unwrap();
+        assert_eq!(
+            verify_sampled(&d, a, h, 0.3, &cert.variables).unwrap(),
+            data.verify(h, 0.3, &cert.variables).unwrap()
+        );
+        let searched_rate = max_rate(&data, h, &opts).unwrap();
+        assert!(searched_rate.0.is_some());
+        assert_eq!(
+            max_certified_decay_rate(&d, a, h, &opts).unwrap(),
+            searched_rate
+        );
+        for &target in targets {
+            let report = certify_sampled_loop(&d, a, h, target, &opts).unwrap();
+            let necessary = necessary_check(&d, a, h, &opts).unwrap();
+            assert_eq!(report.agent, 1);
+            assert_eq!(report.necessary, necessary);
+            assert_eq!(report.necessary_bound, necessary_bound);
+            assert_eq!(report.certified_h_max, searched_h.0);
+            assert_eq!(report.certificate_h_max, searched_h.1);
+            assert_eq!(report.tightness, searched_h.0 / necessary_bound);
+            let ceiling = 0.95 * necessary.rate_per_second;
+            let alpha = target.map_or(ceiling, |t| t.min(ceiling));
+            match data.certify(h, alpha, &opts).unwrap().certificate() {
+                Some(c) => {
+                    branches[0] = true;
+                    assert_eq!(report.rate_at_h, alpha);
+                    assert_eq!(report.certificate_at_h, Some(c));
+                    assert_eq!(report.solves, searched_h.2 + 1);
+                }
+                None => {
+                    branches[1] = true;
+                    let rate = searched_rate.0.as_ref().map(|c| c.decay_rate);
+                    assert_eq!(Some(report.rate_at_h), rate);
+                    assert_eq!(report.certificate_at_h, searched_rate.0);
+                    assert_eq!(report.solves, searched_h.2 + 1 + searched_rate.1);
+                }
+            }
+        }
+    }
+    assert_eq!(branches, [true, true], "both ways to the rate at h");
+    let necessary_only = SampledOptions {
+        max_lmi_states: 2,
+        ..opts
+    };
+    let report = certify_sampled_loop(&d, a, 0.05, None, &necessary_only).unwrap();
+    assert_eq!(
+        report.necessary,
+        necessary_check(&d, a, 0.05, &opts).unwrap()
+    );
+    assert_eq!(report.necessary_bound, necessary_bound);
+    assert_eq!(
+        (
+            report.certified_h_max,
+            report.tightness,
+            report.rate_at_h,
+            report.solves
+        ),
+        (0.0, 0.0, 0.0, 0)
+    );
+    assert!(report.certificate_h_max.is_none() && report.certificate_at_h.is_none());
+    // Three states are not above a limit of three.
+    let at_limit = SampledOptions {
+        max_lmi_states: 3,
+        ..opts
+    };
+    assert!(
+        certify_sampled_loop(&d, a, 0.05, None, &at_limit)
+            .unwrap()
+            .certified_h_max
+            > 0.0
+    );
 }
