@@ -748,7 +748,7 @@ fn the_rate_search_is_as_fine_on_a_slow_loop() {
     for (data, h) in [(&slow, 0.5), (&slow, 2.0), (&pair, 1.0), (&pair, 1.5)] {
         let bound = data.rate_bound(h).unwrap();
         assert!(bound > 0.04 && bound <= 0.1, "{bound}");
-        let (cert, _) = max_rate(data, h, &opts).unwrap();
+        let (cert, solves) = max_rate(data, h, &opts).unwrap();
         let cert = cert.expect("a certified rate");
         let rate = cert.decay_rate;
         let grid: Vec<f64> = (0..=40).map(|i| bound * f64::from(i) / 40.0).collect();
@@ -760,6 +760,28 @@ fn the_rate_search_is_as_fine_on_a_slow_loop() {
         );
         assert_refused_a_tolerance_above(data, h, rate, tolerance);
         assert_stretched(data, h, &cert, tolerance);
+        // The solves counted: the probe at 0.85 × bound, the rate-0 solve if it failed,
+        // and, if the rate found is beyond what that first certificate's variables
+        // verify, at least one bisection solve that certified it.
+        let probe = 0.85 * bound;
+        let (first, before) = match data.certify(h, probe, &opts).unwrap().certificate() {
+            Some(c) => (c, 1),
+            None => (
+                data.certify(h, 0.0, &opts).unwrap().certificate().unwrap(),
+                2,
+            ),
+        };
+        let beyond_first = !data.verify(h, rate, &first.variables).unwrap().certifies();
+        assert!(
+            solves >= before + usize::from(beyond_first),
+            "h = {h}: {solves} solves"
+        );
+        if h == 1.5 {
+            assert!(
+                before == 2 && beyond_first,
+                "the probe fails and bisection is needed"
+            );
+        }
     }
 }
 
