@@ -715,7 +715,8 @@ pub fn certify_sampled_loop(
         let data = LoopData::new(design, agent)?;
         let hi = necessary::vertex_sample_time_bound(design, agent, opts)?;
         (h_max, cert, solves) = largest_h(&data, hi, opts)?;
-        if necessary.all_schur() && necessary.rate_per_second > 0.0 {
+        // Every point Schur (ρ < 1) is exactly a positive rate −ln ρ / h (h > 0).
+        if necessary.all_schur() {
             let ceiling = 0.95 * necessary.rate_per_second;
             let alpha = target.map_or(ceiling, |t| t.min(ceiling));
             solves += 1;
