@@ -557,3 +557,23 @@ fn the_consensus_basis_is_orthonormal_and_a_non_finite_monodromy_fails() {
         (f64::INFINITY, f64::INFINITY)
     );
 }
+
+/// Convergence is strict contraction: a radius of exactly 1 (a marginal mode besides the
+/// consensus family) does not converge; the next float below 1 does.
+#[test]
+fn a_radius_of_exactly_one_does_not_converge() {
+    let check = |rho: f64| SwarmCheck {
+        sample_time: 0.01,
+        period: 0.6,
+        steps_per_period: 60,
+        worst_spectral_radius: rho,
+        rate_per_second: -rho.ln() / 0.6,
+        worst_point: vec![[0.0; 3]],
+        points_checked: 1,
+        consensus_modes: 3,
+        consensus_residual: 0.0,
+    };
+    assert!(!check(1.0).converges());
+    assert!(check(1.0 - f64::EPSILON / 2.0).converges());
+    assert!(!check(f64::INFINITY).converges());
+}
