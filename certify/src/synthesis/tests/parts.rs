@@ -658,3 +658,215 @@ fn the_synthesizer_reports_its_searchs_figures() {
     assert_eq!(got.figures.decay_rate, direct.verified.decay_rate);
     assert_eq!(got.figures.solves, solves);
 }
+
+/// A small front of the paper (3 bounds over a range of 10, searches to 10 %): its options
+/// echoed, the smallest gain norm the nominal synthesis's, the bounds geometric from 1.01
+/// times it, the first point exactly a cold search at its bound and the others within
+/// the tolerances of one, every norm the reported gain's own ‖K‖₂ within its bound, and
+/// the solves counted one trace line each.
+#[test]
+fn a_small_front_is_its_searches_at_geometric_bounds() {
+    use super::super::front::{tradeoff, TradeoffOptions};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Arc;
+    let d = paper_design();
+    let agent = &d.agents[0];
+    let count = Arc::new(AtomicUsize::new(0));
+    let sink = Arc::clone(&count);
+    let search = SynthesisOptions {
+        relative_tolerance: 0.1,
+        trace: Some(crate::sdp::SolverTrace::new(move |_| {
+            sink.fetch_add(1, Ordering::SeqCst);
+        })),
+        ..SynthesisOptions::default()
+    };
+    let options = TradeoffOptions {
+        points: 3,
+        decay_rate: 0.2,
+        scale: 0.5,
+        bound_range: 10.0,
+        cover_gain_norm: None,
+        search: search.clone(),
+    };
+    let front = tradeoff(&d, agent, &options).unwrap();
+    assert_eq!(front.solves, count.load(Ordering::SeqCst));
+    assert_eq!((front.agent, front.decay_rate, front.scale), (1, 0.2, 0.5));
+    let quiet = SynthesisOptions {
+        trace: None,
+        ..search
+    };
+    let free = spec(LmiObjective::LargestBox { decay_rate: 0.2 }, None);
+    let mut at_zero = quiet.clone();
+    at_zero.max_scale = 0.0;
+    let mut solves = 0;
+    let nominal = largest_box(
+        &problem_for(&d, agent, &free),
+        0.2,
+        None,
+        &at_zero,
+        &mut solves,
+    )
+    .unwrap();
+    assert_eq!(front.smallest_gain_norm, nominal.verified.gain_norm);
+    assert_eq!((front.points.len(), front.gains.len()), (3, 3));
+    for (i, (point, gains)) in front.points.iter().zip(&front.gains).enumerate() {
+        let want = 1.01 * front.smallest_gain_norm * 10f64.powf(i as f64 / 2.0);
+        assert!((point.gain_bound - want).abs() <= 1e-12 * want, "bound {i}");
+        let bounded = |objective| spec(objective, Some(point.gain_bound));
+        let boxes = bounded(LmiObjective::LargestBox { decay_rate: 0.2 });
+        let rates = bounded(LmiObjective::FastestDecay { scale: 0.5 });
+        let mut n = 0;
+        let cold_box = largest_box(&problem_for(&d, agent, &boxes), 0.2, None, &quiet, &mut n);
+        let cold_rate = fastest_decay(&problem_for(&d, agent, &rates), 0.5, None, &quiet, &mut n);
+        for (found, gain) in [
+            (point.largest_box, &gains.largest_box),
+            (point.fastest_decay, &gains.fastest_decay),
+        ] {
+            assert_eq!(found.is_some(), gain.is_some());
+            if let (Some((_, norm)), Some(gain)) = (found, gain) {
+                assert_eq!(norm, spectral_norm(gain));
+                assert!(norm <= point.gain_bound);
+            }
+        }
+        if i == 0 {
+            // No warm start for the first bound: the same searches exactly (the bound
+            // just above the nominal optimum may be refused: ‖K‖₂ ≤ √t only).
+            let value = |r: &Result<Reached, SynthesisFailure>| r.as_ref().ok().map(|r| r.value);
+            assert_eq!(point.largest_box.map(|p| p.0), value(&cold_box));
+            assert_eq!(point.fastest_decay.map(|p| p.0), value(&cold_rate));
+            if let (Some(g), Ok(r)) = (&gains.largest_box, &cold_box) {
+                assert!(*g == r.verified.gain);
+            }
+        } else {
+            let (s, _) = point.largest_box.expect("a box above the first bound");
+            let (alpha, _) = point.fastest_decay.expect("a rate above the first bound");
+            let (cold_box, cold_rate) = (cold_box.unwrap(), cold_rate.unwrap());
+            // Two bisections, each to 10 % of its upper end (the box's at most 8).
+            assert!(
+                (s - cold_box.value).abs() <= 2.0 * 0.1 * 8.0,
+                "{s} vs {}",
+                cold_box.value
+            );
+            let top = 2.0 * alpha.max(cold_rate.value);
+            assert!(
+                (alpha - cold_rate.value).abs() <= 2.0 * 0.1 * top,
+                "{alpha}"
+            );
+        }
+    }
+    // A design's norm to cover: the last bound is 3 times it when the range is too short
+    // (only the bounds are read here: one solve a search).
+    let cheap = SynthesisOptions {
+        relative_tolerance: 0.5,
+        max_solves: 1,
+        ..quiet
+    };
+    let cover = 50.0 * front.smallest_gain_norm;
+    let covering = TradeoffOptions {
+        points: 2,
+        cover_gain_norm: Some(cover),
+        search: cheap.clone(),
+        ..options.clone()
+    };
+    let front = tradeoff(&d, agent, &covering).unwrap();
+    let last = front.points[1].gain_bound;
+    assert!((last - 3.0 * cover).abs() <= 1e-12 * last, "{last}");
+    // A norm not finite is ignored, and one within the range does not shorten it.
+    for ignored in [f64::NAN, f64::INFINITY, 0.5 * front.smallest_gain_norm] {
+        let front = tradeoff(
+            &d,
+            agent,
+            &TradeoffOptions {
+                points: 2,
+                cover_gain_norm: Some(ignored),
+                search: cheap.clone(),
+                ..options.clone()
+            },
+        )
+        .unwrap();
+        let want = 10.1 * front.smallest_gain_norm;
+        assert!(
+            (front.points[1].gain_bound - want).abs() <= 1e-12 * want,
+            "{ignored}"
+        );
+    }
+}
+
+/// Each unusable option alone is refused, with the values in the reason.
+#[test]
+fn a_front_refuses_each_unusable_option() {
+    use super::super::front::{tradeoff, TradeoffOptions};
+    let d = paper_design();
+    let good = TradeoffOptions::default();
+    for bad in [
+        TradeoffOptions {
+            points: 1,
+            ..good.clone()
+        },
+        TradeoffOptions {
+            bound_range: 1.0,
+            ..good.clone()
+        },
+        TradeoffOptions {
+            bound_range: f64::NAN,
+            ..good.clone()
+        },
+        TradeoffOptions {
+            bound_range: f64::INFINITY,
+            ..good.clone()
+        },
+        TradeoffOptions {
+            decay_rate: -0.1,
+            ..good.clone()
+        },
+        TradeoffOptions {
+            decay_rate: f64::INFINITY,
+            ..good.clone()
+        },
+        TradeoffOptions {
+            scale: 0.0,
+            ..good.clone()
+        },
+        TradeoffOptions {
+            scale: f64::NAN,
+            ..good.clone()
+        },
+    ] {
+        match tradeoff(&d, &d.agents[0], &bad) {
+            Err(SynthesisFailure::Failed { reason }) => assert!(
+                reason.contains(&format!(
+                    "got {} points, range {}, α {}, scale {}",
+                    bad.points, bad.bound_range, bad.decay_rate, bad.scale
+                )),
+                "{reason}"
+            ),
+            other => panic!("{bad:?}: {other:?}"),
+        }
+    }
+}
+
+/// Agents with the same model share one front; an agent with its own model gets its own.
+#[test]
+fn fronts_are_one_per_distinct_agent_model() {
+    use super::super::front::TradeoffOptions;
+    let mut d = paper_design();
+    // As few solves as a front can make: two points, two solves a search.
+    let options = TradeoffOptions {
+        points: 2,
+        search: SynthesisOptions {
+            relative_tolerance: 0.5,
+            max_solves: 2,
+            ..SynthesisOptions::default()
+        },
+        ..TradeoffOptions::default()
+    };
+    let one = LmiSynthesizer::fronts(&d, &options).unwrap();
+    assert_eq!(one.iter().map(|f| f.agent).collect::<Vec<_>>(), vec![1]);
+    d.agents[2].nominal.g1 = 4.0;
+    d.agents[3].uncertainty.g2.hi = 1.5;
+    let three = LmiSynthesizer::fronts(&d, &options).unwrap();
+    assert_eq!(
+        three.iter().map(|f| f.agent).collect::<Vec<_>>(),
+        vec![1, 3, 4]
+    );
+}
