@@ -792,7 +792,8 @@ fn a_small_front_is_its_searches_at_geometric_bounds() {
     }
 }
 
-/// Each unusable option alone is refused, with the values in the reason.
+/// Each unusable option alone is refused, with the values in the reason; the usable
+/// edges are not.
 #[test]
 fn a_front_refuses_each_unusable_option() {
     use super::super::front::{tradeoff, TradeoffOptions};
@@ -843,6 +844,19 @@ fn a_front_refuses_each_unusable_option() {
             other => panic!("{bad:?}: {other:?}"),
         }
     }
+    // The edges that are usable: two points, a decay rate of 0 (one solve a search).
+    let edge = TradeoffOptions {
+        points: 2,
+        decay_rate: 0.0,
+        search: SynthesisOptions {
+            relative_tolerance: 0.5,
+            max_solves: 1,
+            ..SynthesisOptions::default()
+        },
+        ..good
+    };
+    let front = tradeoff(&d, &d.agents[0], &edge).expect("usable");
+    assert_eq!((front.points.len(), front.decay_rate), (2, 0.0));
 }
 
 /// Agents with the same model share one front; an agent with its own model gets its own.
