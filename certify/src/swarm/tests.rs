@@ -577,3 +577,49 @@ fn a_radius_of_exactly_one_does_not_converge() {
     assert!(check(1.0 - f64::EPSILON / 2.0).converges());
     assert!(!check(f64::INFINITY).converges());
 }
+
+/// A network of another swarm is refused by name with both sizes, whether every subgraph
+/// has the wrong size, only a later one has, or there are no subgraphs at all.
+#[test]
+fn a_network_of_another_size_is_refused_with_both_sizes() {
+    let (d, net) = design_and_network(PAPER);
+    let opts = SwarmOptions { points: 1, seed: 1 };
+    let Network::Switching { subgraphs, dwell } = &net else {
+        panic!("the paper's network switches");
+    };
+    let resized = |agents: usize| Graph {
+        agents,
+        edges: subgraphs[0].edges.clone(),
+    };
+    let mut later_wrong = subgraphs.clone();
+    later_wrong[3] = resized(5);
+    for (network, reported) in [
+        (Network::Static(resized(3)), 3),
+        (
+            Network::Switching {
+                subgraphs: later_wrong,
+                dwell: *dwell,
+            },
+            4,
+        ),
+        (
+            Network::Switching {
+                subgraphs: Vec::new(),
+                dwell: *dwell,
+            },
+            0,
+        ),
+    ] {
+        for result in [
+            check_swarm(&d, &network, 0.01, &opts).map(|_| ()),
+            swarm_monodromy(&d, &network, &[[0.0; 3]; 4], 0.01).map(|_| ()),
+        ] {
+            match result {
+                Err(SwarmError::NetworkSize { network, design }) => {
+                    assert_eq!((network, design), (reported, 4));
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+}
