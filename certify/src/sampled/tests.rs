@@ -692,21 +692,12 @@ fn the_searches_agree_with_a_scan_of_the_lmis_decisions() {
         assert!((1..=9).contains(&solves), "{solves} solves");
         for h in [0.05, 0.2, 0.5 * h_max] {
             let bound = data.rate_bound(h).unwrap();
-            let (cert, solves) = max_rate(&data, h, &opts).unwrap();
-            let cert = cert.expect("a certified rate");
+            let (cert, solves, tolerance) = rate_search_against_a_scan(&data, h, &opts);
             let rate = cert.decay_rate;
             assert_eq!(cert.sample_time, h);
             assert!(rate <= bound, "{rate} above the bound {bound}");
             assert!(data.verify(h, rate, &cert.variables).unwrap().certifies());
-            assert_eq!(cert.margins, data.verify(h, rate, &cert.variables).unwrap());
-            let grid: Vec<f64> = (0..=40).map(|i| bound * f64::from(i) / 40.0).collect();
-            let scanned = scanned_limit(&grid, |alpha| certifies_at(&data, h, alpha));
-            assert!(
-                rate >= scanned - opts.rate_tolerance * bound,
-                "a = {a}, k = {k}, h = {h}: {rate} against the scan's {scanned}"
-            );
-            assert_refused_a_tolerance_above(&data, h, rate, opts.rate_tolerance * bound);
-            assert_stretched(&data, h, &cert, opts.rate_tolerance * bound);
+            assert_refused_a_tolerance_above(&data, h, rate, tolerance);
             assert!((1..=10).contains(&solves), "{solves} solves");
         }
     }
@@ -735,6 +726,31 @@ fn assert_stretched(data: &LoopData, h: f64, cert: &SampledCertificate, toleranc
     );
 }
 
+/// The rate search at h, checked against a scan of the LMI's decisions at 41 points of
+/// `[0, bound]`: within `rate_tolerance · bound` of the scan, its variables verifying no
+/// further than a tolerance above its rate, its margins those of its variables. Returns
+/// the certificate, the solves and the tolerance.
+fn rate_search_against_a_scan(
+    data: &LoopData,
+    h: f64,
+    opts: &SampledOptions,
+) -> (SampledCertificate, usize, f64) {
+    let bound = data.rate_bound(h).unwrap();
+    let (cert, solves) = max_rate(data, h, opts).unwrap();
+    let cert = cert.expect("a certified rate");
+    let rate = cert.decay_rate;
+    let grid: Vec<f64> = (0..=40).map(|i| bound * f64::from(i) / 40.0).collect();
+    let scanned = scanned_limit(&grid, |alpha| certifies_at(data, h, alpha));
+    let tolerance = opts.rate_tolerance * bound;
+    assert!(
+        rate >= scanned - tolerance,
+        "h = {h}: {rate} against {scanned}"
+    );
+    assert_stretched(data, h, &cert, tolerance);
+    assert_eq!(cert.margins, data.verify(h, rate, &cert.variables).unwrap());
+    (cert, solves, tolerance)
+}
+
 /// The rate search's tolerance is relative to the rate bound also where the bound is far
 /// below 1 — `x' = −0.05x_k` (bound ≈ 0.05) at h = 0.5 and 2, and the pair `x' = −0.1x_k`,
 /// `x' = −x_k` (bound ≈ 0.1) at h = 1, where the first probe is certified, and at 1.5,
@@ -748,18 +764,9 @@ fn the_rate_search_is_as_fine_on_a_slow_loop() {
     for (data, h) in [(&slow, 0.5), (&slow, 2.0), (&pair, 1.0), (&pair, 1.5)] {
         let bound = data.rate_bound(h).unwrap();
         assert!(bound > 0.04 && bound <= 0.1, "{bound}");
-        let (cert, solves) = max_rate(data, h, &opts).unwrap();
-        let cert = cert.expect("a certified rate");
+        let (cert, solves, tolerance) = rate_search_against_a_scan(data, h, &opts);
         let rate = cert.decay_rate;
-        let grid: Vec<f64> = (0..=40).map(|i| bound * f64::from(i) / 40.0).collect();
-        let scanned = scanned_limit(&grid, |alpha| certifies_at(data, h, alpha));
-        let tolerance = opts.rate_tolerance * bound;
-        assert!(
-            rate >= scanned - tolerance,
-            "h = {h}: {rate} against {scanned}"
-        );
         assert_refused_a_tolerance_above(data, h, rate, tolerance);
-        assert_stretched(data, h, &cert, tolerance);
         // The solves counted: the probe at 0.85 × bound, the rate-0 solve if it failed,
         // and, if the rate found is beyond what that first certificate's variables
         // verify, at least one bisection solve that certified it.
@@ -807,19 +814,7 @@ fn a_coarse_rate_search_keeps_what_its_stretches_reach() {
         (&unit, 0.2),
         (&fast, 0.2),
     ] {
-        let bound = data.rate_bound(h).unwrap();
-        let (cert, _) = max_rate(data, h, &opts).unwrap();
-        let cert = cert.expect("a certified rate");
-        let rate = cert.decay_rate;
-        let grid: Vec<f64> = (0..=40).map(|i| bound * f64::from(i) / 40.0).collect();
-        let scanned = scanned_limit(&grid, |alpha| certifies_at(data, h, alpha));
-        let tolerance = opts.rate_tolerance * bound;
-        assert!(
-            rate >= scanned - tolerance,
-            "h = {h}: {rate} against {scanned}"
-        );
-        assert_stretched(data, h, &cert, tolerance);
-        assert_eq!(cert.margins, data.verify(h, rate, &cert.variables).unwrap());
+        rate_search_against_a_scan(data, h, &opts);
     }
 }
 
