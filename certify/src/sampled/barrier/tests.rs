@@ -151,8 +151,10 @@ fn the_newton_system_is_the_barriers_gradient_and_hessian() {
             );
         }
     }
-    // Outside the domain (t above every LMI eigenvalue) there is no barrier value.
+    // Outside the domain (t above every LMI eigenvalue) there is no barrier value, nor
+    // where a cone is not finite (t = −∞ puts +∞ on the LMI cones' diagonals).
     assert!(prob.barrier(&x, t + 1e6).is_none());
+    assert!(prob.barrier(&x, f64::NEG_INFINITY).is_none());
 }
 
 /// Whether balanced variables clear every cone by `margin`: each LMI below −margin and
