@@ -1182,3 +1182,29 @@ fn the_entry_points_are_their_searches_on_the_agents_loop() {
             > 0.0
     );
 }
+
+/// Absolute figures, which a scan of the LMI's own decisions cannot give (a conservative
+/// solver agrees with its own scan): on first-order loops the functional is nearly
+/// exact, so the certified h_max and rate at h = 0.05 are within 5 % of the exact
+/// limits — `x' = −x_k`: h_nec = 2 and the bound ≈ 1 (certified 1.98 and 0.993 on
+/// 2026-12-24); `x' = −x − 3x_k`: h_nec = ln 2 and the bound ≈ 4 (0.666 and 3.98).
+#[test]
+fn on_first_order_loops_the_certified_figures_are_near_the_exact_limits() {
+    let opts = SampledOptions::default();
+    for (a, k) in [(0.0, 1.0), (1.0, 3.0)] {
+        let data = scalar_data(&[(a, k)]);
+        let exact = first_order_bound(a, k);
+        let (h_max, _, _) = largest_h(&data, exact, &opts).unwrap();
+        assert!(
+            h_max >= 0.95 * exact,
+            "a = {a}, k = {k}: h_max {h_max} of {exact}"
+        );
+        let bound = data.rate_bound(0.05).unwrap();
+        let (cert, _) = max_rate(&data, 0.05, &opts).unwrap();
+        let rate = cert.expect("a certified rate").decay_rate;
+        assert!(
+            rate >= 0.95 * bound,
+            "a = {a}, k = {k}: rate {rate} of {bound}"
+        );
+    }
+}

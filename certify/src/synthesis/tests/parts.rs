@@ -16,7 +16,7 @@ use coreg_design::internal_model::AgentParameters;
 use coreg_design::linalg::spectral_abscissa;
 use coreg_design::place::common_axis_gain;
 use coreg_design::rng::SplitMix64;
-use coreg_design::scenario::{InputBound, PoleDisk};
+use coreg_design::scenario::{InputBound, Interval, PoleDisk};
 use coreg_design::Scenario;
 use nalgebra::DMatrix;
 
@@ -230,7 +230,10 @@ fn the_vertex_plants_are_the_plants_at_the_scaled_corners() {
     let d = paper_design();
     let agent = &d.agents[0];
     let s = spec(BOX_AT_0_1, None);
-    let problem = problem_for(&d, agent, &s);
+    let mut problem = problem_for(&d, agent, &s);
+    // A box whose corners are not ±1, so that s·w and s/w differ on every axis.
+    problem.uncertainty.g1 = Interval { lo: -0.5, hi: 0.25 };
+    problem.uncertainty.g3 = Interval { lo: -0.75, hi: 0.5 };
     let (n, m, k) = (3, 1, 4);
     let perm = axis_permutation(n, m);
     for scale in [0.0, 0.5, 3.0] {
@@ -240,7 +243,7 @@ fn the_vertex_plants_are_the_plants_at_the_scaled_corners() {
             (axis.a.len(), axis.b.len(), full.a.len(), full.b.len()),
             (8, 8, 8, 8)
         );
-        for (v, w) in agent.uncertainty.vertices().iter().enumerate() {
+        for (v, w) in problem.uncertainty.vertices().iter().enumerate() {
             let params = AgentParameters {
                 g1: agent.nominal.g1 + scale * w[0],
                 g2: agent.nominal.g2 + scale * w[1],
