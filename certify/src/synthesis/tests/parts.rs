@@ -3,10 +3,12 @@
 //! module docs' formula built with nalgebra, the vertex plants and the Lyapunov matrix of
 //! the whole plant against the one-axis ones (the permutation similarity of
 //! `axis_permutation`), the bounds and norms in closed form, the searches' brackets and
-//! solve counts on a feasibility known exactly, and the paper's searches bracketed by
-//! verified solves either side of the answer. Every test here takes well under a second,
-//! so mutation runs of `synthesis/` can use them as their selection
-//! (`test(/^synthesis::tests::parts::/)`).
+//! solve counts on a feasibility known exactly, the paper's searches bracketed by
+//! verified solves either side of the answer, and a small front against its searches.
+//! Together they take 5–9 s in the mutation profile (against a minute for the paper's
+//! end-to-end syntheses in `super`), so mutation runs of `synthesis/` use them as their
+//! selection (`test(/^synthesis::tests::parts::/)` with the fast tests of `super`,
+//! docs/mutants.md).
 
 use super::super::front::problem_for;
 use super::super::program::tri_index;
