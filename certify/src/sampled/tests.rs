@@ -942,14 +942,19 @@ fn a_loop_beyond_the_lmi_size_gets_the_necessary_side_only() {
         report.necessary_bound,
         necessary_sample_time_bound(&d, a, &vertices_only).unwrap()
     );
+    assert_necessary_side_only(&report);
+}
+
+/// A loop report with the necessary side only: no solve, nothing certified.
+fn assert_necessary_side_only(report: &SampledLoopReport) {
     assert_eq!(
         (
             report.certified_h_max,
+            report.tightness,
             report.rate_at_h,
-            report.solves,
-            report.tightness
+            report.solves
         ),
-        (0.0, 0.0, 0, 0.0)
+        (0.0, 0.0, 0.0, 0)
     );
     assert!(report.certificate_h_max.is_none() && report.certificate_at_h.is_none());
 }
@@ -1145,31 +1150,15 @@ fn the_entry_points_are_their_searches_on_the_agents_loop() {
         necessary_check(&d, a, 0.05, &opts).unwrap()
     );
     assert_eq!(report.necessary_bound, necessary_bound);
-    assert_eq!(
-        (
-            report.certified_h_max,
-            report.tightness,
-            report.rate_at_h,
-            report.solves
-        ),
-        (0.0, 0.0, 0.0, 0)
-    );
-    assert!(report.certificate_h_max.is_none() && report.certificate_at_h.is_none());
+    assert_necessary_side_only(&report);
     // The open loop (zero gain; γ1 > 0 makes the plant unstable) is Schur at no h:
     // h_nec = 0, nothing is solved or certified, and the tightness is 0, not 0/0.
     let mut open = d.clone();
     open.agents[0].gain = Mat::zeros(a.gain.nrows(), a.gain.ncols());
     let report = certify_sampled_loop(&open, &open.agents[0], 0.05, None, &opts).unwrap();
     assert!(!report.necessary.all_schur());
-    assert_eq!(
-        (
-            report.necessary_bound,
-            report.certified_h_max,
-            report.tightness
-        ),
-        (0.0, 0.0, 0.0)
-    );
-    assert_eq!((report.rate_at_h, report.solves), (0.0, 0));
+    assert_eq!(report.necessary_bound, 0.0);
+    assert_necessary_side_only(&report);
     // Three states are not above a limit of three.
     let at_limit = SampledOptions {
         max_lmi_states: 3,
