@@ -1197,3 +1197,44 @@ fn on_first_order_loops_the_certified_figures_are_near_the_exact_limits() {
         );
     }
 }
+
+/// `loop_matrices` splits the vertex closed loop `Ā + B̄K` into the part acting on the
+/// current state and the held part, at the documented rows and columns: on the paper's
+/// design (n = 3: the agent state is the first 2n = 6 entries) `F + H = Ā + B̄K`, F's
+/// lower-left block (the internal model's input 𝒢2C) is zero and that block is held in
+/// H, while F keeps Ā's upper-left A and lower-right 𝒢1 and H's other blocks are B̄K's.
+#[test]
+fn the_loop_is_split_into_current_and_held_parts_at_the_agent_state() {
+    let d = design_of(PAPER);
+    let a = &d.agents[0];
+    let w = [0.5, -1.0, 0.25];
+    let (f, hm) = loop_matrices(&d, a, w);
+    let (abar, bbar) = coreg_design::internal_model::augmented_plant(
+        3,
+        1,
+        a.nominal.perturbed(w),
+        &d.internal_model,
+    );
+    let bk = &bbar * &a.gain;
+    let s = abar.nrows();
+    assert_eq!((s, f.nrows(), hm.nrows()), (12, 12, 12));
+    let mut held_input = 0.0_f64;
+    for i in 0..s {
+        for j in 0..s {
+            let lower_left = i >= 6 && j < 6;
+            let tol = 1e-12 * (abar[(i, j)].abs() + bk[(i, j)].abs()).max(1.0);
+            assert!((f[(i, j)] + hm[(i, j)] - abar[(i, j)] - bk[(i, j)]).abs() <= tol);
+            if lower_left {
+                assert_eq!(f[(i, j)], 0.0, "F ({i}, {j})");
+                held_input = held_input.max(abar[(i, j)].abs());
+            } else {
+                assert_eq!(f[(i, j)], abar[(i, j)], "F ({i}, {j})");
+                assert_eq!(hm[(i, j)], bk[(i, j)], "H ({i}, {j})");
+            }
+        }
+    }
+    assert!(
+        held_input > 0.0,
+        "the internal model's input block is not empty"
+    );
+}
