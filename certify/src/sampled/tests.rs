@@ -1238,3 +1238,19 @@ fn the_loop_is_split_into_current_and_held_parts_at_the_agent_state() {
         "the internal model's input block is not empty"
     );
 }
+
+/// Schur stability is strict: a worst radius of exactly 1 is not, the next float below is.
+#[test]
+fn a_worst_radius_of_exactly_one_is_not_schur() {
+    let check = |rho: f64| NecessaryCheck {
+        sample_time: 0.1,
+        worst_spectral_radius: rho,
+        worst_w: [0.0; 3],
+        worst_is_vertex: true,
+        points_checked: 8,
+        rate_per_second: -rho.ln() / 0.1,
+    };
+    assert!(!check(1.0).all_schur());
+    assert!(check(1.0 - f64::EPSILON / 2.0).all_schur());
+    assert!(!check(f64::INFINITY).all_schur());
+}
