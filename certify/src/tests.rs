@@ -16,6 +16,19 @@ pub(crate) const PAPER: &str = include_str!("../../specs/paper.toml");
 /// The comparative scenario (docs/model.md §M11), as shipped.
 pub(crate) const COMPARATIVE: &str = include_str!("../../specs/comparative.toml");
 
+/// A necessary check over the 8 vertices at sample time `h` whose worst radius, at a
+/// vertex, is `radius` (its rate `−ln ρ / h`): a report built by hand for a test.
+pub(crate) fn vertex_check(h: f64, radius: f64) -> crate::sampled::NecessaryCheck {
+    crate::sampled::NecessaryCheck {
+        sample_time: h,
+        worst_spectral_radius: radius,
+        worst_w: [0.0; 3],
+        worst_is_vertex: true,
+        points_checked: 8,
+        rate_per_second: -radius.ln() / h,
+    }
+}
+
 /// The index and value of the largest of `values` (the first of equal ones; `(0, −∞)`
 /// for none): the worst point of a check, recomputed by a test.
 pub(crate) fn first_max(values: &[f64]) -> (usize, f64) {
@@ -1323,7 +1336,6 @@ fn stretch_returns_the_confirmed_prediction_or_bisects_above_its_lower_end() {
 
 #[test]
 fn the_sampled_claim_follows_the_loop_report() {
-    use sampled::necessary::NecessaryCheck;
     use sampled::sdp::{SampledMargins, SampledVariables};
     use sampled::SampledCertificate;
     let certificate = |decay_rate: f64| SampledCertificate {
@@ -1346,14 +1358,7 @@ fn the_sampled_claim_follows_the_loop_report() {
     };
     let report = |radius: f64, at_h: Option<f64>, solves: usize, h_max: f64| SampledLoopReport {
         agent: 1,
-        necessary: NecessaryCheck {
-            sample_time: 0.05,
-            worst_spectral_radius: radius,
-            worst_w: [0.0; 3],
-            worst_is_vertex: true,
-            points_checked: 8,
-            rate_per_second: -radius.ln() / 0.05,
-        },
+        necessary: vertex_check(0.05, radius),
         necessary_bound: 0.4,
         certified_h_max: h_max,
         certificate_h_max: None,

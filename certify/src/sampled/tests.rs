@@ -634,10 +634,14 @@ fn scalar_data(loops: &[(f64, f64)]) -> LoopData {
 
 /// Whether the LMI (solve and check) certifies the data at (h, α).
 fn certifies_at(data: &LoopData, h: f64, alpha: f64) -> bool {
+    certificate_at(data, h, alpha).is_some()
+}
+
+/// The LMI's certificate at `(h, α)` with the default options, if it certifies.
+fn certificate_at(data: &LoopData, h: f64, alpha: f64) -> Option<SampledCertificate> {
     data.certify(h, alpha, &SampledOptions::default())
         .unwrap()
         .certificate()
-        .is_some()
 }
 
 /// The largest of `points` the LMI certifies, after checking that its decisions are
@@ -844,12 +848,7 @@ fn the_searches_report_nothing_where_nothing_is_certified() {
 #[test]
 fn stretch_ends_where_the_same_variables_stop_verifying() {
     let data = scalar_data(&[(0.0, 1.0)]);
-    let opts = SampledOptions::default();
-    let cert = data
-        .certify(0.5, 0.0, &opts)
-        .unwrap()
-        .certificate()
-        .expect("certified at h = 0.5");
+    let cert = certificate_at(&data, 0.5, 0.0).expect("certified at h = 0.5");
     let tol = 1e-3;
     let got = data.stretch(cert.clone(), 2.0, tol).unwrap();
     let verifies = |h: f64| data.verify(h, 0.0, &cert.variables).unwrap().certifies();
@@ -874,12 +873,7 @@ fn stretch_ends_where_the_same_variables_stop_verifying() {
 #[test]
 fn the_judgement_normalises_a_certificate_and_names_a_failed_check() {
     let data = scalar_data(&[(1.0, 0.5)]);
-    let opts = SampledOptions::default();
-    let cert = data
-        .certify(0.2, 0.0, &opts)
-        .unwrap()
-        .certificate()
-        .expect("certified");
+    let cert = certificate_at(&data, 0.2, 0.0).expect("certified");
     let p = cert.variables.p[(0, 0)];
     assert!((p - 1.0).abs() <= 1e-15, "λ_min(P) = {p}");
     assert_eq!(cert.p(), &cert.variables.p);
@@ -998,11 +992,7 @@ fn decoupled_blocks_are_assembled_into_one_certificate() {
     )
     .unwrap();
     assert_eq!(data.blocks.len(), 3);
-    let cert = data
-        .certify(0.2, 0.0, &SampledOptions::default())
-        .unwrap()
-        .certificate()
-        .expect("certified");
+    let cert = certificate_at(&data, 0.2, 0.0).expect("certified");
     let v = &cert.variables;
     assert_eq!((v.p.nrows(), v.u.nrows(), v.y.nrows()), (3, 3, 3));
     assert_eq!((v.n.nrows(), v.n.ncols()), (6, 3));
@@ -1032,11 +1022,7 @@ fn a_two_state_block_is_assembled_at_its_own_rows() {
     });
     let data = LoopData::from_loops(vec![[0.0; 3]], vec![(f, hm)]).unwrap();
     assert_eq!(data.blocks.len(), 2);
-    let cert = data
-        .certify(0.2, 0.0, &SampledOptions::default())
-        .unwrap()
-        .certificate()
-        .expect("certified");
+    let cert = certificate_at(&data, 0.2, 0.0).expect("certified");
     let v = &cert.variables;
     assert!(data.verify(0.2, 0.0, v).unwrap().certifies());
     // Nothing couples state 1 to the block {0, 2}, in any variable.
@@ -1242,14 +1228,7 @@ fn the_loop_is_split_into_current_and_held_parts_at_the_agent_state() {
 /// Schur stability is strict: a worst radius of exactly 1 is not, the next float below is.
 #[test]
 fn a_worst_radius_of_exactly_one_is_not_schur() {
-    let check = |rho: f64| NecessaryCheck {
-        sample_time: 0.1,
-        worst_spectral_radius: rho,
-        worst_w: [0.0; 3],
-        worst_is_vertex: true,
-        points_checked: 8,
-        rate_per_second: -rho.ln() / 0.1,
-    };
+    let check = |rho: f64| crate::tests::vertex_check(0.1, rho);
     assert!(!check(1.0).all_schur());
     assert!(check(1.0 - f64::EPSILON / 2.0).all_schur());
     assert!(!check(f64::INFINITY).all_schur());
