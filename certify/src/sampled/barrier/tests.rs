@@ -167,16 +167,7 @@ fn clears_by(
     v: &SampledVariables,
 ) -> bool {
     let eigs = |m: &Mat<f64>| m.self_adjoint_eigenvalues(Side::Lower).unwrap();
-    let lmi_ok = loops.iter().all(|(f, hm)| {
-        thetas(alpha, h).into_iter().all(|theta| {
-            let (l0, lh) = lmi_pair(&a_nu(f, hm, alpha, theta), v, h);
-            [l0, lh].iter().all(|l| {
-                eigs(&coreg_design::linalg::symmetric_part(l.as_ref()))
-                    .into_iter()
-                    .all(|e| e < -margin)
-            })
-        })
-    });
+    let lmi_ok = lmi_margin(loops, h, alpha, v) > margin;
     let lo = |m: &Mat<f64>| eigs(m).into_iter().fold(f64::INFINITY, f64::min);
     let hi = |m: &Mat<f64>| eigs(m).into_iter().fold(f64::NEG_INFINITY, f64::max);
     lmi_ok
@@ -185,6 +176,24 @@ fn clears_by(
         && hi(&v.u) <= UPPER
         && lo(&v.y) >= 0.0
         && hi(&v.y) <= UPPER
+}
+
+/// The smallest margin by which the LMI cones of `v` clear zero: the largest t with every
+/// `L_c(v) ⪯ −tI` (the barrier's objective at `v`).
+fn lmi_margin(loops: &[(Mat<f64>, Mat<f64>)], h: f64, alpha: f64, v: &SampledVariables) -> f64 {
+    let mut worst = f64::INFINITY;
+    for (f, hm) in loops {
+        for theta in thetas(alpha, h) {
+            let (l0, lh) = lmi_pair(&a_nu(f, hm, alpha, theta), v, h);
+            for l in [l0, lh] {
+                let sym = coreg_design::linalg::symmetric_part(l.as_ref());
+                for e in sym.self_adjoint_eigenvalues(Side::Lower).unwrap() {
+                    worst = worst.min(-e);
+                }
+            }
+        }
+    }
+    worst
 }
 
 /// Loops the LMI certifies with room to spare — `x' = −x − 0.5x_k` (Γ(0.2) = 0.728)
@@ -225,4 +234,41 @@ fn loops_without_a_certificate_are_infeasible() {
         solve(&[], 0.2, 0.0, 1e-6),
         BarrierOutcome::Undecided
     ));
+}
+
+/// Near its optimum the barrier needs more than one centring, and the duality bound
+/// must not refuse a margin the problem reaches. On `x' = −x_k` at h = 1.9 (Γ = −0.9,
+/// Schur; the exact limit is h = 2) the first centring ends at t ≈ 3012 with the bound
+/// t + 2θ/τ ≈ 3113, the second at t ≈ 3032 with ≈ 3045, so the largest margin t* lies in
+/// between. The witness below (the barrier's answer at margin 3030, stored to 10 digits)
+/// clears every cone by more than 3033 — checked here by eigenvalues, independently of
+/// the solver — so t* > 3033 and the barrier must answer `Feasible` at 3020 and 3030
+/// (beyond the first centring). Above its own bound it must refuse: at 3050 and 3100 it
+/// answers `Infeasible`, within its Newton cap.
+#[test]
+fn near_the_optimum_margin_the_barrier_centres_again_before_refusing() {
+    let edge = [first_order_loop(0.0, 1.0)];
+    let (h, alpha) = (1.9, 0.0);
+    let scalar = |v: f64| Mat::from_fn(1, 1, |_, _| v);
+    let witness = SampledVariables {
+        p: scalar(99992.26363),
+        u: scalar(98926.81336),
+        y: scalar(1044.146747),
+        n: Mat::from_fn(2, 1, |i, _| [-1009.181958, 99934.65445][i]),
+    };
+    let reached = lmi_margin(&edge, h, alpha, &witness);
+    assert!(reached > 3033.0, "the witness clears by {reached}");
+    assert!(clears_by(&edge, h, alpha, 3033.0, &witness));
+    for margin in [3020.0, 3030.0] {
+        let BarrierOutcome::Feasible(v) = solve(&edge, h, alpha, margin) else {
+            panic!("margin {margin} is reached by the witness ({reached})");
+        };
+        assert!(clears_by(&edge, h, alpha, margin, &v), "margin {margin}");
+    }
+    for margin in [3050.0, 3100.0] {
+        assert!(
+            matches!(solve(&edge, h, alpha, margin), BarrierOutcome::Infeasible),
+            "margin {margin}"
+        );
+    }
 }
