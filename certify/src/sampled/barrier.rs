@@ -26,6 +26,15 @@ use super::sdp::{a_nu, lmi_pair, thetas, tri, unpack, SampledVariables};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, Side};
 
+/// A barrier solve: how it ended and what it cost.
+pub(super) struct BarrierRun {
+    pub(super) outcome: BarrierOutcome,
+    /// Newton systems solved, over all centrings: at most [`MAX_NEWTON`] (a solve that
+    /// reaches the cap is [`BarrierOutcome::Undecided`]), 0 when the solve ended before
+    /// its first step (no loops, or a start outside the barrier's domain).
+    pub(super) newton_steps: usize,
+}
+
 /// How a barrier solve ended.
 pub(super) enum BarrierOutcome {
     /// Strictly feasible balanced variables with margin t > ε.
@@ -372,12 +381,26 @@ impl Problem {
     }
 }
 
-/// Solves the balanced maximum-margin problem (module docs).
-pub(super) fn solve(
+/// Solves the balanced maximum-margin problem (module docs): the outcome, and the
+/// Newton steps it took.
+pub(super) fn solve(loops: &[(Mat<f64>, Mat<f64>)], h: f64, alpha: f64, margin: f64) -> BarrierRun {
+    let mut newton_steps = 0;
+    let outcome = follow_central_path(loops, h, alpha, margin, MAX_NEWTON, &mut newton_steps);
+    BarrierRun {
+        outcome,
+        newton_steps,
+    }
+}
+
+/// The path-following of [`solve`], counting its Newton steps in `newton`: undecided
+/// once `max_newton` of them have not decided it.
+fn follow_central_path(
     loops: &[(Mat<f64>, Mat<f64>)],
     h: f64,
     alpha: f64,
     margin: f64,
+    max_newton: usize,
+    newton: &mut usize,
 ) -> BarrierOutcome {
     if loops.is_empty() {
         return BarrierOutcome::Undecided;
@@ -418,13 +441,12 @@ pub(super) fn solve(
     let Some((mut phi, mut fs)) = prob.barrier(&x, t) else {
         return BarrierOutcome::Undecided;
     };
-    let mut newton = 0;
     loop {
         loop {
-            newton += 1;
-            if newton > MAX_NEWTON {
+            if *newton == max_newton {
                 return BarrierOutcome::Undecided;
             }
+            *newton += 1;
             let (g, hess) = prob.newton_system(&fs, tau);
             let Ok(llt) = hess.llt(Side::Lower) else {
                 return BarrierOutcome::Undecided;

@@ -206,7 +206,7 @@ fn a_feasible_answer_clears_every_cone_by_its_margin() {
     let two = [first_order_loop(1.0, 0.5), first_order_loop(0.5, 1.0)];
     for (loops, alpha) in [(&one[..], 0.0), (&one[..], 0.3), (&two[..], 0.2)] {
         for margin in [1e-6, 1e-2] {
-            let BarrierOutcome::Feasible(v) = solve(loops, 0.2, alpha, margin) else {
+            let BarrierOutcome::Feasible(v) = solve(loops, 0.2, alpha, margin).outcome else {
                 panic!("feasible at α = {alpha}, margin {margin}");
             };
             assert!(clears_by(loops, 0.2, alpha, margin, &v), "α = {alpha}");
@@ -226,12 +226,15 @@ fn loops_without_a_certificate_are_infeasible() {
         (first_order_loop(1.0, 0.0), 0.1, 1.5),
     ] {
         assert!(
-            matches!(solve(&[loop_], h, alpha, 1e-6), BarrierOutcome::Infeasible),
+            matches!(
+                solve(&[loop_], h, alpha, 1e-6).outcome,
+                BarrierOutcome::Infeasible
+            ),
             "h = {h}, α = {alpha}"
         );
     }
     assert!(matches!(
-        solve(&[], 0.2, 0.0, 1e-6),
+        solve(&[], 0.2, 0.0, 1e-6).outcome,
         BarrierOutcome::Undecided
     ));
 }
@@ -260,15 +263,93 @@ fn near_the_optimum_margin_the_barrier_centres_again_before_refusing() {
     assert!(reached > 3033.0, "the witness clears by {reached}");
     assert!(clears_by(&edge, h, alpha, 3033.0, &witness));
     for margin in [3020.0, 3030.0] {
-        let BarrierOutcome::Feasible(v) = solve(&edge, h, alpha, margin) else {
+        let BarrierOutcome::Feasible(v) = solve(&edge, h, alpha, margin).outcome else {
             panic!("margin {margin} is reached by the witness ({reached})");
         };
         assert!(clears_by(&edge, h, alpha, margin, &v), "margin {margin}");
     }
     for margin in [3050.0, 3100.0] {
         assert!(
-            matches!(solve(&edge, h, alpha, margin), BarrierOutcome::Infeasible),
+            matches!(
+                solve(&edge, h, alpha, margin).outcome,
+                BarrierOutcome::Infeasible
+            ),
             "margin {margin}"
         );
     }
+}
+
+/// The Newton steps of each solve, measured when this test was written and pinned: the path-following's
+/// start, centring stop, line search and τ growth decide how many steps a solve takes
+/// but not its answer (a feasible answer is verified, the others are refusals), so only
+/// its cost shows a change to them. A deliberate change to the path-following changes
+/// these figures: re-measure them and say why in the commit. Infeasible problems need
+/// three centrings here (30 steps), the near-optimum margins of
+/// [`near_the_optimum_margin_the_barrier_centres_again_before_refusing`] two.
+#[test]
+fn the_newton_steps_of_each_solve_are_pinned() {
+    let one = [first_order_loop(1.0, 0.5)];
+    let two = [first_order_loop(1.0, 0.5), first_order_loop(0.5, 1.0)];
+    let edge = [first_order_loop(0.0, 1.0)];
+    let unstable = [first_order_loop(-0.5, 0.0)];
+    let not_schur = [first_order_loop(0.0, 1.0)];
+    let slow = [first_order_loop(1.0, 0.0)];
+    type Case<'a> = (
+        &'a [(Mat<f64>, Mat<f64>)],
+        f64,
+        f64,
+        f64,
+        &'static str,
+        usize,
+    );
+    let cases: [Case; 12] = [
+        (&one, 0.2, 0.0, 1e-6, "feasible", 1),
+        (&one, 0.2, 0.3, 1e-6, "feasible", 2),
+        (&two, 0.2, 0.2, 1e-6, "feasible", 4),
+        (&one, 0.2, 0.0, 1e-2, "feasible", 1),
+        (&edge, 1.9, 0.0, 1e-6, "feasible", 9),
+        (&edge, 1.9, 0.0, 3020.0, "feasible", 23),
+        (&edge, 1.9, 0.0, 3030.0, "feasible", 23),
+        (&edge, 1.9, 0.0, 3050.0, "infeasible", 27),
+        (&edge, 1.9, 0.0, 3100.0, "infeasible", 27),
+        (&unstable, 0.1, 0.0, 1e-6, "infeasible", 30),
+        (&not_schur, 2.5, 0.0, 1e-6, "infeasible", 30),
+        (&slow, 0.1, 1.5, 1e-6, "infeasible", 30),
+    ];
+    for (loops, h, alpha, margin, outcome, steps) in cases {
+        let run = solve(loops, h, alpha, margin);
+        let ended = match run.outcome {
+            BarrierOutcome::Feasible(_) => "feasible",
+            BarrierOutcome::Infeasible => "infeasible",
+            BarrierOutcome::Undecided => "undecided",
+        };
+        assert_eq!(
+            (ended, run.newton_steps),
+            (outcome, steps),
+            "h = {h}, α = {alpha}, margin {margin}"
+        );
+    }
+}
+
+/// The Newton cap ends a solve after exactly that many steps, undecided: the margin 3030
+/// of the near-optimum test is reached at the 23rd step, so a cap of 23 still reaches it
+/// and a cap of 22 (or 0) does not.
+#[test]
+fn the_newton_cap_ends_a_solve_after_exactly_its_steps() {
+    let edge = [first_order_loop(0.0, 1.0)];
+    for (cap, feasible) in [(23, true), (22, false), (0, false)] {
+        let mut steps = 0;
+        let outcome = follow_central_path(&edge, 1.9, 0.0, 3030.0, cap, &mut steps);
+        assert_eq!(steps, cap, "cap {cap}");
+        assert_eq!(
+            matches!(outcome, BarrierOutcome::Feasible(_)),
+            feasible,
+            "cap {cap}"
+        );
+        assert!(
+            feasible || matches!(outcome, BarrierOutcome::Undecided),
+            "cap {cap}"
+        );
+    }
+    assert_eq!(solve(&[], 0.2, 0.0, 1e-6).newton_steps, 0);
 }
