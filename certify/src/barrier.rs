@@ -156,10 +156,13 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64, trace: Option<&SolverTrace>) -> 
     loop {
         // Centre for this τ.
         loop {
-            newton += 1;
-            if newton > MAX_NEWTON {
+            if newton == MAX_NEWTON {
+                SolverTrace::emit(trace, || {
+                    format!("barrier: undecided after {newton} Newton steps (the cap)")
+                });
                 return BarrierOutcome::Undecided;
             }
+            newton += 1;
             let (g, h) = gradient_hessian(&ns, &cones, &pairs, tau, &mut work);
             let Ok(llt) = h.llt(Side::Lower) else {
                 return BarrierOutcome::Undecided;
@@ -211,9 +214,8 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64, trace: Option<&SolverTrace>) -> 
         SolverTrace::emit(trace, || {
             format!("barrier: newton {newton}, τ {tau:.3e}, t {t:.6e}")
         });
-        if t > 0.0 {
-            return BarrierOutcome::Feasible(p);
-        }
+        // A centring ends before a step (small decrement) or with none accepted, so t is
+        // the last accepted step's, already found ≤ 0 above (or the start's, < 0).
         if t + 2.0 * m_total / tau < 0.0 {
             SolverTrace::emit(trace, || {
                 format!(
@@ -523,6 +525,62 @@ pub(crate) mod tests {
         let outcome = solve(vertices, alpha, Some(&trace));
         let lines = lines.lock().expect("trace lock").clone();
         (outcome, lines)
+    }
+
+    /// How a traced solve ended and after how many Newton steps, from its last trace
+    /// line ("feasible after N", "infeasible after N", "undecided after N").
+    fn traced_end(lines: &[String]) -> (&'static str, usize) {
+        let last = lines.last().map_or("", String::as_str);
+        for end in ["feasible", "infeasible", "undecided"] {
+            let prefix = format!("barrier: {end} after ");
+            if let Some(n) = last.strip_prefix(prefix.as_str()) {
+                let steps = n.split(' ').next().and_then(|n| n.parse().ok());
+                return (end, steps.unwrap_or_else(|| panic!("no count: {last}")));
+            }
+        }
+        panic!("no end traced: {lines:?}")
+    }
+
+    /// The Newton steps of each solve, as the trace reports them, measured when this
+    /// test was written and pinned: the start, the centring stop, the line search, τ's
+    /// growth and the duality bound's cone count decide how many steps a solve takes but
+    /// not its answer (a feasible P is verified by the caller; the others are refusals),
+    /// so only its cost shows a change to them. A deliberate change to the path-following
+    /// changes these figures: re-measure them and say why in the commit. At α = 1 the
+    /// single vertex −I₃ has t* = 0 and the solve ends at the cap after exactly
+    /// [`MAX_NEWTON`] steps.
+    #[test]
+    fn the_newton_steps_of_each_solve_are_pinned() {
+        let identity = vec![Mat::<f64>::identity(3, 3) * -1.0];
+        let cases: [(Vec<Mat<f64>>, f64, &str, usize); 17] = [
+            (identity.clone(), 0.0, "feasible", 1),
+            (identity.clone(), 0.5, "feasible", 1),
+            (identity.clone(), 0.99, "feasible", 7),
+            (identity.clone(), 1.0, "undecided", MAX_NEWTON),
+            (identity.clone(), 1.01, "infeasible", 23),
+            (identity.clone(), 1.5, "infeasible", 13),
+            (identity, 4.0, "infeasible", 13),
+            (shear_pair(0.0), 0.0, "feasible", 1),
+            (shear_pair(1.8), 0.0, "feasible", 2),
+            (shear_pair(2.2), 0.0, "infeasible", 25),
+            (shear_pair(3.0), 0.0, "infeasible", 18),
+            (shear_pair(10.0), 0.0, "infeasible", 16),
+            (shear_pair(1.5), 0.2, "feasible", 4),
+            (shear_pair(1.5), 0.24, "feasible", 6),
+            (shear_pair(1.5), 0.26, "infeasible", 30),
+            (shear_pair(1.5), 0.3, "infeasible", 23),
+            (shear_pair(1.5), 0.5, "infeasible", 18),
+        ];
+        for (vertices, alpha, end, steps) in cases {
+            let (outcome, lines) = solve_traced(&vertices, alpha);
+            assert_eq!(traced_end(&lines), (end, steps), "α = {alpha}: {lines:?}");
+            let ended = match outcome {
+                BarrierOutcome::Feasible(_) => "feasible",
+                BarrierOutcome::Infeasible => "infeasible",
+                BarrierOutcome::Undecided => "undecided",
+            };
+            assert_eq!(ended, end, "α = {alpha}");
+        }
     }
 
     /// The pair of Shorten & Narendra's example, `A₁ = [−1 a; 0 −1]`, `A₂ = [−1 0; a −1]`

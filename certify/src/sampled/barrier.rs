@@ -381,8 +381,8 @@ impl Problem {
     }
 }
 
-/// Solves the balanced maximum-margin problem (module docs): the outcome, and the
-/// Newton steps it took.
+/// Solves the balanced maximum-margin problem (module docs) for a margin ε > 0 (the
+/// start has t < 0): the outcome, and the Newton steps it took.
 pub(super) fn solve(loops: &[(Mat<f64>, Mat<f64>)], h: f64, alpha: f64, margin: f64) -> BarrierRun {
     let mut newton_steps = 0;
     let outcome = follow_central_path(loops, h, alpha, margin, MAX_NEWTON, &mut newton_steps);
@@ -485,9 +485,8 @@ fn follow_central_path(
                 return BarrierOutcome::Feasible(Box::new(lay.unpack(&x)));
             }
         }
-        if t > margin {
-            return BarrierOutcome::Feasible(Box::new(lay.unpack(&x)));
-        }
+        // A centring ends before a step (small decrement) or with none accepted, so t is
+        // the last accepted step's, already found ≤ margin above (or the start's, < 0).
         if t + 2.0 * theta_total / tau < margin {
             return BarrierOutcome::Infeasible;
         }

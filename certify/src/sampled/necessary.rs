@@ -142,7 +142,10 @@ pub fn necessary_check(
 /// (semigroup property). Each point is scanned only up to the first failing grid point
 /// found so far. The bracket (last passing, first failing grid point) is then bisected
 /// to relative `opts.h_tolerance`, every point checked at each midpoint (the witness
-/// that failed first). Returns `max_sample_time` if no grid point fails.
+/// that failed first). Returns `max_sample_time` if no grid point fails. The bound is
+/// the first failure the scan sees: a loop that is Schur again later (an oscillatory loop
+/// sampled near its period) keeps the first edge, but a failing window narrower than Δ
+/// between two passing grid points is not seen.
 pub(super) fn schur_bound(
     loops: &[(Mat<f64>, Mat<f64>)],
     opts: &SampledOptions,

@@ -418,6 +418,52 @@ fn necessary_schur_bound_ends_at_its_limits() {
     );
 }
 
+/// A loop that is Schur again after its first failure has h_nec at that first failure:
+/// every h below the bound is Schur. A lightly damped oscillator with sampled feedback,
+/// `z' = (−σ + iω) z − k z_k` as the real loop F = [−σ ω; −ω −σ], H = −kI (σ = 0.05,
+/// ω = 2, k = 1), is Schur on (0, 1.15…), not on (1.15…, 3.0…) and Schur again on
+/// (3.0…, 4.4…), where e^{Fh} has turned about once. F and H commute with the rotation,
+/// so the eigenvalues of Φ(h) are Γ(h) and its conjugate, Γ(h) = e^{λh}(1 − k/λ) + k/λ
+/// with λ = −σ + iω: the edge is bisected here on |Γ| = 1, with no matrix exponential
+/// or eigenvalue solver. The grids are finer than the failing window (1.85 s), so the
+/// first failing grid point lies in it (a coarser scan cannot see a window it steps
+/// over — `schur_bound`'s docs).
+#[test]
+fn necessary_schur_bound_is_the_first_failure_of_a_loop_stable_again_later() {
+    let (sigma, omega, k) = (0.05, 2.0, 1.0);
+    let modulus = |h: f64| -> f64 {
+        // k/λ = k·conj(λ)/|λ|², e^{λh} = e^{−σh}(cos ωh + i sin ωh).
+        let l2 = sigma * sigma + omega * omega;
+        let (kr, ki) = (-k * sigma / l2, -k * omega / l2);
+        let (er, ei) = (
+            (-sigma * h).exp() * (omega * h).cos(),
+            (-sigma * h).exp() * (omega * h).sin(),
+        );
+        let (ar, ai) = (1.0 - kr, -ki);
+        let (gr, gi) = (er * ar - ei * ai + kr, er * ai + ei * ar + ki);
+        gr.hypot(gi)
+    };
+    assert!(modulus(1.0) < 1.0 && modulus(2.0) > 1.0 && modulus(3.5) < 1.0);
+    let (mut lo, mut hi) = (1.0, 2.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if modulus(mid) < 1.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let oscillator = (
+        Mat::from_fn(2, 2, |i, j| [[-sigma, omega], [-omega, -sigma]][i][j]),
+        Mat::from_fn(2, 2, |i, j| if i == j { -k } else { 0.0 }),
+    );
+    let tol = 1e-9;
+    for grid in [7, 16, 64] {
+        let bound = schur_bound(&[oscillator.clone()], &scan_options(8.0, grid, tol)).unwrap();
+        assert_bound(bound, lo, tol);
+    }
+}
+
 /// The checked points: the 8 vertices of W in their documented order, then `samples`
 /// seeded points inside W, reproducible by seed.
 #[test]

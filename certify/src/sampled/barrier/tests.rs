@@ -294,6 +294,9 @@ fn the_newton_steps_of_each_solve_are_pinned() {
     let unstable = [first_order_loop(-0.5, 0.0)];
     let not_schur = [first_order_loop(0.0, 1.0)];
     let slow = [first_order_loop(1.0, 0.0)];
+    // Gains above 1, so that ‖A_ν‖ > 1 sets the start's U (u₀ = 1/(h‖A_ν‖²) < 1).
+    let stiff = [first_order_loop(0.0, 3.0)];
+    let fast = [first_order_loop(1.0, 4.0)];
     type Case<'a> = (
         &'a [(Mat<f64>, Mat<f64>)],
         f64,
@@ -302,12 +305,14 @@ fn the_newton_steps_of_each_solve_are_pinned() {
         &'static str,
         usize,
     );
-    let cases: [Case; 12] = [
+    let cases: [Case; 14] = [
         (&one, 0.2, 0.0, 1e-6, "feasible", 1),
         (&one, 0.2, 0.3, 1e-6, "feasible", 2),
         (&two, 0.2, 0.2, 1e-6, "feasible", 4),
         (&one, 0.2, 0.0, 1e-2, "feasible", 1),
         (&edge, 1.9, 0.0, 1e-6, "feasible", 9),
+        (&stiff, 0.5, 0.0, 1e-6, "feasible", 7),
+        (&fast, 0.3, 0.0, 1e-6, "feasible", 6),
         (&edge, 1.9, 0.0, 3020.0, "feasible", 23),
         (&edge, 1.9, 0.0, 3030.0, "feasible", 23),
         (&edge, 1.9, 0.0, 3050.0, "infeasible", 27),
