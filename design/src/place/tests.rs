@@ -2263,3 +2263,46 @@ fn per_axis_placement_refuses_each_inconsistent_shape() {
         );
     }
 }
+
+/// KNV's sweeps and the eigenvector condition it ends at, on seeded random multi-input
+/// problems (n = 6–12, 2–4 inputs, 2–6 conjugate pairs), measured when this test was
+/// written and pinned. The greedy start, the growth bookkeeping and the spared steps
+/// decide which of many valid eigenvector bases the sweeps end at and how fast, not
+/// whether the poles are placed (every other placement test checks that), so only the
+/// path shows a change to them — and the path is what ships: the gain it ends at is
+/// rendered into the generated controllers. A deliberate change to KNV changes these
+/// figures: re-measure them and say why in the commit.
+#[test]
+fn knv_sweeps_and_conditions_are_pinned() {
+    let pinned: [(usize, usize, usize, f64); 8] = [
+        (12, 3, 8, 4.315611294028e3),
+        (12, 4, 38, 7.873140941382e2),
+        (8, 2, 13, 8.294049667540e3),
+        (12, 2, 2, 1.076981664595e6),
+        (11, 4, 79, 5.587604176302e1),
+        (9, 3, 30, 9.133787115351e2),
+        (8, 3, 2, 2.468675116013e1),
+        (6, 2, 2, 1.981917488348e3),
+    ];
+    let mut rng = StdRng::seed_from_u64(0x5eed_0077);
+    for (case, &(n_pinned, m_pinned, sweeps, condition)) in pinned.iter().enumerate() {
+        let n = rng.random_range(5..=12usize);
+        let m = rng.random_range(2..=4usize);
+        assert_eq!(
+            (n, m),
+            (n_pinned, m_pinned),
+            "case {case}: the generator changed"
+        );
+        let s = 1.7 / (n as f64).sqrt();
+        let a = Mat::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0) * s);
+        let b = Mat::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
+        let poles = random_poles(&mut rng, n, 0, m, 0.1);
+        let pl = place(a.as_ref(), b.as_ref(), &poles).unwrap();
+        assert_eq!(pl.iterations, sweeps, "case {case} (n = {n}, m = {m})");
+        assert!(
+            (pl.eigenvector_condition / condition - 1.0).abs() < 1e-9,
+            "case {case}: condition {:e} against {condition:e}",
+            pl.eigenvector_condition
+        );
+    }
+}
