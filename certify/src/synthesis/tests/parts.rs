@@ -560,9 +560,13 @@ fn assert_bracketed(value: f64, hi_end: f64, cap: f64, refused_above: impl Fn(f6
 }
 
 /// The box search at κ = 60 (s* ≈ 2, well inside the cap 8), cold and warm, and the rate
-/// search over W at κ = 600, cold (doubling from 1) and inside a pole disk (capped by
-/// its reach): each answer feasible and bracketed to its tolerance, the warm start
-/// finding the cold answer, the reported solves the solves made.
+/// search over W at κ = 600, cold (doubling from 1), warm and inside a pole disk (capped
+/// by its reach): each answer feasible and bracketed to its tolerance, the warm start
+/// finding the cold answer. The solves each search makes are measured figures, pinned:
+/// the gallop's first step, the choice of a gallop and the doubling's start and growth
+/// decide how many SDPs a search costs, not its answer, so only the count shows a change
+/// to them (a deliberate change re-measures them). With a limit of one solve per search
+/// the doubling stops after one step: 0, then 1, then the bisection's 0.5.
 #[test]
 fn the_searches_end_within_their_tolerance_of_a_refused_value() {
     let d = paper_design();
@@ -581,8 +585,9 @@ fn the_searches_end_within_their_tolerance_of_a_refused_value() {
     assert_bracketed(cold.value, 8.0, 8.0, refused);
     // 1 at 0, then the bisection of (0, 8) to 10⁻² of its upper end: at most 10 more.
     assert!((2..=11).contains(&solves), "{solves}");
+    assert_eq!(solves, 8, "the cold box search's solves (pinned)");
     // Warm from half the answer, with and without a good guess.
-    for guess in [None, Some(cold.value)] {
+    for (guess, pinned) in [(None, 7), (Some(cold.value), 5)] {
         let mut warm_solves = 0;
         let start = Start {
             reached: Reached {
@@ -599,6 +604,10 @@ fn the_searches_end_within_their_tolerance_of_a_refused_value() {
             cold.value
         );
         assert!(warm_solves >= 1);
+        assert_eq!(
+            warm_solves, pinned,
+            "{guess:?}: the warm box search's solves (pinned)"
+        );
     }
     // The rate over W.
     let rates = spec(LmiObjective::FastestDecay { scale: 1.0 }, Some(600.0));
@@ -609,6 +618,33 @@ fn the_searches_end_within_their_tolerance_of_a_refused_value() {
     assert!(fastest.verified.decay_rate >= fastest.value);
     let refused = |a: f64| matches!(attempt(&problem, 1.0, a, None), Attempt::Refused(..));
     assert_bracketed(fastest.value, 2.0 * fastest.value, MAX_RATE, refused);
+    assert_eq!(solves, 10, "the cold rate search's solves (pinned)");
+    // Warm from half the rate, without a guess: a gallop from there.
+    let mut warm_solves = 0;
+    let start = Start {
+        reached: Reached {
+            value: 0.5 * fastest.value,
+            verified: known(0.5),
+        },
+        guess: None,
+    };
+    let warm = fastest_decay(&problem, 1.0, Some(start), &options, &mut warm_solves).unwrap();
+    assert!(
+        (warm.value - fastest.value).abs() <= 2.0 * 2e-2 * fastest.value,
+        "{} vs {}",
+        warm.value,
+        fastest.value
+    );
+    assert_eq!(warm_solves, 9, "the warm rate search's solves (pinned)");
+    // The doubling stops at the solve limit: one solve at 0, one doubling step, one
+    // bisection step (each search counts its own limit).
+    let limited = SynthesisOptions {
+        max_solves: 1,
+        ..options.clone()
+    };
+    let mut limited_solves = 0;
+    let short = fastest_decay(&problem, 1.0, None, &limited, &mut limited_solves).unwrap();
+    assert_eq!((limited_solves, short.value), (3, 0.5));
     // Inside the disk |λ + 6| ≤ 5.5 no rate reaches 11.5.
     let mut disk = rates;
     disk.pole_disk = Some(PoleDisk {
@@ -625,6 +661,7 @@ fn the_searches_end_within_their_tolerance_of_a_refused_value() {
     );
     let refused = |a: f64| matches!(attempt(&problem, 1.0, a, None), Attempt::Refused(..));
     assert_bracketed(inside.value, 11.5, 11.5, refused);
+    assert_eq!(solves, 11, "the rate search in the disk's solves (pinned)");
 }
 
 /// The synthesizer's figures are its search's: the box objective reports the box found,
