@@ -12,6 +12,7 @@ use super::*;
 use std::time::Instant;
 
 use crate::tests::{design_and_network, first_max, COMPARATIVE, PAPER};
+use coreg_design::scenario::Edge;
 
 fn checked(outcome: SwarmOutcome) -> SwarmCheck {
     match outcome {
@@ -129,11 +130,39 @@ fn max_diff(x: &[f64], y: &[f64]) -> f64 {
         .fold(0.0, |acc, (a, b)| acc.max((a - b).abs()))
 }
 
+/// `network` with link weights other than 1 (0.5, 1, 1.5, 2, 2.5, … in edge order), so
+/// that a weight multiplied and one divided are told apart.
+fn reweighted(network: &Network) -> Network {
+    let reweight = |g: &Graph| Graph {
+        agents: g.agents,
+        edges: g
+            .edges
+            .iter()
+            .enumerate()
+            .map(|(k, e)| Edge {
+                weight: 0.5 * (1 + k % 5) as f64,
+                ..*e
+            })
+            .collect(),
+    };
+    match network {
+        Network::Static(g) => Network::Static(reweight(g)),
+        Network::Switching { subgraphs, dwell } => Network::Switching {
+            subgraphs: subgraphs.iter().map(reweight).collect(),
+            dwell: *dwell,
+        },
+    }
+}
+
+/// The step matrices and the monodromy against an RK4 simulation of the agents (module
+/// docs' tolerances), on the paper's and the comparative scenario, with their own link
+/// weights (all 1) and with weights 0.5–2.5.
 #[test]
 fn step_matrices_and_monodromy_match_a_brute_force_simulation() {
     let mut rng = SplitMix64(20_221_477);
-    for text in [PAPER, COMPARATIVE] {
+    for (text, weighted) in [(PAPER, false), (COMPARATIVE, false), (PAPER, true)] {
         let (d, net) = design_and_network(text);
+        let net = if weighted { reweighted(&net) } else { net };
         let h = 0.05;
         let w = random_point(&d, &mut rng);
         let size = d.agents.len() * Layout::new(&d).size();

@@ -566,7 +566,8 @@ fn assert_bracketed(value: f64, hi_end: f64, cap: f64, refused_above: impl Fn(f6
 /// the gallop's first step, the choice of a gallop and the doubling's start and growth
 /// decide how many SDPs a search costs, not its answer, so only the count shows a change
 /// to them (a deliberate change re-measures them). With a limit of one solve per search
-/// the doubling stops after one step: 0, then 1, then the bisection's 0.5.
+/// the doubling stops after one step: 0, then 1, then the bisection's 0.5; with two,
+/// after two (1 and 2, the doubling counted from its own first solve), then 1.5 and 1.75.
 #[test]
 fn the_searches_end_within_their_tolerance_of_a_refused_value() {
     let d = paper_design();
@@ -645,6 +646,13 @@ fn the_searches_end_within_their_tolerance_of_a_refused_value() {
     let mut limited_solves = 0;
     let short = fastest_decay(&problem, 1.0, None, &limited, &mut limited_solves).unwrap();
     assert_eq!((limited_solves, short.value), (3, 0.5));
+    let limited = SynthesisOptions {
+        max_solves: 2,
+        ..options.clone()
+    };
+    let mut limited_solves = 0;
+    let short = fastest_decay(&problem, 1.0, None, &limited, &mut limited_solves).unwrap();
+    assert_eq!((limited_solves, short.value), (5, 1.75));
     // Inside the disk |λ + 6| ≤ 5.5 no rate reaches 11.5.
     let mut disk = rates;
     disk.pole_disk = Some(PoleDisk {
