@@ -26,15 +26,6 @@ use super::sdp::{a_nu, lmi_pair, thetas, tri, unpack, SampledVariables};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, Side};
 
-/// A barrier solve: how it ended and what it cost.
-pub(super) struct BarrierRun {
-    pub(super) outcome: BarrierOutcome,
-    /// Newton systems solved, over all centrings: at most [`MAX_NEWTON`] (a solve that
-    /// reaches the cap is [`BarrierOutcome::Undecided`]), 0 when the solve ended before
-    /// its first step (no loops, or a start outside the barrier's domain).
-    pub(super) newton_steps: usize,
-}
-
 /// How a barrier solve ended.
 pub(super) enum BarrierOutcome {
     /// Strictly feasible balanced variables with margin t > ε.
@@ -382,18 +373,21 @@ impl Problem {
 }
 
 /// Solves the balanced maximum-margin problem (module docs) for a margin ε > 0 (the
-/// start has t < 0): the outcome, and the Newton steps it took.
-pub(super) fn solve(loops: &[(Mat<f64>, Mat<f64>)], h: f64, alpha: f64, margin: f64) -> BarrierRun {
+/// start has t < 0), within [`MAX_NEWTON`] Newton steps.
+pub(super) fn solve(
+    loops: &[(Mat<f64>, Mat<f64>)],
+    h: f64,
+    alpha: f64,
+    margin: f64,
+) -> BarrierOutcome {
     let mut newton_steps = 0;
-    let outcome = follow_central_path(loops, h, alpha, margin, MAX_NEWTON, &mut newton_steps);
-    BarrierRun {
-        outcome,
-        newton_steps,
-    }
+    follow_central_path(loops, h, alpha, margin, MAX_NEWTON, &mut newton_steps)
 }
 
-/// The path-following of [`solve`], counting its Newton steps in `newton`: undecided
-/// once `max_newton` of them have not decided it.
+/// The path-following of [`solve`], counting its Newton steps in `newton` (the Newton
+/// systems solved over all centrings; 0 when the solve ends before its first step, with
+/// no loops or a start outside the barrier's domain): undecided once `max_newton` of them
+/// have not decided it.
 fn follow_central_path(
     loops: &[(Mat<f64>, Mat<f64>)],
     h: f64,

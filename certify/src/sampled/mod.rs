@@ -383,7 +383,7 @@ impl LoopData {
         let mut status = SdpStatus::Solved;
         for b in &self.blocks {
             let eps = opts.margin * b.margin_scale;
-            let (st, vars) = match barrier::solve(&b.loops, h, alpha, eps).outcome {
+            let (st, vars) = match barrier::solve(&b.loops, h, alpha, eps) {
                 barrier::BarrierOutcome::Feasible(v) => (SdpStatus::BarrierFeasible, Some(*v)),
                 barrier::BarrierOutcome::Infeasible => (SdpStatus::BarrierInfeasible, None),
                 barrier::BarrierOutcome::Undecided if b.index.len() <= opts.clarabel_max_states => {

@@ -328,7 +328,7 @@ fn clarabel_solves_a_small_block() {
     let m = sdp::verify_variables(&loops, 0.05, 0.0, &v).unwrap();
     assert!(m.certifies(), "{m:?}");
     assert!(matches!(
-        barrier::solve(&b.loops, 0.05, 0.0, eps).outcome,
+        barrier::solve(&b.loops, 0.05, 0.0, eps),
         barrier::BarrierOutcome::Feasible(_)
     ));
 }

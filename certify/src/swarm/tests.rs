@@ -559,6 +559,17 @@ fn small_systems_are_solved_with_pivoting_or_refused() {
         None
     );
     assert!(solve_small(vec![vec![1.0, 0.0], vec![0.0, 2.0 * tiny]], vec![1.0, 1.0]).is_some());
+    // The singularity threshold n·ε·max|m| scales with the largest entry: at 4 it is 8ε.
+    let scaled = 4.0 * tiny;
+    assert_eq!(
+        solve_small(vec![vec![4.0, 0.0], vec![0.0, scaled]], vec![1.0, 1.0]),
+        None
+    );
+    assert!(solve_small(
+        vec![vec![4.0, 0.0], vec![0.0, 2.0 * scaled]],
+        vec![1.0, 1.0]
+    )
+    .is_some());
     assert_eq!(solve_small(vec![vec![f64::NAN]], vec![1.0]), None);
     assert_eq!(solve_small(vec![vec![1e-300]], vec![1e300]), None);
 }

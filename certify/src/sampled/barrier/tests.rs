@@ -206,7 +206,7 @@ fn a_feasible_answer_clears_every_cone_by_its_margin() {
     let two = [first_order_loop(1.0, 0.5), first_order_loop(0.5, 1.0)];
     for (loops, alpha) in [(&one[..], 0.0), (&one[..], 0.3), (&two[..], 0.2)] {
         for margin in [1e-6, 1e-2] {
-            let BarrierOutcome::Feasible(v) = solve(loops, 0.2, alpha, margin).outcome else {
+            let BarrierOutcome::Feasible(v) = solve(loops, 0.2, alpha, margin) else {
                 panic!("feasible at α = {alpha}, margin {margin}");
             };
             assert!(clears_by(loops, 0.2, alpha, margin, &v), "α = {alpha}");
@@ -226,15 +226,12 @@ fn loops_without_a_certificate_are_infeasible() {
         (first_order_loop(1.0, 0.0), 0.1, 1.5),
     ] {
         assert!(
-            matches!(
-                solve(&[loop_], h, alpha, 1e-6).outcome,
-                BarrierOutcome::Infeasible
-            ),
+            matches!(solve(&[loop_], h, alpha, 1e-6), BarrierOutcome::Infeasible),
             "h = {h}, α = {alpha}"
         );
     }
     assert!(matches!(
-        solve(&[], 0.2, 0.0, 1e-6).outcome,
+        solve(&[], 0.2, 0.0, 1e-6),
         BarrierOutcome::Undecided
     ));
 }
@@ -263,17 +260,14 @@ fn near_the_optimum_margin_the_barrier_centres_again_before_refusing() {
     assert!(reached > 3033.0, "the witness clears by {reached}");
     assert!(clears_by(&edge, h, alpha, 3033.0, &witness));
     for margin in [3020.0, 3030.0] {
-        let BarrierOutcome::Feasible(v) = solve(&edge, h, alpha, margin).outcome else {
+        let BarrierOutcome::Feasible(v) = solve(&edge, h, alpha, margin) else {
             panic!("margin {margin} is reached by the witness ({reached})");
         };
         assert!(clears_by(&edge, h, alpha, margin, &v), "margin {margin}");
     }
     for margin in [3050.0, 3100.0] {
         assert!(
-            matches!(
-                solve(&edge, h, alpha, margin).outcome,
-                BarrierOutcome::Infeasible
-            ),
+            matches!(solve(&edge, h, alpha, margin), BarrierOutcome::Infeasible),
             "margin {margin}"
         );
     }
@@ -322,14 +316,15 @@ fn the_newton_steps_of_each_solve_are_pinned() {
         (&slow, 0.1, 1.5, 1e-6, "infeasible", 30),
     ];
     for (loops, h, alpha, margin, outcome, steps) in cases {
-        let run = solve(loops, h, alpha, margin);
-        let ended = match run.outcome {
+        let mut taken = 0;
+        let end = follow_central_path(loops, h, alpha, margin, MAX_NEWTON, &mut taken);
+        let ended = match end {
             BarrierOutcome::Feasible(_) => "feasible",
             BarrierOutcome::Infeasible => "infeasible",
             BarrierOutcome::Undecided => "undecided",
         };
         assert_eq!(
-            (ended, run.newton_steps),
+            (ended, taken),
             (outcome, steps),
             "h = {h}, α = {alpha}, margin {margin}"
         );
@@ -356,5 +351,7 @@ fn the_newton_cap_ends_a_solve_after_exactly_its_steps() {
             "cap {cap}"
         );
     }
-    assert_eq!(solve(&[], 0.2, 0.0, 1e-6).newton_steps, 0);
+    let mut steps = 0;
+    follow_central_path(&[], 0.2, 0.0, 1e-6, MAX_NEWTON, &mut steps);
+    assert_eq!(steps, 0);
 }
