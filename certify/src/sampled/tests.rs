@@ -459,7 +459,11 @@ fn necessary_schur_bound_is_the_first_failure_of_a_loop_stable_again_later() {
     );
     let tol = 1e-9;
     for grid in [7, 16, 64] {
-        let bound = schur_bound(&[oscillator.clone()], &scan_options(8.0, grid, tol)).unwrap();
+        let bound = schur_bound(
+            std::slice::from_ref(&oscillator),
+            &scan_options(8.0, grid, tol),
+        )
+        .unwrap();
         assert_bound(bound, lo, tol);
     }
 }
