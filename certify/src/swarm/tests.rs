@@ -326,8 +326,16 @@ fn points_follow_the_options() {
     for p in &pts[8..36] {
         assert!(p.iter().all(|w| verts.contains(w)));
     }
+    // The random points are uniform inside the box: strictly inside every interval
+    // (an end has probability 0), not at a corner.
     for p in &pts[36..] {
-        assert!(p.iter().all(|w| d.agents[0].uncertainty.contains(*w)));
+        for (agent, w) in d.agents.iter().zip(p) {
+            let iv = agent.uncertainty.intervals();
+            assert!(
+                (0..3).all(|j| iv[j].lo < w[j] && w[j] < iv[j].hi),
+                "{w:?} is not strictly inside the box"
+            );
+        }
     }
     assert_eq!(pts, swarm_points(&d, &SwarmOptions::default()));
     assert_eq!(
@@ -528,6 +536,18 @@ fn the_sample_time_search_tries_its_candidates_largest_first() {
     assert_eq!(listed.sample_time, Some(0.05));
     assert_eq!(listed.failed.len(), 1, "0.1 is tried once");
     assert!(listed.not_commensurate.is_empty());
+    // When every positive candidate fails, the invalid ones are still never tried.
+    let failing = swarm_sample_time_bound(
+        &d,
+        &net,
+        &SampleTimeSearch::Candidates(vec![0.1, 0.0, -0.1, f64::NAN]),
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(failing.sample_time, None);
+    let failed: Vec<f64> = failing.failed.iter().map(|c| c.sample_time).collect();
+    assert_eq!(failed, vec![0.1]);
+    assert!(failing.not_commensurate.is_empty());
 }
 
 /// Gaussian elimination with partial pivoting: a system that needs a row swap, a
