@@ -604,7 +604,6 @@ fn the_searches_end_within_their_tolerance_of_a_refused_value() {
             warm.value,
             cold.value
         );
-        assert!(warm_solves >= 1);
         assert_eq!(
             warm_solves, pinned,
             "{guess:?}: the warm box search's solves (pinned)"
@@ -637,22 +636,22 @@ fn the_searches_end_within_their_tolerance_of_a_refused_value() {
         fastest.value
     );
     assert_eq!(warm_solves, 9, "the warm rate search's solves (pinned)");
-    // The doubling stops at the solve limit: one solve at 0, one doubling step, one
-    // bisection step (each search counts its own limit).
-    let limited = SynthesisOptions {
-        max_solves: 1,
-        ..options.clone()
-    };
-    let mut limited_solves = 0;
-    let short = fastest_decay(&problem, 1.0, None, &limited, &mut limited_solves).unwrap();
-    assert_eq!((limited_solves, short.value), (3, 0.5));
-    let limited = SynthesisOptions {
-        max_solves: 2,
-        ..options.clone()
-    };
-    let mut limited_solves = 0;
-    let short = fastest_decay(&problem, 1.0, None, &limited, &mut limited_solves).unwrap();
-    assert_eq!((limited_solves, short.value), (5, 1.75));
+    // The doubling stops at the solve limit, which each search counts for itself: one
+    // solve at 0, then one doubling step (to 1) and one bisection step (0.5), or two of
+    // each (1, 2; then 1.5, 1.75).
+    for (max_solves, pinned, value) in [(1, 3, 0.5), (2, 5, 1.75)] {
+        let limited = SynthesisOptions {
+            max_solves,
+            ..options.clone()
+        };
+        let mut limited_solves = 0;
+        let short = fastest_decay(&problem, 1.0, None, &limited, &mut limited_solves).unwrap();
+        assert_eq!(
+            (limited_solves, short.value),
+            (pinned, value),
+            "limit {max_solves}"
+        );
+    }
     // Inside the disk |λ + 6| ≤ 5.5 no rate reaches 11.5.
     let mut disk = rates;
     disk.pole_disk = Some(PoleDisk {
