@@ -215,7 +215,7 @@ pub fn solve(vertices: &[Mat<f64>], alpha: f64, trace: Option<&SolverTrace>) -> 
             format!("barrier: newton {newton}, τ {tau:.3e}, t {t:.6e}")
         });
         // A centring ends before a step (small decrement) or with none accepted, so t is
-        // the last accepted step's, already found ≤ 0 above (or the start's, < 0).
+        // the last accepted step's, already found ≤ 0 above (or the start's, ≤ 0).
         if t + 2.0 * m_total / tau < 0.0 {
             SolverTrace::emit(trace, || {
                 format!(
@@ -646,7 +646,7 @@ pub(crate) mod tests {
                 panic!("α = {alpha}: {outcome:?}, expected Feasible");
             };
             assert_strictly_feasible(&m, alpha, &p);
-            // The start has t < 0, so a feasible stop takes at least one Newton step.
+            // The start has t ≤ 0, so a feasible stop takes at least one Newton step.
             let steps = lines
                 .iter()
                 .find_map(|l| l.strip_prefix("barrier: feasible after "))

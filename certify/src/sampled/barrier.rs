@@ -373,7 +373,7 @@ impl Problem {
 }
 
 /// Solves the balanced maximum-margin problem (module docs) for a margin ε > 0 (the
-/// start has t < 0), within [`MAX_NEWTON`] Newton steps.
+/// start has t ≤ 0), within [`MAX_NEWTON`] Newton steps.
 pub(super) fn solve(
     loops: &[(Mat<f64>, Mat<f64>)],
     h: f64,
@@ -480,7 +480,7 @@ fn follow_central_path(
             }
         }
         // A centring ends before a step (small decrement) or with none accepted, so t is
-        // the last accepted step's, already found ≤ margin above (or the start's, < 0).
+        // the last accepted step's, already found ≤ margin above (or the start's, ≤ 0).
         if t + 2.0 * theta_total / tau < margin {
             return BarrierOutcome::Infeasible;
         }
