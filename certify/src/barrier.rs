@@ -647,12 +647,8 @@ pub(crate) mod tests {
             };
             assert_strictly_feasible(&m, alpha, &p);
             // The start has t ≤ 0, so a feasible stop takes at least one Newton step.
-            let steps = lines
-                .iter()
-                .find_map(|l| l.strip_prefix("barrier: feasible after "))
-                .and_then(|rest| rest.split(' ').next())
-                .and_then(|n| n.parse::<usize>().ok())
-                .unwrap_or_else(|| panic!("α = {alpha}: no feasible stop traced: {lines:?}"));
+            let (end, steps) = traced_end(&lines);
+            assert_eq!(end, "feasible", "α = {alpha}: {lines:?}");
             assert!(
                 (1..=MAX_NEWTON).contains(&steps),
                 "α = {alpha}: {steps} steps"

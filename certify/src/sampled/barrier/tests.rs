@@ -273,9 +273,9 @@ fn near_the_optimum_margin_the_barrier_centres_again_before_refusing() {
     }
 }
 
-/// The Newton steps of each solve, measured when this test was written and pinned: the path-following's
-/// start, centring stop, line search and τ growth decide how many steps a solve takes
-/// but not its answer (a feasible answer is verified, the others are refusals), so only
+/// The Newton steps of each solve, measured when this test was written and pinned: the
+/// path-following's start, centring stop, line search and τ growth decide how many steps
+/// a solve takes but not its answer (a feasible answer is verified, the others are refusals), so only
 /// its cost shows a change to them. A deliberate change to the path-following changes
 /// these figures: re-measure them and say why in the commit. Infeasible problems need
 /// three centrings here (30 steps), the near-optimum margins of
@@ -286,7 +286,6 @@ fn the_newton_steps_of_each_solve_are_pinned() {
     let two = [first_order_loop(1.0, 0.5), first_order_loop(0.5, 1.0)];
     let edge = [first_order_loop(0.0, 1.0)];
     let unstable = [first_order_loop(-0.5, 0.0)];
-    let not_schur = [first_order_loop(0.0, 1.0)];
     let slow = [first_order_loop(1.0, 0.0)];
     // Gains above 1, so that ‖A_ν‖ > 1 sets the start's U (u₀ = 1/(h‖A_ν‖²) < 1).
     let stiff = [first_order_loop(0.0, 3.0)];
@@ -312,7 +311,7 @@ fn the_newton_steps_of_each_solve_are_pinned() {
         (&edge, 1.9, 0.0, 3050.0, "infeasible", 27),
         (&edge, 1.9, 0.0, 3100.0, "infeasible", 27),
         (&unstable, 0.1, 0.0, 1e-6, "infeasible", 30),
-        (&not_schur, 2.5, 0.0, 1e-6, "infeasible", 30),
+        (&edge, 2.5, 0.0, 1e-6, "infeasible", 30),
         (&slow, 0.1, 1.5, 1e-6, "infeasible", 30),
     ];
     for (loops, h, alpha, margin, outcome, steps) in cases {

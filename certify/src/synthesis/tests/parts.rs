@@ -565,9 +565,7 @@ fn assert_bracketed(value: f64, hi_end: f64, cap: f64, refused_above: impl Fn(f6
 /// finding the cold answer. The solves each search makes are measured figures, pinned:
 /// the gallop's first step, the choice of a gallop and the doubling's start and growth
 /// decide how many SDPs a search costs, not its answer, so only the count shows a change
-/// to them (a deliberate change re-measures them). With a limit of one solve per search
-/// the doubling stops after one step: 0, then 1, then the bisection's 0.5; with two,
-/// after two (1 and 2, the doubling counted from its own first solve), then 1.5 and 1.75.
+/// to them (a deliberate change re-measures them); so does the doubling's solve limit.
 #[test]
 fn the_searches_end_within_their_tolerance_of_a_refused_value() {
     let d = paper_design();
